@@ -1,0 +1,259 @@
+"""E WaterWorld boards stepped in lockstep with numpy, following PLE's rules to the bit."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shepherd.env.rules import FRICTION, THRUST, Rules
+from shepherd.env.spawn import CreepSource
+
+
+@dataclass
+class StepResult:
+    """What one step of E boards produced; every array has shape (E,).
+
+    `reward` is the score difference, as PLE's `act` returns it; `green` and `red` count the
+    creeps caught; `game_over` is True where no green creep was left after the catches (the
+    step that paid the win bonus); `redealt` is True where continuous play dealt a new board.
+    """
+
+    reward: np.ndarray
+    green: np.ndarray
+    red: np.ndarray
+    game_over: np.ndarray
+    redealt: np.ndarray
+
+
+def round_half_away(x: np.ndarray) -> np.ndarray:
+    """pygame >= 2.3's float -> int Rect rule for x >= 0; exact, unlike floor(x + 0.5)."""
+    whole = np.floor(x)
+    whole += (x - whole) >= 0.5
+    return whole
+
+
+class Boards:
+    """The state of E boards and PLE's step, vectorised over boards and creeps.
+
+    Public views (C = num_creeps):
+        pos (E, 2), vel (E, 2): the player's position (also its collision-rect centre)
+            and velocity, px and px/s.
+        good (E, C) bool; cpos (E, C, 2) creep centres; cdir (E, C, 2) unit directions.
+        key (E, C) int64: insertion stamps. A caught creep's replacement takes its slot and
+            a new stamp, so PLE's sprite-group order (survivors first, replacements at the
+            end) is the order of `key`, and `group_order()` gives it. Slots never move,
+            which keeps respawns cheap.
+        score (E,): PLE's score since the last deal; over (E,): no green creep is left.
+
+    Internally the x/y axis comes first and the board axis last ((2, E) and (2, C, E)
+    planes): numpy's inner loops then run along E, several times faster than along a
+    trailing axis of 2, and the player broadcasts over the creeps along a leading axis.
+
+    Each board draws from its own legacy `numpy.random.RandomState` in PLE's call order,
+    so board b is bit-identical to `PLE(WaterWorld(...), rng=seed_b)`.
+
+    Args:
+        rules: the game's constants.
+        num_boards: E.
+        continuous: deal a new board by itself on the step that leaves no green creep (the
+            win bonus is paid on that step), dealing again at once while a deal is all red,
+            so that a long life is one loop. Without it a finished board is frozen until
+            `deal` is called, as PLE's `act` does nothing after game over.
+    """
+
+    def __init__(self, rules: Rules, num_boards: int, continuous: bool = False):
+        self.rules = rules
+        self.num_boards = e = num_boards
+        self.continuous = continuous
+        c = rules.num_creeps
+        self._pos, self._vel = np.zeros((2, e)), np.zeros((2, e))
+        self.good = np.zeros((e, c), bool)
+        # One table of creep planes, so that placing a creep is one assignment: rows
+        # x, y, dir_x, dir_y, speed, speed, bounce, bounce, jitter; bounce = -(1 + jitter/2)
+        # is a bounce's direction factor; speed and bounce repeat to match the x/y planes.
+        self._creeps = np.zeros((9, c, e))
+        self._cpos, self._cdir = self._creeps[0:2], self._creeps[2:4]
+        self._cspeed, self._bounce = self._creeps[4:6], self._creeps[6:8]
+        self._jitter = self._creeps[8]
+        self.key = np.zeros((e, c), np.int64)
+        self.score = np.zeros(e)
+        self.over = np.ones(e, bool)
+        self.empty_deals = np.zeros(e, np.int64)  # deals that came out all red
+        self.sources = [self._source(b) for b in range(e)]
+        self._next_key = [0] * e
+        self._greens = [0] * e  # green creeps per board, as PLE's creep_counts["GOOD"]
+        self._impulse = (THRUST * rules.speed).T.copy()  # (2, A)
+        top = rules.player_max
+        self._player_top = top[:, None]
+        # x clamps on new_x >= W - 2r, y on new_y > H - 2r: one >= test with the next float
+        self._wall = np.array([top[0], np.nextafter(top[1], np.inf)])[:, None]
+        full = (2, c, e)
+        self._creep_max = np.broadcast_to(rules.creep_max[:, None, None], full).copy()
+        self._creep_min = np.full(full, float(rules.radius))
+        self._dt = np.full(full, rules.dt)
+        half = 0.5 if rules.collision == "round" else 0.0
+        self._reach_low = 2 * rules.radius - 1 + half
+        self._reach_high = 2 * rules.radius - half
+        self._to_int = round_half_away if rules.collision == "round" else np.floor
+        self._none = np.zeros(e, bool)
+
+    pos = property(lambda self: self._pos.T, doc="(E, 2) player positions.")
+    vel = property(lambda self: self._vel.T, doc="(E, 2) player velocities.")
+    cpos = property(lambda self: self._cpos.transpose(2, 1, 0), doc="(E, C, 2) creep centres.")
+    cdir = property(lambda self: self._cdir.transpose(2, 1, 0), doc="(E, C, 2) directions.")
+    cspeed = property(lambda self: self._cspeed[0].T, doc="(E, C) creep speeds, px/s.")
+
+    def group_order(self) -> np.ndarray:
+        """(E, C) slot indices in PLE's sprite-group order."""
+        return np.argsort(self.key, axis=1)
+
+    # ------------------------------------------------------------------ dealing
+    def deal(self, boards=None, seeds=None) -> None:
+        """Deal fresh boards, as PLE's `game.init()`: player to the centre, N new creeps.
+
+        Args:
+            boards: indices of the boards to deal (default: all).
+            seeds: one int per dealt board to restart its RandomState (PLE's `rng=`); None
+                continues each board's stream, as PLE's `reset_game()` does.
+        """
+        boards = range(self.num_boards) if boards is None else boards
+        seeds = [None] * len(boards) if seeds is None else seeds
+        for b, seed in zip(boards, seeds):
+            if seed is not None:
+                self.sources[b] = self._source(seed)
+            self._deal(b)
+
+    def _source(self, seed: int) -> CreepSource:
+        return CreepSource(seed, *self.rules.spawn_range, self.rules.speed)
+
+    def _deal(self, b: int) -> None:
+        rules = self.rules
+        self._pos[:, b] = rules.start
+        self._vel[:, b] = 0.0
+        self.score[b] = 0.0
+        rows = self.sources[b].draw(rules.num_creeps, *rules.start)
+        self._greens[b] = 0
+        for slot, row in enumerate(rows):
+            self._place(b, slot, row)
+        self.over[b] = not self.good[b].any()
+        self.empty_deals[b] += self.over[b]
+
+    def _place(self, b: int, slot: int, row) -> None:
+        """Put a freshly drawn creep (is_good, x, y, dx, dy, speed, jitter) in a slot."""
+        is_good, x, y, dx, dy, speed, jitter = row
+        self.good[b, slot] = is_good
+        bounce = -(1 + 0.5 * jitter)
+        self._creeps[:, slot, b] = x, y, dx, dy, speed, speed, bounce, bounce, jitter
+        self.key[b, slot] = self._next_key[b]
+        self._next_key[b] += 1
+        self._greens[b] += is_good
+
+    # ----------------------------------------------------------------- stepping
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every board by one PLE step (FACTS.md section 6).
+
+        Args:
+            actions: (E,) ints in 0..4, PLE's action-set order [up, left, right, down, noop].
+        """
+        frozen = None if self.continuous or not self.over.any() else self.over.copy()
+        if frozen is not None:
+            saved = [a.copy() for a in (self._pos, self._vel, self._creeps)]
+        before = self.score.copy()
+        if self.rules.tick_reward:
+            self.score += self.rules.tick_reward
+        self._move_player(actions)
+        caught = self._collisions()
+        if frozen is not None:
+            caught &= ~frozen
+        e = self.num_boards
+        green, red = np.zeros(e, np.int64), np.zeros(e, np.int64)
+        game_over = self._none
+        if caught.any():
+            game_over = self._resolve_catches(caught, green, red)
+        self._move_creeps()
+        if frozen is not None:  # PLE's act() does nothing on a finished board
+            for kept, arr in zip(saved, (self._pos, self._vel, self._creeps)):
+                arr[..., frozen] = kept[..., frozen]
+            self.score[frozen] = before[frozen]
+        reward = self.score - before
+        self.over |= game_over
+        if self.continuous and game_over.any():
+            for b in np.flatnonzero(game_over):
+                self._deal(b)
+                while self.over[b]:  # an all-red deal is over at once: deal again
+                    self._deal(b)
+        redealt = game_over if self.continuous else self._none
+        return StepResult(reward, green, red, game_over, redealt.copy())
+
+    def _move_player(self, actions: np.ndarray) -> None:
+        """Impulse, integrate, clamp at the walls (zeroing that velocity) or apply friction."""
+        vel = self._vel
+        vel += self._impulse.take(actions, axis=1)
+        new = vel * self.rules.dt
+        new += self._pos
+        hit = new >= self._wall
+        hit |= new < 0.0
+        np.maximum(new, 0.0, out=new)
+        np.minimum(new, self._player_top, out=new)
+        self._pos = new
+        vel *= FRICTION
+        vel[hit] = 0.0
+
+    def _collisions(self) -> np.ndarray:
+        """(C, E) bool: pygame's Rect overlap of player and creeps (both 2r x 2r), tested
+        with the player's new position against the creeps' positions of the last step.
+
+        The overlap is |R(creep) - R(player)| <= 2r - 1 per axis, R being the Rect rounding.
+        For x >= 0, R(x) >= m exactly when x >= m - h, and R(x) <= m exactly when
+        x < m + 1 - h, with h = 0.5 for rounding and 0 for truncation; those bounds are
+        exact floats, so the creeps are tested in floats without rounding them.
+        """
+        centre = self._to_int(self._pos)[:, None, :]  # (2, 1, E)
+        inside = self._cpos >= centre - self._reach_low
+        inside &= self._cpos < centre + self._reach_high
+        return inside[0] & inside[1]
+
+    def _resolve_catches(self, caught: np.ndarray, green, red) -> np.ndarray:
+        """Score the caught creeps in group order and draw their replacements in that order.
+
+        Returns:
+            (E,) bool: the boards left without a green creep.
+        """
+        c, b = np.nonzero(caught)
+        boards, slots = b.tolist(), c.tolist()
+        if len(set(boards)) < len(boards):  # several catches on one board: by group order
+            order = np.lexsort((self.key[b, c], b))
+            boards, slots = b[order].tolist(), c[order].tolist()
+        game_over = np.zeros(self.num_boards, bool)
+        for board, slot in zip(boards, slots):
+            if self.good[board, slot]:
+                self._greens[board] -= 1
+                green[board] += 1
+                self.score[board] += 1.0
+            else:
+                red[board] += 1
+                self.score[board] += -1.0
+            px, py = self._pos[:, board].tolist()
+            row, = self.sources[board].draw(1, px, py)
+            self._place(board, slot, row)
+        for board in set(boards):
+            if self._greens[board] == 0:
+                game_over[board] = True
+                self.score[board] += self.rules.win_reward
+        return game_over
+
+    def _move_creeps(self) -> None:
+        """Move, clamp to [r, size - r] with a jittered bounce, renormalise the direction."""
+        new = self._cdir * self._cspeed
+        new *= self._dt
+        new += self._cpos
+        bounced = new > self._creep_max
+        bounced |= new <= self._creep_min
+        np.minimum(new, self._creep_max, out=new)
+        np.maximum(new, self._creep_min, out=self._cpos)
+        cdir = self._cdir
+        np.copyto(cdir, cdir * self._bounce, where=bounced)
+        norm = cdir[0] * cdir[0]
+        norm += cdir[1] * cdir[1]
+        cdir /= np.sqrt(norm, out=norm)

@@ -1,0 +1,141 @@
+"""One WaterWorld board in plain Python floats: PLE's rules line by line.
+
+This is the single game's engine (a numpy call costs more than a Python float operation
+at this size) and the plain reference that the batched `Boards` is tested against.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from shepherd.env.rules import FRICTION, THRUST, Rules
+from shepherd.env.spawn import CreepSource
+
+
+def _round_half_away(x: float) -> int:
+    """pygame >= 2.3's float -> int Rect rule for x >= 0."""
+    whole = math.floor(x)
+    return whole + 1 if x - whole >= 0.5 else whole
+
+
+class Board:
+    """PLE's WaterWorld state and step for one board.
+
+    Attributes:
+        x, y, vx, vy: the player's position (its collision-rect centre) and velocity.
+        creeps: lists [is_good, x, y, dir_x, dir_y, speed, jitter] in sprite-group order.
+        score: PLE's score since the last deal; over: no green creep is left.
+    """
+
+    def __init__(self, rules: Rules, continuous: bool = False):
+        self.rules = rules
+        self.continuous = continuous
+        self.source = CreepSource(0, *rules.spawn_range, rules.speed)
+        self.creeps: list[list] = []
+        self.x = self.y = self.vx = self.vy = 0.0
+        self.score = 0.0
+        self.over = True
+        self.empty_deals = 0
+        self._impulse = [tuple(row) for row in (THRUST * rules.speed).tolist()]
+        self._player_top = rules.player_max.tolist()
+        self._creep_max = rules.creep_max.tolist()
+        self._to_int = _round_half_away if rules.collision == "round" else math.floor
+
+    def deal(self, seed: int | None = None) -> None:
+        """Deal a fresh board (PLE's `game.init()`); a seed restarts the RandomState."""
+        rules = self.rules
+        if seed is not None:
+            self.source = CreepSource(seed, *rules.spawn_range, rules.speed)
+        self.x, self.y = rules.start
+        self.vx = self.vy = 0.0
+        self.score = 0.0
+        rows = self.source.draw(rules.num_creeps, self.x, self.y)
+        self.creeps = [list(row) for row in rows]
+        self.over = not any(row[0] for row in rows)
+        self.empty_deals += self.over
+
+    def step(self, action: int) -> tuple[float, int, int, bool, bool]:
+        """One PLE step; returns (reward, green, red, game_over, redealt)."""
+        if self.over and not self.continuous:
+            return 0.0, 0, 0, False, False  # PLE's act() does nothing after game over
+        rules = self.rules
+        before = self.score
+        self.score += rules.tick_reward
+        self._move_player(action)
+        green = red = 0
+        hits = self._collisions()
+        if hits:
+            caught = {id(creep) for creep in hits}  # PLE kills them all, then adds in turn
+            self.creeps = [c for c in self.creeps if id(c) not in caught]
+            for creep in hits:
+                if creep[0]:
+                    green += 1
+                    self.score += 1.0
+                else:
+                    red += 1
+                    self.score += -1.0
+                self.creeps.append(list(*self.source.draw(1, self.x, self.y)))
+        game_over = bool(hits) and not any(creep[0] for creep in self.creeps)
+        if game_over:
+            self.score += rules.win_reward
+            self.over = True
+        self._move_creeps()
+        reward = self.score - before
+        redealt = self.continuous and game_over
+        if redealt:
+            self.deal()
+            while self.over:  # an all-red deal is over at once: deal again
+                self.deal()
+        return reward, green, red, game_over, redealt
+
+    def _move_player(self, action: int) -> None:
+        ix, iy = self._impulse[action]
+        rules = self.rules
+        top_x, top_y = self._player_top
+        self.vx += ix
+        self.vy += iy
+        new_x = self.x + self.vx * rules.dt
+        new_y = self.y + self.vy * rules.dt
+        if new_x >= top_x:
+            self.x, self.vx = top_x, 0.0
+        elif new_x < 0.0:
+            self.x, self.vx = 0.0, 0.0
+        else:
+            self.x, self.vx = new_x, self.vx * FRICTION
+        if new_y > top_y:
+            self.y, self.vy = top_y, 0.0
+        elif new_y < 0.0:
+            self.y, self.vy = 0.0, 0.0
+        else:
+            self.y, self.vy = new_y, self.vy * FRICTION
+
+    def _collisions(self) -> list[list]:
+        to_int, reach = self._to_int, 2 * self.rules.radius
+        px, py = to_int(self.x), to_int(self.y)
+        return [c for c in self.creeps
+                if abs(to_int(c[1]) - px) < reach and abs(to_int(c[2]) - py) < reach]
+
+    def _move_creeps(self) -> None:
+        lo = float(self.rules.radius)
+        hi_x, hi_y = self._creep_max
+        dt = self.rules.dt
+        for c in self.creeps:
+            _, x, y, dx, dy, speed, jitter = c
+            step_x = dx * speed * dt
+            step_y = dy * speed * dt
+            if x + step_x > hi_x:
+                x, dx = hi_x, -dx * (1 + 0.5 * jitter)
+            elif x + step_x <= lo:
+                x, dx = lo, -dx * (1 + 0.5 * jitter)
+            else:
+                x = x + step_x
+            if y + step_y > hi_y:
+                y, dy = hi_y, -dy * (1 + 0.5 * jitter)
+            elif y + step_y <= lo:
+                y, dy = lo, -dy * (1 + 0.5 * jitter)
+            else:
+                y = y + step_y
+            norm = math.sqrt(dx * dx + dy * dy)
+            c[1:5] = x, y, dx / norm, dy / norm

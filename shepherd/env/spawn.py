@@ -1,0 +1,97 @@
+"""PLE's creep draw (`_add_creep`), decoded from raw MT19937 words.
+
+PLE makes five calls on its `RandomState` per creep: `choice([0, 1])` for the type,
+`uniform(lo, hi, size=2)` for the centre (repeated while it is under 1.5 px from the
+player), `choice([-1, 1], 2)` for the direction, then `rand()` for the speed and `rand()`
+for the jitter. On the legacy MT19937 stream these take 1 word (`word & 1`), 2 x 2 words
+(a 53-bit double each), 2 words (`& 1` each) and 2 x 2 words: 11 words per creep. Decoding
+the words here gives the same values bit for bit at a fraction of the cost of the five
+method calls; `tests/test_spawn.py` checks the equivalence against the calls themselves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+WORDS_PER_CREEP = 11
+MIN_PLAYER_DISTANCE = 1.5  # PLE redraws a centre closer than this to the player
+DIAGONAL = 1.0 / math.sqrt(2.0)  # a normalised (+-1, +-1) start direction component
+_BUFFER = WORDS_PER_CREEP * 32  # words drawn from the generator at a time
+
+#: A creep as the engines store it: (is_good, x, y, dir_x, dir_y, speed, jitter).
+CreepRow = tuple
+
+
+def _double(hi: int, lo: int) -> float:
+    """MT19937's 53-bit double in [0, 1) from two consecutive 32-bit words."""
+    return ((hi >> 5) * 67108864.0 + (lo >> 6)) / 9007199254740992.0
+
+
+class CreepSource:
+    """One board's random stream: `PLE(..., rng=seed)`'s `RandomState`, read as PLE would.
+
+    Words are taken from the generator in blocks and consumed strictly in order, so the
+    sequence of creeps is exactly PLE's; only the generator's own position runs ahead of
+    what has been consumed, and nothing else reads it.
+
+    Args:
+        seed: the integer PLE's `rng=` argument would get.
+        lo, hi: the spawn interval, used for both axes (PLE uses the height for x too).
+        top_speed: speeds are uniform in [0, top_speed).
+    """
+
+    def __init__(self, seed: int, lo: float, hi: float, top_speed: float):
+        self._bitgen = np.random.RandomState(seed)._bit_generator
+        self._words: list[int] = []
+        self._at = 0
+        self._lo, self._span, self._top_speed = lo, hi - lo, top_speed
+
+    def _ensure(self, n: int) -> None:
+        if self._at + n > len(self._words):
+            self._words = self._words[self._at:] + self._bitgen.random_raw(
+                max(n, _BUFFER)).tolist()
+            self._at = 0
+
+    def draw(self, count: int, player_x: float, player_y: float) -> list[CreepRow]:
+        """`count` creeps drawn while the player is at (player_x, player_y).
+
+        Returns:
+            rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order.
+        """
+        rows = []
+        lo, span = self._lo, self._span
+        for _ in range(count):
+            self._ensure(WORDS_PER_CREEP)
+            w = self._words[self._at:self._at + WORDS_PER_CREEP]
+            x = lo + span * _double(w[1], w[2])
+            y = lo + span * _double(w[3], w[4])
+            if math.sqrt((player_x - x) ** 2 + (player_y - y) ** 2) < MIN_PLAYER_DISTANCE:
+                rows.append(self._draw_redrawing(player_x, player_y))
+                continue
+            self._at += WORDS_PER_CREEP
+            rows.append(((w[0] & 1) == 0, x, y,  # type index 0 is GOOD
+                         DIAGONAL if w[5] & 1 else -DIAGONAL,
+                         DIAGONAL if w[6] & 1 else -DIAGONAL,
+                         _double(w[7], w[8]) * self._top_speed, _double(w[9], w[10])))
+        return rows
+
+    def _take(self) -> int:
+        self._ensure(1)
+        self._at += 1
+        return self._words[self._at - 1]
+
+    def _draw_redrawing(self, player_x: float, player_y: float) -> CreepRow:
+        """One creep read word by word, redrawing its centre while too close (rare)."""
+        take, lo, span = self._take, self._lo, self._span
+        is_good = (take() & 1) == 0
+        while True:
+            x = lo + span * _double(take(), take())
+            y = lo + span * _double(take(), take())
+            if math.sqrt((player_x - x) ** 2 + (player_y - y) ** 2) >= MIN_PLAYER_DISTANCE:
+                break
+        dir_x = DIAGONAL if take() & 1 else -DIAGONAL
+        dir_y = DIAGONAL if take() & 1 else -DIAGONAL
+        speed = _double(take(), take()) * self._top_speed
+        return is_good, x, y, dir_x, dir_y, speed, _double(take(), take())
