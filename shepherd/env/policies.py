@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from shepherd.env.board import Boards
 from shepherd.env.rules import NUM_ACTIONS, THRUST
 
 
@@ -41,3 +44,49 @@ def greedy_velocity(
     miss = ((candidates - desired[:, None, :]) ** 2).sum(axis=2)
     actions = miss.argmin(axis=1)
     return np.where(good.any(axis=1), actions, NUM_ACTIONS - 1)
+
+
+@dataclass
+class Totals:
+    """Per-board sums over a run: reward, green and red catches, game overs; all (E,)."""
+
+    reward: np.ndarray
+    green: np.ndarray
+    red: np.ndarray
+    game_overs: np.ndarray
+
+
+def play(boards: Boards, policy: str, steps: int, action_seeds=None) -> Totals:
+    """Play `steps` lockstep steps of continuous WaterWorld with a reference policy.
+
+    Args:
+        boards: dealt, continuous `Boards`.
+        policy: "random" or "greedy_velocity".
+        steps: T.
+        action_seeds: for "random", one seed per board; board b's actions are
+            `RandomState(action_seeds[b]).randint(0, 5)` per step, the protocol of the PLE
+            measurements (FACTS.md section 13: seeds 10000 + env seed).
+
+    Returns:
+        the run's totals per board.
+    """
+    e = boards.num_boards
+    totals = Totals(*(np.zeros(e) for _ in range(4)))
+    if policy == "random":
+        seeds = range(e) if action_seeds is None else action_seeds
+        actions = np.stack([np.random.RandomState(s).randint(0, NUM_ACTIONS, size=steps)
+                            for s in seeds], axis=1)  # (T, E)
+    elif policy != "greedy_velocity":
+        raise ValueError(f"policy must be 'random' or 'greedy_velocity', got {policy!r}")
+    speed = boards.rules.speed
+    for t in range(steps):
+        if policy == "random":
+            a = actions[t]
+        else:
+            a = greedy_velocity(boards.pos, boards.vel, boards.good, boards.cpos, speed)
+        result = boards.step(a)
+        totals.reward += result.reward
+        totals.green += result.green
+        totals.red += result.red
+        totals.game_overs += result.game_over
+    return totals

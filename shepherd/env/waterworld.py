@@ -185,7 +185,7 @@ class WaterWorldVectorEnv(VectorEnv):
         self._pending = np.zeros(self.num_envs, bool)  # finished last step: deal on this one
 
     def reset(self, *, seed=None, options: dict | None = None):
-        super().reset(seed=seed)
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
         e = self.num_envs
         mask = np.ones(e, bool)
         if options and "reset_mask" in options:

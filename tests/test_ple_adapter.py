@@ -1,0 +1,53 @@
+"""The PLE adapter: a clear error without `ple`, the same interface and numbers with it."""
+
+import importlib.util
+import sys
+
+import numpy as np
+import pytest
+
+import fake_ple
+from shepherd.env import WaterWorld
+from shepherd.env.ple_adapter import PLEWaterWorld
+
+HAVE_PLE = importlib.util.find_spec("ple") is not None
+
+
+def _run_both(adapter, ours, steps, seed):
+    obs_a, _ = adapter.reset(seed=seed)
+    obs_o, _ = ours.reset(seed=seed)
+    np.testing.assert_array_equal(obs_a, obs_o)
+    rng = np.random.default_rng(seed)
+    for t in range(steps):
+        a = int(rng.integers(5))
+        oa, ra, ta, _, ia = adapter.step(a)
+        oo, ro, to, _, io = ours.step(a)
+        np.testing.assert_allclose(oa, oo, rtol=0, atol=1e-9, err_msg=f"step {t}")
+        assert (ra, ta, ia["green"], ia["red"]) == (ro, to, io["green"], io["red"]), t
+        if ta:
+            adapter.reset()
+            ours.reset()
+
+
+@pytest.mark.skipif(HAVE_PLE, reason="ple is installed")
+def test_missing_ple_says_how_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ple", None)
+    with pytest.raises(ImportError, match="not installed.*pip install"):
+        PLEWaterWorld()
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_adapter_plumbing_on_a_stand_in_ple(monkeypatch, continuous):
+    fake_ple.install(monkeypatch)
+    _run_both(PLEWaterWorld(num_creeps=3, continuous=continuous),
+              WaterWorld(num_creeps=3, continuous=continuous), 3000, 2)
+
+
+@pytest.mark.skipif(not HAVE_PLE, reason="ple is not installed")
+def test_real_ple_matches_our_game():
+    import pygame
+
+    rule = "round" if tuple(map(int, pygame.version.ver.split(".")[:2])) >= (2, 3) else "trunc"
+    for creeps in (3, 8):
+        _run_both(PLEWaterWorld(num_creeps=creeps), WaterWorld(num_creeps=creeps, collision=rule),
+                  3000, 24)
