@@ -108,6 +108,15 @@ class Boards:
         """(E, C) slot indices in PLE's sprite-group order."""
         return np.argsort(self.key, axis=1)
 
+    def creeps_in_group_order(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(E, C) arrays is_good, x, y with each board's creeps in PLE's sprite-group order."""
+        e, c = self.num_boards, self.rules.num_creeps
+        order = self.group_order()
+        boards = np.arange(e)[:, None]
+        good = self.good.ravel().take(order + boards * c)
+        plane = order * e + boards  # the same creeps in the (C, E) planes
+        return good, self._cpos[0].ravel().take(plane), self._cpos[1].ravel().take(plane)
+
     # ------------------------------------------------------------------ dealing
     def deal(self, boards=None, seeds=None) -> None:
         """Deal fresh boards, as PLE's `game.init()`: player to the centre, N new creeps.
@@ -144,7 +153,11 @@ class Boards:
         is_good, x, y, dx, dy, speed, jitter = row
         self.good[b, slot] = is_good
         bounce = -(1 + 0.5 * jitter)
-        self._creeps[:, slot, b] = x, y, dx, dy, speed, speed, bounce, bounce, jitter
+        t = self._creeps  # nine scalar stores beat one 9-element assignment here
+        t[0, slot, b], t[1, slot, b], t[2, slot, b], t[3, slot, b] = x, y, dx, dy
+        t[4, slot, b] = t[5, slot, b] = speed
+        t[6, slot, b] = t[7, slot, b] = bounce
+        t[8, slot, b] = jitter
         self.key[b, slot] = self._next_key[b]
         self._next_key[b] += 1
         self._greens[b] += is_good
@@ -234,8 +247,7 @@ class Boards:
             else:
                 red[board] += 1
                 self.score[board] += -1.0
-            px, py = self._pos[:, board].tolist()
-            row, = self.sources[board].draw(1, px, py)
+            row, = self.sources[board].draw(1, self._pos[0, board], self._pos[1, board])
             self._place(board, slot, row)
         for board in set(boards):
             if self._greens[board] == 0:

@@ -61,20 +61,23 @@ class CreepSource:
             rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order.
         """
         rows = []
-        lo, span = self._lo, self._span
+        lo, span, top = self._lo, self._span, self._top_speed
+        px, py = float(player_x), float(player_y)
         for _ in range(count):
             self._ensure(WORDS_PER_CREEP)
-            w = self._words[self._at:self._at + WORDS_PER_CREEP]
-            x = lo + span * _double(w[1], w[2])
-            y = lo + span * _double(w[3], w[4])
-            if math.sqrt((player_x - x) ** 2 + (player_y - y) ** 2) < MIN_PLAYER_DISTANCE:
-                rows.append(self._draw_redrawing(player_x, player_y))
+            at = self._at
+            t, x1, x2, y1, y2, sx, sy, v1, v2, j1, j2 = self._words[at:at + WORDS_PER_CREEP]
+            # _double inlined: this runs for every creep caught
+            x = lo + span * (((x1 >> 5) * 67108864.0 + (x2 >> 6)) / 9007199254740992.0)
+            y = lo + span * (((y1 >> 5) * 67108864.0 + (y2 >> 6)) / 9007199254740992.0)
+            if math.sqrt((px - x) ** 2 + (py - y) ** 2) < MIN_PLAYER_DISTANCE:
+                rows.append(self._draw_redrawing(px, py))
                 continue
-            self._at += WORDS_PER_CREEP
-            rows.append(((w[0] & 1) == 0, x, y,  # type index 0 is GOOD
-                         DIAGONAL if w[5] & 1 else -DIAGONAL,
-                         DIAGONAL if w[6] & 1 else -DIAGONAL,
-                         _double(w[7], w[8]) * self._top_speed, _double(w[9], w[10])))
+            self._at = at + WORDS_PER_CREEP
+            rows.append(((t & 1) == 0, x, y,  # type index 0 is GOOD
+                         DIAGONAL if sx & 1 else -DIAGONAL, DIAGONAL if sy & 1 else -DIAGONAL,
+                         ((v1 >> 5) * 67108864.0 + (v2 >> 6)) / 9007199254740992.0 * top,
+                         ((j1 >> 5) * 67108864.0 + (j2 >> 6)) / 9007199254740992.0))
         return rows
 
     def _take(self) -> int:

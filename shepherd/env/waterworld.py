@@ -232,14 +232,10 @@ class WaterWorldVectorEnv(VectorEnv):
 
     def _observe(self) -> np.ndarray:
         b = self.boards
-        order = b.group_order()
-        rows = np.arange(self.num_envs)[:, None]
         obs = np.empty((self.num_envs, observation_size(self.rules.num_creeps)))
         obs[:, 0:2] = b.pos
         obs[:, 2:4] = b.vel
-        creeps = obs[:, 4:].reshape(self.num_envs, -1, 3)
-        creeps[:, :, 0] = b.good[rows, order]
-        creeps[:, :, 1:] = b.cpos[rows, order]
+        obs[:, 4::3], obs[:, 5::3], obs[:, 6::3] = b.creeps_in_group_order()
         return obs
 
     def _info(self, obs, green, red, redealt) -> dict:
