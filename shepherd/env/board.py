@@ -265,7 +265,10 @@ class Boards:
         np.minimum(new, self._creep_max, out=new)
         np.maximum(new, self._creep_min, out=self._cpos)
         cdir = self._cdir
-        np.copyto(cdir, cdir * self._bounce, where=bounced)
-        norm = cdir[0] * cdir[0]
-        norm += cdir[1] * cdir[1]
-        cdir /= np.sqrt(norm, out=norm)
+        np.multiply(cdir, self._bounce, out=cdir, where=bounced)
+        square = cdir * cdir
+        norm = square[0]
+        norm += square[1]
+        np.sqrt(norm, out=norm)
+        cdir[0] /= norm  # per plane: cheaper than broadcasting over the x/y axis
+        cdir[1] /= norm
