@@ -41,3 +41,11 @@ def observation_space(rules: Rules) -> spaces.Box:
 def action_space() -> spaces.Discrete:
     """PLE's five actions: 0 up, 1 left, 2 right, 3 down, 4 noop."""
     return spaces.Discrete(NUM_ACTIONS)
+
+
+def split_observation(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(E, 4 + 3C) observations -> player (E, 4) [x, y, vx, vy] and creeps (E, C, 3)
+    [is_good, x, y] (views)."""
+    player = obs[..., : len(PLAYER_FIELDS)]
+    creeps = obs[..., len(PLAYER_FIELDS):].reshape(*obs.shape[:-1], -1, len(CREEP_FIELDS))
+    return player, creeps

@@ -1,0 +1,142 @@
+"""Agent act+learn speed: Shepherds N3, N7, N23, N90 and MultiShepherd(3, 7, 23).
+
+Run: python bench/agent_speed.py [--steps 2000]. Observations are recorded first from the
+batched game (8 creeps, random actions), so only the agent is timed. Prints run-steps/s at
+E = 1 and E = 100, single-stream latency percentiles, Q memory, and the ratio to a naive
+reference measured here: one Python object and table per Id, as HRA's tabular code has it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from shepherd.env import Rules, WaterWorldVectorEnv
+from shepherd.env.spaces import split_observation
+from shepherd.grid import Grid
+from shepherd.shepherd import MultiShepherd, Shepherd
+
+AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23]}
+MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
+
+
+def record(num_runs: int, steps: int, rules: Rules) -> np.ndarray:
+    """(T + 1, E, obs) observations of E boards under random actions."""
+    env = WaterWorldVectorEnv(num_runs, num_creeps=rules.num_creeps, continuous=True)
+    obs, _ = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(steps):
+        obs, *_ = env.step(rng.integers(0, 5, size=num_runs))
+        out.append(obs)
+    return np.stack(out)
+
+
+def make(resolutions, rules, num_runs):
+    if len(resolutions) == 1:
+        return Shepherd(resolutions[0], rules, num_runs, rng=0)
+    return MultiShepherd.of(resolutions, rules, num_runs, rng=0)
+
+
+def q_bytes(resolutions, num_runs) -> int:
+    return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in resolutions)
+
+
+def time_agent(agent, trajectory: np.ndarray) -> np.ndarray:
+    """Seconds per act+learn step over the trajectory, fed as a runner feeds it (each
+    observation one array object, used for acting, then as s' and then as s)."""
+    seconds = np.empty(len(trajectory) - 1)
+    zeros = np.zeros(trajectory.shape[1], np.float32)
+    frames = [frame.copy() for frame in trajectory]
+    for t in range(len(trajectory) - 1):
+        obs, next_obs = frames[t], frames[t + 1]
+        start = time.perf_counter()
+        actions = agent.act(obs)
+        agent.learn(obs, actions, zeros, next_obs)
+        seconds[t] = time.perf_counter() - start
+    return seconds
+
+
+class NaiveId:
+    """One Id as a stand-alone tabular learner: its own (S, A) table, its own update."""
+
+    def __init__(self, goal: int, num_states: int, alpha: float, gamma: float):
+        self.goal, self.alpha, self.gamma = goal, alpha, gamma
+        self.q = np.zeros((num_states, 5), np.float32)
+
+    def update(self, s: int, a: int, s_next: int) -> None:
+        y = 1.0 if s_next == self.goal else self.gamma * float(self.q[s_next].max())
+        self.q[s, a] += self.alpha * (y - self.q[s, a])
+
+
+class NaiveShepherds:
+    """The naive reference for one run: a list of NaiveIds per grid, looped in Python."""
+
+    def __init__(self, resolutions, rules: Rules, seed: int = 0):
+        self.grids = [Grid(n, [0, 0], rules.player_max) for n in resolutions]
+        self.ids = [[NaiveId(k, g.num_cells, 0.2, 0.9) for k in range(g.num_cells)]
+                    for g in self.grids]
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs: np.ndarray) -> int:
+        player, creeps = split_observation(obs[None])
+        field = np.zeros(5)
+        for grid, ids in zip(self.grids, self.ids):
+            s = int(grid.cells(player[0, :2]))
+            for is_good, x, y in creeps[0]:
+                field += (1.0 if is_good else -1.0) * ids[int(grid.cells(np.array([x, y])))].q[s]
+        best = np.flatnonzero(field == field.max())
+        return int(self.rng.choice(best))
+
+    def learn(self, obs, action, next_obs) -> None:
+        for grid, ids in zip(self.grids, self.ids):
+            s, s_next = int(grid.cells(obs[:2])), int(grid.cells(next_obs[:2]))
+            for learner in ids:
+                learner.update(s, action, s_next)
+
+
+def time_naive(resolutions, rules, trajectory, steps: int) -> float:
+    naive = NaiveShepherds(resolutions, rules)
+    start = time.perf_counter()
+    for t in range(steps):
+        a = naive.act(trajectory[t, 0])
+        naive.learn(trajectory[t, 0], a, trajectory[t + 1, 0])
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--steps", type=int, default=2000, help="steps timed per configuration")
+    parser.add_argument("--naive-steps", type=int, default=200, help="steps for the naive reference")
+    args = parser.parse_args()
+    rules = Rules(num_creeps=8)
+    single = record(1, args.steps, rules)
+    batch = record(100, max(200, args.steps // 10), rules)
+    print(f"{'agent':14s} {'Ids':>6s} {'E':>4s} {'run-steps/s':>12s} {'p50 us':>8s} "
+          f"{'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}")
+    for name, resolutions in AGENTS.items():
+        ids = sum(n * n for n in resolutions)
+        naive_rate = None
+        if name in ("N7", "Multi(3,7,23)"):
+            naive_rate = time_naive(resolutions, rules, single, args.naive_steps)
+        for e, trajectory in ((1, single), (100, batch)):
+            memory = q_bytes(resolutions, e)
+            if memory > MEMORY_LIMIT:
+                print(f"{name:14s} {ids:6d} {e:4d} {'skipped: Q needs ' + f'{memory / 2**30:.0f} GiB':>40s}")
+                continue
+            steps = trajectory if e == 1 or name != "N90" else trajectory[:50]
+            seconds = time_agent(make(resolutions, rules, e), steps)
+            rate = e / seconds.mean()
+            p50, p99 = np.percentile(seconds, [50, 99]) * 1e6
+            ratio = f"{rate / naive_rate:8.0f}" if naive_rate else f"{'':8s}"
+            print(f"{name:14s} {ids:6d} {e:4d} {rate:12,.0f} {p50:8.1f} {p99:8.1f} "
+                  f"{seconds.max() * 1e6:8.1f} {memory:14,d} {ratio}")
+        if naive_rate:
+            print(f"{'':14s} naive reference (one object per Id, one run): {naive_rate:,.1f} "
+                  f"steps/s; x naive compares run-steps/s")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,106 @@
+"""Baselines behind the same interface: random, greedy-velocity, and a monolithic tabular Q."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from shepherd.agent import (DRAWS_PER_STEP, Agent, RunDraws, check_number, check_probability,
+                            check_runs, choose, run_generators)
+from shepherd.env.policies import greedy_velocity
+from shepherd.env.rules import NUM_ACTIONS, Rules
+from shepherd.env.spaces import split_observation
+from shepherd.grid import Grid
+
+
+class RandomAgent(Agent):
+    """Uniform actions: the floor any learner must clear."""
+
+    def __init__(self, num_runs: int = 1, rng=None):
+        self.num_runs = check_runs(num_runs)
+        self.draws = RunDraws(run_generators(rng, self.num_runs), 1)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return (self.draws.next()[:, 0] * NUM_ACTIONS).astype(np.intp)
+
+
+class GreedyVelocityAgent(Agent):
+    """The hand-coded controller of FACTS.md section 13: steer the velocity toward gain x
+    the offset to the nearest green creep. It reads the game state and ignores red creeps;
+    on the real PLE it collects about 4,800 points per 50,000 steps with 8 creeps."""
+
+    def __init__(self, rules: Rules, num_runs: int = 1, gain: float = 5.0, rng=None):
+        self.num_runs = check_runs(num_runs)
+        self.speed = rules.speed
+        self.gain = check_number("gain", gain)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        player, creeps = split_observation(obs)
+        return greedy_velocity(player[:, :2], player[:, 2:4], creeps[:, :, 0] > 0.5,
+                               creeps[:, :, 1:], self.speed, self.gain)
+
+
+class MonolithicQ(Agent):
+    """One tabular Q-learner on the game's own reward: the "equivalent monolithic agent".
+
+    State = (the player's cell on an N x N grid over its reachable box) x (the offset to the
+    nearest green creep on an M x M grid over [-W, W] x [-H, H]) x (the same for the
+    nearest red creep): N^2 M^4 states. With no creep of a colour its offset is the centre
+    bin. Q-learning with the `max` target, epsilon-greedy, uniform tie-break.
+
+    Args:
+        rules: the game's constants.
+        num_runs: E.
+        resolution: N for the player's own cell (default 7).
+        offset_resolution: M per axis for each creep offset (default 5).
+        alpha, gamma, epsilon, q_init: as for the Shepherds.
+        rng: the runs' generators (see `shepherd.agent.run_generators`).
+    """
+
+    def __init__(self, rules: Rules, num_runs: int = 1, resolution: int = 7,
+                 offset_resolution: int = 5, alpha: float = 0.2, gamma: float = 0.9,
+                 epsilon: float = 0.05, q_init: float = 0.0, rng=None, dtype="float32"):
+        for name, value in (("resolution", resolution), ("offset_resolution", offset_resolution)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        self.num_runs = check_runs(num_runs)
+        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self.alpha = check_probability("alpha", alpha)
+        self.gamma = check_probability("gamma", gamma)
+        self.epsilon = check_probability("epsilon", epsilon)
+        self.own = Grid(resolution, [0.0, 0.0], rules.player_max)
+        span = np.array([rules.width, rules.height], float)
+        self.offset = Grid(offset_resolution, -span, span)
+        m2 = self.offset.num_cells
+        self.num_states = self.own.num_cells * m2 * m2
+        self.q = np.full((num_runs, self.num_states, NUM_ACTIONS),
+                         check_number("q_init", q_init), np.dtype(dtype))
+        self._runs = np.arange(num_runs)
+
+    def states(self, obs: np.ndarray) -> np.ndarray:
+        """(E, obs) -> (E,) state indices."""
+        player, creeps = split_observation(obs)
+        own = self.own.cells(player[:, :2])
+        offsets = creeps[:, :, 1:] - player[:, None, :2]  # (E, C, 2)
+        dist = (offsets ** 2).sum(axis=2)
+        good = creeps[:, :, 0] > 0.5
+        m2 = self.offset.num_cells
+        parts = []
+        for mask in (good, ~good):
+            nearest = np.where(mask, dist, np.inf).argmin(axis=1)
+            off = offsets[self._runs, nearest]
+            cell = self.offset.cells(off)
+            parts.append(np.where(mask.any(axis=1), cell, m2 // 2))
+        return (own * m2 + parts[0]) * m2 + parts[1]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return choose(self.q[self._runs, self.states(obs)], self.epsilon, self.draws.next())
+
+    def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
+        runs = self._runs if valid is None else np.flatnonzero(valid)
+        s, s_next = self.states(obs)[runs], self.states(next_obs)[runs]
+        a = np.asarray(actions)[runs]
+        y = np.asarray(rewards, self.q.dtype)[runs] + self.gamma * self.q[runs, s_next].max(axis=1)
+        q_sa = self.q[runs, s, a]
+        self.q[runs, s, a] = q_sa + self.alpha * (y - q_sa)

@@ -1,0 +1,101 @@
+"""Grid coding: a box in D dimensions cut into N bins per axis, points to cell indices."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+
+class Grid:
+    """N bins per axis over the box [low, high] in D dimensions: N**D cells.
+
+    Cells are numbered row-major (the last axis varies fastest). A point on the upper
+    face belongs to the last bin; points outside the box are clipped to the nearest cell,
+    so every point has a cell.
+
+    Args:
+        bins: N >= 1.
+        low, high: (D,) box corners, high > low on every axis.
+    """
+
+    def __init__(self, bins: int, low, high):
+        if isinstance(bins, bool) or not isinstance(bins, numbers.Integral) or bins < 1:
+            raise ValueError(f"resolution (bins per axis) must be an integer >= 1, got {bins!r}")
+        self.bins = int(bins)
+        self.low = np.atleast_1d(np.asarray(low, np.float64))
+        self.high = np.atleast_1d(np.asarray(high, np.float64))
+        if self.low.shape != self.high.shape or self.low.ndim != 1:
+            raise ValueError(f"low and high must be (D,) arrays of one size, got "
+                             f"{self.low.shape} and {self.high.shape}")
+        if not np.all(self.high > self.low):
+            raise ValueError(f"high must exceed low on every axis, got low={self.low} "
+                             f"high={self.high}")
+        self.dims = len(self.low)
+        self.num_cells = self.bins ** self.dims
+        self._scale = self.bins / (self.high - self.low)
+        self._place = self.bins ** np.arange(self.dims - 1, -1, -1.0)  # row-major weights
+
+    def bin_indices(self, points: np.ndarray) -> np.ndarray:
+        """(..., D) points -> (..., D) bin per axis, in 0..N-1, as floats (exact integers)."""
+        scaled = points - self.low
+        scaled *= self._scale
+        np.floor(scaled, out=scaled)
+        np.maximum(scaled, 0.0, out=scaled)
+        return np.minimum(scaled, self.bins - 1, out=scaled)
+
+    def cells(self, points: np.ndarray) -> np.ndarray:
+        """(..., D) points -> (...) intp cell indices in 0..N**D - 1 (row-major)."""
+        return (self.bin_indices(points) @ self._place).astype(np.intp)
+
+    def same_box(self, other: "Grid") -> bool:
+        return np.array_equal(self.low, other.low) and np.array_equal(self.high, other.high)
+
+    def centres(self) -> np.ndarray:
+        """(N**D, D) the centre of every cell, in cell order."""
+        axes = [self.low[d] + (np.arange(self.bins) + 0.5) / self._scale[d]
+                for d in range(self.dims)]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        return np.stack([m.ravel() for m in mesh], axis=1)
+
+    def __repr__(self) -> str:
+        return f"Grid(bins={self.bins}, low={self.low.tolist()}, high={self.high.tolist()})"
+
+
+class GridStack:
+    """Several grids over one box (resolutions N_1..N_R), placing points on all in one pass.
+
+    `cells(points)` equals `[grid.cells(points) for grid in grids]`, computed with the same
+    products, in a dozen numpy calls whatever R is.
+    """
+
+    def __init__(self, grids: list[Grid]):
+        if not grids:
+            raise ValueError("a GridStack needs at least one grid")
+        first = grids[0]
+        if not all(first.same_box(g) for g in grids[1:]):
+            raise ValueError("a GridStack needs grids over the same box")
+        self.grids = list(grids)
+        self._low, self._dims = first.low, first.dims
+        self._bins = np.array([g.bins for g in grids], np.float64)
+        self._scales = np.stack([g._scale for g in grids])  # (R, D)
+        self._shaped: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def _for_ndim(self, ndim: int):
+        if ndim not in self._shaped:
+            lead = (len(self.grids),) + (1,) * (ndim - 1)
+            self._shaped[ndim] = (self._bins.reshape(lead),
+                                  self._scales.reshape(lead + (self._dims,)))
+        return self._shaped[ndim]
+
+    def cells(self, points: np.ndarray) -> list[np.ndarray]:
+        """(..., D) points -> one (...) intp array of cells per grid."""
+        bins, scales = self._for_ndim(points.ndim)
+        scaled = (points - self._low)[None] * scales  # the same products as Grid.cells
+        np.floor(scaled, out=scaled)
+        np.maximum(scaled, 0.0, out=scaled)
+        np.minimum(scaled, (bins - 1)[..., None], out=scaled)
+        index = scaled[..., 0]
+        for d in range(1, self._dims):
+            index = index * bins + scaled[..., d]
+        return list(index.astype(np.intp))

@@ -1,0 +1,110 @@
+"""All-goals Q-learning: K Ids in one array, every Id updated from every transition.
+
+Each Id is a tabular Q-learner with its own goal, a cell of the grid (Horde: Sutton et al.
+2011; HRA: van Seijen et al. 2017). From a transition (s, a, s') the Id whose goal cell is
+reached by s' gets cumulant 1 and discount 0 (its task ends there); every other Id gets
+cumulant 0 and discount gamma. All K Ids of all E runs are updated by one vectorised call.
+
+Memory layout: q is (E, S, A, K), Ids innermost. Every access of a step touches one state:
+the update reads q[e, s'] (A x K, for the bootstrap) and writes q[e, s, a] (K); acting reads
+q[e, s] (A x K) at the creeps' Ids. With K innermost each of these is one contiguous block,
+so a run-step moves A x K contiguous floats instead of A x K scattered ones.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
+#: average over actions), `combined` (the action the combined agent would take at s':
+#: Multi-Advisor RL, Laroche et al. 2017).
+TARGETS = ("max", "mean", "combined")
+
+
+def check_target(target: str) -> str:
+    if target not in TARGETS:
+        raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
+    return target
+
+
+def init_q(num_runs: int, num_states: int, num_actions: int, num_ids: int,
+           value: float = 0.0, dtype=np.float32) -> np.ndarray:
+    """(E, S, A, K) Q-values, all `value`."""
+    return np.full((num_runs, num_states, num_actions, num_ids), value, dtype=dtype)
+
+
+def bootstrap(q_t: np.ndarray, target: str, a_star: np.ndarray | None = None) -> np.ndarray:
+    """(E, A, K) Q-values at s' -> (E, K) bootstrap value per Id.
+
+    Args:
+        q_t: the Ids' Q-values at the next state, one (A, K) block per run.
+        target: one of TARGETS.
+        a_star: (E,) the combined agent's action at s', for target "combined".
+    """
+    if target == "max":
+        return q_t.max(axis=1)
+    if target == "mean":
+        return q_t.mean(axis=1)
+    if target == "combined":
+        if a_star is None:
+            raise ValueError("target 'combined' needs the combined agent's action a_star")
+        return q_t[np.arange(len(q_t)), a_star]
+    raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
+
+
+def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarray,
+              goal_t: np.ndarray, alpha: float, gamma: float, target: str = "max",
+              a_star: np.ndarray | None = None, runs: np.ndarray | None = None) -> None:
+    """Update every Id of every run from one transition per run, in place.
+
+    For Id k of run e:  y_k = c_k + d_k * boot_k(s_t),  with c_k = 1, d_k = 0 if k is the
+    Id whose goal s_t reaches (goal_t[e]) and c_k = 0, d_k = gamma otherwise; then
+    q[e, s_tm1, a_tm1, k] += alpha * (y_k - q[e, s_tm1, a_tm1, k]).
+
+    Args:
+        q: (E, S, A, K) Q-values, updated in place.
+        s_tm1, a_tm1, s_t: (B,) the transitions of the updated runs.
+        goal_t: (B,) the Id whose goal cell s_t is in (for a Shepherd, the cell of s_t).
+        alpha, gamma: learning rate and discount.
+        target: bootstrap, one of TARGETS; a_star: (B,) actions for "combined".
+        runs: (B,) which runs of q the transitions belong to (default: all E, in order).
+    """
+    if runs is None:
+        runs = np.arange(q.shape[0])
+    if len(runs) == 1:  # one run: basic indexing on views is several times cheaper
+        a = None if a_star is None else int(a_star[0])
+        td_update_run(q[int(runs[0])], int(s_tm1[0]), int(a_tm1[0]), int(s_t[0]),
+                      int(goal_t[0]), alpha, gamma, target, a)
+        return
+    rows = np.arange(len(runs))
+    y = bootstrap(q[runs, s_t], target, a_star)  # (B, K)
+    y *= gamma
+    y[rows, goal_t] = 1.0  # the Id that reached its goal: cumulant 1, discount 0
+    q_tm1 = q[runs, s_tm1, a_tm1]  # (B, K)
+    y -= q_tm1
+    y *= alpha
+    q_tm1 += y
+    q[runs, s_tm1, a_tm1] = q_tm1
+
+
+def td_update_run(q: np.ndarray, s_tm1: int, a_tm1: int, s_t: int, goal_t: int,
+                  alpha: float, gamma: float, target: str = "max",
+                  a_star: int | None = None) -> None:
+    """`td_update` for one run: q is (S, A, K), the transition is four ints."""
+    q_t = q[s_t]  # (A, K), a view
+    if target == "max":
+        y = q_t.max(axis=0)
+    elif target == "mean":
+        y = q_t.mean(axis=0)
+    elif target == "combined":
+        if a_star is None:
+            raise ValueError("target 'combined' needs the combined agent's action a_star")
+        y = q_t[a_star].copy()
+    else:
+        raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
+    y *= gamma
+    y[goal_t] = 1.0
+    q_tm1 = q[s_tm1, a_tm1]  # (K,), a view: updated in place
+    y -= q_tm1
+    y *= alpha
+    q_tm1 += y

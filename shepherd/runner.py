@@ -1,0 +1,53 @@
+"""Run one batch: E seeds of one agent on E continuous WaterWorld boards, in lockstep; no I/O."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shepherd.agent import Agent
+from shepherd.env.waterworld import WaterWorldVectorEnv
+
+
+@dataclass
+class Trace:
+    """Per-step records of a batch, each (T, E): reward float32, green and red int8 catches,
+    reset bool (the board was re-dealt on that step)."""
+
+    reward: np.ndarray
+    green: np.ndarray
+    red: np.ndarray
+    reset: np.ndarray
+
+
+def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progress=None) -> Trace:
+    """Play `steps` steps of continuous play, the agent acting and learning on every step.
+
+    Args:
+        agent: any `Agent` with `agent.num_runs == env.num_envs`.
+        env: a continuous `WaterWorldVectorEnv`; board b is dealt with seeds[b].
+        seeds: E ints, the game seeds.
+        steps: T.
+        progress: optional callable(steps_done) called now and then.
+
+    A transition on which the board was re-dealt is not learned from: the player's jump
+    back to the centre is not a consequence of its action.
+    """
+    if not env.boards.continuous:
+        raise ValueError("run_batch needs a continuous env (the board is re-dealt by itself)")
+    e = env.num_envs
+    trace = Trace(np.zeros((steps, e), np.float32), np.zeros((steps, e), np.int8),
+                  np.zeros((steps, e), np.int8), np.zeros((steps, e), bool))
+    obs, _ = env.reset(seed=list(seeds))
+    for t in range(steps):
+        actions = agent.act(obs)
+        next_obs, reward, _, _, info = env.step(actions)
+        redealt = info["redealt"]
+        agent.learn(obs, actions, reward, next_obs, ~redealt)
+        trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
+            reward, info["green"], info["red"], redealt)
+        obs = next_obs
+        if progress is not None and (t + 1) % 1000 == 0:
+            progress(t + 1)
+    return trace

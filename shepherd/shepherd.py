@@ -1,0 +1,293 @@
+"""Shepherds: N x N Ids acting on a Q-field, and Multi-Shepherds combining resolutions."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from shepherd.agent import (DRAWS_PER_STEP, Agent, RunDraws, check_number, check_probability,
+                            check_runs, choose, run_generators)
+from shepherd.env.rules import NUM_ACTIONS, Rules
+from shepherd.grid import Grid, GridStack
+from shepherd.ids import check_target, init_q, td_update
+
+COMBINATION_MODES = ("weighted", "lexicographic")
+_POINT_COLUMNS: dict[int, np.ndarray] = {}  # observation width -> columns of the x, y pairs
+
+
+class Placement:
+    """Where the player and the creeps of one batch of observations fall, per grid.
+
+    Made once per observation and shared by every Shepherd that looks at it: the
+    observation of step t serves acting at t, learning at t (as s') and at t + 1 (as s).
+    """
+
+    def __init__(self, obs: np.ndarray):
+        self.obs = obs
+        width = obs.shape[1]
+        if width not in _POINT_COLUMNS:  # x, y of the player, then of each creep
+            creeps = np.arange(4, width, 3)
+            _POINT_COLUMNS[width] = np.concatenate([[0, 1], np.stack([creeps + 1, creeps + 2],
+                                                                     axis=1).ravel()])
+        self.points = obs.take(_POINT_COLUMNS[width], axis=1).reshape(len(obs), -1, 2)
+        self.good = obs[:, 4::3] > 0.5  # (E, C)
+        self._cells: dict[int, np.ndarray] = {}
+        self._weights: dict[tuple, np.ndarray] = {}
+
+    def cells(self, grid: Grid) -> np.ndarray:
+        """(E, 1 + C) cells on `grid`: column 0 the player's (the state), then the creeps'."""
+        key = id(grid)
+        if key not in self._cells:
+            self._cells[key] = grid.cells(self.points)
+        return self._cells[key]
+
+    def prepare(self, stack: GridStack) -> None:
+        """Place the points on every grid of `stack` in a single pass."""
+        if id(stack.grids[-1]) not in self._cells:
+            for grid, cells in zip(stack.grids, stack.cells(self.points)):
+                self._cells[id(grid)] = cells
+
+    def weights(self, green: float, red: float) -> np.ndarray:
+        """(E, C) each creep's weight, `green` or `red` by its colour."""
+        key = (green, red)
+        if key not in self._weights:
+            self._weights[key] = np.where(self.good, green, red)
+        return self._weights[key]
+
+
+class _PlacementCache:
+    """The Placements of the last two observations seen, matched by identity."""
+
+    def __init__(self, stack: GridStack | None = None):
+        self.stack = stack
+        self._recent: list[Placement] = []
+
+    def __call__(self, obs: np.ndarray) -> Placement:
+        for placement in self._recent:
+            if placement.obs is obs:
+                return placement
+        placement = Placement(obs)
+        if self.stack is not None:
+            placement.prepare(self.stack)
+        self._recent = [placement] + self._recent[:1]
+        return placement
+
+
+class Shepherd(Agent):
+    """N x N Ids over the player's reachable box, one per cell, acting on their Q-field.
+
+    The state is the player's cell on an N x N grid over [0, W - 2r]^2, the range its
+    position can take, so every cell (every Id's goal) is reachable. Creeps are placed on
+    the same grid by their centres (a creep is caught when the player's position comes
+    within about 2r of its centre; centres past the box fall in the edge cells). Each
+    creep adds `green_weight` or `red_weight` to the weight W of the Id of its cell, times
+    that Id's `attention` (None: all 1; assign a (K,) array to change which Ids are
+    listened to, at any step). The Q-field is Q(s, .) = sum_k W_k Q_k(s, .), and the action
+    is its argmax (uniform tie-break) with epsilon-greedy exploration. Every Id learns from
+    every transition, off-policy (see `shepherd.ids`).
+
+    Args:
+        resolution: N >= 1; the paper uses 3 to 90.
+        rules: the game's constants (`shepherd.env.Rules`).
+        num_runs: E independent runs stepped together.
+        rng: the runs' generators (see `shepherd.agent.run_generators`).
+        alpha, gamma: learning rate and discount (0.2, 0.9: the plain reading of the
+            paper, `calibration.md`).
+        epsilon: exploration rate (0.05).
+        target: bootstrap, "max" (the paper's Q-learning), "mean" or "combined".
+        q_init: initial Q-value (0: no prior knowledge, as in the paper).
+        green_weight, red_weight: attention weight per green / red creep (+1 pulls, -1
+            pushes).
+        dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
+    """
+
+    def __init__(self, resolution: int, rules: Rules, num_runs: int = 1, rng=None,
+                 alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
+                 target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
+                 red_weight: float = -1.0, dtype="float32"):
+        if isinstance(resolution, bool) or not isinstance(resolution, numbers.Integral) \
+                or resolution < 1:
+            raise ValueError(f"resolution must be an integer >= 1, got {resolution!r}")
+        self.resolution = int(resolution)
+        self.rules = rules
+        self.num_runs = check_runs(num_runs)
+        self.alpha = check_probability("alpha", alpha)
+        self.gamma = check_probability("gamma", gamma)
+        self.epsilon = check_probability("epsilon", epsilon)
+        self.target = check_target(target)
+        self.green_weight = check_number("green_weight", green_weight)
+        self.red_weight = check_number("red_weight", red_weight)
+        self.grid = Grid(self.resolution, [0.0, 0.0], rules.player_max)
+        k = self.grid.num_cells
+        self.q = init_q(self.num_runs, k, NUM_ACTIONS, k, check_number("q_init", q_init),
+                        np.dtype(dtype))
+        self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
+        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self._runs = np.arange(self.num_runs)
+        self._place = _PlacementCache()
+
+    @property
+    def num_ids(self) -> int:
+        return self.grid.num_cells
+
+    def states(self, obs: np.ndarray) -> np.ndarray:
+        """(E, obs) -> (E,) the player's cell."""
+        return self._place(obs).cells(self.grid)[:, 0]
+
+    def field_terms(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
+        """The creeps' weights w (E, C) and their Ids' Q-values at the state (E, C, A):
+        W_k is the sum of w over the creeps in cell k, and the field is sum_c w_c Q_c."""
+        cells = placement.cells(self.grid)
+        ids = cells[:, 1:]
+        w = placement.weights(self.green_weight, self.red_weight)
+        if self.attention is not None:
+            w = w * self.attention[ids]
+        if self.num_runs == 1:  # basic indexing first: one small gather instead of four
+            return w, self.q[0, cells[0, 0]][:, ids[0]].T[None]
+        return w, self.q[self._runs[:, None], cells[:, :1], :, ids]
+
+    def field(self, obs: np.ndarray) -> np.ndarray:
+        """(E, obs) -> (E, A) the Q-field sum_k W_k Q_k(s, .) at each run's state."""
+        w, q_s = self.field_terms(self._place(obs))
+        return np.matmul(w[:, None, :], q_s)[:, 0]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return choose(self.field(obs), self.epsilon, self.draws.next())
+
+    def learn(self, obs, actions, rewards, next_obs, valid=None, a_star=None) -> None:
+        """Update all Ids from (s, a, s'); the game's reward is not used (each Id has its
+        own cumulant). `a_star`: the combined agent's greedy action at s' (target
+        "combined"; default: this Shepherd's own, ties to the lowest action)."""
+        s, s_next = self.states(obs), self.states(next_obs)
+        if self.target == "combined" and a_star is None:
+            a_star = self.field(next_obs).argmax(axis=1)
+        runs = self._runs
+        if valid is not None and not np.all(valid):
+            runs = np.flatnonzero(valid)
+            s, s_next, actions = s[runs], s_next[runs], np.asarray(actions)[runs]
+            a_star = None if a_star is None else a_star[runs]
+        td_update(self.q, s, actions, s_next, s_next, self.alpha, self.gamma, self.target,
+                  a_star, runs)
+
+
+class MultiShepherd(Agent):
+    """Several Shepherds, each at its own resolution, combined by priority.
+
+    Every Shepherd learns from every transition. Combination modes:
+        "weighted": Q(s, .) = sum_r p_r field_r(s, .), then its argmax (the paper's
+            prioritized sum);
+        "lexicographic": the highest-priority Shepherd decides; among its actions within
+            `tolerance` of its best, the next one decides, and so on; a tie that is left is
+            broken at random.
+    Shepherds can be added or removed at any step (`add`, `remove`) without touching what
+    the others learned: the paper's dynamic composition.
+
+    Args:
+        shepherds: the component Shepherds (same number of runs).
+        priorities: one number per Shepherd (default: all 1).
+        mode: one of COMBINATION_MODES.
+        tolerance: near-tie width for "lexicographic", in field units.
+        epsilon: exploration of the combined policy.
+        rng: the runs' generators for the combined policy's draws.
+    """
+
+    def __init__(self, shepherds: list[Shepherd], priorities=None, mode: str = "weighted",
+                 tolerance: float = 1e-6, epsilon: float = 0.05, rng=None):
+        if not shepherds:
+            raise ValueError("a MultiShepherd needs at least one Shepherd")
+        if mode not in COMBINATION_MODES:
+            raise ValueError(f"mode must be one of {COMBINATION_MODES}, got {mode!r}")
+        priorities = [1.0] * len(shepherds) if priorities is None else list(priorities)
+        if len(priorities) != len(shepherds):
+            raise ValueError(f"priorities must give one number per Shepherd: got "
+                             f"{len(priorities)} for {len(shepherds)} Shepherds")
+        self.mode = mode
+        self.tolerance = check_number("tolerance", tolerance)
+        self.epsilon = check_probability("epsilon", epsilon)
+        self.num_runs = shepherds[0].num_runs
+        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self.shepherds: list[Shepherd] = []
+        self.priorities: list[float] = []
+        for shepherd, priority in zip(shepherds, priorities):
+            self.add(shepherd, priority)
+
+    @classmethod
+    def of(cls, resolutions, rules: Rules, num_runs: int = 1, rng=None, priorities=None,
+           mode: str = "weighted", tolerance: float = 1e-6, epsilon: float = 0.05,
+           **shepherd_args) -> "MultiShepherd":
+        """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
+        The Shepherds' own draws are unused inside; the combined policy uses `rng`."""
+        shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, **shepherd_args)
+                     for n in resolutions]
+        return cls(shepherds, priorities, mode, tolerance, epsilon, rng)
+
+    @property
+    def num_ids(self) -> int:
+        return sum(s.num_ids for s in self.shepherds)
+
+    def add(self, shepherd: Shepherd, priority: float = 1.0) -> None:
+        """Attach a Shepherd from now on; it learns from the next transition."""
+        if shepherd.num_runs != self.num_runs:
+            raise ValueError(f"the Shepherd has {shepherd.num_runs} runs, this "
+                             f"MultiShepherd {self.num_runs}")
+        priority = check_number("priority", priority)
+        self.shepherds.append(shepherd)
+        self.priorities.append(priority)
+        self._restack()
+
+    def remove(self, index: int) -> Shepherd:
+        """Detach Shepherd `index` and return it with what it learned."""
+        if len(self.shepherds) == 1:
+            raise ValueError("cannot remove the last Shepherd")
+        self.priorities.pop(index)
+        shepherd = self.shepherds.pop(index)
+        shepherd._place = _PlacementCache()
+        self._restack()
+        return shepherd
+
+    def _restack(self) -> None:
+        """One Placement per observation serves every Shepherd, placed on all grids at once."""
+        grids = [s.grid for s in self.shepherds]
+        same_box = all(grids[0].same_box(g) for g in grids[1:])
+        self._place = _PlacementCache(GridStack(grids) if same_box else None)
+        for shepherd in self.shepherds:
+            shepherd._place = self._place
+
+    def fields(self, obs: np.ndarray) -> np.ndarray:
+        """(E, obs) -> (E, R, A) every Shepherd's Q-field."""
+        placement = self._place(obs)
+        terms = [s.field_terms(placement) for s in self.shepherds]
+        w = np.stack([t[0] for t in terms], axis=1)  # (E, R, C)
+        q_s = np.stack([t[1] for t in terms], axis=1)  # (E, R, C, A)
+        return np.matmul(w[:, :, None, :], q_s)[:, :, 0]
+
+    def combined(self, obs: np.ndarray) -> np.ndarray:
+        """(E, obs) -> (E, A) the prioritized sum of the fields (mode "weighted")."""
+        placement = self._place(obs)
+        terms = [s.field_terms(placement) for s in self.shepherds]
+        # one product for all: the Shepherds' creeps side by side, weights x priority
+        w = np.concatenate([p * t[0] for p, t in zip(self.priorities, terms)], axis=1)
+        q_s = np.concatenate([t[1] for t in terms], axis=1)  # (E, R*C, A)
+        return np.matmul(w[:, None, :], q_s)[:, 0]
+
+    def _choose(self, obs: np.ndarray, u: np.ndarray, epsilon: float) -> np.ndarray:
+        if self.mode == "weighted":
+            return choose(self.combined(obs), epsilon, u)
+        fields = self.fields(obs)
+        candidates = np.ones(fields[:, 0].shape, bool)
+        for r in np.argsort(-np.asarray(self.priorities), kind="stable"):
+            f = np.where(candidates, fields[:, r], -np.inf)
+            candidates &= f >= f.max(axis=1, keepdims=True) - self.tolerance
+        return choose(np.zeros(candidates.shape), epsilon, u, candidates)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return self._choose(obs, self.draws.next(), self.epsilon)
+
+    def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
+        a_star = None
+        if any(s.target == "combined" for s in self.shepherds):
+            # the greedy combined action at s', ties to the lowest (no draw is taken)
+            a_star = self._choose(next_obs, np.ones((self.num_runs, DRAWS_PER_STEP)), 0.0)
+        for shepherd in self.shepherds:
+            shepherd.learn(obs, actions, rewards, next_obs, valid, a_star)

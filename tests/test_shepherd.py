@@ -1,0 +1,162 @@
+"""Shepherds and Multi-Shepherds: the Q-field, acting, learning, composition, bad input."""
+
+import numpy as np
+import pytest
+
+from shepherd.env import Rules, WaterWorldVectorEnv
+from shepherd.ids import td_update_run
+from shepherd.shepherd import MultiShepherd, Shepherd
+
+RULES = Rules(num_creeps=3)  # box [0, 44]^2
+
+
+def obs_of(player, creeps):
+    """One observation row from a player (x, y) and creeps [(is_good, x, y), ...]."""
+    return np.array([[player[0], player[1], 0.0, 0.0] + [v for c in creeps for v in c]], float)
+
+
+def test_field_is_the_weighted_sum_of_attended_ids():
+    sh = Shepherd(2, RULES, rng=0, dtype="float64")  # 2 x 2 cells of 22 px
+    sh.q[:] = np.random.default_rng(0).normal(size=sh.q.shape)
+    obs = obs_of((5, 5), [(1, 30, 5), (0, 30, 5), (1, 40, 40)])
+    s = 0  # (5, 5) is cell (0, 0)
+    # creeps: green in cell (1, 0) = 2, red in cell 2 too, green in cell (1, 1) = 3
+    want = 1.0 * sh.q[0, s, :, 2] - 1.0 * sh.q[0, s, :, 2] + 1.0 * sh.q[0, s, :, 3]
+    np.testing.assert_allclose(sh.field(obs)[0], want)
+    sh.attention = np.array([1.0, 1.0, 0.0, 2.0])  # stop listening to Id 2, double Id 3
+    np.testing.assert_allclose(sh.field(obs)[0], 2.0 * sh.q[0, s, :, 3])
+
+
+def test_act_takes_the_argmax_and_breaks_ties_uniformly():
+    sh = Shepherd(2, RULES, rng=0, epsilon=0.0, dtype="float64")
+    obs = obs_of((5, 5), [(1, 40, 40)] * 3)
+    sh.q[0, 0, :, 3] = [0.1, 0.5, 0.2, 0.0, 0.5]  # actions 1 and 4 tie
+    picks = np.array([sh.act(obs.copy())[0] for _ in range(2000)])
+    assert set(picks) == {1, 4}
+    assert 0.45 < (picks == 1).mean() < 0.55
+
+
+def test_epsilon_explores_at_its_rate():
+    sh = Shepherd(2, RULES, rng=1, epsilon=0.3)
+    obs = obs_of((5, 5), [(1, 40, 40)] * 3)
+    sh.q[0, 0, :, 3] = [1.0, 0, 0, 0, 0]
+    picks = np.array([sh.act(obs.copy())[0] for _ in range(4000)])
+    assert (picks != 0).mean() == pytest.approx(0.3 * 4 / 5, abs=0.03)
+
+
+def test_learn_updates_every_id_from_the_transition():
+    sh = Shepherd(2, RULES, rng=0, alpha=0.5, gamma=0.9, dtype="float64")
+    sh.q[:] = np.random.default_rng(2).normal(size=sh.q.shape)
+    want = sh.q[0].copy()
+    obs, next_obs = obs_of((5, 5), [(1, 9, 9)] * 3), obs_of((30, 5), [(1, 9, 9)] * 3)
+    sh.learn(obs, np.array([2]), np.zeros(1), next_obs)
+    td_update_run(want, 0, 2, 2, 2, 0.5, 0.9)  # s = cell 0, s' = cell (1, 0) = 2
+    np.testing.assert_allclose(sh.q[0], want)
+    sh.learn(obs, np.array([2]), np.zeros(1), next_obs, valid=np.array([False]))
+    np.testing.assert_allclose(sh.q[0], want)  # a masked transition teaches nothing
+
+
+def test_multishepherd_of_3_7_23_has_587_ids_and_sums_by_priority():
+    multi = MultiShepherd.of([3, 7, 23], RULES, rng=0, priorities=[0.25, 0.5, 1.0])
+    assert multi.num_ids == 587
+    for sh in multi.shepherds:
+        sh.q[:] = np.random.default_rng(sh.resolution).normal(size=sh.q.shape)
+    obs = obs_of((10, 30), [(1, 20, 20), (0, 35, 2), (1, 3, 44)])
+    want = sum(p * sh.field(obs) for p, sh in zip(multi.priorities, multi.shepherds))
+    np.testing.assert_allclose(multi.combined(obs), want, rtol=1e-6)
+    np.testing.assert_allclose(multi.fields(obs)[:, 2], multi.shepherds[2].field(obs), rtol=1e-6)
+
+
+def test_lexicographic_lets_the_first_decide_and_the_next_break_near_ties():
+    multi = MultiShepherd.of([2, 2], RULES, rng=0, priorities=[2.0, 1.0], mode="lexicographic",
+                             tolerance=0.1, epsilon=0.0, dtype="float64")
+    obs = obs_of((5, 5), [(1, 40, 40)] * 3)
+    high, low = multi.shepherds
+    high.q[0, 0, :, 3] = [0.50, 0.48, 0.10, 0.0, 0.0]  # x 3 creeps: 0 and 1 within 0.1
+    low.q[0, 0, :, 3] = [0.0, 1.0, 5.0, 0.0, 0.0]  # prefers 2, but 2 is out; 1 wins
+    assert multi.act(obs)[0] == 1
+    multi.tolerance = 0.0
+    assert multi.act(obs.copy())[0] == 0
+
+
+def drive(agent, steps, seeds, start_step=0, hook=None):
+    env = WaterWorldVectorEnv(len(seeds), num_creeps=8, continuous=True)
+    obs, _ = env.reset(seed=list(seeds))
+    actions_seen = []
+    for t in range(steps):
+        if hook:
+            hook(start_step + t)
+        a = agent.act(obs)
+        next_obs, r, _, _, info = env.step(a)
+        agent.learn(obs, a, r, next_obs, ~info["redealt"])
+        obs = next_obs
+        actions_seen.append(a)
+    return np.array(actions_seen)
+
+
+def test_a_shepherd_added_at_step_t_learns_from_t_on_and_the_others_keep_theirs():
+    rules = Rules(num_creeps=8)
+    multi = MultiShepherd.of([3], rules, rng=0)
+    drive(multi, 300, [5])
+    before = multi.shepherds[0].q.copy()
+    newcomer = Shepherd(7, rules, rng=1)
+    multi.add(newcomer, priority=0.5)
+    np.testing.assert_array_equal(multi.shepherds[0].q, before)  # the add touched nothing
+    assert not newcomer.q.any()
+    drive(multi, 50, [6])
+    assert newcomer.q.any()  # it learns from the first transition after joining
+    assert multi.num_ids == 9 + 49
+    removed = multi.remove(1)
+    assert removed is newcomer and multi.num_ids == 9
+    kept = removed.q.copy()
+    drive(multi, 20, [7])
+    np.testing.assert_array_equal(removed.q, kept)
+
+
+def test_changing_attention_mid_run_changes_the_field_not_the_learning():
+    rules = Rules(num_creeps=8)
+    a, b = (Shepherd(5, rules, rng=3, epsilon=0.0) for _ in range(2))
+    def mute(step):
+        if step == 100:
+            b.attention = np.zeros(25, np.float32)  # b stops listening: field 0, ties
+    acts_a = drive(a, 200, [9])
+    acts_b = drive(b, 200, [9], hook=mute)
+    np.testing.assert_array_equal(acts_a[:100], acts_b[:100])
+    assert not np.array_equal(acts_a[100:], acts_b[100:])
+
+
+@pytest.mark.parametrize("make", [
+    lambda rngs, e: Shepherd(7, Rules(num_creeps=8), e, rngs),
+    lambda rngs, e: MultiShepherd.of([3, 7], Rules(num_creeps=8), e, rngs),
+])
+def test_a_run_does_not_depend_on_its_batch(make):
+    seeds = [11, 12, 13]
+    batched = make([np.random.default_rng(s) for s in seeds], 3)
+    together = drive(batched, 400, seeds)
+    for b, seed in enumerate(seeds):
+        alone = make([np.random.default_rng(seed)], 1)
+        np.testing.assert_array_equal(drive(alone, 400, [seed])[:, 0], together[:, b])
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(resolution=0), "resolution must be an integer >= 1"),
+    (dict(resolution=2.5), "resolution must be an integer >= 1"),
+    (dict(target="soft"), "target must be one of"),
+    (dict(green_weight="big"), "green_weight must be a number"),
+    (dict(red_weight=None), "red_weight must be a number"),
+    (dict(alpha=1.5), r"alpha must be in \[0, 1\]"),
+])
+def test_bad_shepherd_arguments(kwargs, match):
+    args = dict(resolution=3, rules=RULES)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        Shepherd(**args)
+
+
+def test_bad_multishepherd_arguments():
+    with pytest.raises(ValueError, match="priorities must give one number per Shepherd"):
+        MultiShepherd.of([3, 7], RULES, priorities=[1.0])
+    with pytest.raises(ValueError, match=r"mode must be one of \('weighted', 'lexicographic'\)"):
+        MultiShepherd.of([3], RULES, mode="vote")
+    with pytest.raises(ValueError, match="priority must be a number"):
+        MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
