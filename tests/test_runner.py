@@ -11,17 +11,18 @@ from shepherd.shepherd import MultiShepherd, Shepherd
 
 def test_same_seed_same_trace_and_learning_beats_chance():
     rules = Rules(num_creeps=8)
+    seeds = list(range(8))
     traces = []
     for _ in range(2):
-        env = WaterWorldVectorEnv(2, num_creeps=8, continuous=True)
-        agent = Shepherd(7, rules, 2, rng=[np.random.default_rng(s) for s in (0, 1)])
-        traces.append(run_batch(agent, env, [0, 1], 6000))
+        env = WaterWorldVectorEnv(8, num_creeps=8, continuous=True)
+        agent = Shepherd(7, rules, 8, rng=[np.random.default_rng(s) for s in seeds])
+        traces.append(run_batch(agent, env, seeds, 8000))
     np.testing.assert_array_equal(traces[0].reward, traces[1].reward)
-    chance = run_batch(RandomAgent(2, rng=0), WaterWorldVectorEnv(2, num_creeps=8, continuous=True),
-                       [0, 1], 6000)
-    learned = int(traces[0].green.sum()) - int(traces[0].red.sum())
-    # random nets about 0 (+-20 here); a Shepherd N7 already nets about +50 by 6,000 steps
-    assert learned > int(chance.green.sum()) - int(chance.red.sum()) + 25
+    chance = run_batch(RandomAgent(8, rng=0), WaterWorldVectorEnv(8, num_creeps=8, continuous=True),
+                       seeds, 8000)
+    net = lambda trace: int(trace.green.sum()) - int(trace.red.sum())  # noqa: E731
+    # random nets 0 +- 60 over these 64,000 run-steps; a Shepherd N7 about +250
+    assert net(traces[0]) > net(chance) + 120
 
 
 def test_runner_refuses_a_terminating_env():
