@@ -16,12 +16,12 @@ def test_same_seed_same_trace_and_learning_beats_chance():
     for _ in range(2):
         env = WaterWorldVectorEnv(8, num_creeps=8, continuous=True)
         agent = Shepherd(7, rules, 8, rng=[np.random.default_rng(s) for s in seeds])
-        traces.append(run_batch(agent, env, seeds, 8000))
+        traces.append(run_batch(agent, env, seeds, 12000))
     np.testing.assert_array_equal(traces[0].reward, traces[1].reward)
     chance = run_batch(RandomAgent(8, rng=0), WaterWorldVectorEnv(8, num_creeps=8, continuous=True),
-                       seeds, 8000)
+                       seeds, 12000)
     net = lambda trace: int(trace.green.sum()) - int(trace.red.sum())  # noqa: E731
-    # random nets 0 +- 60 over these 64,000 run-steps; a Shepherd N7 about +250
+    # over these 96,000 run-steps random nets 73 (sd about 50), a Shepherd N7 268
     assert net(traces[0]) > net(chance) + 120
 
 
