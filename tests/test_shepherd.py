@@ -160,3 +160,28 @@ def test_bad_multishepherd_arguments():
         MultiShepherd.of([3], RULES, mode="vote")
     with pytest.raises(ValueError, match="priority must be a number"):
         MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
+
+
+@pytest.mark.parametrize("target", ["max", "mean", "combined"])
+@pytest.mark.parametrize("runs", [1, 4])
+def test_fused_multishepherd_learning_equals_each_shepherd_alone(target, runs):
+    rules = Rules(num_creeps=8)
+    multi = MultiShepherd.of([3, 7, 23], rules, runs, rng=0, target=target,
+                             alpha=0.3, gamma=0.8)
+    alone = [Shepherd(n, rules, runs, rng=0, target=target, alpha=0.3, gamma=0.8)
+             for n in (3, 7, 23)]
+    env = WaterWorldVectorEnv(runs, num_creeps=8, continuous=True)
+    obs, _ = env.reset(seed=list(range(runs)))
+    for t in range(300):
+        a = multi.act(obs)
+        next_obs, r, _, _, info = env.step(a)
+        valid = np.ones(runs, bool) if runs == 1 else np.arange(runs) != t % runs
+        a_star = (multi._choose(next_obs, np.ones((runs, 7)), 0.0)
+                  if target == "combined" else None)
+        multi.learn(obs, a, r, next_obs, valid)
+        for sh in alone:
+            sh.learn(obs, a, r, next_obs, valid, a_star)
+        obs = next_obs
+    for fused, single in zip(multi.shepherds, alone):
+        np.testing.assert_array_equal(fused.q, single.q)
+        assert fused.q.any()
