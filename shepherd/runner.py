@@ -26,7 +26,8 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
 
     Args:
         agent: any `Agent` with `agent.num_runs == env.num_envs`.
-        env: a continuous `WaterWorldVectorEnv`; board b is dealt with seeds[b].
+        env: a continuous `WaterWorldVectorEnv` (or anything with its reset/step and
+            `continuous`, like `PLEVectorEnv`); board b is dealt with seeds[b].
         seeds: E ints, the game seeds.
         steps: T.
         progress: optional callable(steps_done) called now and then.
@@ -34,7 +35,7 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
     A transition on which the board was re-dealt is not learned from: the player's jump
     back to the centre is not a consequence of its action.
     """
-    if not env.boards.continuous:
+    if not getattr(env, "continuous", False):
         raise ValueError("run_batch needs a continuous env (the board is re-dealt by itself)")
     e = env.num_envs
     trace = Trace(np.zeros((steps, e), np.float32), np.zeros((steps, e), np.int8),

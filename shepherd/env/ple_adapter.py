@@ -117,3 +117,28 @@ class PLEWaterWorld(gymnasium.Env):
         if self.render_mode != "rgb_array":
             return None
         return np.transpose(self._ple.getScreenRGB(), (1, 0, 2)).copy()
+
+
+class PLEVectorEnv:
+    """E real PLE games behind `WaterWorldVectorEnv`'s step and reset, stepped one by one
+    (PLE has no batched mode); used by the harness for `env=ple`."""
+
+    def __init__(self, num_envs: int, continuous: bool = True, **kwargs):
+        self.num_envs = num_envs
+        self.continuous = continuous
+        self.envs = [PLEWaterWorld(continuous=continuous, **kwargs) for _ in range(num_envs)]
+
+    def reset(self, *, seed=None, options=None):
+        seeds = [None] * self.num_envs if seed is None else list(seed)
+        results = [env.reset(seed=s) for env, s in zip(self.envs, seeds)]
+        return np.stack([obs for obs, _ in results]), _stack_info([i for _, i in results])
+
+    def step(self, actions):
+        results = [env.step(int(a)) for env, a in zip(self.envs, actions)]
+        obs, reward, terminated, truncated, infos = zip(*results)
+        return (np.stack(obs), np.array(reward), np.array(terminated), np.array(truncated),
+                _stack_info(infos))
+
+
+def _stack_info(infos) -> dict:
+    return {key: np.stack([np.asarray(info[key]) for info in infos]) for key in infos[0]}

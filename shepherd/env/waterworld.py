@@ -184,6 +184,10 @@ class WaterWorldVectorEnv(VectorEnv):
         self._dealt = False
         self._pending = np.zeros(self.num_envs, bool)  # finished last step: deal on this one
 
+    @property
+    def continuous(self) -> bool:
+        return self.boards.continuous
+
     def reset(self, *, seed=None, options: dict | None = None):
         super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
         e = self.num_envs

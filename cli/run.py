@@ -1,0 +1,64 @@
+"""`shepherd-run`: run an experiment (Hydra app; any key can be overridden or swept with -m)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from shepherd.config import ConfigError, check, register
+from shepherd.store import StoreError
+from shepherd.sweep import run_sweep
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+register()
+
+
+def _out(cfg: dict) -> Path:
+    if cfg["out"]:
+        return Path(cfg["out"])
+    hydra_cfg = HydraConfig.get()
+    if hydra_cfg.mode.name == "MULTIRUN":  # one experiment per job, each in its own folder
+        return Path(hydra_cfg.runtime.output_dir)
+    return Path("outputs") / cfg["experiment"]["name"]
+
+
+@hydra.main(version_base="1.3", config_path=str(CONF), config_name="config")
+def app(cfg: DictConfig) -> None:
+    data = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        check(data)
+        out = _out(data)
+        outcome = run_sweep(data, out)
+        if data["report"] and not outcome.failed:
+            try:
+                from shepherd.report import write_report
+            except ImportError:
+                print("shepherd-run: report=true needs shepherd.report (not available yet)",
+                      file=sys.stderr)
+            else:
+                write_report(out)
+    except (ConfigError, StoreError) as err:
+        print(f"shepherd-run: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    done = len(outcome.finished)
+    print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
+          f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
+    if outcome.interrupted:
+        print("interrupted: finished runs are kept; rerun the same command to resume",
+              file=sys.stderr)
+        sys.exit(130)
+    if outcome.failed:
+        sys.exit(1)
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,9 @@
+# the real PyGame Learning Environment through shepherd.env.ple_adapter (needs `ple`)
+name: ple
+width: 48
+height: 48
+num_creeps: 8
+fps: 30
+collision: round
+tick_reward: 0.0
+win_reward: 5.0

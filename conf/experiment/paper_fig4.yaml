@@ -1,0 +1,11 @@
+# @package _global_
+# The paper's Fig. 4: N3, N7, N23 and Multi(3, 7, 23), 100 seeds, 50,000 steps, 8 creeps.
+experiment:
+  name: paper_fig4
+  compositions:
+    - {kind: shepherd, resolutions: [3]}
+    - {kind: shepherd, resolutions: [7]}
+    - {kind: shepherd, resolutions: [23]}
+    - {kind: multi, resolutions: [3, 7, 23]}
+seeds: 100
+steps: 50000

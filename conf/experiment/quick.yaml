@@ -1,0 +1,11 @@
+# @package _global_
+# The default: a small sweep that finishes in about a minute on two cores.
+experiment:
+  name: quick
+  compositions:
+    - {kind: shepherd, resolutions: [7]}
+    - {kind: multi, resolutions: [3, 7, 23]}
+    - {kind: random}
+    - {kind: greedy}
+seeds: 4
+steps: 20000

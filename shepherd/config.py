@@ -1,0 +1,244 @@
+"""Config schemas (Hydra structured configs), their checks, and the factories they feed."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import numpy as np
+
+AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic")
+ENV_NAMES = ("waterworld", "ple")
+BACKENDS = ("local", "ray")
+
+
+class ConfigError(ValueError):
+    """A user's config value is wrong; the message names it and what is allowed."""
+
+
+@dataclass
+class EnvConfig:
+    """The game: `shepherd.env.WaterWorld`'s arguments; name "ple" runs the real PLE."""
+
+    name: str = "waterworld"
+    width: int = 48
+    height: int = 48
+    num_creeps: int = 8
+    fps: int = 30
+    collision: str = "round"
+    tick_reward: float = 0.0
+    win_reward: float = 5.0
+
+
+@dataclass
+class AgentConfig:
+    """One composition's agent. `kind` picks the class; the other keys are its arguments
+    (keys a kind does not use are ignored). `name` labels results (default: derived,
+    e.g. N7 or multi_3_7_23)."""
+
+    kind: str = "shepherd"
+    name: Optional[str] = None
+    resolutions: list[int] = field(default_factory=lambda: [7])
+    priorities: Optional[list[float]] = None
+    mode: str = "weighted"
+    tolerance: float = 1e-6
+    alpha: float = 0.2
+    gamma: float = 0.9
+    epsilon: float = 0.05
+    target: str = "max"
+    q_init: float = 0.0
+    green_weight: float = 1.0
+    red_weight: float = -1.0
+    offset_resolution: int = 5
+    gain: float = 5.0
+
+
+@dataclass
+class ExperimentConfig:
+    """A list of compositions (partial agent configs over `agent`); none means `agent`."""
+
+    name: str = "quick"
+    compositions: list[dict[str, Any]] = field(default_factory=list)
+
+
+@dataclass
+class RayConfig:
+    address: Optional[str] = None  # "auto" joins a running cluster; None starts a local one
+
+
+@dataclass
+class Config:
+    """`shepherd-run`'s whole config: seeds=K runs seeds 0..K-1 of every composition."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    seeds: int = 4
+    steps: int = 5000
+    workers: Optional[int] = None  # default: the machine's cores
+    batch_size: Optional[int] = None  # seeds stepped together; default: spread over workers
+    out: Optional[str] = None  # default: outputs/<experiment name>
+    overwrite: bool = False
+    backend: str = "local"
+    ray: RayConfig = field(default_factory=RayConfig)
+    report: bool = False
+
+
+def register() -> None:
+    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them)."""
+    from hydra.core.config_store import ConfigStore
+
+    store = ConfigStore.instance()
+    store.store(name="schema", node=Config)
+    store.store(group="env", name="schema", node=EnvConfig)
+    store.store(group="agent", name="schema", node=AgentConfig)
+
+
+def _positive(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(f"{name} must be a positive integer, got {value!r}")
+    return value
+
+
+def _one_of(name: str, value, allowed) -> str:
+    if value not in allowed:
+        raise ConfigError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+    return value
+
+
+def check(cfg: dict) -> dict:
+    """Check the values a schema cannot (ranges, choices); return cfg. Raises ConfigError."""
+    _positive("seeds", cfg["seeds"])
+    _positive("steps", cfg["steps"])
+    for key in ("workers", "batch_size"):
+        if cfg[key] is not None:
+            _positive(key, cfg[key])
+    _one_of("backend", cfg["backend"], BACKENDS)
+    _one_of("env.name", cfg["env"]["name"], ENV_NAMES)
+    from shepherd.env.rules import Rules
+
+    try:
+        Rules(**{k: v for k, v in cfg["env"].items() if k != "name"})
+    except ValueError as err:
+        raise ConfigError(f"env.{err}") from None
+    _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
+    for spec in compositions(cfg):
+        check_agent(spec)
+    return cfg
+
+
+def check_agent(spec: dict) -> None:
+    """Check one composition's agent values without building it (N90 is 1.3 GB)."""
+    from shepherd.ids import TARGETS
+    from shepherd.shepherd import COMBINATION_MODES
+
+    where = f"(composition {spec['name']})"
+    _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
+    if not spec["resolutions"]:
+        raise ConfigError(f"agent.resolutions {where} must list at least one resolution")
+    for n in spec["resolutions"]:
+        _positive(f"agent.resolutions {where}", n)
+    _positive(f"agent.offset_resolution {where}", spec["offset_resolution"])
+    for key in ("alpha", "gamma", "epsilon"):
+        if not 0.0 <= spec[key] <= 1.0:
+            raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
+    _one_of(f"agent.target {where}", spec["target"], TARGETS)
+    _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
+    if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
+        raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
+                          f"{spec['resolutions']} (use kind=multi for several)")
+    priorities = spec["priorities"]
+    if spec["kind"] == "multi" and priorities is not None \
+            and len(priorities) != len(spec["resolutions"]):
+        raise ConfigError(f"agent.priorities {where} must give one number per resolution: "
+                          f"{len(priorities)} for {spec['resolutions']}")
+
+
+def composition_name(spec: dict) -> str:
+    if spec.get("name"):
+        return str(spec["name"])
+    if spec["kind"] == "shepherd":
+        return f"N{spec['resolutions'][0]}"
+    if spec["kind"] == "multi":
+        return "multi_" + "_".join(str(n) for n in spec["resolutions"])
+    return spec["kind"]
+
+
+def compositions(cfg: dict) -> list[dict]:
+    """The experiment's agents, each the `agent` config overridden by its composition."""
+    base = dict(cfg["agent"])
+    known = set(base)
+    specs = []
+    for item in cfg["experiment"]["compositions"] or [{}]:
+        unknown = set(item) - known
+        if unknown:
+            raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
+                              f"{cfg['experiment']['name']}; allowed: {sorted(known)}")
+        spec = {**base, **item}
+        spec["name"] = composition_name(spec)
+        specs.append(spec)
+    names = [s["name"] for s in specs]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"composition names must differ, got {names}")
+    return specs
+
+
+def fingerprint(data: dict) -> str:
+    """A short stable hash of a JSON-able dict."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def agent_seed_sequence(seed: int) -> np.random.SeedSequence:
+    """The agent's stream of run `seed` (the game uses the seed itself, as PLE's rng=)."""
+    return np.random.SeedSequence(seed).spawn(1)[0]
+
+
+def make_agent(spec: dict, rules, seeds: list[int]):
+    """The agent of one composition for runs `seeds`, each run with its own generator."""
+    from shepherd.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
+    from shepherd.shepherd import MultiShepherd, Shepherd
+
+    e = len(seeds)
+    rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
+    learner = dict(alpha=spec["alpha"], gamma=spec["gamma"], epsilon=spec["epsilon"],
+                   q_init=spec["q_init"])
+    shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
+                    red_weight=spec["red_weight"])
+    kind = spec["kind"]
+    try:
+        if kind == "shepherd":
+            return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
+        if kind == "multi":
+            shepherd.pop("epsilon")
+            return MultiShepherd.of(spec["resolutions"], rules, e, rngs, spec["priorities"],
+                                    spec["mode"], spec["tolerance"], spec["epsilon"], **shepherd)
+        if kind == "random":
+            return RandomAgent(e, rngs)
+        if kind == "greedy":
+            return GreedyVelocityAgent(rules, e, spec["gain"])
+        if kind == "monolithic":
+            return MonolithicQ(rules, e, spec["resolutions"][0], spec["offset_resolution"],
+                               rng=rngs, **learner)
+    except ValueError as err:
+        raise ConfigError(f"composition {spec['name']}: {err}") from None
+    raise ConfigError(f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {kind!r}")
+
+
+def make_env(env: dict, num_runs: int):
+    """The continuous batched game for one batch (or E real PLE games for name "ple")."""
+    from shepherd.env.rules import Rules
+    from shepherd.env.waterworld import WaterWorldVectorEnv
+
+    args = {k: v for k, v in env.items() if k != "name"}
+    try:
+        Rules(**args)
+    except ValueError as err:
+        raise ConfigError(f"env: {err}") from None
+    if env["name"] == "ple":
+        from shepherd.env.ple_adapter import PLEVectorEnv
+
+        return PLEVectorEnv(num_runs, **args, continuous=True)
+    return WaterWorldVectorEnv(num_runs, **args, continuous=True)

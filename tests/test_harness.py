@@ -1,0 +1,206 @@
+"""The harness: configs compose, runs are deterministic, sweeps resume, bad input is refused."""
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+import cli.run  # noqa: F401  (registers the schemas)
+from shepherd.config import ConfigError, check, compositions
+from shepherd.store import read_results, run_dir
+from shepherd.sweep import run_sweep
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+HAVE_RAY = importlib.util.find_spec("ray") is not None
+
+
+def config(*overrides) -> dict:
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return check(OmegaConf.to_container(cfg, resolve=True))
+
+
+def small(*overrides) -> dict:
+    return config("steps=1200", "seeds=3", *overrides)
+
+
+def quiet(*args, **kwargs):
+    pass
+
+
+def files_of(out: Path) -> dict:
+    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))}
+
+
+@pytest.mark.parametrize("experiment,names,seeds,steps", [
+    ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 20000),
+    ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
+    ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+])
+def test_every_experiment_composes(experiment, names, seeds, steps):
+    cfg = config(f"experiment={experiment}")
+    assert [c["name"] for c in compositions(cfg)] == names
+    assert (cfg["seeds"], cfg["steps"], cfg["env"]["num_creeps"]) == (seeds, steps, 8)
+
+
+@pytest.mark.parametrize("agent", ["shepherd", "multi_3_7_23", "random", "greedy", "monolithic"])
+def test_every_agent_group_composes(agent):
+    cfg = config(f"agent={agent}", "experiment=single")
+    assert len(compositions(cfg)) == 1
+
+
+def test_overrides_reach_every_composition():
+    cfg = config("experiment=paper_fig4", "seeds=10", "agent.alpha=0.3")
+    assert all(c["alpha"] == 0.3 for c in compositions(cfg)) and cfg["seeds"] == 10
+
+
+@pytest.mark.parametrize("override,match", [("seeds=0", "seeds"), ("steps=-5", "steps"),
+                                            ("backend=mpi", "backend"), ("env.name=atari", "env.name"),
+                                            ("agent.kind=sarsa", "agent.kind")])
+def test_bad_values_are_refused_by_name(override, match):
+    with pytest.raises(ConfigError, match=match):
+        config(override)
+
+
+def test_same_seed_same_bytes_whatever_workers_or_batch(tmp_path):
+    outs = []
+    for i, extra in enumerate([("workers=1", "batch_size=3"), ("workers=2", "batch_size=1"),
+                               ("workers=2",)]):
+        out = tmp_path / f"run{i}"
+        outcome = run_sweep(small(*extra), out, echo=quiet)
+        assert not outcome.failed and len(outcome.finished) == 12
+        outs.append(files_of(out))
+    assert outs[0] == outs[1] == outs[2] and len(outs[0]) == 12
+
+
+def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
+    cfg = small("workers=1")
+    first = run_sweep(cfg, tmp_path, echo=quiet)
+    assert len(first.finished) == 12
+    before = files_of(tmp_path)
+    again = run_sweep(cfg, tmp_path, echo=quiet)
+    assert again.finished == [] and len(again.skipped) == 12
+    (run_dir(tmp_path, "N7", 1) / "run.json").unlink()  # as if killed before finishing
+    (run_dir(tmp_path, "random", 2) / ".steps.parquet.tmp-99").write_bytes(b"partial")
+    third = run_sweep(cfg, tmp_path, echo=quiet)
+    assert third.finished == ["agent=N7/seed=1"]
+    assert files_of(tmp_path) == before
+    frame = read_results(tmp_path, ["step"])
+    assert len(frame) == 12 * 1200 and not frame.duplicated().any()
+    extended = run_sweep(small("workers=1", "seeds=4"), tmp_path, echo=quiet)
+    assert len(extended.finished) == 4 and len(extended.skipped) == 12
+
+
+def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
+    run_sweep(small("workers=1"), tmp_path, echo=quiet)
+    with pytest.raises(ConfigError, match="different config.*overwrite=true"):
+        run_sweep(small("workers=1", "agent.alpha=0.5"), tmp_path, echo=quiet)
+    assert len(files_of(tmp_path)) == 12  # nothing lost
+    done = run_sweep(small("workers=1", "agent.alpha=0.5", "overwrite=true"), tmp_path, echo=quiet)
+    assert len(done.finished) == 12
+
+
+def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch):
+    import shepherd.sweep
+
+    real = shepherd.sweep.make_agent
+
+    def broken(spec, rules, seeds):
+        if spec["kind"] == "random":
+            raise RuntimeError("disk on fire")
+        return real(spec, rules, seeds)
+
+    monkeypatch.setattr(shepherd.sweep, "make_agent", broken)
+    outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)
+    assert outcome.failed == {f"agent=random/seed={s}": "RuntimeError: disk on fire"
+                              for s in range(3)}
+    assert len(outcome.finished) == 9
+    assert not list(tmp_path.glob("runs/agent=random/*/run.json"))
+
+
+@pytest.mark.parametrize("override,match", [
+    ("agent.offset_resolution=0", "offset_resolution"), ("agent.gamma=1.5", "gamma"),
+    ("agent.target=soft", "target"), ("agent.mode=vote", "mode"), ("env.width=0", "width"),
+    ("env.collision=floor", "collision")])
+def test_bad_agent_and_env_values_are_refused_before_running(override, match):
+    with pytest.raises(ConfigError, match=match):
+        config(override)
+
+
+def _cli(*args, cwd, **kwargs):
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    return subprocess.run([sys.executable, "-m", "cli.run", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300, **kwargs)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("args,rc,message", [
+    (["nosuchkey=1"], 1, "nosuchkey"),
+    (["agent=nosuch"], 1, "agent/nosuch"),
+    (["agent.alpha=fast"], 1, "alpha"),
+    (["steps=0"], 2, "steps must be a positive integer"),
+    (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
+])
+def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, tmp_path):
+    result = _cli("seeds=1", "steps=50", *args, cwd=tmp_path)
+    assert result.returncode == rc, result.stderr
+    assert message in result.stderr + result.stdout
+    assert "Traceback" not in result.stderr
+
+
+def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    one = subprocess.run([sys.executable, "-m", "cli.run", "seeds=2", "steps=300", "workers=2"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert one.returncode == 0, one.stderr
+    assert len(list((tmp_path / "outputs/quick/runs").glob("*/*/steps.parquet"))) == 8
+    multi = subprocess.run([sys.executable, "-m", "cli.run", "-m", "seeds=1,2", "steps=200",
+                            "experiment=single", "workers=1"], cwd=tmp_path, env=env,
+                           capture_output=True, text=True, timeout=300)
+    assert multi.returncode == 0, multi.stderr
+    jobs = sorted((tmp_path / "outputs/multirun").glob("*/[0-9]*"))
+    assert [len(list(j.glob("runs/*/*/steps.parquet"))) for j in jobs] == [1, 2]
+
+
+def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", "steps=4000",
+            "batch_size=1", "workers=1", f"out={tmp_path}"]
+    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 2:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = [json.loads(p.read_text()) for p in tmp_path.glob("runs/*/*/run.json")]
+    assert 2 <= len(done) < 6 and all(d["status"] == "done" for d in done)
+    frame = read_results(tmp_path, ["step"])
+    assert len(frame) == len(done) * 4000
+    rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True,
+                           timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert len(read_results(tmp_path, ["step"])) == 6 * 4000
+
+
+@pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
+def test_ray_backend_gives_the_local_bytes(tmp_path):
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        run_sweep(small("backend=ray"), tmp_path / "ray", echo=quiet)
+    finally:
+        ray.shutdown()
+    run_sweep(small("workers=1"), tmp_path / "local", echo=quiet)
+    assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
