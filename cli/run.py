@@ -10,12 +10,23 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from shepherd.config import ConfigError, check, register
-from shepherd.store import StoreError
+from shepherd.store import StoreError, read_results
 from shepherd.sweep import run_sweep
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 register()
+
+
+def summary(out: Path) -> str:
+    """Total reward per run, mean and spread over seeds, per composition."""
+    frame = read_results(out, ["reward", "green", "red"])
+    totals = frame.groupby(["agent", "seed"], observed=True)[["reward", "green", "red"]].sum()
+    totals = totals.astype(float)
+    table = totals.groupby("agent", observed=True).agg(
+        seeds=("reward", "size"), reward=("reward", "mean"), sd=("reward", "std"),
+        green=("green", "mean"), red=("red", "mean"))
+    return table.round(1).to_string()
 
 
 def _out(cfg: dict) -> Path:
@@ -48,6 +59,8 @@ def app(cfg: DictConfig) -> None:
     done = len(outcome.finished)
     print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
           f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
+    if done or outcome.skipped:
+        print(summary(out))
     if outcome.interrupted:
         print("interrupted: finished runs are kept; rerun the same command to resume",
               file=sys.stderr)

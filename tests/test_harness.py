@@ -41,7 +41,7 @@ def files_of(out: Path) -> dict:
 
 
 @pytest.mark.parametrize("experiment,names,seeds,steps", [
-    ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 20000),
+    ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 50000),
     ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
     ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
 ])

@@ -8,4 +8,4 @@ experiment:
     - {kind: random}
     - {kind: greedy}
 seeds: 4
-steps: 20000
+steps: 50000
