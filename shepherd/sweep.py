@@ -181,31 +181,38 @@ def _check_writable(out: Path) -> None:
         raise ConfigError(f"out={out} is not a writable folder ({err.strerror})") from None
 
 
-def _record(result: dict, outcome: Outcome, echo=print) -> None:
+def _record(result: dict, outcome: Outcome, echo=print, bar=None) -> None:
     if result["ok"]:
         outcome.finished.extend(result["runs"])
     else:
         for name in result["runs"]:
             outcome.failed[name] = result["error"]
         echo(f"error in {', '.join(result['runs'])}: {result['error']}", file=sys.stderr)
+    if bar is not None:
+        bar.set_postfix_str(f"runs done {len(outcome.finished)}/{bar.runs}"
+                            + (f", failed {len(outcome.failed)}" if outcome.failed else ""))
 
 
-def _progress_bar(total: int):
+def _progress_bar(total: int, runs: int):
+    """One bar in the parent: run-steps done, steps/s and ETA, runs done."""
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
-                desc="run-steps", disable=None, file=sys.stderr)
+    bar = tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
+               desc="run-steps", disable=None, file=sys.stderr)
+    bar.runs = runs
+    return bar
 
 
 def _run_local(cfg, batches, out, versions, outcome, total) -> None:
     workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
-    bar = _progress_bar(total)
+    bar = _progress_bar(total, sum(len(b["seeds"]) for b in batches))
     try:
         if workers == 1:  # in-process: no pool start-up for a single stream of batches
             class Direct:
                 put = staticmethod(bar.update)
             for batch in batches:
-                _record(execute_batch(batch, str(out), versions, Direct), outcome, _echo(bar))
+                _record(execute_batch(batch, str(out), versions, Direct), outcome, _echo(bar),
+                        bar)
             return
         context = get_context("spawn")
         queue = context.Queue()
@@ -217,7 +224,7 @@ def _run_local(cfg, batches, out, versions, outcome, total) -> None:
                     finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
                     _drain(queue, bar)
                     for future in finished:
-                        _record(future.result(), outcome, _echo(bar))
+                        _record(future.result(), outcome, _echo(bar), bar)
             except KeyboardInterrupt:
                 outcome.interrupted = True
                 pool.shutdown(wait=False, cancel_futures=True)
@@ -253,7 +260,7 @@ def _run_ray(cfg, batches, out, versions, outcome, total) -> None:
         ray.init(address=cfg["ray"]["address"], include_dashboard=False,
                  log_to_driver=False, ignore_reinit_error=True)
     remote = ray.remote(execute_batch)
-    bar = _progress_bar(total)
+    bar = _progress_bar(total, sum(len(b["seeds"]) for b in batches))
     refs = {remote.remote(b, str(out.resolve()), versions): b for b in batches}
     try:
         pending = list(refs)
@@ -262,7 +269,7 @@ def _run_ray(cfg, batches, out, versions, outcome, total) -> None:
             for ref in ready:
                 result = ray.get(ref)
                 bar.update(len(refs[ref]["seeds"]) * refs[ref]["steps"])
-                _record(result, outcome, _echo(bar))
+                _record(result, outcome, _echo(bar), bar)
     except KeyboardInterrupt:
         outcome.interrupted = True
         for ref in refs:

@@ -204,3 +204,36 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
         ray.shutdown()
     run_sweep(small("workers=1"), tmp_path / "local", echo=quiet)
     assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path, workers):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", "steps=4000",
+            "batch_size=1", f"workers={workers}", f"out={tmp_path}"]
+    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 1:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    kept = len(read_results(tmp_path, ["step"])) // 4000
+    assert 1 <= kept < 6
+    assert not list(tmp_path.glob("runs/*/*/.*tmp*"))
+
+
+def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
+    import fake_ple
+
+    fake_ple.install(monkeypatch)
+    outcome = run_sweep(small("workers=1", "env=ple", "seeds=2", "steps=300"), tmp_path,
+                        echo=quiet)
+    assert not outcome.failed and len(outcome.finished) == 8
+    ours = run_sweep(small("workers=1", "seeds=2", "steps=300"), tmp_path / "ours", echo=quiet)
+    assert len(ours.finished) == 8
+    theirs, mine = read_results(tmp_path), read_results(tmp_path / "ours")
+    # the stand-in PLE is a transcription of the real one: the same game, the same results
+    assert theirs.reward.sum() == mine.reward.sum()
