@@ -45,14 +45,10 @@ def app(cfg: DictConfig) -> None:
         check(data)
         out = _out(data)
         outcome = run_sweep(data, out)
-        if data["report"] and not outcome.failed:
-            try:
-                from shepherd.report import write_report
-            except ImportError:
-                print("shepherd-run: report=true needs shepherd.report (not available yet)",
-                      file=sys.stderr)
-            else:
-                write_report(out)
+        if data["report"] and (outcome.finished or outcome.skipped):
+            from shepherd.report import write_report
+
+            print(f"report written to {write_report(out)}")
     except (ConfigError, StoreError) as err:
         print(f"shepherd-run: error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -83,7 +83,7 @@ class Config:
     overwrite: bool = False
     backend: str = "local"
     ray: RayConfig = field(default_factory=RayConfig)
-    report: bool = False
+    report: bool = True  # write <out>/report/ at the end
 
 
 def register() -> None:
