@@ -45,18 +45,18 @@ def app(cfg: DictConfig) -> None:
         check(data)
         out = _out(data)
         outcome = run_sweep(data, out)
-        if data["report"] and (outcome.finished or outcome.skipped):
-            from shepherd.report import write_report
+        done = len(outcome.finished)
+        print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
+              f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
+        if done or outcome.skipped:
+            print(summary(out))
+            if data["report"]:
+                from shepherd.report import write_report
 
-            print(f"report written to {write_report(out)}")
+                print(f"report written to {write_report(out)}")
     except (ConfigError, StoreError) as err:
         print(f"shepherd-run: error: {err}", file=sys.stderr)
         sys.exit(2)
-    done = len(outcome.finished)
-    print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
-          f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
-    if done or outcome.skipped:
-        print(summary(out))
     if outcome.interrupted:
         print("interrupted: finished runs are kept; rerun the same command to resume",
               file=sys.stderr)

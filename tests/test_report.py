@@ -109,3 +109,15 @@ def test_cli_writes_the_report(folder):
                              "100"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert (folder / "report" / "report.html").exists()
+
+
+def test_wrong_column_types_are_named(folder):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = steps_table(np.zeros(2000), np.zeros(2000), np.zeros(2000), np.zeros(2000, bool))
+    table = table.set_column(1, "reward", pa.array(np.zeros(2000), pa.float64()))
+    pq.write_table(table, run_dir(folder, "N7", 2) / "steps.parquet")
+    reasons = dict(load(folder, 100, 50).left_out)
+    why = next(w for p, w in reasons.items() if "agent=N7/seed=2" in p)
+    assert "reward is double, expected float" in why
