@@ -102,24 +102,3 @@ def choose(values: np.ndarray, epsilon: float, u: np.ndarray, candidates=None) -
     """Epsilon-greedy argmax of (E, A) values with the step's (E, DRAWS_PER_STEP) draws."""
     greedy = argmax_random(values, u[:, :NUM_ACTIONS], candidates)
     return epsilon_greedy(greedy, epsilon, u[:, NUM_ACTIONS:])
-
-
-def check_probability(name: str, value) -> float:
-    value = check_number(name, value)
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-    return value
-
-
-def check_number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    if not np.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return float(value)
-
-
-def check_runs(num_runs) -> int:
-    if isinstance(num_runs, bool) or not isinstance(num_runs, numbers.Integral) or num_runs < 1:
-        raise ValueError(f"num_runs must be a positive integer, got {num_runs!r}")
-    return int(num_runs)

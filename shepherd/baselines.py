@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from shepherd.agent import (DRAWS_PER_STEP, Agent, RunDraws, check_number, check_probability,
-                            check_runs, choose, run_generators)
+from shepherd.agent import DRAWS_PER_STEP, Agent, RunDraws, choose, run_generators
+from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.policies import greedy_velocity
 from shepherd.env.rules import NUM_ACTIONS, Rules
 from shepherd.env.spaces import split_observation
@@ -18,7 +16,7 @@ class RandomAgent(Agent):
     """Uniform actions: the floor any learner must clear."""
 
     def __init__(self, num_runs: int = 1, rng=None):
-        self.num_runs = check_runs(num_runs)
+        self.num_runs = positive_int("num_runs", num_runs)
         self.draws = RunDraws(run_generators(rng, self.num_runs), 1)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
@@ -31,9 +29,9 @@ class GreedyVelocityAgent(Agent):
     on the real PLE it collects about 4,800 points per 50,000 steps with 8 creeps."""
 
     def __init__(self, rules: Rules, num_runs: int = 1, gain: float = 5.0, rng=None):
-        self.num_runs = check_runs(num_runs)
+        self.num_runs = positive_int("num_runs", num_runs)
         self.speed = rules.speed
-        self.gain = check_number("gain", gain)
+        self.gain = finite_number("gain", gain)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         player, creeps = split_observation(obs)
@@ -61,21 +59,20 @@ class MonolithicQ(Agent):
     def __init__(self, rules: Rules, num_runs: int = 1, resolution: int = 7,
                  offset_resolution: int = 5, alpha: float = 0.2, gamma: float = 0.9,
                  epsilon: float = 0.05, q_init: float = 0.0, rng=None, dtype="float32"):
-        for name, value in (("resolution", resolution), ("offset_resolution", offset_resolution)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-        self.num_runs = check_runs(num_runs)
+        resolution = positive_int("resolution", resolution)
+        offset_resolution = positive_int("offset_resolution", offset_resolution)
+        self.num_runs = positive_int("num_runs", num_runs)
         self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
-        self.alpha = check_probability("alpha", alpha)
-        self.gamma = check_probability("gamma", gamma)
-        self.epsilon = check_probability("epsilon", epsilon)
+        self.alpha = probability("alpha", alpha)
+        self.gamma = probability("gamma", gamma)
+        self.epsilon = probability("epsilon", epsilon)
         self.own = Grid(resolution, [0.0, 0.0], rules.player_max)
         span = np.array([rules.width, rules.height], float)
         self.offset = Grid(offset_resolution, -span, span)
         m2 = self.offset.num_cells
         self.num_states = self.own.num_cells * m2 * m2
         self.q = np.full((num_runs, self.num_states, NUM_ACTIONS),
-                         check_number("q_init", q_init), np.dtype(dtype))
+                         finite_number("q_init", q_init), np.dtype(dtype))
         self._runs = np.arange(num_runs)
 
     def states(self, obs: np.ndarray) -> np.ndarray:

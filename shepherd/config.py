@@ -9,6 +9,8 @@ from typing import Any, Optional
 
 import numpy as np
 
+from shepherd.checks import positive_int
+
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic")
 ENV_NAMES = ("waterworld", "ple")
 BACKENDS = ("local", "ray")
@@ -97,9 +99,10 @@ def register() -> None:
 
 
 def _positive(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ConfigError(f"{name} must be a positive integer, got {value!r}")
-    return value
+    try:
+        return positive_int(name, value)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def _one_of(name: str, value, allowed) -> str:

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
+
+from shepherd.checks import positive_int
 
 
 class Grid:
@@ -20,9 +20,7 @@ class Grid:
     """
 
     def __init__(self, bins: int, low, high):
-        if isinstance(bins, bool) or not isinstance(bins, numbers.Integral) or bins < 1:
-            raise ValueError(f"resolution (bins per axis) must be an integer >= 1, got {bins!r}")
-        self.bins = int(bins)
+        self.bins = positive_int("resolution (bins per axis)", bins)
         self.low = np.atleast_1d(np.asarray(low, np.float64))
         self.high = np.atleast_1d(np.asarray(high, np.float64))
         if self.low.shape != self.high.shape or self.low.ndim != 1:

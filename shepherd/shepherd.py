@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from shepherd.agent import (DRAWS_PER_STEP, Agent, RunDraws, check_number, check_probability,
-                            check_runs, choose, run_generators)
+from shepherd.agent import DRAWS_PER_STEP, Agent, RunDraws, choose, run_generators
+from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import NUM_ACTIONS, Rules
 from shepherd.grid import Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
@@ -106,21 +104,18 @@ class Shepherd(Agent):
                  alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
                  red_weight: float = -1.0, dtype="float32"):
-        if isinstance(resolution, bool) or not isinstance(resolution, numbers.Integral) \
-                or resolution < 1:
-            raise ValueError(f"resolution must be an integer >= 1, got {resolution!r}")
-        self.resolution = int(resolution)
+        self.resolution = positive_int("resolution", resolution)
         self.rules = rules
-        self.num_runs = check_runs(num_runs)
-        self.alpha = check_probability("alpha", alpha)
-        self.gamma = check_probability("gamma", gamma)
-        self.epsilon = check_probability("epsilon", epsilon)
+        self.num_runs = positive_int("num_runs", num_runs)
+        self.alpha = probability("alpha", alpha)
+        self.gamma = probability("gamma", gamma)
+        self.epsilon = probability("epsilon", epsilon)
         self.target = check_target(target)
-        self.green_weight = check_number("green_weight", green_weight)
-        self.red_weight = check_number("red_weight", red_weight)
+        self.green_weight = finite_number("green_weight", green_weight)
+        self.red_weight = finite_number("red_weight", red_weight)
         self.grid = Grid(self.resolution, [0.0, 0.0], rules.player_max)
         k = self.grid.num_cells
-        self.q = init_q(self.num_runs, k, NUM_ACTIONS, k, check_number("q_init", q_init),
+        self.q = init_q(self.num_runs, k, NUM_ACTIONS, k, finite_number("q_init", q_init),
                         np.dtype(dtype))
         self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
         self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
@@ -203,8 +198,8 @@ class MultiShepherd(Agent):
             raise ValueError(f"priorities must give one number per Shepherd: got "
                              f"{len(priorities)} for {len(shepherds)} Shepherds")
         self.mode = mode
-        self.tolerance = check_number("tolerance", tolerance)
-        self.epsilon = check_probability("epsilon", epsilon)
+        self.tolerance = finite_number("tolerance", tolerance)
+        self.epsilon = probability("epsilon", epsilon)
         self.num_runs = shepherds[0].num_runs
         self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
         self.shepherds: list[Shepherd] = []
@@ -231,7 +226,7 @@ class MultiShepherd(Agent):
         if shepherd.num_runs != self.num_runs:
             raise ValueError(f"the Shepherd has {shepherd.num_runs} runs, this "
                              f"MultiShepherd {self.num_runs}")
-        priority = check_number("priority", priority)
+        priority = finite_number("priority", priority)
         self.shepherds.append(shepherd)
         self.priorities.append(priority)
         self._restack()

@@ -139,11 +139,11 @@ def test_a_run_does_not_depend_on_its_batch(make):
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    (dict(resolution=0), "resolution must be an integer >= 1"),
-    (dict(resolution=2.5), "resolution must be an integer >= 1"),
+    (dict(resolution=0), "resolution must be a positive integer"),
+    (dict(resolution=2.5), "resolution must be a positive integer"),
     (dict(target="soft"), "target must be one of"),
-    (dict(green_weight="big"), "green_weight must be a number"),
-    (dict(red_weight=None), "red_weight must be a number"),
+    (dict(green_weight="big"), "green_weight must be a finite number"),
+    (dict(red_weight=None), "red_weight must be a finite number"),
     (dict(alpha=1.5), r"alpha must be in \[0, 1\]"),
 ])
 def test_bad_shepherd_arguments(kwargs, match):
@@ -158,7 +158,7 @@ def test_bad_multishepherd_arguments():
         MultiShepherd.of([3, 7], RULES, priorities=[1.0])
     with pytest.raises(ValueError, match=r"mode must be one of \('weighted', 'lexicographic'\)"):
         MultiShepherd.of([3], RULES, mode="vote")
-    with pytest.raises(ValueError, match="priority must be a number"):
+    with pytest.raises(ValueError, match="priority must be a finite number"):
         MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
 
 

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from shepherd.checks import finite_number, positive_int
 
 #: PLE's action set, in the order `getActionSet()` returns it: [K_w, K_a, K_d, K_s, None].
 ACTION_NAMES = ("up", "left", "right", "down", "noop")
@@ -20,18 +21,6 @@ FRICTION = 0.975
 #: pygame's float -> int conversion for Rect coordinates: "round" (pygame >= 2.3, half away
 #: from zero) or "trunc" (pygame <= 2.2 and PLE's own pygame 1.9 era).
 COLLISION_RULES = ("round", "trunc")
-
-
-def _positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value <= 0:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
-
-
-def _real(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -60,13 +49,13 @@ class Rules:
 
     def __post_init__(self):
         for name in ("width", "height", "num_creeps", "fps"):
-            object.__setattr__(self, name, _positive_int(name, getattr(self, name)))
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
         if self.collision not in COLLISION_RULES:
             raise ValueError(
                 f"collision must be one of {COLLISION_RULES}, got {self.collision!r}"
             )
-        object.__setattr__(self, "tick_reward", _real("tick_reward", self.tick_reward))
-        object.__setattr__(self, "win_reward", _real("win_reward", self.win_reward))
+        object.__setattr__(self, "tick_reward", finite_number("tick_reward", self.tick_reward))
+        object.__setattr__(self, "win_reward", finite_number("win_reward", self.win_reward))
         # PLE: percent_round_int(width, 0.047), numpy's round-half-even; width only.
         object.__setattr__(self, "radius", int(np.round(0.047 * self.width)))
         # Thrust impulse and creep top speed are both 0.25 * width, never height.

@@ -7,6 +7,7 @@ import gymnasium
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from shepherd.checks import positive_int
 from shepherd.env.board import Boards
 from shepherd.env.render import RENDER_MODES, Renderer
 from shepherd.env.rules import NUM_ACTIONS, Rules, check_actions
@@ -168,8 +169,7 @@ class WaterWorldVectorEnv(VectorEnv):
                  tick_reward: float = 0.0, win_reward: float = 5.0, continuous: bool = False,
                  render_mode: str | None = None, render_scale: int | None = None):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        positive_int("num_envs", num_envs)
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, "
                              f"got {render_mode!r}")

@@ -1,0 +1,30 @@
+"""Argument checks shared by the game, the agents and the configs: a ValueError that names
+the argument, the allowed values and what was given."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+
+def positive_int(name: str, value) -> int:
+    """`value` as an int if it is an integer >= 1 (bools refused), else ValueError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def finite_number(name: str, value) -> float:
+    """`value` as a float if it is a finite real number (bools refused), else ValueError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def probability(name: str, value) -> float:
+    """`value` as a float if it is a number in [0, 1], else ValueError."""
+    value = finite_number(name, value)
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
+    return value
