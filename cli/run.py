@@ -26,6 +26,9 @@ def summary(out: Path) -> str:
     table = totals.groupby("agent", observed=True).agg(
         seeds=("reward", "size"), reward=("reward", "mean"), sd=("reward", "std"),
         green=("green", "mean"), red=("red", "mean"))
+    from shepherd.report import natural_key
+
+    table = table.loc[sorted(table.index, key=natural_key)]
     return table.round(1).to_string()
 
 

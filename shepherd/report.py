@@ -114,14 +114,14 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
     return Loaded(kept, left_out, at + 1)
 
 
-def _natural(name: str) -> list:
+def natural_key(name: str) -> list:
     """Sort key that puts N3 before N23 (numbers compared as numbers)."""
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", name)]
 
 
 def groups_of(runs: list[Run]) -> dict[str, list[Run]]:
     out: dict[str, list[Run]] = {}
-    for r in sorted(runs, key=lambda r: (_natural(r.agent), r.seed)):
+    for r in sorted(runs, key=lambda r: (natural_key(r.agent), r.seed)):
         out.setdefault(r.agent, []).append(r)
     return out
 
