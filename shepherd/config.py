@@ -55,6 +55,8 @@ class AgentConfig:
     red_weight: float = -1.0
     offset_resolution: int = 5
     gain: float = 5.0
+    velocity_bins: int = 1
+    velocity_scale: Optional[float] = None
 
 
 @dataclass
@@ -209,7 +211,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
     learner = dict(alpha=spec["alpha"], gamma=spec["gamma"], epsilon=spec["epsilon"],
                    q_init=spec["q_init"])
     shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
-                    red_weight=spec["red_weight"])
+                    red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
+                    velocity_scale=spec["velocity_scale"])
     kind = spec["kind"]
     try:
         if kind == "shepherd":

@@ -46,6 +46,13 @@ class Placement:
             for grid, cells in zip(stack.grids, stack.cells(self.points)):
                 self._cells[id(grid)] = cells
 
+    def velocity_cells(self, grid: Grid) -> np.ndarray:
+        """(E,) the player's velocity cell on `grid`."""
+        key = ("velocity", id(grid))
+        if key not in self._cells:
+            self._cells[key] = grid.cells(self.obs[:, 2:4])
+        return self._cells[key]
+
     def weights(self, green: float, red: float) -> np.ndarray:
         """(E, C) each creep's weight, `green` or `red` by its colour."""
         key = (green, red)
@@ -97,13 +104,18 @@ class Shepherd(Agent):
         q_init: initial Q-value (0: no prior knowledge, as in the paper).
         green_weight, red_weight: attention weight per green / red creep (+1 pulls, -1
             pushes).
+        velocity_bins: V > 1 adds the player's velocity to the state, V bins per axis over
+            [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^2
+            states. The paper's state is the position only (V = 1, the default); with
+            inertia, where a thrust takes the player depends on its velocity.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
     """
 
     def __init__(self, resolution: int, rules: Rules, num_runs: int = 1, rng=None,
                  alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
-                 red_weight: float = -1.0, dtype="float32"):
+                 red_weight: float = -1.0, velocity_bins: int = 1,
+                 velocity_scale: float | None = None, dtype="float32"):
         self.resolution = positive_int("resolution", resolution)
         self.rules = rules
         self.num_runs = positive_int("num_runs", num_runs)
@@ -115,8 +127,16 @@ class Shepherd(Agent):
         self.red_weight = finite_number("red_weight", red_weight)
         self.grid = Grid(self.resolution, [0.0, 0.0], rules.player_max)
         k = self.grid.num_cells
-        self.q = init_q(self.num_runs, k, NUM_ACTIONS, k, finite_number("q_init", q_init),
-                        np.dtype(dtype))
+        self.velocity_grid = None
+        if positive_int("velocity_bins", velocity_bins) > 1:
+            scale = 3 * rules.speed if velocity_scale is None else velocity_scale
+            scale = finite_number("velocity_scale", scale)
+            if scale <= 0:
+                raise ValueError(f"velocity_scale must be positive, got {scale!r}")
+            self.velocity_grid = Grid(velocity_bins, [-scale, -scale], [scale, scale])
+        v = 1 if self.velocity_grid is None else self.velocity_grid.num_cells
+        self.q = init_q(self.num_runs, k * v, NUM_ACTIONS, k,
+                        finite_number("q_init", q_init), np.dtype(dtype))
         self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
         self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
         self._runs = np.arange(self.num_runs)
@@ -127,13 +147,21 @@ class Shepherd(Agent):
         return self.grid.num_cells
 
     def states(self, obs: np.ndarray) -> np.ndarray:
-        """(E, obs) -> (E,) the player's cell."""
-        return self._place(obs).cells(self.grid)[:, 0]
+        """(E, obs) -> (E,) the state: the player's cell (times its velocity cell)."""
+        return self._state(self._place(obs))
+
+    def _state(self, placement: Placement) -> np.ndarray:
+        cell = placement.cells(self.grid)[:, 0]
+        if self.velocity_grid is None:
+            return cell
+        return cell * self.velocity_grid.num_cells + placement.velocity_cells(self.velocity_grid)
 
     def field_terms(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
         """The creeps' weights w (E, C) and their Ids' Q-values at the state (E, C, A):
         W_k is the sum of w over the creeps in cell k, and the field is sum_c w_c Q_c."""
         cells = placement.cells(self.grid)
+        if self.velocity_grid is not None:
+            cells = np.concatenate([self._state(placement)[:, None], cells[:, 1:]], axis=1)
         ids = cells[:, 1:]
         w = placement.weights(self.green_weight, self.red_weight)
         if self.attention is not None:
@@ -155,14 +183,16 @@ class Shepherd(Agent):
         own cumulant). `a_star`: the combined agent's greedy action at s' (target
         "combined"; default: this Shepherd's own, ties to the lowest action)."""
         s, s_next = self.states(obs), self.states(next_obs)
+        goal = self._place(next_obs).cells(self.grid)[:, 0]  # the Id whose cell s' is in
         if self.target == "combined" and a_star is None:
             a_star = self.field(next_obs).argmax(axis=1)
         runs = self._runs
         if valid is not None and not np.all(valid):
             runs = np.flatnonzero(valid)
-            s, s_next, actions = s[runs], s_next[runs], np.asarray(actions)[runs]
+            s, s_next, goal = s[runs], s_next[runs], goal[runs]
+            actions = np.asarray(actions)[runs]
             a_star = None if a_star is None else a_star[runs]
-        td_update(self.q, s, actions, s_next, s_next, self.alpha, self.gamma, self.target,
+        td_update(self.q, s, actions, s_next, goal, self.alpha, self.gamma, self.target,
                   a_star, runs)
 
 

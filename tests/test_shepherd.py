@@ -185,3 +185,17 @@ def test_fused_multishepherd_learning_equals_each_shepherd_alone(target, runs):
     for fused, single in zip(multi.shepherds, alone):
         np.testing.assert_array_equal(fused.q, single.q)
         assert fused.q.any()
+
+
+def test_velocity_bins_extend_the_state_but_not_the_goals():
+    sh = Shepherd(2, RULES, rng=0, velocity_bins=3, velocity_scale=30.0, alpha=1.0, gamma=0.5,
+                  dtype="float64")
+    assert sh.q.shape == (1, 4 * 9, 5, 4)  # S = K x V^2 states, still K = 4 Ids
+    obs = np.array([[5, 30, -25.0, 0.0] + [1, 40, 40] * 3])  # cell (0, 1) = 1; v bins (0, 1)
+    assert sh.states(obs)[0] == 1 * 9 + 0 * 3 + 1
+    next_obs = np.array([[30, 30, 25.0, 25.0] + [1, 40, 40] * 3])  # cell 3; v bins (2, 2)
+    sh.learn(obs, np.array([2]), np.zeros(1), next_obs)
+    # alpha 1: Id 3 (the goal reached) -> 1, the others -> gamma * 0
+    np.testing.assert_array_equal(sh.q[0, 10, 2], [0.0, 0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="velocity_bins must be a positive integer"):
+        Shepherd(2, RULES, velocity_bins=0)
