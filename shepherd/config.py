@@ -146,6 +146,10 @@ def check_agent(spec: dict) -> None:
     for n in spec["resolutions"]:
         _positive(f"agent.resolutions {where}", n)
     _positive(f"agent.offset_resolution {where}", spec["offset_resolution"])
+    _positive(f"agent.velocity_bins {where}", spec["velocity_bins"])
+    if spec["velocity_scale"] is not None and not spec["velocity_scale"] > 0:
+        raise ConfigError(f"agent.velocity_scale {where} must be a positive number of px/s "
+                          f"or null, got {spec['velocity_scale']!r}")
     for key in ("alpha", "gamma", "epsilon"):
         if not 0.0 <= spec[key] <= 1.0:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")

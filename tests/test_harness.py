@@ -130,7 +130,8 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
 @pytest.mark.parametrize("override,match", [
     ("agent.offset_resolution=0", "offset_resolution"), ("agent.gamma=1.5", "gamma"),
     ("agent.target=soft", "target"), ("agent.mode=vote", "mode"), ("env.width=0", "width"),
-    ("env.collision=floor", "collision")])
+    ("env.collision=floor", "collision"), ("agent.velocity_bins=0", "velocity_bins"),
+    ("agent.velocity_scale=-1", "velocity_scale")])
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(override)
