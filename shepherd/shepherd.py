@@ -182,8 +182,10 @@ class Shepherd(Agent):
         """Update all Ids from (s, a, s'); the game's reward is not used (each Id has its
         own cumulant). `a_star`: the combined agent's greedy action at s' (target
         "combined"; default: this Shepherd's own, ties to the lowest action)."""
-        s, s_next = self.states(obs), self.states(next_obs)
-        goal = self._place(next_obs).cells(self.grid)[:, 0]  # the Id whose cell s' is in
+        s = self._state(self._place(obs))
+        after = self._place(next_obs)
+        s_next = self._state(after)
+        goal = after.cells(self.grid)[:, 0]  # the Id whose cell s' is in
         if self.target == "combined" and a_star is None:
             a_star = self.field(next_obs).argmax(axis=1)
         runs = self._runs
