@@ -46,6 +46,7 @@ def test_vector_board_equals_single_env_with_autoreset(continuous):
     envs = [WaterWorld(num_creeps=3, continuous=continuous) for _ in seeds]
     vobs, _ = venv.reset(seed=seeds)
     obs = [env.reset(seed=s)[0] for env, s in zip(envs, seeds)]
+    np.testing.assert_array_equal(vobs, np.stack(obs))
     pending = [False] * 3
     rng = np.random.default_rng(0)
     episodes = 0

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from shepherd.env.rules import FRICTION, THRUST, Rules
 from shepherd.env.spawn import CreepSource
 
