@@ -74,12 +74,14 @@ class RayConfig:
 
 @dataclass
 class Config:
-    """`shepherd-run`'s whole config: seeds=K runs seeds 0..K-1 of every composition."""
+    """`shepherd-run`'s whole config: seeds=K runs seeds first_seed..first_seed+K-1 of every
+    composition (tuning runs use seeds disjoint from the reported ones, e.g. 1000 and up)."""
 
     env: EnvConfig = field(default_factory=EnvConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
     seeds: int = 4
+    first_seed: int = 0
     steps: int = 5000
     workers: Optional[int] = None  # default: the machine's cores
     batch_size: Optional[int] = None  # seeds stepped together; default: spread over workers
@@ -116,6 +118,9 @@ def _one_of(name: str, value, allowed) -> str:
 def check(cfg: dict) -> dict:
     """Check the values a schema cannot (ranges, choices); return cfg. Raises ConfigError."""
     _positive("seeds", cfg["seeds"])
+    if isinstance(cfg["first_seed"], bool) or not isinstance(cfg["first_seed"], int) \
+            or cfg["first_seed"] < 0:
+        raise ConfigError(f"first_seed must be an integer >= 0, got {cfg['first_seed']!r}")
     _positive("steps", cfg["steps"])
     for key in ("workers", "batch_size"):
         if cfg[key] is not None:

@@ -59,7 +59,7 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
         shutil.rmtree(out / "runs", ignore_errors=True)
     todo, done = {}, []
     for spec in compositions(cfg):
-        for seed in range(cfg["seeds"]):
+        for seed in range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"]):
             name = f"agent={spec['name']}/seed={seed}"
             digest = run_hash(cfg["env"], spec, cfg["steps"], seed)
             meta = run_status(out, spec["name"], seed)

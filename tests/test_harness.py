@@ -239,3 +239,16 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     theirs, mine = read_results(tmp_path), read_results(tmp_path / "ours")
     # the stand-in PLE is a transcription of the real one: the same game, the same results
     assert theirs.reward.sum() == mine.reward.sum()
+
+
+def test_first_seed_shifts_the_seeds(tmp_path):
+    outcome = run_sweep(small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"),
+                        tmp_path, echo=quiet)
+    assert outcome.finished == ["agent=N7/seed=1000", "agent=N7/seed=1001"]
+    with pytest.raises(ConfigError, match="first_seed"):
+        config("first_seed=-1")
+
+
+def test_tuning_experiment_composes_on_disjoint_seeds():
+    cfg = config("experiment=tuning")
+    assert cfg["first_seed"] == 1000 and len(compositions(cfg)) == 5
