@@ -33,22 +33,23 @@ def init_q(num_runs: int, num_states: int, num_actions: int, num_ids: int,
     return np.full((num_runs, num_states, num_actions, num_ids), value, dtype=dtype)
 
 
-def bootstrap(q_t: np.ndarray, target: str, a_star: np.ndarray | None = None) -> np.ndarray:
-    """(E, A, K) Q-values at s' -> (E, K) bootstrap value per Id.
+def bootstrap(q_t: np.ndarray, target: str, a_star=None) -> np.ndarray:
+    """Q-values at s' -> the bootstrap value per Id: (E, A, K) -> (E, K), or (A, K) -> (K,)
+    for one run. Always a new array (the caller updates it in place).
 
     Args:
         q_t: the Ids' Q-values at the next state, one (A, K) block per run.
         target: one of TARGETS.
-        a_star: (E,) the combined agent's action at s', for target "combined".
+        a_star: the combined agent's action at s', (E,) or an int, for target "combined".
     """
     if target == "max":
-        return q_t.max(axis=1)
+        return q_t.max(axis=-2)
     if target == "mean":
-        return q_t.mean(axis=1)
+        return q_t.mean(axis=-2)
     if target == "combined":
         if a_star is None:
             raise ValueError("target 'combined' needs the combined agent's action a_star")
-        return q_t[np.arange(len(q_t)), a_star]
+        return q_t[a_star].copy() if q_t.ndim == 2 else q_t[np.arange(len(q_t)), a_star]
     raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
 
 
@@ -91,17 +92,7 @@ def td_update_run(q: np.ndarray, s_tm1: int, a_tm1: int, s_t: int, goal_t: int,
                   alpha: float, gamma: float, target: str = "max",
                   a_star: int | None = None) -> None:
     """`td_update` for one run: q is (S, A, K), the transition is four ints."""
-    q_t = q[s_t]  # (A, K), a view
-    if target == "max":
-        y = q_t.max(axis=0)
-    elif target == "mean":
-        y = q_t.mean(axis=0)
-    elif target == "combined":
-        if a_star is None:
-            raise ValueError("target 'combined' needs the combined agent's action a_star")
-        y = q_t[a_star].copy()
-    else:
-        raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
+    y = bootstrap(q[s_t], target, a_star)  # q[s_t] is an (A, K) view
     y *= gamma
     y[goal_t] = 1.0
     q_tm1 = q[s_tm1, a_tm1]  # (K,), a view: updated in place

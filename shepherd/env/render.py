@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd.env.rules import Rules
+from shepherd.env.single import RECT_INT
 
 BACKGROUND = (255, 255, 255)
 PLAYER_COLOR = (60, 60, 140)
@@ -19,12 +20,6 @@ def _pygame():
     except ImportError as err:  # pragma: no cover - pygame is a core dependency
         raise ImportError("rendering needs pygame: python -m pip install pygame") from err
     return pygame
-
-
-def _rect_int(value: float, collision: str) -> int:
-    """pygame's float -> int conversion of a Rect coordinate under either rule."""
-    whole = int(np.floor(value))
-    return whole + 1 if collision == "round" and value - whole >= 0.5 else whole
 
 
 class Renderer:
@@ -82,14 +77,13 @@ class Renderer:
         """
         if self._pg is None:
             self._setup()
-        pg, r, rule = self._pg, self.rules.radius, self.rules.collision
+        pg, r, to_int = self._pg, self.rules.radius, RECT_INT[self.rules.collision]
         canvas = self._canvas
         canvas.fill(BACKGROUND)
-        canvas.blit(self._sprites["player"],
-                    (_rect_int(player[0], rule), _rect_int(player[1], rule)))
+        canvas.blit(self._sprites["player"], (to_int(player[0]), to_int(player[1])))
         for is_good, (x, y) in zip(good, creeps):
             sprite = self._sprites["good" if is_good else "bad"]
-            canvas.blit(sprite, (_rect_int(x, rule) - r, _rect_int(y, rule) - r))
+            canvas.blit(sprite, (to_int(x) - r, to_int(y) - r))
         surface = canvas
         if self.scale != 1:
             size = (self.rules.width * self.scale, self.rules.height * self.scale)

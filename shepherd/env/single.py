@@ -18,6 +18,10 @@ def _round_half_away(x: float) -> int:
     return whole + 1 if x - whole >= 0.5 else whole
 
 
+#: pygame's float -> int Rect conversion of one coordinate (x >= 0), by collision rule.
+RECT_INT = {"round": _round_half_away, "trunc": math.floor}
+
+
 class Board:
     """PLE's WaterWorld state and step for one board.
 
@@ -39,7 +43,7 @@ class Board:
         self._impulse = [tuple(row) for row in (THRUST * rules.speed).tolist()]
         self._player_top = rules.player_max.tolist()
         self._creep_max = rules.creep_max.tolist()
-        self._to_int = _round_half_away if rules.collision == "round" else math.floor
+        self._to_int = RECT_INT[rules.collision]
 
     def deal(self, seed: int | None = None) -> None:
         """Deal a fresh board (PLE's `game.init()`); a seed restarts the RandomState."""

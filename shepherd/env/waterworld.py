@@ -86,15 +86,13 @@ class WaterWorld(gymnasium.Env):
                  continuous: bool = False, render_mode: str | None = None,
                  render_scale: int | None = None):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, "
-                             f"got {render_mode!r}")
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
         self.board = Board(self.rules, continuous=bool(continuous))
         self.observation_space = observation_space(self.rules)
         self.action_space = action_space()
-        self._renderer = Renderer(self.rules, render_mode, render_scale, fps) if render_mode else None
+        self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
+                                                                    render_scale, fps)
         self._dealt = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -170,9 +168,6 @@ class WaterWorldVectorEnv(VectorEnv):
                  render_mode: str | None = None, render_scale: int | None = None):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
         positive_int("num_envs", num_envs)
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, "
-                             f"got {render_mode!r}")
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.boards = Boards(self.rules, self.num_envs, continuous=bool(continuous))
@@ -180,7 +175,8 @@ class WaterWorldVectorEnv(VectorEnv):
         self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._renderer = Renderer(self.rules, render_mode, render_scale, fps) if render_mode else None
+        self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
+                                                                    render_scale, fps)
         self._dealt = False
         self._pending = np.zeros(self.num_envs, bool)  # finished last step: deal on this one
 
