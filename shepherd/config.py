@@ -57,6 +57,7 @@ class AgentConfig:
     gain: float = 5.0
     velocity_bins: int = 1
     velocity_scale: Optional[float] = None
+    shared: bool = False
 
 
 @dataclass
@@ -221,7 +222,7 @@ def make_agent(spec: dict, rules, seeds: list[int]):
                    q_init=spec["q_init"])
     shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
                     red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
-                    velocity_scale=spec["velocity_scale"])
+                    velocity_scale=spec["velocity_scale"], shared=spec["shared"])
     kind = spec["kind"]
     try:
         if kind == "shepherd":

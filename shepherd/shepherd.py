@@ -9,6 +9,7 @@ from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import NUM_ACTIONS, Rules
 from shepherd.grid import Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
+from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
 _POINT_COLUMNS: dict[int, np.ndarray] = {}  # observation width -> columns of the x, y pairs
@@ -108,6 +109,10 @@ class Shepherd(Agent):
             [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^2
             states. The paper's state is the position only (V = 1, the default); with
             inertia, where a thrust takes the player depends on its velocity.
+        shared: the Ids share one table by the goal's offset from the player's cell and
+            the walls that cell touches, Q_k(s, v, a) = Q(k - s, walls(s), v, a)
+            (`shepherd.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K).
+            Not in the paper (False, the default); docs/tuning.md has how it fared.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
     """
 
@@ -115,7 +120,8 @@ class Shepherd(Agent):
                  alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
                  red_weight: float = -1.0, velocity_bins: int = 1,
-                 velocity_scale: float | None = None, dtype="float32"):
+                 velocity_scale: float | None = None, shared: bool = False,
+                 dtype="float32"):
         self.resolution = positive_int("resolution", resolution)
         self.rules = rules
         self.num_runs = positive_int("num_runs", num_runs)
@@ -135,8 +141,16 @@ class Shepherd(Agent):
                 raise ValueError(f"velocity_scale must be positive, got {scale!r}")
             self.velocity_grid = Grid(velocity_bins, [-scale, -scale], [scale, scale])
         v = 1 if self.velocity_grid is None else self.velocity_grid.num_cells
-        self.q = init_q(self.num_runs, k * v, NUM_ACTIONS, k,
-                        finite_number("q_init", q_init), np.dtype(dtype))
+        q_init = finite_number("q_init", q_init)
+        if not isinstance(shared, (bool, np.bool_)):
+            raise ValueError(f"shared must be true or false, got {shared!r}")
+        self.offsets = OffsetIndex(self.grid) if shared else None
+        if shared:  # (E, 3^D V, A, O): one table for all Ids, by offset and context
+            self._context = self.offsets.wall_context * v  # (K,), added to the velocity cell
+            self.q = init_q(self.num_runs, self.offsets.num_contexts * v, NUM_ACTIONS,
+                            self.offsets.num_offsets, q_init, np.dtype(dtype))
+        else:
+            self.q = init_q(self.num_runs, k * v, NUM_ACTIONS, k, q_init, np.dtype(dtype))
         self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
         self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
         self._runs = np.arange(self.num_runs)
@@ -156,10 +170,23 @@ class Shepherd(Agent):
             return cell
         return cell * self.velocity_grid.num_cells + placement.velocity_cells(self.velocity_grid)
 
+    def _velocity(self, placement: Placement) -> np.ndarray:
+        """(E,) the player's velocity cell (all 0 without velocity_bins); for shared Ids
+        combined with the cell's wall context, the table's second index."""
+        if self.velocity_grid is None:
+            v = np.zeros(len(placement.obs), np.intp)
+        else:
+            v = placement.velocity_cells(self.velocity_grid)
+        if self.offsets is not None:  # which walls the player's cell touches
+            v = v + self._context[placement.cells(self.grid)[:, 0]]
+        return v
+
     def field_terms(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
         """The creeps' weights w (E, C) and their Ids' Q-values at the state (E, C, A):
         W_k is the sum of w over the creeps in cell k, and the field is sum_c w_c Q_c."""
         cells = placement.cells(self.grid)
+        if self.offsets is not None:
+            return self._shared_field_terms(placement, cells)
         if self.velocity_grid is not None:
             cells = np.concatenate([self._state(placement)[:, None], cells[:, 1:]], axis=1)
         ids = cells[:, 1:]
@@ -169,6 +196,16 @@ class Shepherd(Agent):
         if self.num_runs == 1:  # basic indexing first: one small gather instead of four
             return w, self.q[0, cells[0, 0]][:, ids[0]].T[None]
         return w, self.q[self._runs[:, None], cells[:, :1], :, ids]
+
+    def _shared_field_terms(self, placement: Placement, cells: np.ndarray):
+        w = placement.weights(self.green_weight, self.red_weight)
+        if self.attention is not None:
+            w = w * self.attention[cells[:, 1:]]
+        offsets = self.offsets.offsets(cells[:, 1:], cells[:, 0])  # (E, C)
+        vel = self._velocity(placement)
+        if self.num_runs == 1:
+            return w, self.q[0, vel[0]][:, offsets[0]].T[None]
+        return w, self.q[self._runs[:, None], vel[:, None], :, offsets]
 
     def field(self, obs: np.ndarray) -> np.ndarray:
         """(E, obs) -> (E, A) the Q-field sum_k W_k Q_k(s, .) at each run's state."""
@@ -182,20 +219,28 @@ class Shepherd(Agent):
         """Update all Ids from (s, a, s'); the game's reward is not used (each Id has its
         own cumulant). `a_star`: the combined agent's greedy action at s' (target
         "combined"; default: this Shepherd's own, ties to the lowest action)."""
-        s = self._state(self._place(obs))
-        after = self._place(next_obs)
-        s_next = self._state(after)
-        goal = after.cells(self.grid)[:, 0]  # the Id whose cell s' is in
+        before, after = self._place(obs), self._place(next_obs)
+        if self.offsets is None:  # states s, s' and the Id whose cell s' is in
+            parts = [self._state(before), self._state(after), after.cells(self.grid)[:, 0]]
+        else:  # cells and velocity cells of s and s'
+            parts = [before.cells(self.grid)[:, 0], self._velocity(before),
+                     after.cells(self.grid)[:, 0], self._velocity(after)]
         if self.target == "combined" and a_star is None:
             a_star = self.field(next_obs).argmax(axis=1)
         runs = self._runs
         if valid is not None and not np.all(valid):
             runs = np.flatnonzero(valid)
-            s, s_next, goal = s[runs], s_next[runs], goal[runs]
+            parts = [p[runs] for p in parts]
             actions = np.asarray(actions)[runs]
             a_star = None if a_star is None else a_star[runs]
-        td_update(self.q, s, actions, s_next, goal, self.alpha, self.gamma, self.target,
-                  a_star, runs)
+        if self.offsets is None:
+            s, s_next, goal = parts
+            td_update(self.q, s, actions, s_next, goal, self.alpha, self.gamma, self.target,
+                      a_star, runs)
+        else:
+            cell, vel, next_cell, next_vel = parts
+            shared_td_update(self.q, self.offsets, cell, vel, np.asarray(actions), next_cell,
+                             next_vel, self.alpha, self.gamma, self.target, a_star, runs)
 
 
 class MultiShepherd(Agent):

@@ -1,0 +1,108 @@
+"""Ids that share one table by translation: Q_k(s, v, a) = Q(k - s, v, a).
+
+A Shepherd's K Ids differ only in where their goal cell lies. Away from the walls the
+game is the same everywhere, so the value of reaching cell k from cell s depends on the
+offset k - s (and the velocity), not on k and s themselves. Tying the Ids' tables by
+that offset keeps every Id and every update of `shepherd.ids` (each Id still learns
+from every transition, cumulant 1 where s' reaches its goal) but stores them in one
+(V, A, O) table with O = (2N - 1)^D offsets: each entry is then learned from every
+position the player passes through, not only from one cell, which is what makes fine
+grids learn as fast as coarse ones. The walls are where the assumption fails (a thrust
+into a wall stops the player), so the table is also indexed by the walls the player's
+cell touches: per axis low edge, interior or high edge, 3^D contexts.
+
+Offsets are numbered row-major over (2N - 1)^D with the zero offset in the middle. A cell
+c with bins (b_1..b_D) has the padded index P(c) = sum_d b_d M^(D - d), M = 2N - 1, so the
+offset from s to k is P(k) - P(s) + P(centre): one subtraction on flat indices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shepherd.grid import Grid
+from shepherd.ids import bootstrap
+
+
+class OffsetIndex:
+    """Flat offset indices between the cells of an N^D grid.
+
+    Attributes:
+        num_offsets: O = (2N - 1)^D.
+        padded: (K,) P(c) of every cell c.
+        centre: the index of the zero offset.
+        wall_context: (K,) which walls each cell touches, in 0..3^D - 1.
+    """
+
+    def __init__(self, grid: Grid):
+        n, d = grid.bins, grid.dims
+        self.bins, self.dims, self.width = n, d, 2 * n - 1
+        self.num_offsets = self.width ** d
+        bins = np.stack(np.unravel_index(np.arange(grid.num_cells), (n,) * d), axis=1)
+        place = self.width ** np.arange(d - 1, -1, -1)
+        self.padded = bins @ place  # (K,)
+        self.centre = int((n - 1) * place.sum())
+        self._bins = bins
+        # per axis 0 on the low edge, 1 inside, 2 on the high edge (N = 1: one context)
+        side = (bins > 0).astype(np.intp) + (bins == n - 1) if n > 1 else 0 * bins
+        self.num_contexts = 3 ** d
+        self.wall_context = side @ (3 ** np.arange(d - 1, -1, -1))  # (K,)
+
+    def offsets(self, goals: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """Offset index of goal cells (E, C) seen from cells (E,): (E, C)."""
+        return self.padded[goals] - self.padded[cells][:, None] + self.centre
+
+    def all_goals(self, cells: np.ndarray) -> np.ndarray:
+        """(E,) cells -> (E, K) the offset of every goal cell, in cell order."""
+        return self.padded[None, :] - self.padded[cells][:, None] + self.centre
+
+    def window(self, cell: int) -> tuple[slice, ...]:
+        """Slices of the (2N - 1,)^D offset grid that hold the K goals seen from `cell`,
+        in cell order: the one-run fast path, a view instead of a gather."""
+        n = self.bins
+        return tuple(slice(n - 1 - b, 2 * n - 1 - b) for b in self._bins[cell].tolist())
+
+
+def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: np.ndarray,
+                     actions: np.ndarray, next_cell: np.ndarray, next_vel: np.ndarray,
+                     alpha: float, gamma: float, target: str = "max", a_star=None,
+                     runs: np.ndarray | None = None) -> None:
+    """`shepherd.ids.td_update` for K Ids stored by offset, in place.
+
+    For goal k of run e (o = offset of k from the cell of s, o' = from the cell of s'):
+        y_k = 1 if k is the cell of s' else gamma * boot(q[e, v', :, o']),
+        q[e, v, a, o] += alpha * (y_k - q[e, v, a, o]).
+
+    Args:
+        q: (E, V, A, O) shared tables, updated in place.
+        index: the grid's offsets.
+        cell, vel, actions, next_cell, next_vel: (B,) ints: the player's cell and velocity
+            cell at s, the action, the same at s'.
+        runs: (B,) the runs of q these transitions belong to (default: all, in order).
+    """
+    if runs is None:
+        runs = np.arange(q.shape[0])
+    if len(runs) == 1:
+        e, c, c_next = int(runs[0]), int(cell[0]), int(next_cell[0])
+        grid_shape = (-1,) + (index.width,) * index.dims
+        at_next = q[e, int(next_vel[0])].reshape(grid_shape)[(slice(None),)
+                                                             + index.window(c_next)]
+        a = None if a_star is None else int(a_star[0])
+        y = bootstrap(at_next.reshape(len(at_next), -1), target, a).reshape(-1)  # (K,)
+        y *= gamma
+        y[c_next] = 1.0
+        row = q[e, int(vel[0]), int(actions[0])].reshape(grid_shape[1:])[index.window(c)]
+        row += alpha * (y.reshape(row.shape) - row)  # row is a view into q
+        return
+    rows = np.arange(len(runs))
+    goals_next = index.all_goals(next_cell)  # (B, K)
+    at_next = q[runs, next_vel]  # (B, A, O)
+    y = np.take_along_axis(bootstrap(at_next, target, a_star), goals_next, axis=1)  # (B, K)
+    y *= gamma
+    y[rows, next_cell] = 1.0
+    goals = index.all_goals(cell)
+    old = np.take_along_axis(q[runs, vel, actions], goals, axis=1)  # (B, K)
+    y -= old
+    y *= alpha
+    old += y
+    q[runs[:, None], vel[:, None], actions[:, None], goals] = old
