@@ -175,6 +175,23 @@ class Shepherd(Agent):
         w, q_s = self.field_terms(self._place(obs))
         return np.matmul(w[:, None, :], q_s)[:, 0]
 
+    def field_map(self, obs: np.ndarray, run: int = 0) -> np.ndarray:
+        """(E, obs) -> (K, A) run `run`'s Q-field with the player put in each cell k in
+        turn, the creeps, attention and (with `velocity_bins`) velocity cell as they are:
+        row k is what `field` would give were the player in cell k. For viewers
+        (`shepherd.watch`); it reads only the creeps' Ids, so N90 costs a (K, C, A) gather."""
+        placement = Placement(obs)  # not the cache: a viewer must not evict the learner's
+        ids = placement.cells(self.grid)[run, 1:]  # (C,)
+        w = placement.weights(self.green_weight, self.red_weight)[run]
+        if self.attention is not None:
+            w = w * self.attention[ids]
+        states = np.arange(self.num_ids)
+        if self.velocity_grid is not None:
+            states = (states * self.velocity_grid.num_cells
+                      + placement.velocity_cells(self.velocity_grid)[run])
+        q_s = self.q[run][states[:, None], :, ids[None, :]]  # (K, C, A)
+        return np.matmul(w[None, None, :], q_s)[:, 0]
+
     def act(self, obs: np.ndarray) -> np.ndarray:
         return choose(self.field(obs), self.epsilon, self.draws.next())
 

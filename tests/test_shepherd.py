@@ -199,3 +199,22 @@ def test_velocity_bins_extend_the_state_but_not_the_goals():
     np.testing.assert_array_equal(sh.q[0, 10, 2], [0.0, 0.0, 0.0, 1.0])
     with pytest.raises(ValueError, match="velocity_bins must be a positive integer"):
         Shepherd(2, RULES, velocity_bins=0)
+
+
+@pytest.mark.parametrize("velocity_bins", [1, 3])
+def test_field_map_row_k_is_the_field_with_the_player_in_cell_k(velocity_bins):
+    sh = Shepherd(4, RULES, num_runs=2, rng=0, velocity_bins=velocity_bins, dtype="float64")
+    sh.q[:] = np.random.default_rng(1).normal(size=sh.q.shape)
+    sh.attention = np.random.default_rng(2).uniform(0, 2, size=sh.num_ids)
+    creeps = [(1, 30, 5), (0, 12, 40), (1, 40, 40)]
+    obs = np.concatenate([obs_of((5, 5), creeps), obs_of((20, 33), creeps[::-1])])
+    obs[:, 2:4] = [[14.0, -20.0], [-3.0, 9.0]]  # the velocity cell is kept as it is
+    centres = sh.grid.centres()  # (K, 2), in cell order
+    for run in range(2):
+        fmap = sh.field_map(obs, run)
+        assert fmap.shape == (16, 5)
+        for k in range(16):
+            moved = obs.copy()
+            moved[:, :2] = centres[k]
+            np.testing.assert_allclose(fmap[k], sh.field(moved)[run], rtol=1e-12)
+    assert not np.allclose(sh.field_map(obs, 0), sh.field_map(obs, 1))
