@@ -21,7 +21,7 @@ def _positive(kind, least=1e-300, what="a positive number"):
             value = kind(text)
         except ValueError:
             value = None
-        if value is None or not value >= least:
+        if value is None or not least <= value < float("inf"):
             raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}")
         return value
     return parse

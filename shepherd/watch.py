@@ -88,8 +88,9 @@ def line_mask(grid: Grid, cells: np.ndarray, rules: Rules, scale: int) -> np.nda
 
 
 def outline(region: np.ndarray, width: int = 1) -> np.ndarray:
-    """(H, W) bool region -> its pixels within `width` of the region's border."""
-    inner = region.copy()
+    """(H, W) bool region -> its pixels within `width` of its border (the image's edge
+    counts as a border, so a cell at the edge is outlined all round)."""
+    inner = np.pad(region, width)
     for _ in range(width):
         shrunk = inner.copy()
         shrunk[1:] &= inner[:-1]
@@ -97,7 +98,7 @@ def outline(region: np.ndarray, width: int = 1) -> np.ndarray:
         shrunk[:, 1:] &= inner[:, :-1]
         shrunk[:, :-1] &= inner[:, 1:]
         inner = shrunk
-    return region & ~inner
+    return region & ~inner[width:-width, width:-width]
 
 
 def draw_disc(image: np.ndarray, centre, radius: float, color, ring: float = 0.0) -> None:
