@@ -119,9 +119,10 @@ def main() -> None:
             got = iters / (out["elapsed_ns"] / 1e9)
             c = percentiles_us(out["compute"])
             g = percentiles_us(out["game"])
+            over = (out["compute"] > 1e9 / rate).mean()  # act + learn alone overran
             print(f"{name:14s} {rate:8,.0f} {got:8,.0f} {iters:7,d} "
-                  f"{100 * out['missed'].mean():9.2f} "
-                  f"{100 * (out['compute'] > 1e9 / rate).mean():7.2f} {out['ticks_skipped']:8,d} | "
+                  f"{100 * out['missed'].mean():9.2f} {100 * over:7.2f} "
+                  f"{out['ticks_skipped']:8,d} | "
                   f"{'':13s} {c[0]:6.1f} {c[1]:6.1f} {c[2]:6.1f} {c[3]:7.1f} {c[4]:7.0f} | "
                   f"{'':8s} {g[0]:5.1f} {g[2]:6.1f} | {np.percentile(out['wake'], 99) / 1e3:7.1f}")
         del agent
