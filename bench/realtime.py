@@ -106,8 +106,8 @@ def main() -> None:
     args = parser.parse_args()
     rules = Rules(num_creeps=8)
     print(f"{'agent':14s} {'rate Hz':>8s} {'got Hz':>8s} {'iters':>7s} {'missed %':>9s} "
-          f"{'over %':>7s} {'skipped':>8s} | act+learn us: {'p50':>6s} {'p90':>6s} {'p99':>6s} {'p99.9':>7s} "
-          f"{'max':>7s} | game us: {'p50':>5s} {'p99':>6s} | wake p99 us")
+          f"{'over %':>7s} {'skipped':>8s} | act+learn us: {'p50':>6s} {'p90':>6s} {'p99':>6s} "
+          f"{'p99.9':>7s} {'max':>7s} | game us: {'p50':>5s} {'p99':>6s} | wake p99 us")
     for name, resolutions in AGENTS.items():
         if name not in args.agents:
             continue
