@@ -222,6 +222,14 @@ class Shepherd(Agent):
         w = placement.weights(self.green_weight, self.red_weight)[run]
         if self.attention is not None:
             w = w * self.attention[ids]
+        if self.offsets is not None:  # the player in cell k sees creep c at offset c - k
+            cells = np.arange(self.num_ids)
+            vel = self.velocity_grid is not None and placement.velocity_cells(
+                self.velocity_grid)[run]
+            tables = self._context[cells] + int(vel)
+            offsets = self.offsets.offsets(np.broadcast_to(ids, (len(cells), len(ids))), cells)
+            q_s = self.q[run][tables[:, None], :, offsets]  # (K, C, A)
+            return np.matmul(w[None, None, :], q_s)[:, 0]
         states = np.arange(self.num_ids)
         if self.velocity_grid is not None:
             states = (states * self.velocity_grid.num_cells

@@ -132,3 +132,13 @@ def test_the_config_key_reaches_the_shepherd_and_bad_values_are_refused():
     assert agent.offsets is not None and agent.q.shape == (1, 9, 5, 81)
     with pytest.raises(ConfigError, match="shared must be true or false"):
         make_agent({**spec, "shared": "yes"}, RULES, [0])
+
+
+def test_field_map_of_a_shared_shepherd_is_the_field_with_the_player_in_each_cell():
+    sh = Shepherd(3, RULES, rng=0, shared=True, velocity_bins=3, dtype="float64")
+    sh.q[:] = np.random.default_rng(4).normal(size=sh.q.shape)
+    creeps = [(1, 40, 20), (0, 5, 5), (1, 20, 20)]
+    centres = sh.grid.centres()
+    field_map = sh.field_map(obs_of((20, 20), creeps, vel=(-30.0, 0.0)))
+    for k, centre in enumerate(centres):
+        np.testing.assert_allclose(field_map[k], sh.field(obs_of(centre, creeps, (-30.0, 0.0)))[0])
