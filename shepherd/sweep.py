@@ -86,7 +86,11 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
 def _memory_cap(spec: dict) -> int:
     if spec["kind"] not in ("shepherd", "multi"):
         return 1024
-    per_run = sum((n * n) ** 2 * 5 * 4 for n in spec["resolutions"])
+    v = spec.get("velocity_bins", 1) ** 2
+    if spec.get("shared"):  # (3^2 V^2, A, (2N-1)^2) per run
+        per_run = sum(9 * v * 5 * (2 * n - 1) ** 2 * 4 for n in spec["resolutions"])
+    else:  # (N^2 V^2, A, N^2) per run
+        per_run = sum(n * n * v * 5 * n * n * 4 for n in spec["resolutions"])
     return max(1, Q_BYTES_PER_BATCH // per_run)
 
 
