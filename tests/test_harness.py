@@ -45,6 +45,8 @@ def files_of(out: Path) -> dict:
     ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
     ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
     ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
+    ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+    ("paper_fig3_plain", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
 ])
 def test_every_experiment_composes(experiment, names, seeds, steps):
     cfg = config(f"experiment={experiment}")
@@ -52,7 +54,8 @@ def test_every_experiment_composes(experiment, names, seeds, steps):
     assert (cfg["seeds"], cfg["steps"], cfg["env"]["num_creeps"]) == (seeds, steps, 8)
 
 
-@pytest.mark.parametrize("agent", ["shepherd", "multi_3_7_23", "random", "greedy", "monolithic"])
+@pytest.mark.parametrize("agent", ["shepherd", "plain", "multi_3_7_23", "random", "greedy",
+                                   "monolithic"])
 def test_every_agent_group_composes(agent):
     cfg = config(f"agent={agent}", "experiment=single")
     assert len(compositions(cfg)) == 1
@@ -252,3 +255,17 @@ def test_first_seed_shifts_the_seeds(tmp_path):
 def test_tuning_experiment_composes_on_disjoint_seeds():
     cfg = config("experiment=tuning")
     assert cfg["first_seed"] == 1000 and len(compositions(cfg)) == 5
+    for name in ("tuning_multi", "tuning_150k"):
+        cfg = config(f"experiment={name}")
+        assert cfg["first_seed"] == 1000 and cfg["agent"]["shared"] is False
+
+
+def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
+    tuned = {c["name"]: c for c in compositions(config("experiment=paper_fig4"))}
+    plain = {c["name"]: c for c in compositions(config("experiment=paper_fig4_plain"))}
+    assert (tuned["N7"]["velocity_bins"], tuned["N7"]["red_weight"], tuned["N7"]["shared"]) \
+        == (3, -0.25, True)
+    assert (plain["N7"]["velocity_bins"], plain["N7"]["red_weight"], plain["N7"]["shared"]) \
+        == (1, -1.0, False)
+    assert tuned["multi_3_7_23"]["priorities"] == [0.25, 1.0, 0.5]
+    assert plain["multi_3_7_23"]["priorities"] is None

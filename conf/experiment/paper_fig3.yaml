@@ -1,5 +1,6 @@
 # @package _global_
-# The paper's Fig. 3: single Shepherds N5-N90, one seed each, 150,000 steps, 8 creeps.
+# The paper's Fig. 3: single Shepherds N5-N90, one seed each, 150,000 steps, 8 creeps,
+# with the tuned defaults (paper_fig3_plain: the plain reading).
 experiment:
   name: paper_fig3
   compositions:

@@ -1,11 +1,12 @@
 # @package _global_
-# The paper's Fig. 4: N3, N7, N23 and Multi(3, 7, 23), 100 seeds, 50,000 steps, 8 creeps.
+# The paper's Fig. 4: N3, N7, N23 and Multi(3, 7, 23), 100 seeds, 50,000 steps, 8 creeps,
+# with the tuned defaults of conf/agent/shepherd.yaml (paper_fig4_plain: the plain reading).
 experiment:
   name: paper_fig4
   compositions:
     - {kind: shepherd, resolutions: [3]}
     - {kind: shepherd, resolutions: [7]}
     - {kind: shepherd, resolutions: [23]}
-    - {kind: multi, resolutions: [3, 7, 23]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 1.0, 0.5]}
 seeds: 100
 steps: 50000

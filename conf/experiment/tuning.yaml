@@ -1,6 +1,8 @@
 # @package _global_
 # Tuning on seeds disjoint from the reported ones (1000 and up): the state with the
 # player's velocity, gamma and Multi-Shepherd priorities (docs/tuning.md).
+defaults:
+  - override /agent: plain
 experiment:
   name: tuning
   compositions:
