@@ -43,6 +43,7 @@ class OffsetIndex:
         self.padded = bins @ place  # (K,)
         self.centre = int((n - 1) * place.sum())
         self._bins = bins
+        self._view = None  # (q, its window view), see `windows`
         # per axis 0 on the low edge, 1 inside, 2 on the high edge (N = 1: one context)
         side = (bins > 0).astype(np.intp) + (bins == n - 1) if n > 1 else 0 * bins
         self.num_contexts = 3 ** d
@@ -55,6 +56,21 @@ class OffsetIndex:
     def all_goals(self, cells: np.ndarray) -> np.ndarray:
         """(E,) cells -> (E, K) the offset of every goal cell, in cell order."""
         return self.padded[None, :] - self.padded[cells][:, None] + self.centre
+
+    def window_starts(self, cells: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(E,) cells -> D arrays (E,): where each cell's window of goals starts per axis."""
+        return tuple((self.bins - 1 - self._bins[cells]).T)
+
+    def windows(self, q: np.ndarray) -> np.ndarray:
+        """A writable strided view of q (E, V, A, O) as (E, V, A, (N,)^D, (N,)^D): window
+        start per axis, then the window's cells; element [.., t, c] is offset t + c."""
+        if self._view is None or self._view[0] is not q:
+            grid = q.reshape(q.shape[:3] + (self.width,) * self.dims)
+            axes = tuple(range(3, 3 + self.dims))
+            view = np.lib.stride_tricks.sliding_window_view(
+                grid, (self.bins,) * self.dims, axis=axes, writeable=True)
+            self._view = (q, view)
+        return self._view[1]
 
     def window(self, cell: int) -> tuple[slice, ...]:
         """Slices of the (2N - 1,)^D offset grid that hold the K goals seen from `cell`,
@@ -94,15 +110,17 @@ def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: n
         row = q[e, int(vel[0]), int(actions[0])].reshape(grid_shape[1:])[index.window(c)]
         row += alpha * (y.reshape(row.shape) - row)  # row is a view into q
         return
-    rows = np.arange(len(runs))
-    goals_next = index.all_goals(next_cell)  # (B, K)
-    at_next = q[runs, next_vel]  # (B, A, O)
-    y = np.take_along_axis(bootstrap(at_next, target, a_star), goals_next, axis=1)  # (B, K)
+    # gather each run's K goals as one (N,)^D window of its offset grid, through a
+    # strided view: flat index arrays would move 4 x more data
+    win = index.windows(q)  # (E, V, A, N^D window starts, N^D window cells), a view
+    starts, next_starts = index.window_starts(cell), index.window_starts(next_cell)
+    at_next = win[(runs, next_vel, slice(None)) + next_starts]  # (B, A, N, .., N)
+    y = bootstrap(at_next.reshape(at_next.shape[:2] + (-1,)), target, a_star)  # (B, K)
     y *= gamma
-    y[rows, next_cell] = 1.0
-    goals = index.all_goals(cell)
-    old = np.take_along_axis(q[runs, vel, actions], goals, axis=1)  # (B, K)
+    y[np.arange(len(runs)), next_cell] = 1.0
+    at = (runs, vel, actions) + starts
+    old = win[at].reshape(len(runs), -1)
     y -= old
     y *= alpha
     old += y
-    q[runs[:, None], vel[:, None], actions[:, None], goals] = old
+    win[at] = old.reshape(win[at].shape)
