@@ -1,0 +1,14 @@
+# @package _global_
+# The reward targets of the paper's long budget: Multi(3, 7, 23) with the tuned defaults
+# against the paper's best figure (4,000 points in 150,000 steps), greedy-velocity,
+# random and the monolithic tabular Q-learner,
+# 10 seeds x 150,000 steps, 8 creeps.
+experiment:
+  name: paper_150k
+  compositions:
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 1.0, 0.5]}
+    - {kind: greedy}
+    - {kind: random}
+    - {kind: monolithic, resolutions: [7]}
+seeds: 10
+steps: 150000
