@@ -264,8 +264,8 @@ def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
     tuned = {c["name"]: c for c in compositions(config("experiment=paper_fig4"))}
     plain = {c["name"]: c for c in compositions(config("experiment=paper_fig4_plain"))}
     assert (tuned["N7"]["velocity_bins"], tuned["N7"]["red_weight"], tuned["N7"]["shared"]) \
-        == (3, -0.25, True)
+        == (3, -0.25, True) and tuned["N7"]["gamma"] == 0.8
     assert (plain["N7"]["velocity_bins"], plain["N7"]["red_weight"], plain["N7"]["shared"]) \
         == (1, -1.0, False)
-    assert tuned["multi_3_7_23"]["priorities"] == [0.25, 1.0, 0.5]
+    assert tuned["multi_3_7_23"]["priorities"] == [0.25, 0.5, 1.0]
     assert plain["multi_3_7_23"]["priorities"] is None

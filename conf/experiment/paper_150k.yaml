@@ -6,7 +6,7 @@
 experiment:
   name: paper_150k
   compositions:
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 1.0, 0.5]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
     - {kind: greedy}
     - {kind: random}
     - {kind: monolithic, resolutions: [7]}

@@ -7,6 +7,6 @@ experiment:
     - {kind: shepherd, resolutions: [3]}
     - {kind: shepherd, resolutions: [7]}
     - {kind: shepherd, resolutions: [23]}
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 1.0, 0.5]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
 seeds: 100
 steps: 50000

@@ -4,7 +4,7 @@ experiment:
   name: quick
   compositions:
     - {kind: shepherd, resolutions: [7]}
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 1.0, 0.5]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
     - {kind: random}
     - {kind: greedy}
 seeds: 4
