@@ -98,6 +98,8 @@ def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: n
     """
     if runs is None:
         runs = np.arange(q.shape[0])
+    if len(runs) == 0:  # every transition masked out (e.g. all boards were re-dealt)
+        return
     if len(runs) == 1:
         e, c, c_next = int(runs[0]), int(cell[0]), int(next_cell[0])
         grid_shape = (-1,) + (index.width,) * index.dims

@@ -142,3 +142,14 @@ def test_field_map_of_a_shared_shepherd_is_the_field_with_the_player_in_each_cel
     field_map = sh.field_map(obs_of((20, 20), creeps, vel=(-30.0, 0.0)))
     for k, centre in enumerate(centres):
         np.testing.assert_allclose(field_map[k], sh.field(obs_of(centre, creeps, (-30.0, 0.0)))[0])
+
+
+@pytest.mark.parametrize("runs", [1, 3])
+def test_a_masked_out_transition_teaches_a_shared_shepherd_nothing(runs):
+    sh = Shepherd(4, RULES, runs, rng=0, shared=True, velocity_bins=3)
+    sh.q[:] = np.random.default_rng(5).normal(size=sh.q.shape)
+    before = sh.q.copy()
+    obs = np.repeat(obs_of((5, 5), [(1, 9, 9)] * 3), runs, axis=0)
+    next_obs = np.repeat(obs_of((30, 5), [(1, 9, 9)] * 3), runs, axis=0)
+    sh.learn(obs, np.full(runs, 2), np.zeros(runs), next_obs, valid=np.zeros(runs, bool))
+    np.testing.assert_array_equal(sh.q, before)
