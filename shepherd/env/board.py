@@ -1,4 +1,5 @@
-"""E WaterWorld boards stepped in lockstep with numpy, following PLE's rules to the bit."""
+"""E WaterWorld boards stepped in lockstep with numpy, following PLE's rules to the bit
+(on D = 1, 2 or 3 axes; D = 2 is PLE's game)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shepherd.env.rules import FRICTION, THRUST, Rules
+from shepherd.env.rules import FRICTION, Rules
 from shepherd.env.spawn import CreepSource
 
 
@@ -36,19 +37,21 @@ def round_half_away(x: np.ndarray) -> np.ndarray:
 class Boards:
     """The state of E boards and PLE's step, vectorised over boards and creeps.
 
-    Public views (C = num_creeps):
-        pos (E, 2), vel (E, 2): the player's position (also its collision-rect centre)
+    Public views (C = num_creeps, D = rules.dims axes, 2 in PLE's game):
+        pos (E, D), vel (E, D): the player's position (also its collision-rect centre)
             and velocity, px and px/s.
-        good (E, C) bool; cpos (E, C, 2) creep centres; cdir (E, C, 2) unit directions.
+        good (E, C) bool; cpos (E, C, D) creep centres; cdir (E, C, D) unit directions.
         key (E, C) int64: insertion stamps. A caught creep's replacement takes its slot and
             a new stamp, so PLE's sprite-group order (survivors first, replacements at the
             end) is the order of `key`, and `group_order()` gives it. Slots never move,
             which keeps respawns cheap.
         score (E,): PLE's score since the last deal; over (E,): no green creep is left.
 
-    Internally the x/y axis comes first and the board axis last ((2, E) and (2, C, E)
+    Internally the spatial axis comes first and the board axis last ((D, E) and (D, C, E)
     planes): numpy's inner loops then run along E, several times faster than along a
-    trailing axis of 2, and the player broadcasts over the creeps along a leading axis.
+    trailing axis of D, and the player broadcasts over the creeps along a leading axis.
+    Every rule is applied per axis; on axes after x the player's wall test is y's
+    (docs/dimensions.md).
 
     Each board draws from its own legacy `numpy.random.RandomState` in PLE's call order,
     so board b is bit-identical to `PLE(WaterWorld(...), rng=seed_b)`.
@@ -66,16 +69,17 @@ class Boards:
         self.rules = rules
         self.num_boards = e = num_boards
         self.continuous = continuous
-        c = rules.num_creeps
-        self._pos, self._vel = np.zeros((2, e)), np.zeros((2, e))
+        c, d = rules.num_creeps, rules.dims
+        self.dims = d
+        self._pos, self._vel = np.zeros((d, e)), np.zeros((d, e))
         self.good = np.zeros((e, c), bool)
-        # One table of creep planes, so that placing a creep is one assignment: rows
-        # x, y, dir_x, dir_y, speed, speed, bounce, bounce, jitter; bounce = -(1 + jitter/2)
-        # is a bounce's direction factor; speed and bounce repeat to match the x/y planes.
-        self._creeps = np.zeros((9, c, e))
-        self._cpos, self._cdir = self._creeps[0:2], self._creeps[2:4]
-        self._cspeed, self._bounce = self._creeps[4:6], self._creeps[6:8]
-        self._jitter = self._creeps[8]
+        # One table of creep planes (4D + 1 rows, 9 for D = 2): rows centre (D), direction
+        # (D), speed (D), bounce (D), jitter; bounce = -(1 + jitter/2) is a bounce's
+        # direction factor; speed and bounce repeat to match the D position planes.
+        self._creeps = np.zeros((4 * d + 1, c, e))
+        self._cpos, self._cdir = self._creeps[0:d], self._creeps[d:2 * d]
+        self._cspeed, self._bounce = self._creeps[2 * d:3 * d], self._creeps[3 * d:4 * d]
+        self._jitter = self._creeps[4 * d]
         self.key = np.zeros((e, c), np.int64)
         self.score = np.zeros(e)
         self.over = np.ones(e, bool)
@@ -83,12 +87,13 @@ class Boards:
         self.sources = [self._source(b) for b in range(e)]
         self._next_key = [0] * e
         self._greens = [0] * e  # green creeps per board, as PLE's creep_counts["GOOD"]
-        self._impulse = (THRUST * rules.speed).T.copy()  # (2, A)
+        self._impulse = (rules.thrust * rules.speed).T.copy()  # (D, A)
         top = rules.player_max
         self._player_top = top[:, None]
-        # x clamps on new_x >= W - 2r, y on new_y > H - 2r: one >= test with the next float
-        self._wall = np.array([top[0], np.nextafter(top[1], np.inf)])[:, None]
-        full = (2, c, e)
+        # x clamps on new_x >= W - 2r, y (and z) on new > size - 2r: one >= test with the
+        # next float up on the strict axes
+        self._wall = np.r_[top[:1], np.nextafter(top[1:], np.inf)][:, None]
+        full = (d, c, e)
         self._creep_max = np.broadcast_to(rules.creep_max[:, None, None], full).copy()
         self._creep_min = np.full(full, float(rules.radius))
         self._dt = np.full(full, rules.dt)
@@ -98,24 +103,25 @@ class Boards:
         self._to_int = round_half_away if rules.collision == "round" else np.floor
         self._none = np.zeros(e, bool)
 
-    pos = property(lambda self: self._pos.T, doc="(E, 2) player positions.")
-    vel = property(lambda self: self._vel.T, doc="(E, 2) player velocities.")
-    cpos = property(lambda self: self._cpos.transpose(2, 1, 0), doc="(E, C, 2) creep centres.")
-    cdir = property(lambda self: self._cdir.transpose(2, 1, 0), doc="(E, C, 2) directions.")
+    pos = property(lambda self: self._pos.T, doc="(E, D) player positions.")
+    vel = property(lambda self: self._vel.T, doc="(E, D) player velocities.")
+    cpos = property(lambda self: self._cpos.transpose(2, 1, 0), doc="(E, C, D) creep centres.")
+    cdir = property(lambda self: self._cdir.transpose(2, 1, 0), doc="(E, C, D) directions.")
     cspeed = property(lambda self: self._cspeed[0].T, doc="(E, C) creep speeds, px/s.")
 
     def group_order(self) -> np.ndarray:
         """(E, C) slot indices in PLE's sprite-group order."""
         return np.argsort(self.key, axis=1)
 
-    def creeps_in_group_order(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(E, C) arrays is_good, x, y with each board's creeps in PLE's sprite-group order."""
+    def creeps_in_group_order(self) -> tuple[np.ndarray, ...]:
+        """1 + D (E, C) arrays is_good, x, y (, z) with each board's creeps in PLE's
+        sprite-group order."""
         e, c = self.num_boards, self.rules.num_creeps
         order = self.group_order()
         boards = np.arange(e)[:, None]
         good = self.good.ravel().take(order + boards * c)
         plane = order * e + boards  # the same creeps in the (C, E) planes
-        return good, self._cpos[0].ravel().take(plane), self._cpos[1].ravel().take(plane)
+        return (good, *(axis.ravel().take(plane) for axis in self._cpos))
 
     # ------------------------------------------------------------------ dealing
     def deal(self, boards=None, seeds=None) -> None:
@@ -134,7 +140,7 @@ class Boards:
             self._deal(b)
 
     def _source(self, seed: int) -> CreepSource:
-        return CreepSource(seed, *self.rules.spawn_range, self.rules.speed)
+        return CreepSource.for_rules(seed, self.rules)
 
     def _deal(self, b: int) -> None:
         rules = self.rules
@@ -149,7 +155,11 @@ class Boards:
         self.empty_deals[b] += self.over[b]
 
     def _place(self, b: int, slot: int, row) -> None:
-        """Put a freshly drawn creep (is_good, x, y, dx, dy, speed, jitter) in a slot."""
+        """Put a freshly drawn creep (is_good, x, y, dx, dy, speed, jitter) in a slot; for
+        D axes (is_good, *centre, *direction, speed, jitter)."""
+        if self.dims != 2:
+            self._place_any(b, slot, row)
+            return
         is_good, x, y, dx, dy, speed, jitter = row
         self.good[b, slot] = is_good
         bounce = -(1 + 0.5 * jitter)
@@ -162,12 +172,27 @@ class Boards:
         self._next_key[b] += 1
         self._greens[b] += is_good
 
+    def _place_any(self, b: int, slot: int, row) -> None:
+        """`_place` for D != 2: the same table rows, filled axis by axis."""
+        d, t = self.dims, self._creeps
+        speed, jitter = row[1 + 2 * d], row[2 + 2 * d]
+        self.good[b, slot] = row[0]
+        for i in range(2 * d):  # centre, then direction
+            t[i, slot, b] = row[1 + i]
+        t[2 * d:3 * d, slot, b] = speed
+        t[3 * d:4 * d, slot, b] = -(1 + 0.5 * jitter)
+        t[4 * d, slot, b] = jitter
+        self.key[b, slot] = self._next_key[b]
+        self._next_key[b] += 1
+        self._greens[b] += row[0]
+
     # ----------------------------------------------------------------- stepping
     def step(self, actions: np.ndarray) -> StepResult:
         """Advance every board by one PLE step (FACTS.md section 6).
 
         Args:
-            actions: (E,) ints in 0..4, PLE's action-set order [up, left, right, down, noop].
+            actions: (E,) ints in 0..2D, PLE's action-set order [up, left, right, down,
+                noop] for D = 2 (`rules.action_names` for any D).
         """
         frozen = None if self.continuous or not self.over.any() else self.over.copy()
         if frozen is not None:
@@ -222,10 +247,13 @@ class Boards:
         x < m + 1 - h, with h = 0.5 for rounding and 0 for truncation; those bounds are
         exact floats, so the creeps are tested in floats without rounding them.
         """
-        centre = self._to_int(self._pos)[:, None, :]  # (2, 1, E)
+        centre = self._to_int(self._pos)[:, None, :]  # (D, 1, E)
         inside = self._cpos >= centre - self._reach_low
         inside &= self._cpos < centre + self._reach_high
-        return inside[0] & inside[1]
+        hit = inside[0]  # a box: inside on every axis
+        for plane in inside[1:]:
+            hit = hit & plane
+        return hit
 
     def _resolve_catches(self, caught: np.ndarray, green, red) -> np.ndarray:
         """Score the caught creeps in group order and draw their replacements in that order.
@@ -247,7 +275,7 @@ class Boards:
             else:
                 red[board] += 1
                 self.score[board] += -1.0
-            row, = self.sources[board].draw(1, self._pos[0, board], self._pos[1, board])
+            row, = self.sources[board].draw(1, *self._pos[:, board])
             self._place(board, slot, row)
         for board in set(boards):
             if self._greens[board] == 0:
@@ -268,7 +296,8 @@ class Boards:
         np.multiply(cdir, self._bounce, out=cdir, where=bounced)
         square = cdir * cdir
         norm = square[0]
-        norm += square[1]
+        for plane in square[1:]:  # in axis order, as PLE's dx * dx + dy * dy
+            norm += plane
         np.sqrt(norm, out=norm)
-        cdir[0] /= norm  # per plane: cheaper than broadcasting over the x/y axis
-        cdir[1] /= norm
+        for plane in cdir:  # per plane: cheaper than broadcasting over the spatial axis
+            plane /= norm

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from shepherd.env.rules import FRICTION, THRUST, Rules
+from shepherd.env.rules import FRICTION, Rules
 from shepherd.env.spawn import CreepSource
 
 
@@ -23,7 +23,8 @@ RECT_INT = {"round": _round_half_away, "trunc": math.floor}
 
 
 class Board:
-    """PLE's WaterWorld state and step for one board.
+    """PLE's WaterWorld state and step for one board of PLE's two axes (`BoardND` and
+    `make_board` in `shepherd.env.single_nd` for other D).
 
     Attributes:
         x, y, vx, vy: the player's position (its collision-rect centre) and velocity.
@@ -31,29 +32,47 @@ class Board:
         score: PLE's score since the last deal; over: no green creep is left.
     """
 
+    dims = 2  # the axes this class's unrolled physics handles
+
     def __init__(self, rules: Rules, continuous: bool = False):
+        if rules.dims != self.dims:
+            raise ValueError(f"{type(self).__name__} plays {self.dims} axes, the rules have "
+                             f"dims={rules.dims}; use shepherd.env.single_nd.make_board")
         self.rules = rules
         self.continuous = continuous
-        self.source = CreepSource(0, *rules.spawn_range, rules.speed)
+        self.source = CreepSource.for_rules(0, rules)
         self.creeps: list[list] = []
         self.x = self.y = self.vx = self.vy = 0.0
         self.score = 0.0
         self.over = True
         self.empty_deals = 0
-        self._impulse = [tuple(row) for row in (THRUST * rules.speed).tolist()]
+        self._impulse = [tuple(row) for row in (rules.thrust * rules.speed).tolist()]
         self._player_top = rules.player_max.tolist()
         self._creep_max = rules.creep_max.tolist()
         self._to_int = RECT_INT[rules.collision]
+
+    @property
+    def pos(self) -> list[float]:
+        """(D,) the player's position, as a list."""
+        return [self.x, self.y]
+
+    @property
+    def vel(self) -> list[float]:
+        """(D,) the player's velocity, as a list."""
+        return [self.vx, self.vy]
+
+    def _reset_player(self) -> None:
+        self.x, self.y = self.rules.start
+        self.vx = self.vy = 0.0
 
     def deal(self, seed: int | None = None) -> None:
         """Deal a fresh board (PLE's `game.init()`); a seed restarts the RandomState."""
         rules = self.rules
         if seed is not None:
-            self.source = CreepSource(seed, *rules.spawn_range, rules.speed)
-        self.x, self.y = rules.start
-        self.vx = self.vy = 0.0
+            self.source = CreepSource.for_rules(seed, rules)
+        self._reset_player()
         self.score = 0.0
-        rows = self.source.draw(rules.num_creeps, self.x, self.y)
+        rows = self.source.draw(rules.num_creeps, *self.pos)
         self.creeps = [list(row) for row in rows]
         self.over = not any(row[0] for row in rows)
         self.empty_deals += self.over
@@ -78,7 +97,7 @@ class Board:
                 else:
                     red += 1
                     self.score += -1.0
-                self.creeps.append(list(*self.source.draw(1, self.x, self.y)))
+                self.creeps.append(list(*self.source.draw(1, *self.pos)))
         game_over = bool(hits) and not any(creep[0] for creep in self.creeps)
         if game_over:
             self.score += rules.win_reward

@@ -7,6 +7,11 @@ for the jitter. On the legacy MT19937 stream these take 1 word (`word & 1`), 2 x
 (a 53-bit double each), 2 words (`& 1` each) and 2 x 2 words: 11 words per creep. Decoding
 the words here gives the same values bit for bit at a fraction of the cost of the five
 method calls; `tests/test_spawn.py` checks the equivalence against the calls themselves.
+
+On a board of D axes (docs/dimensions.md) the same five calls take `size=D`:
+`uniform(lo, hi, size=D)`, `choice([-1, 1], D)` (normalised: each component +-1/sqrt(D)),
+so a creep takes 1 + 2D + D + 4 = 3D + 5 words (8 for D = 1, 11 for PLE's D = 2, 14 for
+D = 3), and the player-distance test is the Euclidean distance over the D axes.
 """
 
 from __future__ import annotations
@@ -15,13 +20,19 @@ import math
 
 import numpy as np
 
-WORDS_PER_CREEP = 11
+WORDS_PER_CREEP = 11  # D = 2; words_per_creep(dims) in general
 MIN_PLAYER_DISTANCE = 1.5  # PLE redraws a centre closer than this to the player
 DIAGONAL = 1.0 / math.sqrt(2.0)  # a normalised (+-1, +-1) start direction component
 _BUFFER = WORDS_PER_CREEP * 32  # words drawn from the generator at a time
 
-#: A creep as the engines store it: (is_good, x, y, dir_x, dir_y, speed, jitter).
+#: A creep as the engines store it: (is_good, x, y, dir_x, dir_y, speed, jitter) for D = 2;
+#: (is_good, *centre, *direction, speed, jitter), 2D + 3 values, for D axes.
 CreepRow = tuple
+
+
+def words_per_creep(dims: int) -> int:
+    """MT19937 words one creep takes: type 1, centre 2D, direction D, speed 2, jitter 2."""
+    return 3 * dims + 5
 
 
 def _double(hi: int, lo: int) -> float:
@@ -38,15 +49,23 @@ class CreepSource:
 
     Args:
         seed: the integer PLE's `rng=` argument would get.
-        lo, hi: the spawn interval, used for both axes (PLE uses the height for x too).
+        lo, hi: the spawn interval, used for every axis (PLE uses the height for x too).
         top_speed: speeds are uniform in [0, top_speed).
+        dims: D, the board's axes (2: PLE's game).
     """
 
-    def __init__(self, seed: int, lo: float, hi: float, top_speed: float):
+    def __init__(self, seed: int, lo: float, hi: float, top_speed: float, dims: int = 2):
         self._bitgen = np.random.RandomState(seed)._bit_generator
         self._words: list[int] = []
         self._at = 0
         self._lo, self._span, self._top_speed = lo, hi - lo, top_speed
+        self.dims = dims
+        self._unit = 1.0 / math.sqrt(dims)  # PLE's normalise: 1 / |(+-1, ..., +-1)|
+
+    @classmethod
+    def for_rules(cls, seed: int, rules) -> "CreepSource":
+        """The stream of a board with `rules` (`shepherd.env.Rules`)."""
+        return cls(seed, *rules.spawn_range, rules.speed, rules.dims)
 
     def _ensure(self, n: int) -> None:
         if self._at + n > len(self._words):
@@ -54,12 +73,16 @@ class CreepSource:
                 max(n, _BUFFER)).tolist()
             self._at = 0
 
-    def draw(self, count: int, player_x: float, player_y: float) -> list[CreepRow]:
-        """`count` creeps drawn while the player is at (player_x, player_y).
+    def draw(self, count: int, *player: float) -> list[CreepRow]:
+        """`count` creeps drawn while the player is at `player` (D coordinates).
 
         Returns:
-            rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order.
+            rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order; for D axes
+            (is_good, *centre, *direction, speed, jitter).
         """
+        if self.dims != 2:
+            return [self._draw_any(player) for _ in range(count)]
+        player_x, player_y = player
         rows = []
         lo, span, top = self._lo, self._span, self._top_speed
         px, py = float(player_x), float(player_y)
@@ -98,3 +121,19 @@ class CreepSource:
         dir_y = DIAGONAL if take() & 1 else -DIAGONAL
         speed = _double(take(), take()) * self._top_speed
         return is_good, x, y, dir_x, dir_y, speed, _double(take(), take())
+
+    def _draw_any(self, player: tuple) -> CreepRow:
+        """One creep on a board of D axes, word by word (D = 2's fast path is `draw`)."""
+        take, lo, span, dims = self._take, self._lo, self._span, self.dims
+        is_good = (take() & 1) == 0
+        while True:  # uniform(lo, hi, size=D), redrawn while under 1.5 px from the player
+            centre = [lo + span * _double(take(), take()) for _ in range(dims)]
+            square = 0.0
+            for p, c in zip(player, centre):  # summed in axis order, as PLE's x then y
+                square += (p - c) ** 2
+            if math.sqrt(square) >= MIN_PLAYER_DISTANCE:
+                break
+        unit = self._unit
+        direction = [unit if take() & 1 else -unit for _ in range(dims)]
+        speed = _double(take(), take()) * self._top_speed
+        return (is_good, *centre, *direction, speed, _double(take(), take()))
