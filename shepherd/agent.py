@@ -85,20 +85,28 @@ def argmax_random(values: np.ndarray, u: np.ndarray, candidates=None) -> np.ndar
     return (u * best).argmax(axis=1)
 
 
-def epsilon_greedy(greedy: np.ndarray, epsilon: float, u: np.ndarray) -> np.ndarray:
+def epsilon_greedy(greedy: np.ndarray, epsilon: float, u: np.ndarray,
+                   num_actions: int = NUM_ACTIONS) -> np.ndarray:
     """Replace run e's greedy action by a uniform one where u[e, 0] < epsilon, the action
-    being floor(u[e, 1] * A)."""
+    being floor(u[e, 1] * A), A = num_actions (PLE's 5 by default)."""
     explore = u[:, 0] < epsilon
     if not explore.any():
         return greedy
-    return np.where(explore, (u[:, 1] * NUM_ACTIONS).astype(greedy.dtype), greedy)
+    return np.where(explore, (u[:, 1] * num_actions).astype(greedy.dtype), greedy)
 
 
-#: Uniforms an epsilon-greedy agent takes per run and step: A for tie-breaks, 2 to explore.
-DRAWS_PER_STEP = NUM_ACTIONS + 2
+def draws_per_step(num_actions: int) -> int:
+    """Uniforms an epsilon-greedy agent takes per run and step: A for tie-breaks, 2 to
+    explore (A = `Rules.num_actions`, 2D + 1)."""
+    return num_actions + 2
+
+
+#: `draws_per_step` of PLE's five actions (D = 2).
+DRAWS_PER_STEP = draws_per_step(NUM_ACTIONS)
 
 
 def choose(values: np.ndarray, epsilon: float, u: np.ndarray, candidates=None) -> np.ndarray:
-    """Epsilon-greedy argmax of (E, A) values with the step's (E, DRAWS_PER_STEP) draws."""
-    greedy = argmax_random(values, u[:, :NUM_ACTIONS], candidates)
-    return epsilon_greedy(greedy, epsilon, u[:, NUM_ACTIONS:])
+    """Epsilon-greedy argmax of (E, A) values with the step's (E, A + 2) draws."""
+    a = values.shape[1]
+    greedy = argmax_random(values, u[:, :a], candidates)
+    return epsilon_greedy(greedy, epsilon, u[:, a:], a)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd.agent import DRAWS_PER_STEP, Agent, RunDraws, choose, run_generators
+from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.policies import greedy_velocity
 from shepherd.env.rules import NUM_ACTIONS, Rules
@@ -13,30 +13,35 @@ from shepherd.grid import Grid
 
 
 class RandomAgent(Agent):
-    """Uniform actions: the floor any learner must clear."""
+    """Uniform actions: the floor any learner must clear. `num_actions`: the game's A
+    (`Rules.num_actions`; PLE's 5 by default)."""
 
-    def __init__(self, num_runs: int = 1, rng=None):
+    def __init__(self, num_runs: int = 1, rng=None, num_actions: int = NUM_ACTIONS):
         self.num_runs = positive_int("num_runs", num_runs)
+        self.num_actions = positive_int("num_actions", num_actions)
         self.draws = RunDraws(run_generators(rng, self.num_runs), 1)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        return (self.draws.next()[:, 0] * NUM_ACTIONS).astype(np.intp)
+        return (self.draws.next()[:, 0] * self.num_actions).astype(np.intp)
 
 
 class GreedyVelocityAgent(Agent):
     """The hand-coded controller of FACTS.md section 13: steer the velocity toward gain x
     the offset to the nearest green creep. It reads the game state and ignores red creeps;
-    on the real PLE it collects about 4,800 points per 50,000 steps with 8 creeps."""
+    on the real PLE it collects about 4,800 points per 50,000 steps with 8 creeps. It
+    steers per axis, so it plays any `rules.dims`."""
 
     def __init__(self, rules: Rules, num_runs: int = 1, gain: float = 5.0, rng=None):
         self.num_runs = positive_int("num_runs", num_runs)
         self.speed = rules.speed
+        self.dims, self.thrust = rules.dims, rules.thrust
         self.gain = finite_number("gain", gain)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        player, creeps = split_observation(obs)
-        return greedy_velocity(player[:, :2], player[:, 2:4], creeps[:, :, 0] > 0.5,
-                               creeps[:, :, 1:], self.speed, self.gain)
+        d = self.dims
+        player, creeps = split_observation(obs, d)
+        return greedy_velocity(player[:, :d], player[:, d:], creeps[:, :, 0] > 0.5,
+                               creeps[:, :, 1:], self.speed, self.gain, self.thrust)
 
 
 class MonolithicQ(Agent):
@@ -45,7 +50,8 @@ class MonolithicQ(Agent):
     State = (the player's cell on an N x N grid over its reachable box) x (the offset to the
     nearest green creep on an M x M grid over [-W, W] x [-H, H]) x (the same for the
     nearest red creep): N^2 M^4 states. With no creep of a colour its offset is the centre
-    bin. Q-learning with the `max` target, epsilon-greedy, uniform tie-break.
+    bin. Q-learning with the `max` target, epsilon-greedy, uniform tie-break. On D axes
+    the grids are D-dimensional: N^D M^(2D) states (for D = 3, N = 7, M = 5: 5.4 million).
 
     Args:
         rules: the game's constants.
@@ -62,24 +68,27 @@ class MonolithicQ(Agent):
         resolution = positive_int("resolution", resolution)
         offset_resolution = positive_int("offset_resolution", offset_resolution)
         self.num_runs = positive_int("num_runs", num_runs)
-        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self.draws = RunDraws(run_generators(rng, self.num_runs),
+                              draws_per_step(rules.num_actions))
+        self.dims = rules.dims
         self.alpha = probability("alpha", alpha)
         self.gamma = probability("gamma", gamma)
         self.epsilon = probability("epsilon", epsilon)
-        self.own = Grid(resolution, [0.0, 0.0], rules.player_max)
-        span = np.array([rules.width, rules.height], float)
+        self.own = Grid(resolution, np.zeros(rules.dims), rules.player_max)
+        span = np.array(rules.size, float)
         self.offset = Grid(offset_resolution, -span, span)
         m2 = self.offset.num_cells
         self.num_states = self.own.num_cells * m2 * m2
-        self.q = np.full((num_runs, self.num_states, NUM_ACTIONS),
+        self.q = np.full((num_runs, self.num_states, rules.num_actions),
                          finite_number("q_init", q_init), np.dtype(dtype))
         self._runs = np.arange(num_runs)
 
     def states(self, obs: np.ndarray) -> np.ndarray:
         """(E, obs) -> (E,) state indices."""
-        player, creeps = split_observation(obs)
-        own = self.own.cells(player[:, :2])
-        offsets = creeps[:, :, 1:] - player[:, None, :2]  # (E, C, 2)
+        d = self.dims
+        player, creeps = split_observation(obs, d)
+        own = self.own.cells(player[:, :d])
+        offsets = creeps[:, :, 1:] - player[:, None, :d]  # (E, C, D)
         dist = (offsets ** 2).sum(axis=2)
         good = creeps[:, :, 0] > 0.5
         m2 = self.offset.num_cells

@@ -22,7 +22,9 @@ class ConfigError(ValueError):
 
 @dataclass
 class EnvConfig:
-    """The game: `shepherd.env.WaterWorld`'s arguments; name "ple" runs the real PLE."""
+    """The game: `shepherd.env.WaterWorld`'s arguments; name "ple" runs the real PLE.
+    `dims` is the number of axes (1, 2 or 3; PLE's game is 2) and `depth` the z size,
+    used only when dims = 3 (docs/dimensions.md)."""
 
     name: str = "waterworld"
     width: int = 48
@@ -32,6 +34,8 @@ class EnvConfig:
     collision: str = "round"
     tick_reward: float = 0.0
     win_reward: float = 5.0
+    dims: int = 2
+    depth: int = 48
 
 
 @dataclass
@@ -133,6 +137,9 @@ def check(cfg: dict) -> dict:
         Rules(**{k: v for k, v in cfg["env"].items() if k != "name"})
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
+    if cfg["env"]["name"] == "ple" and cfg["env"].get("dims", 2) != 2:
+        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
+                          f"dims={cfg['env']['dims']} (use env=waterworld)")
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
     for spec in compositions(cfg):
         check_agent(spec)
@@ -199,6 +206,14 @@ def compositions(cfg: dict) -> list[dict]:
     return specs
 
 
+def game_identity(env: dict) -> dict:
+    """The env config keys that change the game: `dims` only when not PLE's 2, `depth`
+    only when there is a z axis. So D = 2 runs keep the hashes they had before `dims`."""
+    dims = env.get("dims", 2)
+    return {k: v for k, v in env.items()
+            if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)}
+
+
 def fingerprint(data: dict) -> str:
     """A short stable hash of a JSON-able dict."""
     text = json.dumps(data, sort_keys=True, separators=(",", ":"))
@@ -231,7 +246,7 @@ def make_agent(spec: dict, rules, seeds: list[int]):
             return MultiShepherd.of(spec["resolutions"], rules, e, rngs, spec["priorities"],
                                     spec["mode"], spec["tolerance"], spec["epsilon"], **shepherd)
         if kind == "random":
-            return RandomAgent(e, rngs)
+            return RandomAgent(e, rngs, rules.num_actions)
         if kind == "greedy":
             return GreedyVelocityAgent(rules, e, spec["gain"])
         if kind == "monolithic":
@@ -255,5 +270,8 @@ def make_env(env: dict, num_runs: int):
     if env["name"] == "ple":
         from shepherd.env.ple_adapter import PLEVectorEnv
 
+        if args.pop("dims", 2) != 2:
+            raise ConfigError("env.dims: the real PLE plays two axes only (use env=waterworld)")
+        args.pop("depth", None)
         return PLEVectorEnv(num_runs, **args, continuous=True)
     return WaterWorldVectorEnv(num_runs, **args, continuous=True)

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd.agent import DRAWS_PER_STEP, Agent, RunDraws, choose, run_generators
+from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.checks import finite_number, positive_int, probability
-from shepherd.env.rules import NUM_ACTIONS, Rules
+from shepherd.env.rules import Rules
 from shepherd.grid import Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
-_POINT_COLUMNS: dict[int, np.ndarray] = {}  # observation width -> columns of the x, y pairs
+_POINT_COLUMNS: dict[tuple, np.ndarray] = {}  # (obs width, D) -> columns of the points
 
 
 class Placement:
@@ -19,17 +19,20 @@ class Placement:
 
     Made once per observation and shared by every Shepherd that looks at it: the
     observation of step t serves acting at t, learning at t (as s') and at t + 1 (as s).
+    Observations are [pos (D), vel (D), (is_good, centre (D)) x C] (`shepherd.env.spaces`),
+    `points` (E, 1 + C, D) the player's position and the creeps' centres.
     """
 
-    def __init__(self, obs: np.ndarray):
-        self.obs = obs
+    def __init__(self, obs: np.ndarray, dims: int = 2):
+        self.obs, self.dims = obs, dims
         width = obs.shape[1]
-        if width not in _POINT_COLUMNS:  # x, y of the player, then of each creep
-            creeps = np.arange(4, width, 3)
-            _POINT_COLUMNS[width] = np.concatenate([[0, 1], np.stack([creeps + 1, creeps + 2],
-                                                                     axis=1).ravel()])
-        self.points = obs.take(_POINT_COLUMNS[width], axis=1).reshape(len(obs), -1, 2)
-        self.good = obs[:, 4::3] > 0.5  # (E, C)
+        key = (width, dims)
+        if key not in _POINT_COLUMNS:  # the player's D coordinates, then each creep's
+            flags = np.arange(2 * dims, width, 1 + dims)  # the creeps' is_good columns
+            creeps = flags[:, None] + np.arange(1, 1 + dims)
+            _POINT_COLUMNS[key] = np.concatenate([np.arange(dims), creeps.ravel()])
+        self.points = obs.take(_POINT_COLUMNS[key], axis=1).reshape(len(obs), -1, dims)
+        self.good = obs[:, 2 * dims::1 + dims] > 0.5  # (E, C)
         self._cells: dict[int, np.ndarray] = {}
         self._weights: dict[tuple, np.ndarray] = {}
 
@@ -50,7 +53,7 @@ class Placement:
         """(E,) the player's velocity cell on `grid`."""
         key = ("velocity", id(grid))
         if key not in self._cells:
-            self._cells[key] = grid.cells(self.obs[:, 2:4])
+            self._cells[key] = grid.cells(self.obs[:, self.dims:2 * self.dims])
         return self._cells[key]
 
     def weights(self, green: float, red: float) -> np.ndarray:
@@ -64,15 +67,15 @@ class Placement:
 class _PlacementCache:
     """The Placements of the last two observations seen, matched by identity."""
 
-    def __init__(self, stack: GridStack | None = None):
-        self.stack = stack
+    def __init__(self, stack: GridStack | None = None, dims: int = 2):
+        self.stack, self.dims = stack, dims
         self._recent: list[Placement] = []
 
     def __call__(self, obs: np.ndarray) -> Placement:
         for placement in self._recent:
             if placement.obs is obs:
                 return placement
-        placement = Placement(obs)
+        placement = Placement(obs, self.dims)
         if self.stack is not None:
             placement.prepare(self.stack)
         self._recent = [placement] + self._recent[:1]
@@ -90,7 +93,9 @@ class Shepherd(Agent):
     that Id's `attention` (None: all 1; assign a (K,) array to change which Ids are
     listened to, at any step). The Q-field is Q(s, .) = sum_k W_k Q_k(s, .), and the action
     is its argmax (uniform tie-break) with epsilon-greedy exploration. Every Id learns from
-    every transition, off-policy (see `shepherd.ids`).
+    every transition, off-policy (see `shepherd.ids`). On a game of D axes
+    (`rules.dims`, docs/dimensions.md) the grid is N^D cells over [0, size - 2r] per axis:
+    K = N^D Ids and A = 2D + 1 actions.
 
     Args:
         resolution: N >= 1; the paper uses 3 to 90.
@@ -105,8 +110,8 @@ class Shepherd(Agent):
         green_weight, red_weight: attention weight per green / red creep (+1 pulls, -1
             pushes).
         velocity_bins: V > 1 adds the player's velocity to the state, V bins per axis over
-            [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^2
-            states. The paper's state is the position only (V = 1, the default); with
+            [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^D
+            states (K V^2 in PLE's two axes). The paper's state is the position only (V = 1, the default); with
             inertia, where a thrust takes the player depends on its velocity.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
     """
@@ -125,7 +130,8 @@ class Shepherd(Agent):
         self.target = check_target(target)
         self.green_weight = finite_number("green_weight", green_weight)
         self.red_weight = finite_number("red_weight", red_weight)
-        self.grid = Grid(self.resolution, [0.0, 0.0], rules.player_max)
+        d = rules.dims
+        self.grid = Grid(self.resolution, np.zeros(d), rules.player_max)
         k = self.grid.num_cells
         self.velocity_grid = None
         if positive_int("velocity_bins", velocity_bins) > 1:
@@ -133,14 +139,15 @@ class Shepherd(Agent):
             scale = finite_number("velocity_scale", scale)
             if scale <= 0:
                 raise ValueError(f"velocity_scale must be positive, got {scale!r}")
-            self.velocity_grid = Grid(velocity_bins, [-scale, -scale], [scale, scale])
+            self.velocity_grid = Grid(velocity_bins, [-scale] * d, [scale] * d)
         v = 1 if self.velocity_grid is None else self.velocity_grid.num_cells
-        self.q = init_q(self.num_runs, k * v, NUM_ACTIONS, k,
+        self.q = init_q(self.num_runs, k * v, rules.num_actions, k,
                         finite_number("q_init", q_init), np.dtype(dtype))
         self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
-        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self.draws = RunDraws(run_generators(rng, self.num_runs),
+                              draws_per_step(rules.num_actions))
         self._runs = np.arange(self.num_runs)
-        self._place = _PlacementCache()
+        self._place = _PlacementCache(dims=d)
 
     @property
     def num_ids(self) -> int:
@@ -233,7 +240,9 @@ class MultiShepherd(Agent):
         self.tolerance = finite_number("tolerance", tolerance)
         self.epsilon = probability("epsilon", epsilon)
         self.num_runs = shepherds[0].num_runs
-        self.draws = RunDraws(run_generators(rng, self.num_runs), DRAWS_PER_STEP)
+        self.rules = shepherds[0].rules
+        self.draws = RunDraws(run_generators(rng, self.num_runs),
+                              draws_per_step(self.rules.num_actions))
         self.shepherds: list[Shepherd] = []
         self.priorities: list[float] = []
         for shepherd, priority in zip(shepherds, priorities):
@@ -258,6 +267,9 @@ class MultiShepherd(Agent):
         if shepherd.num_runs != self.num_runs:
             raise ValueError(f"the Shepherd has {shepherd.num_runs} runs, this "
                              f"MultiShepherd {self.num_runs}")
+        if shepherd.rules.dims != self.rules.dims:
+            raise ValueError(f"the Shepherd plays {shepherd.rules.dims} axes, this "
+                             f"MultiShepherd {self.rules.dims}")
         priority = finite_number("priority", priority)
         self.shepherds.append(shepherd)
         self.priorities.append(priority)
@@ -269,7 +281,7 @@ class MultiShepherd(Agent):
             raise ValueError("cannot remove the last Shepherd")
         self.priorities.pop(index)
         shepherd = self.shepherds.pop(index)
-        shepherd._place = _PlacementCache()
+        shepherd._place = _PlacementCache(dims=self.rules.dims)
         self._restack()
         return shepherd
 
@@ -277,7 +289,8 @@ class MultiShepherd(Agent):
         """One Placement per observation serves every Shepherd, placed on all grids at once."""
         grids = [s.grid for s in self.shepherds]
         same_box = all(grids[0].same_box(g) for g in grids[1:])
-        self._place = _PlacementCache(GridStack(grids) if same_box else None)
+        self._place = _PlacementCache(GridStack(grids) if same_box else None,
+                                      self.rules.dims)
         for shepherd in self.shepherds:
             shepherd._place = self._place
 
@@ -315,6 +328,6 @@ class MultiShepherd(Agent):
         a_star = None
         if any(s.target == "combined" for s in self.shepherds):
             # the greedy combined action at s', ties to the lowest (no draw is taken)
-            a_star = self._choose(next_obs, np.ones((self.num_runs, DRAWS_PER_STEP)), 0.0)
+            a_star = self._choose(next_obs, np.ones((self.num_runs, self.draws.width)), 0.0)
         for shepherd in self.shepherds:
             shepherd.learn(obs, actions, rewards, next_obs, valid, a_star)

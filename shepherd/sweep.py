@@ -16,7 +16,8 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import ConfigError, compositions, fingerprint, make_agent, make_env
+from shepherd.config import (ConfigError, compositions, fingerprint, game_identity,
+                             make_agent, make_env)
 from shepherd.store import read_json, run_status, steps_table, write_json, write_run
 
 Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes
@@ -35,12 +36,12 @@ class Outcome:
 
 def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
     """The identity of one run: what it computes, nothing about where or how."""
-    return fingerprint({"env": env, "agent": spec, "steps": steps, "seed": seed})
+    return fingerprint({"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed})
 
 
 def experiment_identity(cfg: dict) -> dict:
     """What makes two sweeps the same experiment (seeds may differ: more seeds extend it)."""
-    return {"experiment": cfg["experiment"]["name"], "env": cfg["env"],
+    return {"experiment": cfg["experiment"]["name"], "env": game_identity(cfg["env"]),
             "compositions": compositions(cfg), "steps": cfg["steps"]}
 
 
@@ -75,7 +76,7 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
     per_worker = max(1, math.ceil(workers / max(1, len(todo))))
     for spec, runs in todo.values():
         size = cfg["batch_size"] or math.ceil(len(runs) / per_worker)
-        size = max(1, min(size, _memory_cap(spec)))
+        size = max(1, min(size, _memory_cap(spec, cfg["env"].get("dims", 2))))
         for start in range(0, len(runs), size):
             chunk = runs[start:start + size]
             batches.append({"spec": spec, "env": cfg["env"], "steps": cfg["steps"],
@@ -83,10 +84,11 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
     return batches, done
 
 
-def _memory_cap(spec: dict) -> int:
+def _memory_cap(spec: dict, dims: int = 2) -> int:
     if spec["kind"] not in ("shepherd", "multi"):
         return 1024
-    per_run = sum((n * n) ** 2 * 5 * 4 for n in spec["resolutions"])
+    # float32 Q of (N^D states, 2D + 1 actions, N^D Ids) per run
+    per_run = sum((n ** dims) ** 2 * (2 * dims + 1) * 4 for n in spec["resolutions"])
     return max(1, Q_BYTES_PER_BATCH // per_run)
 
 

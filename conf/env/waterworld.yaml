@@ -7,3 +7,5 @@ fps: 30
 collision: round
 tick_reward: 0.0
 win_reward: 5.0
+dims: 2  # axes: 1, 2 (PLE) or 3 (docs/dimensions.md)
+depth: 48  # z size, used only when dims = 3

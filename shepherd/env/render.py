@@ -39,6 +39,9 @@ class Renderer:
     """
 
     def __init__(self, rules: Rules, mode: str, scale: int | None = None, fps: int = 30):
+        if rules.dims != 2:
+            raise ValueError(f"rendering draws PLE's two-axis board; dims={rules.dims} has no "
+                             f"renderer (use render_mode=None)")
         if mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {mode!r}")
         self.rules, self.mode, self.fps = rules, mode, fps

@@ -10,9 +10,10 @@ from gymnasium.vector.utils import batch_space
 from shepherd.checks import positive_int
 from shepherd.env.board import Boards
 from shepherd.env.render import RENDER_MODES, Renderer
-from shepherd.env.rules import NUM_ACTIONS, Rules, check_actions
-from shepherd.env.single import Board
-from shepherd.env.spaces import action_space, observation_size, observation_space
+from shepherd.env.rules import Rules, check_actions
+from shepherd.env.single_nd import make_board
+from shepherd.env.spaces import (action_space, observation_size, observation_space,
+                                 split_observation)
 
 
 def _fresh_seed() -> int:
@@ -75,8 +76,16 @@ class WaterWorld(gymnasium.Env):
     PLE's `tick` and `win` reward values. continuous: see above. render_mode: None,
     "rgb_array" (frames (H, W, 3) uint8) or "human" (a pygame window); render_scale: zoom.
 
+    ## Other numbers of axes
+    `dims=1` or `dims=3` plays the same rules per axis on a line of `width` px or a box of
+    width x height x `depth` px (docs/dimensions.md). Actions become 2D + 1: D = 1 is
+    [left, right, noop], D = 3 is PLE's four then [in (-z), out (+z), noop]; noop is
+    always the last. The observation is [pos (D), vel (D), (is_good, centre (D)) x C], info's
+    `player` (2D,) and `creeps` (C, 1 + D). Only D = 2 renders.
+
     ## Version history
     v0: first release, matching PLE HEAD 3dbe79d.
+    v0 (dims): `dims` and `depth` added; the default D = 2 is unchanged to the bit.
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}
@@ -84,13 +93,14 @@ class WaterWorld(gymnasium.Env):
     def __init__(self, width: int = 48, height: int = 48, num_creeps: int = 3, fps: int = 30,
                  collision: str = "round", tick_reward: float = 0.0, win_reward: float = 5.0,
                  continuous: bool = False, render_mode: str | None = None,
-                 render_scale: int | None = None):
-        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
+                 render_scale: int | None = None, dims: int = 2, depth: int = 48):
+        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
+                           dims, depth)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
-        self.board = Board(self.rules, continuous=bool(continuous))
+        self.board = make_board(self.rules, continuous=bool(continuous))
         self.observation_space = observation_space(self.rules)
-        self.action_space = action_space()
+        self.action_space = action_space(self.rules.num_actions)
         self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
                                                                     render_scale, fps)
         self._dealt = False
@@ -109,10 +119,10 @@ class WaterWorld(gymnasium.Env):
     def step(self, action):
         if not self._dealt:
             raise RuntimeError("call reset() before step()")
-        if isinstance(action, (int, np.integer)) and 0 <= action < NUM_ACTIONS:
+        if isinstance(action, (int, np.integer)) and 0 <= action < self.rules.num_actions:
             action = int(action)
         else:
-            action = int(check_actions(np.asarray(action).reshape(())))
+            action = int(check_actions(np.asarray(action).reshape(()), self.rules.dims))
         reward, green, red, game_over, redealt = self.board.step(action)
         obs = self._observe()
         if self.render_mode == "human":
@@ -122,13 +132,16 @@ class WaterWorld(gymnasium.Env):
 
     def _observe(self) -> np.ndarray:
         b = self.board
-        values = [b.x, b.y, b.vx, b.vy]
+        end = 1 + self.rules.dims
+        values = b.pos + b.vel
         for creep in b.creeps:
-            values += (1.0 if creep[0] else 0.0, creep[1], creep[2])
+            values.append(1.0 if creep[0] else 0.0)
+            values += creep[1:end]
         return np.array(values, np.float64)
 
     def _info(self, obs, green, red, game_over, redealt) -> dict:
-        return {"player": obs[:4], "creeps": obs[4:].reshape(-1, 3), "green": green,
+        player, creeps = split_observation(obs, self.rules.dims)
+        return {"player": player, "creeps": creeps, "green": green,
                 "red": red, "game_over": bool(game_over or self.board.over),
                 "redealt": bool(redealt), "score": self.board.score}
 
@@ -152,7 +165,7 @@ class WaterWorldVectorEnv(VectorEnv):
     `WaterWorld` reset with the same seed and given the same actions.
 
     Takes `num_envs` and then the keyword arguments of `WaterWorld`. Observations are
-    (E, 4 + 3C) in `WaterWorld`'s layout; info holds the same keys with a leading E axis.
+    (E, 4 + 3C) in `WaterWorld`'s layout ((E, 2D + (1 + D)C) with `dims`); info holds the same keys with a leading E axis.
     `reset(seed=s)` seeds board b with s + b (Gymnasium's convention; a list gives one seed
     per board); `options={"reset_mask": mask}` deals only the masked boards. Without
     `continuous`, a finished board is dealt again on the next step (Gymnasium's
@@ -165,14 +178,16 @@ class WaterWorldVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, width: int = 48, height: int = 48,
                  num_creeps: int = 3, fps: int = 30, collision: str = "round",
                  tick_reward: float = 0.0, win_reward: float = 5.0, continuous: bool = False,
-                 render_mode: str | None = None, render_scale: int | None = None):
-        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
+                 render_mode: str | None = None, render_scale: int | None = None,
+                 dims: int = 2, depth: int = 48):
+        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
+                           dims, depth)
         positive_int("num_envs", num_envs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.boards = Boards(self.rules, self.num_envs, continuous=bool(continuous))
         self.single_observation_space = observation_space(self.rules)
-        self.single_action_space = action_space()
+        self.single_action_space = action_space(self.rules.num_actions)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
@@ -213,7 +228,7 @@ class WaterWorldVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._dealt:
             raise RuntimeError("call reset() before step()")
-        actions = check_actions(actions)
+        actions = check_actions(actions, self.rules.dims)
         if actions.shape != (self.num_envs,):
             raise ValueError(f"actions must have shape ({self.num_envs},), got {actions.shape}")
         result = self.boards.step(actions)
@@ -231,15 +246,17 @@ class WaterWorldVectorEnv(VectorEnv):
         return obs, result.reward, terminated, np.zeros(self.num_envs, bool), info
 
     def _observe(self) -> np.ndarray:
-        b = self.boards
-        obs = np.empty((self.num_envs, observation_size(self.rules.num_creeps)))
-        obs[:, 0:2] = b.pos
-        obs[:, 2:4] = b.vel
-        obs[:, 4::3], obs[:, 5::3], obs[:, 6::3] = b.creeps_in_group_order()
+        b, d = self.boards, self.rules.dims
+        obs = np.empty((self.num_envs, observation_size(self.rules.num_creeps, d)))
+        obs[:, 0:d] = b.pos
+        obs[:, d:2 * d] = b.vel
+        for k, column in enumerate(b.creeps_in_group_order()):  # is_good, then the axes
+            obs[:, 2 * d + k::1 + d] = column
         return obs
 
     def _info(self, obs, green, red, redealt) -> dict:
-        return {"player": obs[:, :4], "creeps": obs[:, 4:].reshape(self.num_envs, -1, 3),
+        player, creeps = split_observation(obs, self.rules.dims)
+        return {"player": player, "creeps": creeps,
                 "green": green, "red": red, "game_over": self.boards.over.copy(),
                 "redealt": redealt, "score": self.boards.score.copy()}
 
