@@ -74,24 +74,26 @@ def test_spawn_equals_randomstate_calls(dims, seed):
     source = CreepSource(seed, 3.0, 45.0, 12.0, dims)
     rng = np.random.RandomState(seed)
     for count in [8, 1, 3, 40, 2]:
-        got = source.draw(count, *player)
+        got = source.draw_at(count, player)
         want = [ple_add_creep_nd(rng, player, 3.0, 45.0, 12.0, dims) for _ in range(count)]
         assert got == want
     assert words_per_creep(dims) == 3 * dims + 5 and words_per_creep(2) == 11
+    with pytest.raises(ValueError, match="draw_at"):  # the unrolled draw is D = 2's only
+        source.draw(1, 24.0, 24.0)
 
 
 def test_spawn_redraw_near_the_player_keeps_the_stream_aligned_in_3d():
-    first = CreepSource(5, 3.0, 45.0, 12.0, 3).draw(1, -100.0, -100.0, -100.0)[0]
+    first = CreepSource(5, 3.0, 45.0, 12.0, 3).draw_at(1, (-100.0,) * 3)[0]
     player = first[1:4]
     source = CreepSource(5, 3.0, 45.0, 12.0, 3)
     rng = np.random.RandomState(5)
-    got = source.draw(5, *player)
+    got = source.draw_at(5, player)
     assert got == [ple_add_creep_nd(rng, player, 3.0, 45.0, 12.0, 3) for _ in range(5)]
     assert got[0][1:4] != first[1:4]
 
 
 def test_3d_directions_are_the_eight_normalised_diagonals():
-    rows = CreepSource(0, 3.0, 45.0, 12.0, 3).draw(800, 24.0, 24.0, 24.0)
+    rows = CreepSource(0, 3.0, 45.0, 12.0, 3).draw_at(800, (24.0,) * 3)
     dirs = np.array([r[4:7] for r in rows])
     np.testing.assert_allclose(np.abs(dirs), 1 / math.sqrt(3))
     assert len({tuple(np.sign(d)) for d in dirs}) == 8

@@ -80,6 +80,8 @@ class Boards:
         self._cpos, self._cdir = self._creeps[0:d], self._creeps[d:2 * d]
         self._cspeed, self._bounce = self._creeps[2 * d:3 * d], self._creeps[3 * d:4 * d]
         self._jitter = self._creeps[4 * d]
+        self._cpos_planes = tuple(self._cpos)  # (C, E) views, made once (both are
+        self._cdir_planes = tuple(self._cdir)  # only ever written in place)
         self.key = np.zeros((e, c), np.int64)
         self.score = np.zeros(e)
         self.over = np.ones(e, bool)
@@ -121,7 +123,7 @@ class Boards:
         boards = np.arange(e)[:, None]
         good = self.good.ravel().take(order + boards * c)
         plane = order * e + boards  # the same creeps in the (C, E) planes
-        return (good, *(axis.ravel().take(plane) for axis in self._cpos))
+        return (good, *[axis.take(plane) for axis in self._cpos_planes])
 
     # ------------------------------------------------------------------ dealing
     def deal(self, boards=None, seeds=None) -> None:
@@ -147,7 +149,7 @@ class Boards:
         self._pos[:, b] = rules.start
         self._vel[:, b] = 0.0
         self.score[b] = 0.0
-        rows = self.sources[b].draw(rules.num_creeps, *rules.start)
+        rows = self.sources[b].draw_at(rules.num_creeps, rules.start)
         self._greens[b] = 0
         for slot, row in enumerate(rows):
             self._place(b, slot, row)
@@ -251,8 +253,8 @@ class Boards:
         inside = self._cpos >= centre - self._reach_low
         inside &= self._cpos < centre + self._reach_high
         hit = inside[0]  # a box: inside on every axis
-        for plane in inside[1:]:
-            hit = hit & plane
+        for d in range(1, self.dims):
+            hit = hit & inside[d]
         return hit
 
     def _resolve_catches(self, caught: np.ndarray, green, red) -> np.ndarray:
@@ -267,6 +269,7 @@ class Boards:
             order = np.lexsort((self.key[b, c], b))
             boards, slots = b[order].tolist(), c[order].tolist()
         game_over = np.zeros(self.num_boards, bool)
+        pos, two_axes = self._pos, self.dims == 2
         for board, slot in zip(boards, slots):
             if self.good[board, slot]:
                 self._greens[board] -= 1
@@ -275,7 +278,10 @@ class Boards:
             else:
                 red[board] += 1
                 self.score[board] += -1.0
-            row, = self.sources[board].draw(1, *self._pos[:, board])
+            if two_axes:  # PLE's game: two scalar reads beat a column's tolist()
+                row, = self.sources[board].draw(1, pos[0, board], pos[1, board])
+            else:
+                row, = self.sources[board].draw_at(1, pos[:, board].tolist())
             self._place(board, slot, row)
         for board in set(boards):
             if self._greens[board] == 0:
@@ -296,8 +302,8 @@ class Boards:
         np.multiply(cdir, self._bounce, out=cdir, where=bounced)
         square = cdir * cdir
         norm = square[0]
-        for plane in square[1:]:  # in axis order, as PLE's dx * dx + dy * dy
-            norm += plane
+        for d in range(1, self.dims):  # in axis order, as PLE's dx * dx + dy * dy
+            norm += square[d]
         np.sqrt(norm, out=norm)
-        for plane in cdir:  # per plane: cheaper than broadcasting over the spatial axis
+        for plane in self._cdir_planes:  # per plane: cheaper than broadcasting over D
             plane /= norm

@@ -152,13 +152,12 @@ def check_actions(actions: np.ndarray, dims: int = 2) -> np.ndarray:
     """Return `actions` as an int array, or raise ValueError if any is outside 0..2D
     (0..4 for PLE's D = 2)."""
     arr = np.asarray(actions)
-    names = action_names(dims)
-    last = len(names) - 1
+    last = 2 * dims  # noop, the last action
     if arr.dtype.kind not in "iu":
         if arr.dtype.kind == "f" and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr)):
             arr = arr.astype(np.int64)
         else:
             raise ValueError(f"action must be an integer in 0..{last}, got {actions!r}")
     if arr.size and (arr.min() < 0 or arr.max() > last):
-        raise ValueError(f"action must be in 0..{last} {names}, got {actions!r}")
+        raise ValueError(f"action must be in 0..{last} {action_names(dims)}, got {actions!r}")
     return arr

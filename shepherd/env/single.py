@@ -61,6 +61,10 @@ class Board:
         """(D,) the player's velocity, as a list."""
         return [self.vx, self.vy]
 
+    def _draw(self, count: int) -> list:
+        """`count` creeps from this board's stream, drawn where the player is."""
+        return self.source.draw(count, self.x, self.y)
+
     def _reset_player(self) -> None:
         self.x, self.y = self.rules.start
         self.vx = self.vy = 0.0
@@ -72,7 +76,7 @@ class Board:
             self.source = CreepSource.for_rules(seed, rules)
         self._reset_player()
         self.score = 0.0
-        rows = self.source.draw(rules.num_creeps, *self.pos)
+        rows = self._draw(rules.num_creeps)
         self.creeps = [list(row) for row in rows]
         self.over = not any(row[0] for row in rows)
         self.empty_deals += self.over
@@ -97,7 +101,7 @@ class Board:
                 else:
                     red += 1
                     self.score += -1.0
-                self.creeps.append(list(*self.source.draw(1, *self.pos)))
+                self.creeps.append(list(*self._draw(1)))
         game_over = bool(hits) and not any(creep[0] for creep in self.creeps)
         if game_over:
             self.score += rules.win_reward

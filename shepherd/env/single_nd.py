@@ -32,6 +32,9 @@ class BoardND(Board):
     pos = property(lambda self: self._pos, doc="(D,) the player's position (a live list).")
     vel = property(lambda self: self._vel, doc="(D,) the player's velocity (a live list).")
 
+    def _draw(self, count: int) -> list:
+        return self.source.draw_at(count, self._pos)
+
     def _reset_player(self) -> None:
         self._pos = list(self.rules.start)
         self._vel = [0.0] * self.rules.dims

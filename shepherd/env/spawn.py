@@ -73,16 +73,27 @@ class CreepSource:
                 max(n, _BUFFER)).tolist()
             self._at = 0
 
-    def draw(self, count: int, *player: float) -> list[CreepRow]:
-        """`count` creeps drawn while the player is at `player` (D coordinates).
+    def draw_at(self, count: int, player) -> list[CreepRow]:
+        """`count` creeps drawn while the player is at `player`, D floats (any D).
 
         Returns:
-            rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order; for D axes
-            (is_good, *centre, *direction, speed, jitter).
+            rows (is_good, *centre, *direction, speed, jitter), in draw order.
+        """
+        if self.dims == 2:
+            return self.draw(count, *player)
+        player = tuple(player)
+        return [self._draw_any(player) for _ in range(count)]
+
+    def draw(self, count: int, player_x: float, player_y: float) -> list[CreepRow]:
+        """`count` creeps drawn while the player is at (player_x, player_y): PLE's D = 2
+        game, unrolled (it runs for every creep caught); `draw_at` takes any D.
+
+        Returns:
+            rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order.
         """
         if self.dims != 2:
-            return [self._draw_any(player) for _ in range(count)]
-        player_x, player_y = player
+            raise ValueError(f"draw() is the two-axis draw; this source has dims="
+                             f"{self.dims}: use draw_at")
         rows = []
         lo, span, top = self._lo, self._span, self._top_speed
         px, py = float(player_x), float(player_y)
