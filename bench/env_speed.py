@@ -1,4 +1,5 @@
-"""WaterWorld throughput: board-steps/s of the single and batched games (8 creeps, random actions).
+"""WaterWorld throughput: board-steps/s of the single and batched games (8 creeps, random actions;
+PLE's two axes unless the line says otherwise).
 
 Run: python bench/env_speed.py [--seconds 2]. Prints one line per configuration and the
 ratios to the single game and to the real PLE (41,348 steps/s with 8 creeps on this kind of
@@ -50,6 +51,12 @@ def main() -> None:
         actions = rng.integers(0, 5, size=(2000, e))
         rows.append((f"batched engine (Boards.step), E={e}", e,
                      _rate(boards.step, actions, e, args.seconds)))
+    for dims in (1, 3):  # the other numbers of axes (docs/dimensions.md), 2D + 1 actions
+        boards = Boards(Rules(num_creeps=8, dims=dims), 128, continuous=True)
+        boards.deal(seeds=range(128))
+        actions = rng.integers(0, 2 * dims + 1, size=(2000, 128))
+        rows.append((f"batched engine, dims={dims}, E=128", 128,
+                     _rate(boards.step, actions, 128, args.seconds)))
     venv = WaterWorldVectorEnv(num_envs=128, num_creeps=8, continuous=True)
     venv.reset(seed=0)
     actions = rng.integers(0, 5, size=(2000, 128))

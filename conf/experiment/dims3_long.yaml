@@ -1,0 +1,14 @@
+# @package _global_
+# The three-axis WaterWorld of dims3 over the paper's Fig. 3 budget (150,000 steps):
+# does the Shepherds' lead over random grow with time in 3D as it does in 2D?
+env:
+  dims: 3
+  depth: 48
+experiment:
+  name: dims3_long
+  compositions:
+    - {kind: shepherd, resolutions: [5]}
+    - {kind: shepherd, resolutions: [7]}
+    - {kind: random}
+seeds: 2
+steps: 150000
