@@ -241,6 +241,11 @@ def test_3d_velocity_bins_and_multishepherd_sizes():
     assert multi.num_ids == 27 + 125
     with pytest.raises(ValueError, match="axes"):
         multi.add(Shepherd(3, Rules(num_creeps=2), rng=0))
+    shared = Shepherd(3, RULES3, shared=True, rng=0)  # 3^3 wall contexts, 5^3 offsets
+    assert shared.q.shape == (1, 27, 7, 125)
+    obs = np.array([[5, 30, 40, 0, 0, 0, 1, 12, 1, 23, 0, 44, 44, 44]], float)
+    shared.learn(obs, shared.act(obs), np.zeros(1), obs)
+    assert shared.field_map(obs).shape == (27, 7)
 
 
 def test_3d_learning_updates_every_id_from_the_transition():
