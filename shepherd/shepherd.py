@@ -112,8 +112,9 @@ class Shepherd(Agent):
             pushes).
         velocity_bins: V > 1 adds the player's velocity to the state, V bins per axis over
             [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^D
-            states (K V^2 in PLE's two axes). The paper's state is the position only (V = 1, the default); with
-            inertia, where a thrust takes the player depends on its velocity.
+            states (K V^2 in PLE's two axes). The paper's state is the position only
+            (V = 1, the default); with inertia, where a thrust takes the player depends
+            on its velocity.
         shared: the Ids share one table by the goal's offset from the player's cell and
             the walls that cell touches, Q_k(s, v, a) = Q(k - s, walls(s), v, a)
             (`shepherd.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)

@@ -44,6 +44,7 @@ def thrust(dims: int) -> np.ndarray:
         table[a, axis] = sign
     return table
 
+
 #: Per-step velocity decay on an axis that did not touch a wall (independent of dt).
 FRICTION = 0.975
 

@@ -165,7 +165,8 @@ class WaterWorldVectorEnv(VectorEnv):
     `WaterWorld` reset with the same seed and given the same actions.
 
     Takes `num_envs` and then the keyword arguments of `WaterWorld`. Observations are
-    (E, 4 + 3C) in `WaterWorld`'s layout ((E, 2D + (1 + D)C) with `dims`); info holds the same keys with a leading E axis.
+    (E, 4 + 3C) in `WaterWorld`'s layout ((E, 2D + (1 + D)C) with `dims`); info holds the
+    same keys with a leading E axis.
     `reset(seed=s)` seeds board b with s + b (Gymnasium's convention; a list gives one seed
     per board); `options={"reset_mask": mask}` deals only the masked boards. Without
     `continuous`, a finished board is dealt again on the next step (Gymnasium's
