@@ -80,8 +80,10 @@ class Boards:
         self._cpos, self._cdir = self._creeps[0:d], self._creeps[d:2 * d]
         self._cspeed, self._bounce = self._creeps[2 * d:3 * d], self._creeps[3 * d:4 * d]
         self._jitter = self._creeps[4 * d]
-        self._cpos_planes = tuple(self._cpos)  # (C, E) views, made once (both are
-        self._cdir_planes = tuple(self._cdir)  # only ever written in place)
+        # views made once (the planes are only ever written in place): (C * E,) flat
+        # position planes for gathers, (C, E) direction planes for the renormalisation
+        self._cpos_flat = tuple(plane.reshape(-1) for plane in self._cpos)
+        self._cdir_planes = tuple(self._cdir)
         self.key = np.zeros((e, c), np.int64)
         self.score = np.zeros(e)
         self.over = np.ones(e, bool)
@@ -123,7 +125,7 @@ class Boards:
         boards = np.arange(e)[:, None]
         good = self.good.ravel().take(order + boards * c)
         plane = order * e + boards  # the same creeps in the (C, E) planes
-        return (good, *[axis.take(plane) for axis in self._cpos_planes])
+        return (good, *[axis.take(plane) for axis in self._cpos_flat])
 
     # ------------------------------------------------------------------ dealing
     def deal(self, boards=None, seeds=None) -> None:

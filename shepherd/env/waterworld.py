@@ -195,6 +195,9 @@ class WaterWorldVectorEnv(VectorEnv):
                                                                     render_scale, fps)
         self._dealt = False
         self._pending = np.zeros(self.num_envs, bool)  # finished last step: deal on this one
+        d = self.rules.dims
+        self._obs_size = observation_size(self.rules.num_creeps, d)
+        self._creep_columns = [slice(2 * d + k, None, 1 + d) for k in range(1 + d)]
 
     @property
     def continuous(self) -> bool:
@@ -248,16 +251,17 @@ class WaterWorldVectorEnv(VectorEnv):
 
     def _observe(self) -> np.ndarray:
         b, d = self.boards, self.rules.dims
-        obs = np.empty((self.num_envs, observation_size(self.rules.num_creeps, d)))
+        obs = np.empty((self.num_envs, self._obs_size))
         obs[:, 0:d] = b.pos
         obs[:, d:2 * d] = b.vel
-        for k, column in enumerate(b.creeps_in_group_order()):  # is_good, then the axes
-            obs[:, 2 * d + k::1 + d] = column
+        for column, values in zip(self._creep_columns, b.creeps_in_group_order()):
+            obs[:, column] = values  # is_good, then the creeps' axes
         return obs
 
     def _info(self, obs, green, red, redealt) -> dict:
-        player, creeps = split_observation(obs, self.rules.dims)
-        return {"player": player, "creeps": creeps,
+        d = self.rules.dims
+        return {"player": obs[:, :2 * d],
+                "creeps": obs[:, 2 * d:].reshape(self.num_envs, -1, 1 + d),
                 "green": green, "red": red, "game_over": self.boards.over.copy(),
                 "redealt": redealt, "score": self.boards.score.copy()}
 
