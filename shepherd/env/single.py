@@ -61,6 +61,13 @@ class Board:
         """(D,) the player's velocity, as a list."""
         return [self.vx, self.vy]
 
+    def observation(self) -> list[float]:
+        """The observation as a list: [x, y, vx, vy, (is_good, x, y) x C]."""
+        values = [self.x, self.y, self.vx, self.vy]
+        for creep in self.creeps:
+            values += (1.0 if creep[0] else 0.0, creep[1], creep[2])
+        return values
+
     def _draw(self, count: int) -> list:
         """`count` creeps from this board's stream, drawn where the player is."""
         return self.source.draw(count, self.x, self.y)

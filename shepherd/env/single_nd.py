@@ -32,6 +32,15 @@ class BoardND(Board):
     pos = property(lambda self: self._pos, doc="(D,) the player's position (a live list).")
     vel = property(lambda self: self._vel, doc="(D,) the player's velocity (a live list).")
 
+    def observation(self) -> list[float]:
+        """The observation as a list: [pos (D), vel (D), (is_good, centre (D)) x C]."""
+        end = 1 + self.dims
+        values = self._pos + self._vel
+        for creep in self.creeps:
+            values.append(1.0 if creep[0] else 0.0)
+            values += creep[1:end]
+        return values
+
     def _draw(self, count: int) -> list:
         return self.source.draw_at(count, self._pos)
 

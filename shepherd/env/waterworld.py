@@ -12,8 +12,7 @@ from shepherd.env.board import Boards
 from shepherd.env.render import RENDER_MODES, Renderer
 from shepherd.env.rules import Rules, check_actions
 from shepherd.env.single_nd import make_board
-from shepherd.env.spaces import (action_space, observation_size, observation_space,
-                                 split_observation)
+from shepherd.env.spaces import action_space, observation_size, observation_space
 
 
 def _fresh_seed() -> int:
@@ -99,6 +98,7 @@ class WaterWorld(gymnasium.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
         self.board = make_board(self.rules, continuous=bool(continuous))
+        self._dims, self._num_actions = self.rules.dims, self.rules.num_actions
         self.observation_space = observation_space(self.rules)
         self.action_space = action_space(self.rules.num_actions)
         self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
@@ -119,7 +119,7 @@ class WaterWorld(gymnasium.Env):
     def step(self, action):
         if not self._dealt:
             raise RuntimeError("call reset() before step()")
-        if isinstance(action, (int, np.integer)) and 0 <= action < self.rules.num_actions:
+        if isinstance(action, (int, np.integer)) and 0 <= action < self._num_actions:
             action = int(action)
         else:
             action = int(check_actions(np.asarray(action).reshape(()), self.rules.dims))
@@ -131,17 +131,11 @@ class WaterWorld(gymnasium.Env):
         return obs, reward, terminated, False, self._info(obs, green, red, game_over, redealt)
 
     def _observe(self) -> np.ndarray:
-        b = self.board
-        end = 1 + self.rules.dims
-        values = b.pos + b.vel
-        for creep in b.creeps:
-            values.append(1.0 if creep[0] else 0.0)
-            values += creep[1:end]
-        return np.array(values, np.float64)
+        return np.array(self.board.observation(), np.float64)
 
     def _info(self, obs, green, red, game_over, redealt) -> dict:
-        player, creeps = split_observation(obs, self.rules.dims)
-        return {"player": player, "creeps": creeps, "green": green,
+        d = self._dims
+        return {"player": obs[:2 * d], "creeps": obs[2 * d:].reshape(-1, 1 + d), "green": green,
                 "red": red, "game_over": bool(game_over or self.board.over),
                 "redealt": bool(redealt), "score": self.board.score}
 
