@@ -87,8 +87,13 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
 def _memory_cap(spec: dict, dims: int = 2) -> int:
     if spec["kind"] not in ("shepherd", "multi"):
         return 1024
-    # float32 Q of (N^D states, 2D + 1 actions, N^D Ids) per run
-    per_run = sum((n ** dims) ** 2 * (2 * dims + 1) * 4 for n in spec["resolutions"])
+    # float32 Q per run on D axes, A = 2D + 1 actions, V^D velocity cells
+    d, a = dims, 2 * dims + 1
+    v = spec.get("velocity_bins", 1) ** d
+    if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
+        per_run = sum(3 ** d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
+    else:  # (N^D V^D, A, N^D) per run
+        per_run = sum(n ** d * v * a * n ** d * 4 for n in spec["resolutions"])
     return max(1, Q_BYTES_PER_BATCH // per_run)
 
 
