@@ -327,6 +327,9 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
     cfg = _config(f"experiment={experiment}")
     assert cfg["env"]["dims"] == dims and [c["name"] for c in compositions(cfg)] == names
+    # the documented results are the paper's plain reading (agent=plain)
+    assert all(c["velocity_bins"] == 1 and not c["shared"] and c["red_weight"] == -1.0
+               for c in compositions(cfg))
     env = make_env(cfg["env"], 2)
     rules = env.rules
     obs, _ = env.reset(seed=[0, 1])

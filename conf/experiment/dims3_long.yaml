@@ -1,6 +1,9 @@
 # @package _global_
 # The three-axis WaterWorld of dims3 over the paper's Fig. 3 budget (150,000 steps):
 # does the Shepherds' lead over random grow with time in 3D as it does in 2D?
+# The paper's plain reading of the agents (agent=plain), the results in docs/dimensions.md.
+defaults:
+  - override /agent: plain
 env:
   dims: 3
   depth: 48
