@@ -74,6 +74,10 @@ def agent_spec(name: str, resolutions, overrides: list[str]) -> dict:
                               OmegaConf.from_dotlist(overrides))
         if resolutions:
             cfg.resolutions = list(resolutions)
+            set_priorities = any(o.startswith("priorities=") for o in overrides)
+            if not set_priorities and cfg.priorities is not None \
+                    and len(cfg.priorities) != len(resolutions):
+                cfg.priorities = None  # the config's priorities were for other resolutions
             if cfg.kind in WATCHABLE:
                 cfg.kind = "shepherd" if len(resolutions) == 1 else "multi"
     except OmegaConfBaseException as err:
