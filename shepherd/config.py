@@ -10,8 +10,9 @@ from typing import Any, Optional
 import numpy as np
 
 from shepherd.checks import positive_int
+from shepherd.deep import DEEP_KEYS, DEEP_KINDS
 
-AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic")
+AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
 BACKENDS = ("local", "ray")
 
@@ -38,7 +39,19 @@ class EnvConfig:
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
     (keys a kind does not use are ignored). `name` labels results (default: derived,
-    e.g. N7 or multi_3_7_23)."""
+    e.g. N7 or multi_3_7_23).
+
+    Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
+    `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own, left out
+    of the other kinds' specs so that adding them changed no tabular run's hash:
+
+    - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
+    - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
+    - sb3_kwargs: any further constructor arguments of sb3's DQN or PPO, e.g.
+      {buffer_size: 50000} or {n_steps: 1024, ent_coef: 0.01}; they override shepherd's
+      DQN defaults (buffer 100,000, learning_starts 1,000, batch 64, train_freq 4,
+      target_update_interval 1,000, exploration_fraction 0.1); PPO keeps sb3's.
+    """
 
     kind: str = "shepherd"
     name: Optional[str] = None
@@ -57,14 +70,31 @@ class AgentConfig:
     gain: float = 5.0
     velocity_bins: int = 1
     velocity_scale: Optional[float] = None
+    learning_rate: Optional[float] = None
+    net_arch: Optional[list[int]] = None
+    sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class ReachConfig:
+    """The report's "steps to reach" table (shepherd/reach.py): for each composition, the
+    first step at which a run's reward rate over the last `window` steps reaches the mean
+    rate of composition `reference` over its `window` steps up to `step`. Off while
+    `reference` is null."""
+
+    reference: Optional[str] = None
+    step: int = 50000
+    window: int = 10000
 
 
 @dataclass
 class ExperimentConfig:
-    """A list of compositions (partial agent configs over `agent`); none means `agent`."""
+    """A list of compositions (partial agent configs over `agent`); none means `agent`.
+    `reach` configures the report only (it is not part of the runs' identity)."""
 
     name: str = "quick"
     compositions: list[dict[str, Any]] = field(default_factory=list)
+    reach: ReachConfig = field(default_factory=ReachConfig)
 
 
 @dataclass
@@ -136,6 +166,12 @@ def check(cfg: dict) -> dict:
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
     for spec in compositions(cfg):
         check_agent(spec)
+        if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
+            raise ConfigError(f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
+                              f"on env.name=waterworld only, got {cfg['env']['name']!r}")
+    reach = cfg["experiment"]["reach"]
+    _positive("experiment.reach.step", reach["step"])
+    _positive("experiment.reach.window", reach["window"])
     return cfg
 
 
@@ -160,6 +196,13 @@ def check_agent(spec: dict) -> None:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
     _one_of(f"agent.target {where}", spec["target"], TARGETS)
     _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
+    if spec["kind"] in DEEP_KINDS:
+        from shepherd.deep import check_deep
+
+        try:
+            check_deep(spec, where)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
@@ -191,6 +234,9 @@ def compositions(cfg: dict) -> list[dict]:
             raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
                               f"{cfg['experiment']['name']}; allowed: {sorted(known)}")
         spec = {**base, **item}
+        if spec["kind"] not in DEEP_KINDS:  # keeps tabular specs (and run hashes) as before
+            for key in DEEP_KEYS:
+                spec.pop(key, None)
         spec["name"] = composition_name(spec)
         specs.append(spec)
     names = [s["name"] for s in specs]
@@ -223,6 +269,9 @@ def make_agent(spec: dict, rules, seeds: list[int]):
                     red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
                     velocity_scale=spec["velocity_scale"])
     kind = spec["kind"]
+    if kind in DEEP_KINDS:
+        raise ConfigError(f"agent.kind {kind} trains through shepherd.deep.run_deep, not as "
+                          "a lockstep Agent")
     try:
         if kind == "shepherd":
             return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)

@@ -16,7 +16,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import ConfigError, compositions, fingerprint, make_agent, make_env
+from shepherd.config import DEEP_KINDS, ConfigError, compositions, fingerprint, make_agent, make_env
 from shepherd.store import read_json, run_status, steps_table, write_json, write_run
 
 Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes
@@ -84,6 +84,8 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
 
 
 def _memory_cap(spec: dict) -> int:
+    if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
+        return 1                     # when done and times itself (wall_seconds)
     if spec["kind"] not in ("shepherd", "multi"):
         return 1024
     per_run = sum((n * n) ** 2 * 5 * 4 for n in spec["resolutions"])
@@ -127,11 +129,17 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
     queue = progress or _PROGRESS
     start = time.time()
     try:
-        env = make_env(batch["env"], len(seeds))
-        rules = Rules(**{k: v for k, v in batch["env"].items() if k != "name"})
-        agent = make_agent(spec, rules, seeds)
-        report = None if queue is None else (lambda t: queue.put(len(seeds) * 1000))
-        trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
+        if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
+            from shepherd.deep import run_deep
+
+            report = None if queue is None else queue.put
+            trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=report)
+        else:
+            env = make_env(batch["env"], len(seeds))
+            rules = Rules(**{k: v for k, v in batch["env"].items() if k != "name"})
+            agent = make_agent(spec, rules, seeds)
+            report = None if queue is None else (lambda t: queue.put(len(seeds) * 1000))
+            trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
         if queue is not None:
             queue.put(len(seeds) * (batch["steps"] % 1000))
         wall = time.time() - start

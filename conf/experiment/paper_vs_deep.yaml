@@ -1,0 +1,14 @@
+# @package _global_
+# Issue 7, sample efficiency: Multi-Shepherd(3, 7, 23) against sb3's DQN and PPO (the deep
+# extra: pip install '.[deep]'), 10 seeds x 150,000 steps of 8-creep WaterWorld. The report
+# gives the steps each needs to reach the Multi-Shepherd's reward rate at 50,000 steps
+# (rate over the last 10,000 steps, mean over seeds).
+experiment:
+  name: paper_vs_deep
+  compositions:
+    - {kind: multi, resolutions: [3, 7, 23]}
+    - {kind: dqn, gamma: 0.99}
+    - {kind: ppo, gamma: 0.99}
+  reach: {reference: multi_3_7_23, step: 50000, window: 10000}
+seeds: 10
+steps: 150000

@@ -1,0 +1,170 @@
+"""Deep RL baselines: stable-baselines3's DQN and PPO, one continuous WaterWorld per run.
+
+sb3 learners own their loop (`model.learn`), so they cannot step in lockstep through the
+`Agent` interface; instead each run of a batch trains alone on its own board, and a
+wrapper records every environment step into the same `Trace` the tabular agents give.
+Every step of training is a step of the run: the reward is the online reward while
+learning, as for the Ids (sample efficiency, not final performance).
+
+torch and stable-baselines3 are imported only here and only when a deep run is checked
+or built, so the core install stays light (`pip install '.[deep]'` adds them).
+"""
+
+from __future__ import annotations
+
+import inspect
+
+import gymnasium
+import numpy as np
+
+DEEP_KINDS = ("dqn", "ppo")
+#: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
+DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs")
+DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4}
+DEFAULT_NET_ARCH = [64, 64]
+INSTALL_HINT = ("pip install torch==2.13.0 stable-baselines3 (CPU build), or "
+                "pip install '.[deep]'")
+
+
+def require_sb3():
+    """The stable_baselines3 module, or ValueError naming the install command (config.py
+    turns the checks' ValueErrors into ConfigErrors)."""
+    try:
+        import stable_baselines3
+        import torch  # noqa: F401
+    except ImportError:
+        raise ValueError(f"agent.kind dqn and ppo need the deep extra: {INSTALL_HINT}") \
+            from None
+    return stable_baselines3
+
+
+def check_deep(spec: dict, where: str) -> None:
+    """Check a dqn/ppo composition's deep keys (and that sb3 is there) without training."""
+    sb3 = require_sb3()
+    lr = spec["learning_rate"]
+    if lr is not None and (isinstance(lr, bool) or not isinstance(lr, (int, float)) or lr <= 0):
+        raise ValueError(f"agent.learning_rate {where} must be a positive number or "
+                              f"null (the kind's default), got {lr!r}")
+    arch = spec["net_arch"]
+    if arch is not None and (not arch or any(isinstance(n, bool) or not isinstance(n, int)
+                                             or n < 1 for n in arch)):
+        raise ValueError(f"agent.net_arch {where} must list positive layer widths, "
+                              f"e.g. [64, 64], or be null; got {arch!r}")
+    cls = sb3.DQN if spec["kind"] == "dqn" else sb3.PPO
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"} \
+        - {"seed", "device", "verbose", "learning_rate", "gamma", "policy_kwargs"}
+    unknown = sorted(set(spec["sb3_kwargs"] or {}) - allowed)
+    if unknown:
+        raise ValueError(f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "
+                              f"arguments shepherd passes through; allowed: {sorted(allowed)}")
+
+
+def learner_seed(seed: int) -> int:
+    """The sb3 `seed=` of run `seed`: the agent stream's first word (the game uses the seed
+    itself, as for every agent), so learner and board never share a stream."""
+    from shepherd.config import agent_seed_sequence
+
+    return int(agent_seed_sequence(seed).generate_state(1)[0])
+
+
+class Recorder(gymnasium.Wrapper):
+    """Records each step's reward, catches and re-deal into (T,) arrays, the first T only.
+
+    The first reset deals the board of the run's game seed, whatever seed sb3 passes (sb3
+    reseeds its env with the learner's seed). The continuous game never ends, so sb3
+    resets it only once; the re-deal after a cleared board is an ordinary transition for
+    the nets (the tabular agents skip it; re-deals are rare).
+    """
+
+    def __init__(self, env: gymnasium.Env, game_seed: int, steps: int):
+        super().__init__(env)
+        self.game_seed, self.steps, self.t = game_seed, steps, 0
+        self.reward = np.zeros(steps, np.float32)
+        self.green = np.zeros(steps, np.int8)
+        self.red = np.zeros(steps, np.int8)
+        self.reset_ = np.zeros(steps, bool)
+        self._dealt = False
+
+    def reset(self, *, seed=None, options=None):
+        if self._dealt:
+            raise RuntimeError("a continuous WaterWorld run is dealt once")
+        self._dealt = True
+        return self.env.reset(seed=self.game_seed, options=options)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if self.t < self.steps:
+            self.reward[self.t], self.green[self.t], self.red[self.t], self.reset_[self.t] = (
+                reward, info["green"], info["red"], info["redealt"])
+        self.t += 1
+        return obs, reward, terminated, truncated, info
+
+
+def _stop_callback(recorder: Recorder, progress):
+    """An sb3 callback that ends learning once the run's T steps are recorded (PPO would
+    otherwise finish its rollout past T) and reports progress every 1,000 steps."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Stop(BaseCallback):
+        def _on_step(self) -> bool:
+            if progress is not None and recorder.t % 1000 == 0:
+                progress(1000)
+            return recorder.t < recorder.steps
+
+    return Stop()
+
+
+def build_model(spec: dict, venv, seed: int):
+    """The sb3 model of a dqn/ppo spec on `venv` (defaults: see AgentConfig)."""
+    sb3 = require_sb3()
+    kind = spec["kind"]
+    common = dict(learning_rate=spec["learning_rate"] or DEFAULT_LEARNING_RATE[kind],
+                  gamma=spec["gamma"], seed=learner_seed(seed), device="cpu", verbose=0,
+                  policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)))
+    if kind == "dqn":
+        # a replay buffer and target net sized for 10^5-step runs; exploration anneals to
+        # the tabular agents' epsilon over the first 10% of the run, as sb3's default
+        args = dict(buffer_size=100_000, learning_starts=1000, batch_size=64, train_freq=4,
+                    gradient_steps=1, target_update_interval=1000, exploration_fraction=0.1,
+                    exploration_final_eps=spec["epsilon"])
+        return sb3.DQN("MlpPolicy", venv, **common, **{**args, **spec["sb3_kwargs"]})
+    return sb3.PPO("MlpPolicy", venv, **common, **spec["sb3_kwargs"])
+
+
+def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Recorder:
+    """Train one dqn/ppo run for `steps` steps on its board; the Recorder holds the steps.
+
+    Observations are normalised by sb3's VecNormalize (running mean and variance per
+    feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
+    """
+    import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from shepherd.env.waterworld import WaterWorld
+
+    torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
+    args = {k: v for k, v in env.items() if k != "name"}
+    recorder = Recorder(WaterWorld(**args, continuous=True), seed, steps)
+    venv = VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
+    model = build_model(spec, venv, seed)
+    model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))
+    if recorder.t < steps:
+        raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
+    return recorder
+
+
+def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
+    """Run E seeds one after the other; the (T, E) Trace of `run_batch`.
+
+    Args:
+        spec: a composition of kind dqn or ppo.
+        env: the env config (name waterworld).
+        seeds: E game seeds; each run's learner seed is `learner_seed(seed)`.
+        steps: T.
+        progress: optional callable(steps_done_now), called every 1,000 steps of a run.
+    """
+    from shepherd.runner import Trace
+
+    runs = [run_one(spec, env, s, steps, progress) for s in seeds]
+    return Trace(*(np.stack([getattr(r, k) for r in runs], axis=1)
+                   for k in ("reward", "green", "red", "reset_")))
