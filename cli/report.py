@@ -15,14 +15,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=500, help="points per curve")
     parser.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples")
     parser.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    parser.add_argument("--reach-reference", metavar="NAME",
+                        help="composition whose rate the others must reach (default: the "
+                             "experiment's experiment.reach.reference; none: no table)")
+    parser.add_argument("--reach-step", type=int, help="the reference's step (default 50000)")
+    parser.add_argument("--reach-window", type=int,
+                        help="steps the reach rates are taken over (default 10000)")
     args = parser.parse_args(argv)
-    for name in ("window", "points", "resamples"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be a positive integer, got {getattr(args, name)}")
+    for name in ("window", "points", "resamples", "reach_step", "reach_window"):
+        if getattr(args, name) is not None and getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be a positive integer, got "
+                         f"{getattr(args, name)}")
     from shepherd.report import write_report
 
     try:
-        out = write_report(args.folder, args.window, args.points, args.resamples, args.seed)
+        reach = {"reference": args.reach_reference, "step": args.reach_step,
+                 "window": args.reach_window}
+        out = write_report(args.folder, args.window, args.points, args.resamples, args.seed,
+                           reach)
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
         return 2

@@ -234,8 +234,12 @@ def _plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, win
 
 
 def write_report(folder: Path, window: int = 1000, points: int = 500,
-                 resamples: int = 2000, seed: int = 0) -> Path:
-    """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv)."""
+                 resamples: int = 2000, seed: int = 0, reach: dict | None = None) -> Path:
+    """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv, and
+    reach.csv when a reach reference is set: `reach` {reference, step, window}, else the
+    experiment's `experiment.reach`; see shepherd/reach.py)."""
+    from shepherd import reach as reaching
+
     folder = Path(folder)
     loaded = load(folder, window, points)
     groups = groups_of(loaded.runs)
@@ -249,9 +253,19 @@ def write_report(folder: Path, window: int = 1000, points: int = 500,
                "per_step_reward.png": ("rate", "reward per time step")}
     for name, (key, ylabel) in figures.items():
         _plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
-    md = _markdown(folder, table, found, loaded.left_out, list(figures), window)
+    extra, extra_html = [], ""
+    given = reaching.options(folder, reach)
+    if given:
+        result = reaching.compute(folder, {g: [r.seed for r in runs] for g, runs in
+                                           groups.items()}, **given)
+        reach_table = reaching.table(result, rng, resamples)
+        reach_table.to_csv(out / "reach.csv", index=False)
+        extra = reaching.section(result, reach_table)
+        extra_html = reaching.section_html(result, reach_table)
+    md = _markdown(folder, table, found, loaded.left_out, list(figures), window, extra)
     (out / "report.md").write_text(md)
-    (out / "report.html").write_text(_html(folder, table, found, loaded.left_out, out, figures))
+    (out / "report.html").write_text(_html(folder, table, found, loaded.left_out, out, figures,
+                                           extra_html))
     return out
 
 
@@ -263,15 +277,22 @@ def _comparison_lines(found: list[dict]) -> list[str]:
             f"{c['poi_ci'][1]:.2f})" for c in found]
 
 
-def _markdown(folder, table, found, left_out, figures, window) -> str:
-    lines = [f"# Report: {folder}", "", "## Summary", "", table.round(2).to_markdown(index=False)
-             if _has_tabulate() else "```\n" + table.round(2).to_string(index=False) + "\n```", ""]
+def frame_markdown(frame: pd.DataFrame) -> str:
+    """A table as markdown (plain text in a code block without `tabulate`)."""
+    frame = frame.round(2)
+    return frame.to_markdown(index=False) if _has_tabulate() else \
+        "```\n" + frame.to_string(index=False) + "\n```"
+
+
+def _markdown(folder, table, found, left_out, figures, window, extra=()) -> str:
+    lines = [f"# Report: {folder}", "", "## Summary", "", frame_markdown(table), ""]
     lines += ["Total reward: mean over seeds with a 95% percentile bootstrap interval. Reward per "
               "1,000 steps: over the last 10% of each run.", ""]
     if found:
         lines += ["## Multi-Shepherds against the sum of their components", ""]
         lines += _comparison_lines(found) + ["", "Stratified bootstrap over seeds; probability "
                                              "of improvement as in rliable.", ""]
+    lines += list(extra)
     lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     lines += [f"Per-step reward is smoothed over {window:,} steps.", ""]
     if left_out:
@@ -287,7 +308,7 @@ def _has_tabulate() -> bool:
     return True
 
 
-def _html(folder, table, found, left_out, out, figures) -> str:
+def _html(folder, table, found, left_out, out, figures, extra: str = "") -> str:
     images = "".join(
         f'<figure><img alt="{n}" src="data:image/png;base64,'
         f'{base64.b64encode((out / n).read_bytes()).decode()}"></figure>' for n in figures)
@@ -303,5 +324,6 @@ def _html(folder, table, found, left_out, out, figures) -> str:
             f"{table.round(2).to_html(index=False)}"
             + (f"<h2>Multi-Shepherds against the sum of their components</h2><ul>{comps}</ul>"
                if found else "")
+            + extra
             + f"<h2>Figures</h2>{images}"
             + (f"<h2>Left out</h2><ul>{left}</ul>" if left_out else "") + "</body></html>")
