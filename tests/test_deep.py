@@ -1,0 +1,116 @@
+"""DQN and PPO through the harness: configs, the recorded steps, repeatability, bad input."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shepherd.config import DEEP_KEYS, ConfigError, compositions
+from shepherd.sweep import run_hash
+from test_harness import config, files_of, quiet
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = dict(name="waterworld", width=48, height=48, num_creeps=8, fps=30, collision="round",
+           tick_reward=0.0, win_reward=5.0)
+
+
+def test_tabular_run_hashes_are_those_before_the_deep_keys():
+    # hashes of `experiment=quick` seed 3 computed on main before shepherd/deep.py existed:
+    # deep-only keys must not enter other kinds' specs, or every stored run would be redone
+    cfg = config("experiment=quick")
+    got = {s["name"]: run_hash(cfg["env"], s, cfg["steps"], 3) for s in compositions(cfg)}
+    assert got == {"N7": "67c4f108ccbcbb5f", "multi_3_7_23": "b80b87eb7d5a551c",
+                   "random": "ec04f1bc21024919", "greedy": "dadf7406c968e9e7"}
+    assert not any(set(DEEP_KEYS) & set(s) for s in compositions(cfg))
+
+
+def _without_sb3(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import now raises
+
+
+def test_a_missing_extra_is_a_config_error_naming_the_install(monkeypatch):
+    _without_sb3(monkeypatch)
+    with pytest.raises(ConfigError, match=r"pip install '\.\[deep\]'"):
+        config("agent.kind=dqn", "experiment=single")
+    config("experiment=quick")  # the other kinds do not need it
+
+
+def test_cli_without_the_extra_exits_2_before_running(tmp_path):
+    code = ("import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
+            "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
+            "from cli.run import main; main()")
+    result = subprocess.run([sys.executable, "-c", code, str(tmp_path / "o")], cwd=ROOT,
+                            capture_output=True, text=True, timeout=120,
+                            env={**os.environ, "SDL_VIDEODRIVER": "dummy"})
+    assert result.returncode == 2, result.stderr
+    assert "pip install '.[deep]'" in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "o").exists()
+
+
+sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra
+
+from shepherd.deep import Recorder, learner_seed, run_one  # noqa: E402
+from shepherd.env.waterworld import WaterWorld  # noqa: E402
+from shepherd.store import read_results  # noqa: E402
+from shepherd.sweep import run_sweep  # noqa: E402
+
+
+def test_experiment_and_agent_groups_compose():
+    cfg = config("experiment=paper_vs_deep")
+    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "dqn", "ppo"]
+    assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
+    assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
+                                          "window": 10000}
+    for kind in ("dqn", "ppo"):
+        (spec,) = compositions(config(f"agent={kind}", "experiment=single"))
+        assert spec["kind"] == kind and spec["gamma"] == 0.99 and spec["net_arch"] == [64, 64]
+
+
+@pytest.mark.parametrize("override,match", [
+    ("agent.learning_rate=-1", "agent.learning_rate .* positive"),
+    ("agent.net_arch=[64,0]", "agent.net_arch .* positive layer widths"),
+    ("+agent.sb3_kwargs.nosuch=1", r"\['nosuch'\] are not DQN arguments.*buffer_size"),
+    ("+agent.sb3_kwargs.seed=1", r"\['seed'\] are not DQN arguments"),  # shepherd owns seeds
+    ("env=ple", "runs on env.name=waterworld only"),
+])
+def test_bad_deep_values_are_refused_by_name(override, match):
+    with pytest.raises(ConfigError, match=match):
+        config("agent=dqn", "experiment=single", override)
+
+
+def test_recorder_deals_the_game_seed_whatever_sb3_asks():
+    recorder = Recorder(WaterWorld(num_creeps=8, continuous=True), game_seed=7, steps=3)
+    obs, _ = recorder.reset(seed=learner_seed(7))
+    assert np.array_equal(obs, WaterWorld(num_creeps=8).reset(seed=7)[0])
+    assert learner_seed(7) != 7 and learner_seed(7) != learner_seed(8)
+    with pytest.raises(RuntimeError, match="dealt once"):
+        recorder.reset()
+
+
+@pytest.mark.parametrize("kind", ["dqn", "ppo"])
+def test_a_run_records_exactly_its_steps_and_their_catches(kind):
+    spec = dict(kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99,
+                epsilon=0.05)
+    run = run_one(spec, ENV, seed=3, steps=1500)  # PPO would roll out 2,048 steps unstopped
+    assert run.t == 1500
+    # every reward is the step's catches plus the win bonus on a re-deal (8 creeps, 0 tick)
+    assert np.array_equal(run.reward, run.green - run.red + 5.0 * run.reset_)
+    assert run.green.sum() + run.red.sum() > 0
+
+
+def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
+    outs = []
+    for name in ("a", "b"):
+        cfg = config("experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1",
+                     "agent.net_arch=[16]")
+        outcome = run_sweep(cfg, tmp_path / name, echo=quiet)
+        assert not outcome.failed and len(outcome.finished) == 6
+        outs.append(files_of(tmp_path / name))
+    assert outs[0] == outs[1] and len(outs[0]) == 6
+    frame = read_results(tmp_path / "a")
+    assert len(frame) == 6 * 1200
+    dqn = frame[frame.agent == "dqn"]
+    assert not np.array_equal(dqn[dqn.seed == 0].reward, dqn[dqn.seed == 1].reward)
