@@ -138,3 +138,26 @@ def section_html(reach: Reach, frame: pd.DataFrame) -> str:
     return (f"<h2>Steps to reach {html.escape(reach.reference)}'s rate at step "
             f"{reach.step:,}</h2>{frame.round(2).to_html(index=False)}"
             f"<p>{html.escape(caption(reach))}</p>")
+
+
+def sections(folder: Path, seeds_of: dict[str, list[int]], reach: dict | None,
+             rng: np.random.Generator, resamples: int, out: Path) -> tuple[list[str], str]:
+    """The report's markdown lines and HTML for the steps to reach (empty without a
+    reference), writing out/reach.csv. A reference named in `reach` that cannot be used is
+    a StoreError; one configured by the experiment (e.g. in a short smoke run of it) gives
+    a note instead."""
+    import html
+
+    given = options(folder, reach)
+    if not given:
+        return [], ""
+    try:
+        result = compute(folder, seeds_of, **given)
+    except StoreError as err:
+        if (reach or {}).get("reference"):
+            raise
+        return (["## Steps to reach", "", f"Not computed: {err}", ""],
+                f"<h2>Steps to reach</h2><p>Not computed: {html.escape(str(err))}</p>")
+    frame = table(result, rng, resamples)
+    frame.to_csv(Path(out) / "reach.csv", index=False)
+    return section(result, frame), section_html(result, frame)

@@ -253,15 +253,8 @@ def write_report(folder: Path, window: int = 1000, points: int = 500,
                "per_step_reward.png": ("rate", "reward per time step")}
     for name, (key, ylabel) in figures.items():
         _plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
-    extra, extra_html = [], ""
-    given = reaching.options(folder, reach)
-    if given:
-        result = reaching.compute(folder, {g: [r.seed for r in runs] for g, runs in
-                                           groups.items()}, **given)
-        reach_table = reaching.table(result, rng, resamples)
-        reach_table.to_csv(out / "reach.csv", index=False)
-        extra = reaching.section(result, reach_table)
-        extra_html = reaching.section_html(result, reach_table)
+    extra, extra_html = reaching.sections(folder, {g: [r.seed for r in runs] for g, runs in
+                                                   groups.items()}, reach, rng, resamples, out)
     md = _markdown(folder, table, found, loaded.left_out, list(figures), window, extra)
     (out / "report.md").write_text(md)
     (out / "report.html").write_text(_html(folder, table, found, loaded.left_out, out, figures,

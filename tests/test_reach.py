@@ -81,6 +81,11 @@ def test_the_experiments_reach_options_are_used_and_can_be_overridden(folder):
     # a 200-step window: seed 0 first holds 20 catches in 200 steps at step 500
     out = write_report(folder, window=100, points=50, resamples=100, reach={"window": 200})
     assert pd.read_csv(out / "reach.csv").set_index("composition").loc["slow", "steps_min"] == 500
+    # an experiment's reference step past a short run's end is a note, not a failed report
+    (out / "reach.csv").unlink()
+    out = write_report(folder, window=100, points=50, resamples=100, reach={"step": 5000})
+    assert "Not computed: reach: the reference step 5000" in (out / "report.md").read_text()
+    assert not (out / "reach.csv").exists()
 
 
 def test_no_reference_no_table_and_bad_references_are_named(folder):
