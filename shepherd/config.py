@@ -172,6 +172,9 @@ def check(cfg: dict) -> dict:
     reach = cfg["experiment"]["reach"]
     _positive("experiment.reach.step", reach["step"])
     _positive("experiment.reach.window", reach["window"])
+    if reach["window"] > reach["step"]:
+        raise ConfigError(f"experiment.reach.window ({reach['window']}) must be at most "
+                          f"experiment.reach.step ({reach['step']})")
     return cfg
 
 

@@ -106,3 +106,16 @@ def test_cli_reach_options(folder):
         "slow", "steps_mean"] == 500.0
     bad = subprocess.run(args[:-1] + ["0"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--reach-window must be a positive integer" in bad.stderr
+
+
+@pytest.mark.parametrize("override,match", [
+    ("experiment.reach.window=0", "experiment.reach.window must be a positive integer"),
+    ("experiment.reach.step=-1", "experiment.reach.step must be a positive integer"),
+    ("experiment.reach.window=60000", r"window \(60000\) must be at most .*step \(50000\)"),
+])
+def test_bad_reach_options_are_refused_by_name(override, match):
+    from shepherd.config import ConfigError
+    from test_harness import config
+
+    with pytest.raises(ConfigError, match=match):
+        config(override)
