@@ -82,7 +82,7 @@ class Recorder(gymnasium.Wrapper):
         self.reward = np.zeros(steps, np.float32)
         self.green = np.zeros(steps, np.int8)
         self.red = np.zeros(steps, np.int8)
-        self.reset_ = np.zeros(steps, bool)
+        self.redealt = np.zeros(steps, bool)
         self._dealt = False
 
     def reset(self, *, seed=None, options=None):
@@ -94,7 +94,7 @@ class Recorder(gymnasium.Wrapper):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if self.t < self.steps:
-            self.reward[self.t], self.green[self.t], self.red[self.t], self.reset_[self.t] = (
+            self.reward[self.t], self.green[self.t], self.red[self.t], self.redealt[self.t] = (
                 reward, info["green"], info["red"], info["redealt"])
         self.t += 1
         return obs, reward, terminated, truncated, info
@@ -167,4 +167,4 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
 
     runs = [run_one(spec, env, s, steps, progress) for s in seeds]
     return Trace(*(np.stack([getattr(r, k) for r in runs], axis=1)
-                   for k in ("reward", "green", "red", "reset_")))
+                   for k in ("reward", "green", "red", "redealt")))

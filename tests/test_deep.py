@@ -97,7 +97,7 @@ def test_a_run_records_exactly_its_steps_and_their_catches(kind):
     run = run_one(spec, ENV, seed=3, steps=1500)  # PPO would roll out 2,048 steps unstopped
     assert run.t == 1500
     # every reward is the step's catches plus the win bonus on a re-deal (8 creeps, 0 tick)
-    assert np.array_equal(run.reward, run.green - run.red + 5.0 * run.reset_)
+    assert np.array_equal(run.reward, run.green - run.red + 5.0 * run.redealt)
     assert run.green.sum() + run.red.sum() > 0
 
 
