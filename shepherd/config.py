@@ -10,7 +10,7 @@ from typing import Any, Optional
 import numpy as np
 
 from shepherd.checks import positive_int
-from shepherd.deep import DEEP_KEYS, DEEP_KINDS
+from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
@@ -42,8 +42,9 @@ class AgentConfig:
     e.g. N7 or multi_3_7_23).
 
     Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
-    `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own, left out
-    of the other kinds' specs so that adding them changed no tabular run's hash:
+    `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
+    specs hold only these, and the other kinds' specs none of the three, so that tuning one
+    family changes no run hash of the other:
 
     - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
     - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
@@ -70,6 +71,7 @@ class AgentConfig:
     gain: float = 5.0
     velocity_bins: int = 1
     velocity_scale: Optional[float] = None
+    shared: bool = False
     learning_rate: Optional[float] = None
     net_arch: Optional[list[int]] = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -185,6 +187,9 @@ def check_agent(spec: dict) -> None:
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
+    if spec["kind"] in DEEP_KINDS:
+        _check_deep(spec, where)
+        return
     if not spec["resolutions"]:
         raise ConfigError(f"agent.resolutions {where} must list at least one resolution")
     for n in spec["resolutions"]:
@@ -199,13 +204,6 @@ def check_agent(spec: dict) -> None:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
     _one_of(f"agent.target {where}", spec["target"], TARGETS)
     _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
-    if spec["kind"] in DEEP_KINDS:
-        from shepherd.deep import check_deep
-
-        try:
-            check_deep(spec, where)
-        except ValueError as err:
-            raise ConfigError(str(err)) from None
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
@@ -214,6 +212,18 @@ def check_agent(spec: dict) -> None:
             and len(priorities) != len(spec["resolutions"]):
         raise ConfigError(f"agent.priorities {where} must give one number per resolution: "
                           f"{len(priorities)} for {spec['resolutions']}")
+
+
+def _check_deep(spec: dict, where: str) -> None:
+    from shepherd.deep import check_deep
+
+    for key in ("gamma", "epsilon"):
+        if not 0.0 <= spec[key] <= 1.0:
+            raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
+    try:
+        check_deep(spec, where)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def composition_name(spec: dict) -> str:
@@ -237,7 +247,11 @@ def compositions(cfg: dict) -> list[dict]:
             raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
                               f"{cfg['experiment']['name']}; allowed: {sorted(known)}")
         spec = {**base, **item}
-        if spec["kind"] not in DEEP_KINDS:  # keeps tabular specs (and run hashes) as before
+        # each kind's spec holds only keys it may read, so a new or retuned key of one
+        # family changes no run hash of the other
+        if spec["kind"] in DEEP_KINDS:
+            spec = {k: v for k, v in spec.items() if k in DEEP_SPEC_KEYS}
+        else:
             for key in DEEP_KEYS:
                 spec.pop(key, None)
         spec["name"] = composition_name(spec)
@@ -270,7 +284,7 @@ def make_agent(spec: dict, rules, seeds: list[int]):
                    q_init=spec["q_init"])
     shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
                     red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
-                    velocity_scale=spec["velocity_scale"])
+                    velocity_scale=spec["velocity_scale"], shared=spec["shared"])
     kind = spec["kind"]
     if kind in DEEP_KINDS:
         raise ConfigError(f"agent.kind {kind} trains through shepherd.deep.run_deep, not as "

@@ -20,6 +20,8 @@ import numpy as np
 DEEP_KINDS = ("dqn", "ppo")
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
 DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs")
+#: All the keys a deep kind's spec keeps (the tabular agents' keys are dropped from it).
+DEEP_SPEC_KEYS = ("kind", "name", "gamma", "epsilon") + DEEP_KEYS
 DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4}
 DEFAULT_NET_ARCH = [64, 64]
 INSTALL_HINT = ("pip install torch==2.13.0 stable-baselines3 (CPU build), or "

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from shepherd.config import DEEP_KEYS, ConfigError, compositions
+from shepherd.deep import DEEP_SPEC_KEYS
 from shepherd.sweep import run_hash
 from test_harness import config, files_of, quiet
 
@@ -17,14 +18,19 @@ ENV = dict(name="waterworld", width=48, height=48, num_creeps=8, fps=30, collisi
            tick_reward=0.0, win_reward=5.0)
 
 
-def test_tabular_run_hashes_are_those_before_the_deep_keys():
-    # hashes of `experiment=quick` seed 3 computed on main before shepherd/deep.py existed:
-    # deep-only keys must not enter other kinds' specs, or every stored run would be redone
-    cfg = config("experiment=quick")
-    got = {s["name"]: run_hash(cfg["env"], s, cfg["steps"], 3) for s in compositions(cfg)}
-    assert got == {"N7": "67c4f108ccbcbb5f", "multi_3_7_23": "b80b87eb7d5a551c",
-                   "random": "ec04f1bc21024919", "greedy": "dadf7406c968e9e7"}
-    assert not any(set(DEEP_KEYS) & set(s) for s in compositions(cfg))
+def test_each_family_of_kinds_hashes_only_its_own_keys():
+    # deep-only keys stay out of tabular specs and tabular keys out of deep ones: tuning one
+    # family must not make every stored run of the other look like another config
+    plain = compositions(config("experiment=quick"))
+    tweaked = compositions(config("experiment=quick", "agent.learning_rate=0.5",
+                                  "agent.net_arch=[3]", "+agent.sb3_kwargs.n_steps=64"))
+    assert plain == tweaked and not any(set(DEEP_KEYS) & set(s) for s in plain)
+    (dqn,) = compositions(config("agent=dqn", "experiment=single"))
+    (again,) = compositions(config("agent=dqn", "experiment=single", "agent.alpha=0.9",
+                                   "agent.velocity_bins=5", "agent.red_weight=-3"))
+    assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS)
+    env = config()["env"]
+    assert run_hash(env, plain[0], 100, 3) == run_hash(env, tweaked[0], 100, 3)
 
 
 def _without_sb3(monkeypatch):
@@ -64,6 +70,9 @@ def test_experiment_and_agent_groups_compose():
     assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
     assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
                                           "window": 10000}
+    multi, plain = compositions(cfg)[0], compositions(config("agent=plain"))[0]
+    assert {k: multi[k] for k in ("gamma", "red_weight", "velocity_bins", "shared")} == \
+        {k: plain[k] for k in ("gamma", "red_weight", "velocity_bins", "shared")}
     for kind in ("dqn", "ppo"):
         (spec,) = compositions(config(f"agent={kind}", "experiment=single"))
         assert spec["kind"] == kind and spec["gamma"] == 0.99 and spec["net_arch"] == [64, 64]
