@@ -16,7 +16,8 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import DEEP_KINDS, ConfigError, compositions, fingerprint, make_agent, make_env
+from shepherd.config import (DEEP_KINDS, ConfigError, compositions, fingerprint, make_agent,
+                             make_env)
 from shepherd.store import read_json, run_status, steps_table, write_json, write_run
 
 Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes

@@ -48,7 +48,8 @@ def folder(tmp_path):
     write_json(tmp_path / "experiment.json", {"config": {"steps": 2000}})
     for seed in range(3):
         write_run(tmp_path, "ref", seed, steps_table(catches(2000, 0, 10), *[np.zeros(2000)] * 3),
-                  {"config": {"agent": {"kind": "multi", "resolutions": [3]}}, "hash": "x", "wall_seconds": 1.0})
+                  {"config": {"agent": {"kind": "multi", "resolutions": [3]}}, "hash": "x",
+                   "wall_seconds": 1.0})
     # seed 0 reaches at step 400, seed 1 at 600; seed 2 plays at half the rate: never
     slow = [catches(2000, 300, 10), catches(2000, 500, 10), catches(2000, 0, 20)]
     for seed, reward in enumerate(slow):
@@ -90,8 +91,10 @@ def test_the_experiments_reach_options_are_used_and_can_be_overridden(folder):
 
 def test_no_reference_no_table_and_bad_references_are_named(folder):
     out = write_report(folder, window=100, points=50, resamples=100)
-    assert not (out / "reach.csv").exists() and "Steps to reach" not in (out / "report.md").read_text()
-    with pytest.raises(StoreError, match="'nosuch' has no valid runs.*compositions: \\['ref', 'slow'\\]"):
+    assert not (out / "reach.csv").exists()
+    assert "Steps to reach" not in (out / "report.md").read_text()
+    with pytest.raises(StoreError,
+                       match="'nosuch' has no valid runs.*compositions: \\['ref', 'slow'\\]"):
         write_report(folder, resamples=100, reach={"reference": "nosuch"})
     with pytest.raises(StoreError, match="reach: the reference step 5000"):
         write_report(folder, resamples=100, reach={"reference": "ref", "step": 5000, "window": 100})

@@ -1,8 +1,8 @@
 # @package _global_
-# Issue 7, sample efficiency: Multi-Shepherd(3, 7, 23), the paper's plain reading, against sb3's DQN and PPO (the deep
-# extra: pip install '.[deep]'), 10 seeds x 150,000 steps of 8-creep WaterWorld. The report
-# gives the steps each needs to reach the Multi-Shepherd's reward rate at 50,000 steps
-# (rate over the last 10,000 steps, mean over seeds).
+# Issue 7, sample efficiency: Multi-Shepherd(3, 7, 23), the paper's plain reading, against
+# sb3's DQN and PPO (the deep extra: pip install '.[deep]'), 10 seeds x 150,000 steps of
+# 8-creep WaterWorld. The report gives the steps each needs to reach the Multi-Shepherd's
+# reward rate at 50,000 steps (rate over the last 10,000 steps, mean over seeds).
 experiment:
   name: paper_vs_deep
   compositions:
