@@ -66,13 +66,15 @@ from shepherd.sweep import run_sweep  # noqa: E402
 
 def test_experiment_and_agent_groups_compose():
     cfg = config("experiment=paper_vs_deep")
-    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "dqn", "ppo"]
+    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "multi_tuned", "dqn",
+                                                      "ppo"]
     assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
     assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
                                           "window": 10000}
-    multi, plain = compositions(cfg)[0], compositions(config("agent=plain"))[0]
-    assert {k: multi[k] for k in ("gamma", "red_weight", "velocity_bins", "shared")} == \
-        {k: plain[k] for k in ("gamma", "red_weight", "velocity_bins", "shared")}
+    keys = ("gamma", "red_weight", "velocity_bins", "shared")
+    for spec, agent in zip(compositions(cfg)[:2], ("plain", "shepherd")):
+        default = compositions(config(f"agent={agent}"))[0]
+        assert {k: spec[k] for k in keys} == {k: default[k] for k in keys}
     for kind in ("dqn", "ppo"):
         (spec,) = compositions(config(f"agent={kind}", "experiment=single"))
         assert spec["kind"] == kind and spec["gamma"] == 0.99 and spec["net_arch"] == [64, 64]
@@ -116,10 +118,10 @@ def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
         cfg = config("experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1",
                      "agent.net_arch=[16]")
         outcome = run_sweep(cfg, tmp_path / name, echo=quiet)
-        assert not outcome.failed and len(outcome.finished) == 6
+        assert not outcome.failed and len(outcome.finished) == 8
         outs.append(files_of(tmp_path / name))
-    assert outs[0] == outs[1] and len(outs[0]) == 6
+    assert outs[0] == outs[1] and len(outs[0]) == 8
     frame = read_results(tmp_path / "a")
-    assert len(frame) == 6 * 1200
+    assert len(frame) == 8 * 1200
     dqn = frame[frame.agent == "dqn"]
     assert not np.array_equal(dqn[dqn.seed == 0].reward, dqn[dqn.seed == 1].reward)
