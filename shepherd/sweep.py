@@ -71,6 +71,7 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
                 raise ConfigError(f"{out}/runs/{name} holds a run of a different config; "
                                   "pass overwrite=true to replace it")
             todo.setdefault(spec["name"], (spec, []))[1].append((seed, digest))
+    check_memory([spec for spec, _ in todo.values()], cfg["env"].get("dims", 2))
     batches = []
     workers = cfg["workers"] or os.cpu_count() or 1
     per_worker = max(1, math.ceil(workers / max(1, len(todo))))
@@ -84,19 +85,41 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
     return batches, done
 
 
-def _memory_cap(spec: dict, dims: int = 2) -> int:
-    if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
-        return 1                     # when done and times itself (wall_seconds)
+def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
+    """The float32 Q-values one run of a Shepherd composition holds (0 for other kinds)."""
     if spec["kind"] not in ("shepherd", "multi"):
-        return 1024
-    # float32 Q per run on D axes, A = 2D + 1 actions, V^D velocity cells
+        return 0
+    # D axes, A = 2D + 1 actions, V^D velocity cells
     d, a = dims, 2 * dims + 1
     v = spec.get("velocity_bins", 1) ** d
     if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
-        per_run = sum(3 ** d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
-    else:  # (N^D V^D, A, N^D) per run
-        per_run = sum(n ** d * v * a * n ** d * 4 for n in spec["resolutions"])
+        return sum(3 ** d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
+    return sum(n ** d * v * a * n ** d * 4 for n in spec["resolutions"])  # (N^D V^D, A, N^D)
+
+
+def _memory_cap(spec: dict, dims: int = 2) -> int:
+    if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
+        return 1                     # when done and times itself (wall_seconds)
+    per_run = q_bytes_per_run(spec, dims)
+    if per_run == 0:
+        return 1024
     return max(1, Q_BYTES_PER_BATCH // per_run)
+
+
+def check_memory(specs: list[dict], dims: int, memory: int | None = None) -> None:
+    """Refuse, before any run starts, a composition one run of which cannot fit in memory."""
+    if memory is None:
+        try:
+            memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        except (ValueError, OSError, AttributeError):  # not on this platform: no check
+            return
+    for spec in specs:
+        need = q_bytes_per_run(spec, dims)
+        if need > memory:
+            raise ConfigError(
+                f"composition {spec['name']}: one run's Q-values need {need / 2**30:.1f} GiB, "
+                f"more than this machine's {memory / 2**30:.1f} GiB; use agent.shared=true "
+                f"or fewer agent.velocity_bins, or a lower resolution")
 
 
 def environment() -> dict:

@@ -269,3 +269,15 @@ def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
         == (1, -1.0, False)
     assert tuned["multi_3_7_23"]["priorities"] == [0.25, 0.5, 1.0]
     assert plain["multi_3_7_23"]["priorities"] is None
+
+
+def test_a_composition_too_big_for_memory_is_refused_before_any_run():
+    from shepherd.sweep import check_memory, q_bytes_per_run
+
+    n90 = {"kind": "shepherd", "name": "N90", "resolutions": [90], "velocity_bins": 3,
+           "shared": False}
+    assert q_bytes_per_run(n90) == 8100 * 9 * 5 * 8100 * 4  # 11.0 GiB
+    assert q_bytes_per_run({**n90, "shared": True}) == 9 * 9 * 5 * 179 ** 2 * 4
+    with pytest.raises(ConfigError, match=r"N90: one run's Q-values need 11.0 GiB, more than"):
+        check_memory([n90], 2, memory=8 * 2**30)
+    check_memory([{**n90, "shared": True}], 2, memory=8 * 2**30)  # 52 MB: fine
