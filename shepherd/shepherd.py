@@ -200,17 +200,18 @@ class Shepherd(Agent):
         if self.velocity_grid is not None:
             cells = np.concatenate([self._state(placement)[:, None], cells[:, 1:]], axis=1)
         ids = cells[:, 1:]
-        w = placement.weights(self.green_weight, self.red_weight)
-        if self.attention is not None:
-            w = w * self.attention[ids]
+        w = self._creep_weights(placement, ids)
         if self.num_runs == 1:  # basic indexing first: one small gather instead of four
             return w, self.q[0, cells[0, 0]][:, ids[0]].T[None]
         return w, self.q[self._runs[:, None], cells[:, :1], :, ids]
 
-    def _shared_field_terms(self, placement: Placement, cells: np.ndarray):
+    def _creep_weights(self, placement: Placement, ids: np.ndarray) -> np.ndarray:
+        """(E, C) each creep's weight times the attention of its Id (ids (E, C))."""
         w = placement.weights(self.green_weight, self.red_weight)
-        if self.attention is not None:
-            w = w * self.attention[cells[:, 1:]]
+        return w if self.attention is None else w * self.attention[ids]
+
+    def _shared_field_terms(self, placement: Placement, cells: np.ndarray):
+        w = self._creep_weights(placement, cells[:, 1:])
         offsets = self.offsets.offsets(cells[:, 1:], cells[:, 0])  # (E, C)
         vel = self._velocity(placement)
         if self.num_runs == 1:
@@ -229,22 +230,19 @@ class Shepherd(Agent):
         (`shepherd.watch`); it reads only the creeps' Ids, so N90 costs a (K, C, A) gather."""
         placement = Placement(obs, self.rules.dims)  # not the cache: a viewer must not
         # evict the learner's
-        ids = placement.cells(self.grid)[run, 1:]  # (C,)
-        w = placement.weights(self.green_weight, self.red_weight)[run]
-        if self.attention is not None:
-            w = w * self.attention[ids]
+        creeps = placement.cells(self.grid)[:, 1:]
+        ids, w = creeps[run], self._creep_weights(placement, creeps)[run]  # (C,) each
+        vel = 0 if self.velocity_grid is None else placement.velocity_cells(
+            self.velocity_grid)[run]
         if self.offsets is not None:  # the player in cell k sees creep c at offset c - k
             cells = np.arange(self.num_ids)
-            vel = self.velocity_grid is not None and placement.velocity_cells(
-                self.velocity_grid)[run]
-            tables = self._context[cells] + int(vel)
+            tables = self._context[cells] + vel
             offsets = self.offsets.offsets(np.broadcast_to(ids, (len(cells), len(ids))), cells)
             q_s = self.q[run][tables[:, None], :, offsets]  # (K, C, A)
             return np.matmul(w[None, None, :], q_s)[:, 0]
         states = np.arange(self.num_ids)
         if self.velocity_grid is not None:
-            states = (states * self.velocity_grid.num_cells
-                      + placement.velocity_cells(self.velocity_grid)[run])
+            states = states * self.velocity_grid.num_cells + vel
         q_s = self.q[run][states[:, None], :, ids[None, :]]  # (K, C, A)
         return np.matmul(w[None, None, :], q_s)[:, 0]
 
