@@ -145,3 +145,23 @@ def _has_green(rules, seed):
     board = Board(rules)
     board.deal(seed)
     return not board.over
+
+
+def test_batched_rect_rounding_is_half_away_at_every_half_integer():
+    # round_half_away is floor(x + JUST_UNDER_HALF); check it against exact decimal
+    # rounding on the 40 floats either side of every k and k + 1/2 up to 4,096 px, where
+    # float rounding of the sum could go wrong, and on the notorious 0.49999999999999994.
+    from decimal import ROUND_HALF_UP, Decimal
+
+    from shepherd.env.board import round_half_away
+
+    centres = np.repeat(np.arange(0, 4096, 0.5), 81)
+    steps = np.tile(np.arange(-40, 41), len(centres) // 81)
+    x = centres.copy()
+    for _ in range(40):  # walk k ulps away from each centre, both ways
+        x = np.where(steps > 0, np.nextafter(x, np.inf), x)
+        x = np.where(steps < 0, np.nextafter(x, -np.inf), x)
+        steps = steps - np.sign(steps)
+    x = np.unique(np.r_[x[x >= 0], 0.49999999999999994, 0.5, 2.0**51 + 0.5])
+    want = [float(Decimal(v).quantize(Decimal(1), ROUND_HALF_UP)) for v in x.tolist()]
+    np.testing.assert_array_equal(round_half_away(x), want)

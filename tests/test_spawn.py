@@ -1,11 +1,12 @@
 """The word-decoding creep source equals PLE's RandomState method calls, redraws included."""
 
+import copy
 import math
 
 import numpy as np
 import pytest
 
-from shepherd.env.spawn import CreepSource
+from shepherd.env.spawn import CreepSource, decode_creeps, words_per_creep
 
 
 def ple_add_creep(rng: np.random.RandomState, px, py, lo, hi, top_speed):
@@ -53,3 +54,31 @@ def test_draws_are_in_range():
     np.testing.assert_allclose(np.abs(dx), 1 / math.sqrt(2))
     assert set(np.sign(dy)) == {-1.0, 1.0}
     assert speed.min() >= 0 and speed.max() < 12.0 and jitter.max() < 1.0
+
+
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_decode_creeps_equals_the_scalar_draw_bit_for_bit(dims):
+    far = (-100.0,) * dims  # no centre is redrawn, as decode_creeps assumes
+    per = words_per_creep(dims)
+    words = np.random.RandomState(9)._bit_generator.random_raw(200 * per)
+    got = decode_creeps(words.reshape(200, per), 3.0, 42.0, 12.0, dims)
+    assert got == CreepSource(9, 3.0, 45.0, 12.0, dims).draw_at(200, far)
+
+
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_draw_one_keeps_the_stream_through_redraws_and_other_draws(dims):
+    # draw_one reads creeps decoded ahead; a spawn on the player (forced by standing
+    # where the next creep lands) and the other kinds of draw must keep PLE's stream.
+    far = (-100.0,) * dims
+    source = CreepSource(3, 3.0, 45.0, 12.0, dims)
+    reference = CreepSource(3, 3.0, 45.0, 12.0, dims)
+    redrawn = 0
+    for t in range(300):
+        player = far
+        if t % 5 == 0:  # stand on the creep about to land: PLE redraws its centre
+            player = tuple(copy.deepcopy(reference).draw_at(1, far)[0][1:1 + dims])
+        got = source.draw_at(2, player) if t % 37 == 0 else [source.draw_one(player)]
+        want = reference.draw_at(len(got), player)
+        assert got == want, t
+        redrawn += player != far and got[0][1:1 + dims] != player
+    assert redrawn == 60

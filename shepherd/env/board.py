@@ -27,11 +27,16 @@ class StepResult:
     redealt: np.ndarray
 
 
+#: the largest double below 0.5: floor(x + JUST_UNDER_HALF) rounds half away from zero
+#: for 0 <= x < 2**52, where floor(x + 0.5) fails at x = JUST_UNDER_HALF itself (its sum
+#: rounds up to 1.0); tests/test_engines.py checks it around every half-integer
+JUST_UNDER_HALF = 0.49999999999999994
+
+
 def round_half_away(x: np.ndarray) -> np.ndarray:
-    """pygame >= 2.3's float -> int Rect rule for x >= 0; exact, unlike floor(x + 0.5)."""
-    whole = np.floor(x)
-    whole += (x - whole) >= 0.5
-    return whole
+    """pygame >= 2.3's float -> int Rect rule for 0 <= x < 2**52, as floats: two numpy
+    calls, where floor, subtract, compare and add take four."""
+    return np.floor(x + JUST_UNDER_HALF)
 
 
 class Boards:
@@ -84,7 +89,11 @@ class Boards:
         # position planes for gathers, (C, E) direction planes for the renormalisation
         self._cpos_flat = tuple(plane.reshape(-1) for plane in self._cpos)
         self._cdir_planes = tuple(self._cdir)
+        self._table_flat = self._creeps.reshape(-1)  # a view: creep placement writes here
+        self._plane = c * e  # the stride between planes of the flat table
+        self._num_creeps = c
         self.key = np.zeros((e, c), np.int64)
+        self._good_flat, self._key_flat = self.good.reshape(-1), self.key.reshape(-1)
         self.score = np.zeros(e)
         self.over = np.ones(e, bool)
         self.empty_deals = np.zeros(e, np.int64)  # deals that came out all red
@@ -158,37 +167,24 @@ class Boards:
         self.over[b] = not self.good[b].any()
         self.empty_deals[b] += self.over[b]
 
-    def _place(self, b: int, slot: int, row) -> None:
-        """Put a freshly drawn creep (is_good, x, y, dx, dy, speed, jitter) in a slot; for
-        D axes (is_good, *centre, *direction, speed, jitter)."""
-        if self.dims != 2:
-            self._place_any(b, slot, row)
-            return
-        is_good, x, y, dx, dy, speed, jitter = row
-        self.good[b, slot] = is_good
-        bounce = -(1 + 0.5 * jitter)
-        t = self._creeps  # nine scalar stores beat one 9-element assignment here
-        t[0, slot, b], t[1, slot, b], t[2, slot, b], t[3, slot, b] = x, y, dx, dy
-        t[4, slot, b] = t[5, slot, b] = speed
-        t[6, slot, b] = t[7, slot, b] = bounce
-        t[8, slot, b] = jitter
-        self.key[b, slot] = self._next_key[b]
-        self._next_key[b] += 1
-        self._greens[b] += is_good
+    def _place(self, board: int, slot: int, row) -> None:
+        """Put a freshly drawn creep (is_good, *centre, *direction, speed, jitter) in a slot.
 
-    def _place_any(self, b: int, slot: int, row) -> None:
-        """`_place` for D != 2: the same table rows, filled axis by axis."""
-        d, t = self.dims, self._creeps
-        speed, jitter = row[1 + 2 * d], row[2 + 2 * d]
-        self.good[b, slot] = row[0]
-        for i in range(2 * d):  # centre, then direction
-            t[i, slot, b] = row[1 + i]
-        t[2 * d:3 * d, slot, b] = speed
-        t[3 * d:4 * d, slot, b] = -(1 + 0.5 * jitter)
-        t[4 * d, slot, b] = jitter
-        self.key[b, slot] = self._next_key[b]
-        self._next_key[b] += 1
-        self._greens[b] += row[0]
+        Scalar stores into flat views: cheaper than any numpy call at one creep."""
+        d = self.dims
+        speed, jitter = row[-2], row[-1]
+        bounce = -(1 + 0.5 * jitter)
+        # the slot's 4D + 1 table planes: centre, direction, speed x D, bounce x D, jitter
+        if d == 2:
+            values = (row[1], row[2], row[3], row[4], speed, speed, bounce, bounce, jitter)
+        else:
+            values = row[1:-2] + (speed,) * d + (bounce,) * d + (jitter,)
+        self._table_flat[slot * self.num_boards + board::self._plane] = values
+        at = board * self._num_creeps + slot
+        self._good_flat[at] = is_good = row[0]
+        self._key_flat[at] = self._next_key[board]
+        self._next_key[board] += 1
+        self._greens[board] += is_good
 
     # ----------------------------------------------------------------- stepping
     def step(self, actions: np.ndarray) -> StepResult:
@@ -208,11 +204,11 @@ class Boards:
         caught = self._collisions()
         if frozen is not None:
             caught &= ~frozen
-        e = self.num_boards
-        green, red = np.zeros(e, np.int64), np.zeros(e, np.int64)
-        game_over = self._none
-        if caught.any():
-            game_over = self._resolve_catches(caught, green, red)
+        green, red = np.zeros((2, self.num_boards), np.int64)
+        game_over, finished = self._none, ()
+        caught = caught.reshape(-1).nonzero()[0]  # flatnonzero's work, a third of its cost
+        if caught.size:
+            game_over, finished = self._resolve_catches(caught, green, red)
         self._move_creeps()
         if frozen is not None:  # PLE's act() does nothing on a finished board
             for kept, arr in zip(saved, (self._pos, self._vel, self._creeps)):
@@ -220,8 +216,8 @@ class Boards:
             self.score[frozen] = before[frozen]
         reward = self.score - before
         self.over |= game_over
-        if self.continuous and game_over.any():
-            for b in np.flatnonzero(game_over):
+        if self.continuous:
+            for b in finished:
                 self._deal(b)
                 while self.over[b]:  # an all-red deal is over at once: deal again
                     self._deal(b)
@@ -259,37 +255,39 @@ class Boards:
             hit = hit & inside[d]
         return hit
 
-    def _resolve_catches(self, caught: np.ndarray, green, red) -> np.ndarray:
+    def _resolve_catches(self, caught: np.ndarray, green, red) -> tuple[np.ndarray, list]:
         """Score the caught creeps in group order and draw their replacements in that order.
 
+        Args:
+            caught: indices slot * E + board of the caught creeps in the (C, E) planes.
+
         Returns:
-            (E,) bool: the boards left without a green creep.
+            (E,) bool, True on the boards left without a green creep, and those boards.
         """
-        c, b = np.nonzero(caught)
-        boards, slots = b.tolist(), c.tolist()
-        if len(set(boards)) < len(boards):  # several catches on one board: by group order
-            order = np.lexsort((self.key[b, c], b))
-            boards, slots = b[order].tolist(), c[order].tolist()
-        game_over = np.zeros(self.num_boards, bool)
-        pos, two_axes = self._pos, self.dims == 2
-        for board, slot in zip(boards, slots):
-            if self.good[board, slot]:
-                self._greens[board] -= 1
+        e, c = self.num_boards, self.rules.num_creeps
+        pairs = [divmod(cell, e) for cell in caught.tolist()]  # (slot, board)
+        if len({board for _, board in pairs}) < len(pairs):  # several on one board
+            keys = self._key_flat
+            pairs.sort(key=lambda pair: (pair[1], keys[pair[1] * c + pair[0]]))
+        boards = []
+        goods, positions, score, greens = self._good_flat, self._pos.T, self.score, self._greens
+        sources, place = self.sources, self._place
+        for slot, board in pairs:
+            if goods[board * c + slot]:
+                greens[board] -= 1
                 green[board] += 1
-                self.score[board] += 1.0
+                score[board] += 1.0
             else:
                 red[board] += 1
-                self.score[board] += -1.0
-            if two_axes:  # PLE's game: two scalar reads beat a column's tolist()
-                row, = self.sources[board].draw(1, pos[0, board], pos[1, board])
-            else:
-                row, = self.sources[board].draw_at(1, pos[:, board].tolist())
-            self._place(board, slot, row)
-        for board in set(boards):
-            if self._greens[board] == 0:
-                game_over[board] = True
-                self.score[board] += self.rules.win_reward
-        return game_over
+                score[board] += -1.0
+            place(board, slot, sources[board].draw_one(positions[board].tolist()))
+            boards.append(board)
+        game_over = np.zeros(e, bool)
+        finished = [board for board in set(boards) if greens[board] == 0]
+        for board in finished:
+            game_over[board] = True
+            score[board] += self.rules.win_reward
+        return game_over, finished
 
     def _move_creeps(self) -> None:
         """Move, clamp to [r, size - r] with a jittered bounce, renormalise the direction."""

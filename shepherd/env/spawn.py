@@ -23,7 +23,8 @@ import numpy as np
 WORDS_PER_CREEP = 11  # D = 2; words_per_creep(dims) in general
 MIN_PLAYER_DISTANCE = 1.5  # PLE redraws a centre closer than this to the player
 DIAGONAL = 1.0 / math.sqrt(2.0)  # a normalised (+-1, +-1) start direction component
-_BUFFER = WORDS_PER_CREEP * 32  # words drawn from the generator at a time
+AHEAD = 64  # creeps `draw_one` decodes at a time, in numpy
+_BUFFER = AHEAD * 14  # words drawn from the generator at a time (14: D = 3's creep)
 
 #: A creep as the engines store it: (is_good, x, y, dir_x, dir_y, speed, jitter) for D = 2;
 #: (is_good, *centre, *direction, speed, jitter), 2D + 3 values, for D axes.
@@ -47,6 +48,12 @@ class CreepSource:
     sequence of creeps is exactly PLE's; only the generator's own position runs ahead of
     what has been consumed, and nothing else reads it.
 
+    `draw_one`, the batched engine's draw for a caught creep, decodes the next `AHEAD`
+    creeps at once in numpy, as if none needed a redraw; the decoded creeps start at the
+    word position `_at`, and taking one moves `_at` past its words. A creep that lands
+    too close to the player, and every other kind of draw, drops the decoded creeps and
+    reads the words one by one from `_at`, so both paths read the same stream.
+
     Args:
         seed: the integer PLE's `rng=` argument would get.
         lo, hi: the spawn interval, used for every axis (PLE uses the height for x too).
@@ -56,11 +63,14 @@ class CreepSource:
 
     def __init__(self, seed: int, lo: float, hi: float, top_speed: float, dims: int = 2):
         self._bitgen = np.random.RandomState(seed)._bit_generator
-        self._words: list[int] = []
+        self._block = np.zeros(0, np.uint64)  # words drawn, consumed up to _at
         self._at = 0
         self._lo, self._span, self._top_speed = lo, hi - lo, top_speed
         self.dims = dims
         self._unit = 1.0 / math.sqrt(dims)  # PLE's normalise: 1 / |(+-1, ..., +-1)|
+        self._per_creep = words_per_creep(dims)
+        self._ahead: list[CreepRow] = []  # creeps decoded from the words at _at on
+        self._ahead_at = 0
 
     @classmethod
     def for_rules(cls, seed: int, rules) -> "CreepSource":
@@ -68,9 +78,9 @@ class CreepSource:
         return cls(seed, *rules.spawn_range, rules.speed, rules.dims)
 
     def _ensure(self, n: int) -> None:
-        if self._at + n > len(self._words):
-            self._words = self._words[self._at:] + self._bitgen.random_raw(
-                max(n, _BUFFER)).tolist()
+        if self._at + n > len(self._block):
+            self._block = np.concatenate(
+                (self._block[self._at:], self._bitgen.random_raw(max(n, _BUFFER))))
             self._at = 0
 
     def draw_at(self, count: int, player) -> list[CreepRow]:
@@ -81,8 +91,43 @@ class CreepSource:
         """
         if self.dims == 2:
             return self.draw(count, *player)
+        self._ahead = []
         player = tuple(player)
         return [self._draw_any(player) for _ in range(count)]
+
+    def draw_one(self, player) -> CreepRow:
+        """One creep drawn while the player is at `player` (D Python floats): the same row
+        as `draw_at(1, player)`, from creeps decoded ahead in blocks (any D).
+
+        Returns:
+            (is_good, *centre, *direction, speed, jitter).
+        """
+        at, ahead = self._ahead_at, self._ahead
+        if at >= len(ahead):  # none left, or dropped by another kind of draw
+            self._decode_ahead()
+            at, ahead = 0, self._ahead
+        row = ahead[at]
+        if self.dims == 2:
+            px, py = player
+            distance = math.sqrt((px - row[1]) ** 2 + (py - row[2]) ** 2)
+        else:
+            square = 0.0
+            for p, c in zip(player, row[1:1 + self.dims]):  # in axis order, as PLE's
+                square += (p - c) ** 2
+            distance = math.sqrt(square)
+        if distance < MIN_PLAYER_DISTANCE:  # PLE redraws the centre: read word by word
+            return self.draw_at(1, player)[0]
+        self._ahead_at = at + 1
+        self._at += self._per_creep
+        return row
+
+    def _decode_ahead(self) -> None:
+        """Decode the next AHEAD creeps from the words at `_at`, as if none were redrawn."""
+        per = self._per_creep
+        self._ensure(AHEAD * per)
+        words = self._block[self._at:self._at + AHEAD * per].reshape(AHEAD, per)
+        self._ahead = decode_creeps(words, self._lo, self._span, self._top_speed, self.dims)
+        self._ahead_at = 0
 
     def draw(self, count: int, player_x: float, player_y: float) -> list[CreepRow]:
         """`count` creeps drawn while the player is at (player_x, player_y): PLE's D = 2
@@ -95,12 +140,14 @@ class CreepSource:
             raise ValueError(f"draw() is the two-axis draw; this source has dims="
                              f"{self.dims}: use draw_at")
         rows = []
+        self._ahead = []
         lo, span, top = self._lo, self._span, self._top_speed
         px, py = float(player_x), float(player_y)
         for _ in range(count):
             self._ensure(WORDS_PER_CREEP)
             at = self._at
-            t, x1, x2, y1, y2, sx, sy, v1, v2, j1, j2 = self._words[at:at + WORDS_PER_CREEP]
+            t, x1, x2, y1, y2, sx, sy, v1, v2, j1, j2 = self._block[
+                at:at + WORDS_PER_CREEP].tolist()
             # _double inlined: this runs for every creep caught
             x = lo + span * (((x1 >> 5) * 67108864.0 + (x2 >> 6)) / 9007199254740992.0)
             y = lo + span * (((y1 >> 5) * 67108864.0 + (y2 >> 6)) / 9007199254740992.0)
@@ -115,9 +162,10 @@ class CreepSource:
         return rows
 
     def _take(self) -> int:
+        self._ahead = []
         self._ensure(1)
         self._at += 1
-        return self._words[self._at - 1]
+        return int(self._block[self._at - 1])
 
     def _draw_redrawing(self, player_x: float, player_y: float) -> CreepRow:
         """One creep read word by word, redrawing its centre while too close (rare)."""
@@ -148,3 +196,43 @@ class CreepSource:
         direction = [unit if take() & 1 else -unit for _ in range(dims)]
         speed = _double(take(), take()) * self._top_speed
         return (is_good, *centre, *direction, speed, _double(take(), take()))
+
+
+#: per D, the columns of the D + 2 doubles' first words in a creep's words: centre, speed,
+#: jitter
+_DOUBLE_WORDS = {d: np.r_[1:1 + 2 * d:2, 1 + 3 * d, 3 + 3 * d] for d in (1, 2, 3)}
+
+
+def decode_creeps(words: np.ndarray, lo: float, span: float, top_speed: float,
+                  dims: int = 2) -> list[CreepRow]:
+    """Creeps from rows of raw words, as `CreepSource` reads them when no centre is
+    redrawn: PLE's draw in numpy, bit for bit.
+
+    The words (< 2**32) are exact as float64, and so are `w >> k` = floor(w / 2**k) and
+    every step of `_double`, so float arithmetic gives the integer code's values exactly,
+    and is cheaper than numpy's uint64 -> float casts.
+
+    Args:
+        words: (Q, 3D + 5) uint64 MT19937 words, one creep per row: type, centre (2 per
+            axis), direction (1 per axis), speed (2), jitter (2).
+
+    Returns:
+        Q rows (is_good, *centre, *direction, speed, jitter).
+    """
+    d = dims
+    firsts = _DOUBLE_WORDS[d]
+    w = words.astype(np.float64)
+    doubles = np.floor(w.take(firsts, 1) * (1 / 32))
+    doubles *= 67108864.0
+    low = w.take(firsts + 1, 1)
+    low *= 1 / 64
+    doubles += np.floor(low, out=low)
+    doubles *= 1 / 9007199254740992.0  # a power of two: the same bits as dividing
+    unit = 1.0 / math.sqrt(d)
+    odd = words & 1
+    signs = np.where(odd[:, 1 + 2 * d:1 + 3 * d], unit, -unit)
+    columns = [(odd[:, 0] == 0).tolist()]  # type index 0 is GOOD
+    columns += (lo + span * doubles[:, :d]).T.tolist()
+    columns += signs.T.tolist()
+    columns += [(doubles[:, d] * top_speed).tolist(), doubles[:, d + 1].tolist()]
+    return list(zip(*columns))
