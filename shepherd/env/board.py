@@ -115,6 +115,9 @@ class Boards:
         self._reach_high = 2 * rules.radius - half
         self._to_int = round_half_away if rules.collision == "round" else np.floor
         self._none = np.zeros(e, bool)
+        # (D, C, E) scratch planes, reused every step (a fresh 16 kB array costs a malloc)
+        self._moved = np.empty(full)
+        self._inside, self._below = np.empty(full, bool), np.empty(full, bool)
 
     pos = property(lambda self: self._pos.T, doc="(E, D) player positions.")
     vel = property(lambda self: self._vel.T, doc="(E, D) player velocities.")
@@ -168,18 +171,15 @@ class Boards:
         self.empty_deals[b] += self.over[b]
 
     def _place(self, board: int, slot: int, row) -> None:
-        """Put a freshly drawn creep (is_good, *centre, *direction, speed, jitter) in a slot.
+        """Put a freshly drawn creep (is_good, *centre, *direction, speed, jitter) in a slot
+        (`_resolve_catches` inlines the same stores for PLE's two axes).
 
         Scalar stores into flat views: cheaper than any numpy call at one creep."""
-        d = self.dims
-        speed, jitter = row[-2], row[-1]
+        d, speed, jitter = self.dims, row[-2], row[-1]
         bounce = -(1 + 0.5 * jitter)
         # the slot's 4D + 1 table planes: centre, direction, speed x D, bounce x D, jitter
-        if d == 2:
-            values = (row[1], row[2], row[3], row[4], speed, speed, bounce, bounce, jitter)
-        else:
-            values = row[1:-2] + (speed,) * d + (bounce,) * d + (jitter,)
-        self._table_flat[slot * self.num_boards + board::self._plane] = values
+        self._table_flat[slot * self.num_boards + board::self._plane] = (
+            row[1:-2] + (speed,) * d + (bounce,) * d + (jitter,))
         at = board * self._num_creeps + slot
         self._good_flat[at] = is_good = row[0]
         self._key_flat[at] = self._next_key[board]
@@ -215,7 +215,8 @@ class Boards:
                 arr[..., frozen] = kept[..., frozen]
             self.score[frozen] = before[frozen]
         reward = self.score - before
-        self.over |= game_over
+        if finished:
+            self.over[finished] = True
         if self.continuous:
             for b in finished:
                 self._deal(b)
@@ -248,11 +249,14 @@ class Boards:
         exact floats, so the creeps are tested in floats without rounding them.
         """
         centre = self._to_int(self._pos)[:, None, :]  # (D, 1, E)
-        inside = self._cpos >= centre - self._reach_low
-        inside &= self._cpos < centre + self._reach_high
-        hit = inside[0]  # a box: inside on every axis
-        for d in range(1, self.dims):
-            hit = hit & inside[d]
+        inside, below = self._inside, self._below
+        np.greater_equal(self._cpos, centre - self._reach_low, out=inside)
+        inside &= np.less(self._cpos, centre + self._reach_high, out=below)
+        if self.dims == 1:
+            return inside[0].copy()  # the scratch planes are reused by _move_creeps
+        hit = inside[0] & inside[1]  # a box: inside on every axis
+        for d in range(2, self.dims):
+            hit &= inside[d]
         return hit
 
     def _resolve_catches(self, caught: np.ndarray, green, red) -> tuple[np.ndarray, list]:
@@ -264,14 +268,14 @@ class Boards:
         Returns:
             (E,) bool, True on the boards left without a green creep, and those boards.
         """
-        e, c = self.num_boards, self.rules.num_creeps
+        e, c = self.num_boards, self._num_creeps
         pairs = [divmod(cell, e) for cell in caught.tolist()]  # (slot, board)
-        if len({board for _, board in pairs}) < len(pairs):  # several on one board
-            keys = self._key_flat
+        boards, keys = [board for _, board in pairs], self._key_flat
+        if len(set(boards)) < len(boards):  # several on one board: in group order
             pairs.sort(key=lambda pair: (pair[1], keys[pair[1] * c + pair[0]]))
-        boards = []
         goods, positions, score, greens = self._good_flat, self._pos.T, self.score, self._greens
-        sources, place = self.sources, self._place
+        sources, place, next_key = self.sources, self._place, self._next_key
+        two_axes, table, plane = self.dims == 2, self._table_flat, self._plane
         for slot, board in pairs:
             if goods[board * c + slot]:
                 greens[board] -= 1
@@ -280,10 +284,21 @@ class Boards:
             else:
                 red[board] += 1
                 score[board] += -1.0
-            place(board, slot, sources[board].draw_one(positions[board].tolist()))
-            boards.append(board)
+            row = sources[board].draw_one(positions[board].tolist())
+            if two_axes:  # _place, inlined for PLE's game: the call costs 2% of a step
+                jitter = row[6]
+                bounce = -(1 + 0.5 * jitter)
+                table[slot * e + board::plane] = (row[1], row[2], row[3], row[4], row[5],
+                                                  row[5], bounce, bounce, jitter)
+                at = board * c + slot
+                goods[at] = is_good = row[0]
+                keys[at] = next_key[board]
+                next_key[board] += 1
+                greens[board] += is_good
+            else:
+                place(board, slot, row)
         game_over = np.zeros(e, bool)
-        finished = [board for board in set(boards) if greens[board] == 0]
+        finished = [board for board in set(boards) if not greens[board]]
         for board in finished:
             game_over[board] = True
             score[board] += self.rules.win_reward
@@ -291,16 +306,16 @@ class Boards:
 
     def _move_creeps(self) -> None:
         """Move, clamp to [r, size - r] with a jittered bounce, renormalise the direction."""
-        new = self._cdir * self._cspeed
+        new = np.multiply(self._cdir, self._cspeed, out=self._moved)
         new *= self._dt
         new += self._cpos
-        bounced = new > self._creep_max
-        bounced |= new <= self._creep_min
+        bounced = np.greater(new, self._creep_max, out=self._inside)
+        bounced |= np.less_equal(new, self._creep_min, out=self._below)
         np.minimum(new, self._creep_max, out=new)
         np.maximum(new, self._creep_min, out=self._cpos)
         cdir = self._cdir
         np.multiply(cdir, self._bounce, out=cdir, where=bounced)
-        square = cdir * cdir
+        square = np.multiply(cdir, cdir, out=self._moved)
         norm = square[0]
         for d in range(1, self.dims):  # in axis order, as PLE's dx * dx + dy * dy
             norm += square[d]

@@ -23,7 +23,7 @@ import numpy as np
 WORDS_PER_CREEP = 11  # D = 2; words_per_creep(dims) in general
 MIN_PLAYER_DISTANCE = 1.5  # PLE redraws a centre closer than this to the player
 DIAGONAL = 1.0 / math.sqrt(2.0)  # a normalised (+-1, +-1) start direction component
-AHEAD = 64  # creeps `draw_one` decodes at a time, in numpy
+AHEAD = 128  # creeps `draw_one` decodes at a time, in numpy
 _BUFFER = AHEAD * 14  # words drawn from the generator at a time (14: D = 3's creep)
 
 #: A creep as the engines store it: (is_good, x, y, dir_x, dir_y, speed, jitter) for D = 2;
@@ -109,13 +109,16 @@ class CreepSource:
         row = ahead[at]
         if self.dims == 2:
             px, py = player
-            distance = math.sqrt((px - row[1]) ** 2 + (py - row[2]) ** 2)
+            dx = px - row[1]
+            # PLE's Euclidean test, only where the cheap box test leaves it possible
+            near = -MIN_PLAYER_DISTANCE < dx < MIN_PLAYER_DISTANCE and math.sqrt(
+                dx ** 2 + (py - row[2]) ** 2) < MIN_PLAYER_DISTANCE
         else:
             square = 0.0
             for p, c in zip(player, row[1:1 + self.dims]):  # in axis order, as PLE's
                 square += (p - c) ** 2
-            distance = math.sqrt(square)
-        if distance < MIN_PLAYER_DISTANCE:  # PLE redraws the centre: read word by word
+            near = math.sqrt(square) < MIN_PLAYER_DISTANCE
+        if near:  # PLE redraws the centre: read word by word
             return self.draw_at(1, player)[0]
         self._ahead_at = at + 1
         self._at += self._per_creep
@@ -230,7 +233,7 @@ def decode_creeps(words: np.ndarray, lo: float, span: float, top_speed: float,
     doubles *= 1 / 9007199254740992.0  # a power of two: the same bits as dividing
     unit = 1.0 / math.sqrt(d)
     odd = words & 1
-    signs = np.where(odd[:, 1 + 2 * d:1 + 3 * d], unit, -unit)
+    signs = odd[:, 1 + 2 * d:1 + 3 * d] * (2 * unit) - unit  # exactly +-unit
     columns = [(odd[:, 0] == 0).tolist()]  # type index 0 is GOOD
     columns += (lo + span * doubles[:, :d]).T.tolist()
     columns += signs.T.tolist()
