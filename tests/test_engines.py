@@ -148,12 +148,12 @@ def _has_green(rules, seed):
 
 
 def test_batched_rect_rounding_is_half_away_at_every_half_integer():
-    # round_half_away is floor(x + JUST_UNDER_HALF); check it against exact decimal
+    # Boards rounds as floor(x + JUST_UNDER_HALF); check that against exact decimal
     # rounding on the 40 floats either side of every k and k + 1/2 up to 4,096 px, where
     # float rounding of the sum could go wrong, and on the notorious 0.49999999999999994.
     from decimal import ROUND_HALF_UP, Decimal
 
-    from shepherd.env.board import round_half_away
+    from shepherd.env.board import JUST_UNDER_HALF
 
     centres = np.repeat(np.arange(0, 4096, 0.5), 81)
     steps = np.tile(np.arange(-40, 41), len(centres) // 81)
@@ -164,4 +164,6 @@ def test_batched_rect_rounding_is_half_away_at_every_half_integer():
         steps = steps - np.sign(steps)
     x = np.unique(np.r_[x[x >= 0], 0.49999999999999994, 0.5, 2.0**51 + 0.5])
     want = [float(Decimal(v).quantize(Decimal(1), ROUND_HALF_UP)) for v in x.tolist()]
-    np.testing.assert_array_equal(round_half_away(x), want)
+    assert (Boards(Rules(), 2)._rect_shift == JUST_UNDER_HALF).all()  # what Boards adds
+    assert (Boards(Rules(collision="trunc"), 2)._rect_shift == 0.0).all()
+    np.testing.assert_array_equal(np.floor(x + JUST_UNDER_HALF), want)

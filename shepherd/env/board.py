@@ -27,16 +27,11 @@ class StepResult:
     redealt: np.ndarray
 
 
-#: the largest double below 0.5: floor(x + JUST_UNDER_HALF) rounds half away from zero
-#: for 0 <= x < 2**52, where floor(x + 0.5) fails at x = JUST_UNDER_HALF itself (its sum
-#: rounds up to 1.0); tests/test_engines.py checks it around every half-integer
+#: The largest double below 0.5. floor(x + JUST_UNDER_HALF) is pygame >= 2.3's float ->
+#: int Rect rule (half away from zero) for 0 <= x < 2**52, in two numpy calls, where
+#: floor(x + 0.5) fails at x = JUST_UNDER_HALF itself (its sum rounds up to 1.0);
+#: tests/test_engines.py checks it around every k and k + 1/2.
 JUST_UNDER_HALF = 0.49999999999999994
-
-
-def round_half_away(x: np.ndarray) -> np.ndarray:
-    """pygame >= 2.3's float -> int Rect rule for 0 <= x < 2**52, as floats: two numpy
-    calls, where floor, subtract, compare and add take four."""
-    return np.floor(x + JUST_UNDER_HALF)
 
 
 class Boards:
@@ -102,18 +97,24 @@ class Boards:
         self._greens = [0] * e  # green creeps per board, as PLE's creep_counts["GOOD"]
         self._impulse = (rules.thrust * rules.speed).T.copy()  # (D, A)
         top = rules.player_max
-        self._player_top = top[:, None]
+        self._player_top = np.repeat(top[:, None], e, 1)  # (D, E): no broadcasting
         # x clamps on new_x >= W - 2r, y (and z) on new > size - 2r: one >= test with the
         # next float up on the strict axes
-        self._wall = np.r_[top[:1], np.nextafter(top[1:], np.inf)][:, None]
+        self._wall = np.repeat(np.r_[top[:1], np.nextafter(top[1:], np.inf)][:, None], e, 1)
         full = (d, c, e)
         self._creep_max = np.broadcast_to(rules.creep_max[:, None, None], full).copy()
         self._creep_min = np.full(full, float(rules.radius))
         self._dt = np.full(full, rules.dt)
         half = 0.5 if rules.collision == "round" else 0.0
-        self._reach_low = 2 * rules.radius - 1 + half
-        self._reach_high = 2 * rules.radius - half
-        self._to_int = round_half_away if rules.collision == "round" else np.floor
+        # Constants as planes, not Python floats: a scalar operand costs a numpy call
+        # half a microsecond more, and these run every step.
+        plane = (d, e)
+        self._player_dt, self._friction = np.full(plane, rules.dt), np.full(plane, FRICTION)
+        self._origin = np.zeros(plane)
+        # the Rect rule as floor(pos + shift): see JUST_UNDER_HALF; floor for "trunc"
+        self._rect_shift = np.full(plane, JUST_UNDER_HALF if half else 0.0)
+        self._reach_low = np.full((d, 1, e), 2 * rules.radius - 1 + half)
+        self._reach_high = np.full((d, 1, e), 2 * rules.radius - half)
         self._none = np.zeros(e, bool)
         # (D, C, E) scratch planes, reused every step (a fresh 16 kB array costs a malloc)
         self._moved = np.empty(full)
@@ -229,14 +230,14 @@ class Boards:
         """Impulse, integrate, clamp at the walls (zeroing that velocity) or apply friction."""
         vel = self._vel
         vel += self._impulse.take(actions, axis=1)
-        new = vel * self.rules.dt
+        new = vel * self._player_dt
         new += self._pos
         hit = new >= self._wall
-        hit |= new < 0.0
-        np.maximum(new, 0.0, out=new)
+        hit |= new < self._origin
+        np.maximum(new, self._origin, out=new)
         np.minimum(new, self._player_top, out=new)
         self._pos = new
-        vel *= FRICTION
+        vel *= self._friction
         vel[hit] = 0.0
 
     def _collisions(self) -> np.ndarray:
@@ -248,7 +249,7 @@ class Boards:
         x < m + 1 - h, with h = 0.5 for rounding and 0 for truncation; those bounds are
         exact floats, so the creeps are tested in floats without rounding them.
         """
-        centre = self._to_int(self._pos)[:, None, :]  # (D, 1, E)
+        centre = np.floor(self._pos + self._rect_shift)[:, None, :]  # (D, 1, E)
         inside, below = self._inside, self._below
         np.greater_equal(self._cpos, centre - self._reach_low, out=inside)
         inside &= np.less(self._cpos, centre + self._reach_high, out=below)
