@@ -75,6 +75,7 @@ class AgentConfig:
     gain: float = 5.0
     velocity_bins: int = 1
     velocity_scale: Optional[float] = None
+    velocity_edges: Optional[list[float]] = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
     learning_rate: Optional[float] = None
     net_arch: Optional[list[int]] = None
@@ -206,6 +207,7 @@ def check_agent(spec: dict) -> None:
     if spec["velocity_scale"] is not None and not spec["velocity_scale"] > 0:
         raise ConfigError(f"agent.velocity_scale {where} must be a positive number of px/s "
                           f"or null, got {spec['velocity_scale']!r}")
+    _check_velocity_edges(spec, where)
     for key in ("alpha", "gamma", "epsilon"):
         if not 0.0 <= spec[key] <= 1.0:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
@@ -219,6 +221,21 @@ def check_agent(spec: dict) -> None:
             and len(priorities) != len(spec["resolutions"]):
         raise ConfigError(f"agent.priorities {where} must give one number per resolution: "
                           f"{len(priorities)} for {spec['resolutions']}")
+
+
+def _check_velocity_edges(spec: dict, where: str) -> None:
+    edges = spec.get("velocity_edges")
+    if edges is None:
+        return
+    numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in edges)
+    if not numbers or not edges or not all(np.isfinite(edges)) \
+            or not all(a < b for a, b in zip(edges, edges[1:])):
+        raise ConfigError(f"agent.velocity_edges {where} must be strictly increasing numbers "
+                          f"(px/s), at least one, or null; got {list(edges)!r}")
+    if spec["velocity_bins"] != len(edges) + 1:
+        raise ConfigError(f"agent.velocity_edges {where} make {len(edges) + 1} bins per axis: "
+                          f"set agent.velocity_bins={len(edges) + 1} (got "
+                          f"{spec['velocity_bins']})")
 
 
 def _check_deep(spec: dict, where: str) -> None:
@@ -261,6 +278,8 @@ def compositions(cfg: dict) -> list[dict]:
         else:
             for key in DEEP_KEYS:
                 spec.pop(key, None)
+        if spec.get("velocity_edges") is None:  # so runs from before the key keep hashes
+            spec.pop("velocity_edges", None)
         spec["name"] = composition_name(spec)
         specs.append(spec)
     names = [s["name"] for s in specs]
@@ -299,7 +318,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
                    q_init=spec["q_init"])
     shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
                     red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
-                    velocity_scale=spec["velocity_scale"], shared=spec["shared"])
+                    velocity_scale=spec["velocity_scale"],
+                    velocity_edges=spec.get("velocity_edges"), shared=spec["shared"])
     kind = spec["kind"]
     if kind in DEEP_KINDS:
         raise ConfigError(f"agent.kind {kind} trains through shepherd.deep.run_deep, not as "

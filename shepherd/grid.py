@@ -60,6 +60,36 @@ class Grid:
         return f"Grid(bins={self.bins}, low={self.low.tolist()}, high={self.high.tolist()})"
 
 
+class EdgeGrid:
+    """Bins per axis cut at given edges, the same on every axis: len(edges) + 1 bins and
+    (len(edges) + 1)**D cells, numbered row-major like `Grid`'s. For velocities, whose
+    useful resolution is fine near zero and coarse at speed, which a uniform grid cannot
+    be. Bin i holds edges[i - 1] <= v < edges[i]; below the first edge is bin 0.
+
+    Args:
+        edges: strictly increasing finite numbers, at least one.
+        dims: D.
+    """
+
+    def __init__(self, edges, dims: int):
+        edges = np.asarray(edges, np.float64)
+        if edges.ndim != 1 or len(edges) == 0 or not np.all(np.isfinite(edges)) \
+                or not np.all(np.diff(edges) > 0):
+            raise ValueError(f"velocity_edges must be strictly increasing finite numbers, "
+                             f"at least one, got {edges.tolist()}")
+        self.edges, self.dims = edges, positive_int("dims", dims)
+        self.bins = len(edges) + 1
+        self.num_cells = self.bins ** self.dims
+        self._place = self.bins ** np.arange(self.dims - 1, -1, -1)  # row-major weights
+
+    def cells(self, points: np.ndarray) -> np.ndarray:
+        """(..., D) points -> (...) intp cell indices in 0..bins**D - 1 (row-major)."""
+        return (np.searchsorted(self.edges, points, side="right") @ self._place).astype(np.intp)
+
+    def __repr__(self) -> str:
+        return f"EdgeGrid(edges={self.edges.tolist()}, dims={self.dims})"
+
+
 class GridStack:
     """Several grids over one box (resolutions N_1..N_R), placing points on all in one pass.
 

@@ -7,7 +7,7 @@ import numpy as np
 from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import Rules
-from shepherd.grid import Grid, GridStack
+from shepherd.grid import EdgeGrid, Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
 from shepherd.shared_ids import OffsetIndex, shared_td_update
 
@@ -115,6 +115,9 @@ class Shepherd(Agent):
             states (K V^2 in PLE's two axes). The paper's state is the position only
             (V = 1, the default); with inertia, where a thrust takes the player depends
             on its velocity.
+        velocity_edges: instead of V uniform bins, bins per axis cut at these px/s (e.g.
+            [-100, -36, -12, 12, 36, 100]: fine near rest, where braking is decided,
+            coarse at speed); velocity_bins must then be len(velocity_edges) + 1.
         shared: the Ids share one table by the goal's offset from the player's cell and
             the walls that cell touches, Q_k(s, v, a) = Q(k - s, walls(s), v, a)
             (`shepherd.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)
@@ -127,8 +130,8 @@ class Shepherd(Agent):
                  alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
                  red_weight: float = -1.0, velocity_bins: int = 1,
-                 velocity_scale: float | None = None, shared: bool = False,
-                 dtype="float32"):
+                 velocity_scale: float | None = None, velocity_edges=None,
+                 shared: bool = False, dtype="float32"):
         self.resolution = positive_int("resolution", resolution)
         self.rules = rules
         self.num_runs = positive_int("num_runs", num_runs)
@@ -142,7 +145,13 @@ class Shepherd(Agent):
         self.grid = Grid(self.resolution, np.zeros(d), rules.player_max)
         k = self.grid.num_cells
         self.velocity_grid = None
-        if positive_int("velocity_bins", velocity_bins) > 1:
+        if velocity_edges is not None:
+            self.velocity_grid = EdgeGrid(velocity_edges, d)
+            if velocity_bins != self.velocity_grid.bins:
+                raise ValueError(f"velocity_edges {self.velocity_grid.edges.tolist()} make "
+                                 f"{self.velocity_grid.bins} bins per axis; velocity_bins must "
+                                 f"match, got {velocity_bins!r}")
+        elif positive_int("velocity_bins", velocity_bins) > 1:
             scale = 3 * rules.speed if velocity_scale is None else velocity_scale
             scale = finite_number("velocity_scale", scale)
             if scale <= 0:

@@ -49,3 +49,14 @@ def test_impossible_resolution_is_refused(bins):
 def test_empty_box_is_refused():
     with pytest.raises(ValueError, match="high must exceed low"):
         Grid(3, [0, 0], [1, 0])
+
+
+def test_edge_grid_hand_computed():
+    from shepherd.grid import EdgeGrid
+    grid = EdgeGrid([-12, 12], dims=2)  # per axis: v < -12 | -12 <= v < 12 | v >= 12
+    points = np.array([[-20.0, -12.0], [0.0, 11.99], [12.0, 300.0], [-12.01, 12.0]])
+    np.testing.assert_array_equal(grid.cells(points), [0 * 3 + 1, 1 * 3 + 1, 2 * 3 + 2, 0 + 2])
+    assert grid.num_cells == 9 and grid.cells(points).dtype == np.intp
+    for bad in ([], [1.0, 1.0], [3.0, -3.0], [0.0, np.inf]):
+        with pytest.raises(ValueError, match="strictly increasing"):
+            EdgeGrid(bad, dims=2)

@@ -134,10 +134,20 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
     ("agent.offset_resolution=0", "offset_resolution"), ("agent.gamma=1.5", "gamma"),
     ("agent.target=soft", "target"), ("agent.mode=vote", "mode"), ("env.width=0", "width"),
     ("env.collision=floor", "collision"), ("agent.velocity_bins=0", "velocity_bins"),
-    ("agent.velocity_scale=-1", "velocity_scale")])
+    ("agent.velocity_scale=-1", "velocity_scale"),
+    ("agent.velocity_edges=[12,-12]", "velocity_edges"),
+    ("agent.velocity_edges=[-12,0,12]", "velocity_bins=4")])
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(override)
+
+
+def test_velocity_edges_join_a_spec_only_when_set():
+    # absent from every spec that does not set them, so earlier runs keep their hashes
+    assert all("velocity_edges" not in c for c in compositions(config()))
+    spec, = compositions(config("agent.velocity_edges=[-12,12]", "agent.velocity_bins=3",
+                                "experiment.compositions=[]"))
+    assert spec["velocity_edges"] == [-12, 12]
 
 
 def _cli(*args, cwd, **kwargs):

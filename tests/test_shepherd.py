@@ -201,6 +201,18 @@ def test_velocity_bins_extend_the_state_but_not_the_goals():
         Shepherd(2, RULES, velocity_bins=0)
 
 
+def test_velocity_edges_bin_the_velocity_unevenly():
+    sh = Shepherd(2, RULES, rng=0, velocity_bins=4, velocity_edges=[-30, 0, 30], dtype="float64")
+    assert sh.q.shape == (1, 4 * 16, 5, 4)
+    obs = np.array([[5, 30, -31.0, 29.0] + [1, 40, 40] * 3])  # cell 1; v bins (0, 2)
+    assert sh.states(obs)[0] == 1 * 16 + 0 * 4 + 2
+    shared = Shepherd(2, RULES, rng=0, velocity_bins=4, velocity_edges=[-30, 0, 30],
+                      shared=True)
+    assert shared.q.shape == (1, 9 * 16, 5, 9)
+    with pytest.raises(ValueError, match="velocity_bins must match"):
+        Shepherd(2, RULES, velocity_bins=3, velocity_edges=[-30, 0, 30])
+
+
 @pytest.mark.parametrize("velocity_bins", [1, 3])
 def test_field_map_row_k_is_the_field_with_the_player_in_cell_k(velocity_bins):
     sh = Shepherd(4, RULES, num_runs=2, rng=0, velocity_bins=velocity_bins, dtype="float64")
