@@ -108,5 +108,17 @@ DRAWS_PER_STEP = draws_per_step(NUM_ACTIONS)
 def choose(values: np.ndarray, epsilon: float, u: np.ndarray, candidates=None) -> np.ndarray:
     """Epsilon-greedy argmax of (E, A) values with the step's (E, A + 2) draws."""
     a = values.shape[1]
+    if len(values) == 1 and candidates is None:  # one run, a control loop: plain Python
+        return np.array([_choose_one(values[0].tolist(), epsilon, u[0].tolist(), a)], np.intp)
     greedy = argmax_random(values, u[:, :a], candidates)
     return epsilon_greedy(greedy, epsilon, u[:, a:], a)
+
+
+def _choose_one(values: list, epsilon: float, u: list, num_actions: int) -> int:
+    """`choose` for one run on Python floats: the same comparisons and products as
+    `argmax_random` and `epsilon_greedy`, without their eight numpy calls."""
+    best = max(values)
+    picks = [draw * (1.0 if value == best else 0.0) for draw, value in zip(u, values)]
+    if u[num_actions] < epsilon:
+        return int(u[num_actions + 1] * num_actions)
+    return picks.index(max(picks))

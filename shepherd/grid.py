@@ -112,17 +112,18 @@ class GridStack:
     def _for_ndim(self, ndim: int):
         if ndim not in self._shaped:
             lead = (len(self.grids),) + (1,) * (ndim - 1)
-            self._shaped[ndim] = (self._bins.reshape(lead),
+            bins = self._bins.reshape(lead)
+            self._shaped[ndim] = (bins, (bins - 1)[..., None],
                                   self._scales.reshape(lead + (self._dims,)))
         return self._shaped[ndim]
 
     def cells(self, points: np.ndarray) -> list[np.ndarray]:
         """(..., D) points -> one (...) intp array of cells per grid."""
-        bins, scales = self._for_ndim(points.ndim)
+        bins, top, scales = self._for_ndim(points.ndim)
         scaled = (points - self._low)[None] * scales  # the same products as Grid.cells
         np.floor(scaled, out=scaled)
         np.maximum(scaled, 0.0, out=scaled)
-        np.minimum(scaled, (bins - 1)[..., None], out=scaled)
+        np.minimum(scaled, top, out=scaled)
         index = scaled[..., 0]
         for d in range(1, self._dims):
             index = index * bins + scaled[..., d]

@@ -326,6 +326,7 @@ class MultiShepherd(Agent):
                               draws_per_step(self.rules.num_actions))
         self.shepherds: list[Shepherd] = []
         self.priorities: list[float] = []
+        self._priority_rows: tuple = (None, None)
         for shepherd, priority in zip(shepherds, priorities):
             self.add(shepherd, priority)
 
@@ -388,9 +389,18 @@ class MultiShepherd(Agent):
         placement = self._place(obs)
         terms = [s.field_terms(placement) for s in self.shepherds]
         # one product for all: the Shepherds' creeps side by side, weights x priority
-        w = np.concatenate([p * t[0] for p, t in zip(self.priorities, terms)], axis=1)
+        w = np.concatenate([t[0] for t in terms], axis=1)
+        w *= self._priority_row(terms[0][0].shape[1])
         q_s = np.concatenate([t[1] for t in terms], axis=1)  # (E, R*C, A)
         return np.matmul(w[:, None, :], q_s)[:, 0]
+
+    def _priority_row(self, num_creeps: int) -> np.ndarray:
+        """(R C,) each Shepherd's priority repeated over its creeps, made once per C."""
+        key = (num_creeps, tuple(self.priorities))
+        if self._priority_rows[0] != key:
+            self._priority_rows = (key, np.repeat(np.asarray(self.priorities, np.float64),
+                                                  num_creeps))
+        return self._priority_rows[1]
 
     def _choose(self, obs: np.ndarray, u: np.ndarray, epsilon: float) -> np.ndarray:
         if self.mode == "weighted":
@@ -406,6 +416,8 @@ class MultiShepherd(Agent):
         return self._choose(obs, self.draws.next(), self.epsilon)
 
     def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
+        if valid is not None and np.all(valid):
+            valid = None  # checked once here, not once per Shepherd
         a_star = None
         if any(s.target == "combined" for s in self.shepherds):
             # the greedy combined action at s', ties to the lowest (no draw is taken)

@@ -230,3 +230,17 @@ def test_field_map_row_k_is_the_field_with_the_player_in_cell_k(velocity_bins):
             moved[:, :2] = centres[k]
             np.testing.assert_allclose(fmap[k], sh.field(moved)[run], rtol=1e-12)
     assert not np.allclose(sh.field_map(obs, 0), sh.field_map(obs, 1))
+
+
+def test_one_run_choice_equals_the_batched_choice():
+    # choose() takes a plain-Python path for one run; it must pick what the batched path
+    # picks for that row, ties (broken by the draws) and exploration included
+    from shepherd.agent import argmax_random, choose, epsilon_greedy
+    rng = np.random.default_rng(5)
+    values = rng.integers(0, 3, size=(4000, 5)).astype(float)  # many ties
+    u = rng.random((4000, 7))
+    u[::97, :5] = 0.0  # draws of exactly 0 on tied actions: argmax's first-index rule
+    batched = epsilon_greedy(argmax_random(values, u[:, :5]), 0.3, u[:, 5:], 5)
+    one = [choose(values[i:i + 1], 0.3, u[i:i + 1])[0] for i in range(len(values))]
+    np.testing.assert_array_equal(one, batched)
+    assert choose(values[:1], 0.3, u[:1]).dtype == batched.dtype
