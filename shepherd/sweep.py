@@ -40,9 +40,19 @@ def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
 
 
 def experiment_identity(cfg: dict) -> dict:
-    """What makes two sweeps the same experiment (seeds may differ: more seeds extend it)."""
+    """What makes two sweeps the same experiment. Seeds and compositions may differ: more
+    of either extends the experiment, and each run's own hash (`run_hash`) refuses a run
+    folder that holds another config of the same composition name and seed."""
     return {"experiment": cfg["experiment"]["name"], "env": game_identity(cfg["env"]),
-            "compositions": compositions(cfg), "steps": cfg["steps"]}
+            "steps": cfg["steps"]}
+
+
+def _same_experiment(previous: dict, identity: dict) -> bool:
+    """Whether experiment.json's identity is this one (written before compositions left
+    the identity, it lists them: they are compared run by run instead)."""
+    stored = dict(previous.get("identity") or {})
+    stored.pop("compositions", None)
+    return fingerprint(stored) == fingerprint(identity)
 
 
 def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
@@ -52,7 +62,7 @@ def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
     """
     identity = experiment_identity(cfg)
     previous = read_json(out / "experiment.json")
-    if previous is not None and previous.get("identity_hash") != fingerprint(identity):
+    if previous is not None and not _same_experiment(previous, identity):
         if not cfg["overwrite"]:
             raise ConfigError(
                 f"{out} holds results of a different config (experiment.json differs); "

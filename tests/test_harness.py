@@ -112,6 +112,27 @@ def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     assert len(done.finished) == 12
 
 
+def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
+    one = ("experiment.compositions=[{kind: random}]",)
+    run_sweep(small("workers=1", *one), tmp_path, echo=quiet)
+    before = files_of(tmp_path)
+    two = ("experiment.compositions=[{kind: random},{kind: greedy}]",)
+    added = run_sweep(small("workers=1", *two), tmp_path, echo=quiet)
+    assert len(added.finished) == 3 and len(added.skipped) == 3
+    assert {k: v for k, v in files_of(tmp_path).items() if k in before} == before
+    changed = ("experiment.compositions=[{kind: random},{kind: greedy, gain: 3.0}]",)
+    with pytest.raises(ConfigError, match="agent=greedy/seed=0 holds a run of a different"):
+        run_sweep(small("workers=1", *changed), tmp_path, echo=quiet)
+    with pytest.raises(ConfigError, match="different config"):  # another budget
+        run_sweep(config("steps=1300", "seeds=3", "workers=1", *two), tmp_path, echo=quiet)
+    # a folder written when the identity still listed the compositions resumes
+    meta = json.loads((tmp_path / "experiment.json").read_text())
+    meta["identity"]["compositions"] = ["as written before"]
+    meta["identity_hash"] = "0" * 16
+    (tmp_path / "experiment.json").write_text(json.dumps(meta))
+    assert len(run_sweep(small("workers=1", *two), tmp_path, echo=quiet).skipped) == 6
+
+
 def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch):
     import shepherd.sweep
 
