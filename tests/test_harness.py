@@ -47,6 +47,10 @@ def files_of(out: Path) -> dict:
     ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
     ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
     ("paper_fig3_plain", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
+    ("tuning_velocity", ["tuned", "edges5", "edges7"], 4, 150000),
+    ("tuning_edges", ["e5", "e5_red05", "e5_g85", "e5_n46", "e5_eps02", "e5_a3", "e5b", "e5c"],
+     4, 50000),
+    ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
 ])
 def test_every_experiment_composes(experiment, names, seeds, steps):
     cfg = config(f"experiment={experiment}")
