@@ -72,7 +72,7 @@ def test_experiment_and_agent_groups_compose():
     assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
                                           "window": 10000}
     keys = ("gamma", "red_weight", "velocity_bins", "shared")
-    for spec, agent in zip(compositions(cfg)[:2], ("plain", "shepherd")):
+    for spec, agent in zip(compositions(cfg)[:2], ("plain", "multi_3_7_23")):
         default = compositions(config(f"agent={agent}"))[0]
         assert {k: spec[k] for k in keys} == {k: default[k] for k in keys}
     for kind in ("dqn", "ppo"):

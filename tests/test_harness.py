@@ -306,6 +306,17 @@ def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
     assert plain["multi_3_7_23"]["priorities"] is None
 
 
+@pytest.mark.parametrize("experiment,name", [
+    ("quick", "multi_3_7_23"), ("paper_fig4", "multi_3_7_23"), ("paper_150k", "multi_3_7_23"),
+    ("paper_vs_deep", "multi_tuned")])
+def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
+    # the experiments spell the tuned Multi-Shepherd out; it must stay conf/agent's
+    (default,) = compositions(config("agent=multi_3_7_23", "experiment=single"))
+    spec = {c["name"]: c for c in compositions(config(f"experiment={experiment}"))}[name]
+    keys = set(default) - {"name"}
+    assert {k: spec.get(k) for k in keys} == {k: default[k] for k in keys}
+
+
 def test_a_composition_too_big_for_memory_is_refused_before_any_run():
     from shepherd.sweep import check_memory, q_bytes_per_run
 

@@ -10,5 +10,6 @@ epsilon: 0.05
 target: max
 green_weight: 1.0
 red_weight: -0.25
-velocity_bins: 3
+velocity_bins: 5
+velocity_edges: [-36, -12, 12, 36]  # uneven: fine near rest, coarse at speed (docs/tuning.md)
 shared: true

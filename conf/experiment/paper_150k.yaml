@@ -6,7 +6,8 @@
 experiment:
   name: paper_150k
   compositions:
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
     - {kind: greedy}
     - {kind: random}
     - {kind: monolithic, resolutions: [7]}

@@ -7,6 +7,7 @@ experiment:
     - {kind: shepherd, resolutions: [3]}
     - {kind: shepherd, resolutions: [7]}
     - {kind: shepherd, resolutions: [23]}
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
 seeds: 100
 steps: 50000

@@ -10,7 +10,8 @@ experiment:
     - {kind: multi, resolutions: [3, 7, 23], priorities: null, gamma: 0.9, red_weight: -1.0,
        velocity_bins: 1, shared: false}
     # the tuned defaults, beside them in the same figure and table
-    - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
+    - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
     - {kind: dqn, gamma: 0.99}
     - {kind: ppo, gamma: 0.99}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}

@@ -4,7 +4,8 @@ experiment:
   name: quick
   compositions:
     - {kind: shepherd, resolutions: [7]}
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0]}
+    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
     - {kind: random}
     - {kind: greedy}
 seeds: 4
