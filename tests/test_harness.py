@@ -169,7 +169,7 @@ def test_bad_agent_and_env_values_are_refused_before_running(override, match):
 
 def test_velocity_edges_join_a_spec_only_when_set():
     # absent from every spec that does not set them, so earlier runs keep their hashes
-    assert all("velocity_edges" not in c for c in compositions(config()))
+    assert all("velocity_edges" not in c for c in compositions(config("experiment=paper_fig3")))
     spec, = compositions(config("agent.velocity_edges=[-12,12]", "agent.velocity_bins=3",
                                 "experiment.compositions=[]"))
     assert spec["velocity_edges"] == [-12, 12]
