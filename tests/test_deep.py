@@ -72,9 +72,14 @@ def test_experiment_and_agent_groups_compose():
     assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
                                           "window": 10000}
     keys = ("gamma", "red_weight", "velocity_bins", "shared")
-    for spec, agent in zip(compositions(cfg)[:2], ("plain", "multi_3_7_23")):
-        default = compositions(config(f"agent={agent}"))[0]
-        assert {k: spec[k] for k in keys} == {k: default[k] for k in keys}
+    plain = compositions(cfg)[0]
+    default = compositions(config("agent=plain"))[0]
+    assert {k: plain[k] for k in keys} == {k: default[k] for k in keys}
+    # the tuned Multi-Shepherd, spelled out, is conf/agent/multi_3_7_23.yaml's
+    (default,) = compositions(config("agent=multi_3_7_23", "experiment=single"))
+    tuned = compositions(cfg)[1]
+    assert {k: tuned.get(k) for k in set(default) - {"name"}} == \
+        {k: v for k, v in default.items() if k != "name"}
     for kind in ("dqn", "ppo"):
         (spec,) = compositions(config(f"agent={kind}", "experiment=single"))
         assert spec["kind"] == kind and spec["gamma"] == 0.99 and spec["net_arch"] == [64, 64]
