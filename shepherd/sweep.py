@@ -200,8 +200,8 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
 def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
     """Run every unfinished run of the experiment into `out`; resumable, never mixing configs."""
     out = Path(out)
+    batches, done = plan(cfg, out)  # first: a refused config leaves no folder behind
     _check_writable(out)
-    batches, done = plan(cfg, out)
     identity = experiment_identity(cfg)
     write_json(out / "experiment.json", {"identity": identity,
                                           "identity_hash": fingerprint(identity),

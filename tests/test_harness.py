@@ -327,3 +327,14 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
     with pytest.raises(ConfigError, match=r"N90: one run's Q-values need 11.0 GiB, more than"):
         check_memory([n90], 2, memory=8 * 2**30)
     check_memory([{**n90, "shared": True}], 2, memory=8 * 2**30)  # 52 MB: fine
+
+
+def test_a_refused_sweep_leaves_no_folder(tmp_path, monkeypatch):
+    import shepherd.sweep
+
+    real = shepherd.sweep.check_memory
+    monkeypatch.setattr(shepherd.sweep, "check_memory",
+                        lambda specs, dims: real(specs, dims, memory=1))  # nothing fits
+    with pytest.raises(ConfigError, match="one run's Q-values need"):
+        run_sweep(small("workers=1"), tmp_path / "out", echo=quiet)
+    assert not (tmp_path / "out").exists()
