@@ -79,7 +79,6 @@ class Boards:
         self._creeps = np.zeros((4 * d + 1, c, e))
         self._cpos, self._cdir = self._creeps[0:d], self._creeps[d:2 * d]
         self._cspeed, self._bounce = self._creeps[2 * d:3 * d], self._creeps[3 * d:4 * d]
-        self._jitter = self._creeps[4 * d]
         # views made once (the planes are only ever written in place): (C * E,) flat
         # position planes for gathers, (C, E) direction planes for the renormalisation
         self._cpos_flat = tuple(plane.reshape(-1) for plane in self._cpos)
@@ -116,9 +115,12 @@ class Boards:
         self._reach_low = np.full((d, 1, e), 2 * rules.radius - 1 + half)
         self._reach_high = np.full((d, 1, e), 2 * rules.radius - half)
         self._none = np.zeros(e, bool)
-        # (D, C, E) scratch planes, reused every step (a fresh 16 kB array costs a malloc)
+        # (D, C, E) scratch planes, reused every step (a fresh 16 kB array costs a malloc):
+        # the collision test's, and the creep move's own, so a step's catches (a view of
+        # the former when D = 1) outlive the move
         self._moved = np.empty(full)
         self._inside, self._below = np.empty(full, bool), np.empty(full, bool)
+        self._bounced, self._bounced_low = np.empty(full, bool), np.empty(full, bool)
 
     pos = property(lambda self: self._pos.T, doc="(E, D) player positions.")
     vel = property(lambda self: self._vel.T, doc="(E, D) player velocities.")
@@ -253,11 +255,9 @@ class Boards:
         inside, below = self._inside, self._below
         np.greater_equal(self._cpos, centre - self._reach_low, out=inside)
         inside &= np.less(self._cpos, centre + self._reach_high, out=below)
-        if self.dims == 1:
-            return inside[0].copy()  # the scratch planes are reused by _move_creeps
-        hit = inside[0] & inside[1]  # a box: inside on every axis
-        for d in range(2, self.dims):
-            hit &= inside[d]
+        hit = inside[0]  # a box: inside on every axis
+        for d in range(1, self.dims):
+            hit = hit & inside[d]
         return hit
 
     def _resolve_catches(self, caught: np.ndarray, green, red) -> tuple[np.ndarray, list]:
@@ -310,8 +310,8 @@ class Boards:
         new = np.multiply(self._cdir, self._cspeed, out=self._moved)
         new *= self._dt
         new += self._cpos
-        bounced = np.greater(new, self._creep_max, out=self._inside)
-        bounced |= np.less_equal(new, self._creep_min, out=self._below)
+        bounced = np.greater(new, self._creep_max, out=self._bounced)
+        bounced |= np.less_equal(new, self._creep_min, out=self._bounced_low)
         np.minimum(new, self._creep_max, out=new)
         np.maximum(new, self._creep_min, out=self._cpos)
         cdir = self._cdir
