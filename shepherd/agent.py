@@ -117,8 +117,8 @@ def choose(values: np.ndarray, epsilon: float, u: np.ndarray, candidates=None) -
 def _choose_one(values: list, epsilon: float, u: list, num_actions: int) -> int:
     """`choose` for one run on Python floats: the same comparisons and products as
     `argmax_random` and `epsilon_greedy`, without their eight numpy calls."""
-    best = max(values)
-    picks = [draw * (1.0 if value == best else 0.0) for draw, value in zip(u, values)]
     if u[num_actions] < epsilon:
         return int(u[num_actions + 1] * num_actions)
+    best = max(values)
+    picks = [draw * (1.0 if value == best else 0.0) for draw, value in zip(u, values)]
     return picks.index(max(picks))

@@ -227,11 +227,15 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
     edges = spec.get("velocity_edges")
     if edges is None:
         return
-    numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in edges)
-    if not numbers or not edges or not all(np.isfinite(edges)) \
-            or not all(a < b for a, b in zip(edges, edges[1:])):
+    from shepherd.grid import EdgeGrid
+
+    try:  # EdgeGrid's own check, on numbers only (numpy would take True as 1.0)
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in edges):
+            raise ValueError
+        EdgeGrid(edges, dims=1)
+    except ValueError:
         raise ConfigError(f"agent.velocity_edges {where} must be strictly increasing numbers "
-                          f"(px/s), at least one, or null; got {list(edges)!r}")
+                          f"(px/s), at least one, or null; got {list(edges)!r}") from None
     if spec["velocity_bins"] != len(edges) + 1:
         raise ConfigError(f"agent.velocity_edges {where} make {len(edges) + 1} bins per axis: "
                           f"set agent.velocity_bins={len(edges) + 1} (got "

@@ -203,9 +203,8 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
     batches, done = plan(cfg, out)  # first: a refused config leaves no folder behind
     _check_writable(out)
     identity = experiment_identity(cfg)
-    write_json(out / "experiment.json", {"identity": identity,
-                                          "identity_hash": fingerprint(identity),
-                                          "seeds": cfg["seeds"], "config": cfg})
+    write_json(out / "experiment.json", {"identity": identity, "seeds": cfg["seeds"],
+                                          "config": cfg})
     outcome = Outcome(skipped=done)
     total = sum(len(b["seeds"]) * b["steps"] for b in batches)
     echo(f"{len(done)} run(s) already done, {sum(len(b['seeds']) for b in batches)} to run "

@@ -132,7 +132,6 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
     # a folder written when the identity still listed the compositions resumes
     meta = json.loads((tmp_path / "experiment.json").read_text())
     meta["identity"]["compositions"] = ["as written before"]
-    meta["identity_hash"] = "0" * 16
     (tmp_path / "experiment.json").write_text(json.dumps(meta))
     assert len(run_sweep(small("workers=1", *two), tmp_path, echo=quiet).skipped) == 6
 
