@@ -213,7 +213,8 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
 
 def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", "steps=4000",
+    steps = 20000  # long enough a run (~1 s) that the kill lands with runs left to do
+    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", f"steps={steps}",
             "batch_size=1", "workers=1", f"out={tmp_path}"]
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
@@ -225,11 +226,11 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     done = [json.loads(p.read_text()) for p in tmp_path.glob("runs/*/*/run.json")]
     assert 2 <= len(done) < 6 and all(d["status"] == "done" for d in done)
     frame = read_results(tmp_path, ["step"])
-    assert len(frame) == len(done) * 4000
+    assert len(frame) == len(done) * steps
     rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True,
                            timeout=300)
     assert rerun.returncode == 0, rerun.stderr
-    assert len(read_results(tmp_path, ["step"])) == 6 * 4000
+    assert len(read_results(tmp_path, ["step"])) == 6 * steps
 
 
 @pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
@@ -248,10 +249,14 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
 @pytest.mark.parametrize("workers", [1, 2])
 def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path, workers):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", "steps=4000",
+    steps = 20000  # long enough a run (~1 s) that Ctrl-C lands with runs left to do
+    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", f"steps={steps}",
             "batch_size=1", f"workers={workers}", f"out={tmp_path}"]
+    # a shell starts background jobs with SIGINT ignored, and children inherit that: the
+    # sweep gets Ctrl-C's default disposition back, as in a terminal, however pytest ran
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 1:
         time.sleep(0.05)
@@ -259,7 +264,7 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path, workers):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
-    kept = len(read_results(tmp_path, ["step"])) // 4000
+    kept = len(read_results(tmp_path, ["step"])) // steps
     assert 1 <= kept < 6
     assert not list(tmp_path.glob("runs/*/*/.*tmp*"))
 
