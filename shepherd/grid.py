@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from shepherd import kernels as compiled
 from shepherd.checks import positive_int
 
 
@@ -94,37 +97,39 @@ class GridStack:
     """Several grids over one box (resolutions N_1..N_R), placing points on all in one pass.
 
     `cells(points)` equals `[grid.cells(points) for grid in grids]`, computed with the same
-    products, in a dozen numpy calls whatever R is.
+    products, in a dozen numpy calls whatever R is, or one compiled call (kernels "numba",
+    `shepherd.kernels`).
     """
 
-    def __init__(self, grids: list[Grid]):
+    def __init__(self, grids: list[Grid], kernels: str = "numpy"):
         if not grids:
             raise ValueError("a GridStack needs at least one grid")
         first = grids[0]
         if not all(first.same_box(g) for g in grids[1:]):
             raise ValueError("a GridStack needs grids over the same box")
-        self.grids = list(grids)
+        self.grids, self.kernels = list(grids), kernels
         self._low, self._dims = first.low, first.dims
-        self._bins = np.array([g.bins for g in grids], np.float64)
-        self._scales = np.stack([g._scale for g in grids])  # (R, D)
-        self._shaped: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-    def _for_ndim(self, ndim: int):
-        if ndim not in self._shaped:
-            lead = (len(self.grids),) + (1,) * (ndim - 1)
-            bins = self._bins.reshape(lead)
-            self._shaped[ndim] = (bins, (bins - 1)[..., None],
-                                  self._scales.reshape(lead + (self._dims,)))
-        return self._shaped[ndim]
+        self._bins = np.array([g.bins for g in grids], np.float64)[:, None]  # (R, 1)
+        self._top = (self._bins - 1)[:, :, None]  # (R, 1, 1), the last bin per grid
+        self._scales = np.stack([g._scale for g in grids])[:, :, None]  # (R, D, 1)
+        self._flat_scales, self._flat_bins = self._scales[:, :, 0].copy(), self._bins[:, 0].copy()
 
     def cells(self, points: np.ndarray) -> list[np.ndarray]:
         """(..., D) points -> one (...) intp array of cells per grid."""
-        bins, top, scales = self._for_ndim(points.ndim)
-        scaled = (points - self._low)[None] * scales  # the same products as Grid.cells
+        lead = points.shape[:-1]
+        if self.kernels == "numba":  # the same arithmetic in one compiled pass
+            out = np.empty((len(self.grids), math.prod(lead)), np.intp)
+            compiled.grid_cells(points.reshape(-1, self._dims), self._low, self._flat_scales,
+                                self._flat_bins, out)
+            return list(out.reshape((len(self.grids),) + lead))
+        # the points along the last axis, (D, M): numpy's loops then run over M points,
+        # not over D = 2 coordinates at a time (5x faster at 900 points)
+        scaled = np.subtract(points.reshape(-1, self._dims).T, self._low[:, None], order="C")
+        scaled = scaled[None] * self._scales  # (R, D, M): Grid.cells' products
         np.floor(scaled, out=scaled)
         np.maximum(scaled, 0.0, out=scaled)
-        np.minimum(scaled, top, out=scaled)
-        index = scaled[..., 0]
+        np.minimum(scaled, self._top, out=scaled)
+        index = scaled[:, 0]
         for d in range(1, self._dims):
-            index = index * bins + scaled[..., d]
-        return list(index.astype(np.intp))
+            index = index * self._bins + scaled[:, d]
+        return list(index.astype(np.intp).reshape((len(self.grids),) + lead))

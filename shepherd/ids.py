@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd import kernels as compiled
+
 #: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
 #: average over actions), `combined` (the action the combined agent would take at s':
 #: Multi-Advisor RL, Laroche et al. 2017).
@@ -55,7 +57,8 @@ def bootstrap(q_t: np.ndarray, target: str, a_star=None) -> np.ndarray:
 
 def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarray,
               goal_t: np.ndarray, alpha: float, gamma: float, target: str = "max",
-              a_star: np.ndarray | None = None, runs: np.ndarray | None = None) -> None:
+              a_star: np.ndarray | None = None, runs: np.ndarray | None = None,
+              kernels: str = "numpy") -> None:
     """Update every Id of every run from one transition per run, in place.
 
     For Id k of run e:  y_k = c_k + d_k * boot_k(s_t),  with c_k = 1, d_k = 0 if k is the
@@ -69,9 +72,17 @@ def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarr
         alpha, gamma: learning rate and discount.
         target: bootstrap, one of TARGETS; a_star: (B,) actions for "combined".
         runs: (B,) which runs of q the transitions belong to (default: all E, in order).
+        kernels: "numpy" (this code, the reference) or "numba" (`shepherd.kernels`, the
+            same arithmetic compiled).
     """
     if runs is None:
         runs = np.arange(q.shape[0])
+    if kernels == "numba":  # one run of K goal columns from column 0 (`kernels.td_update`)
+        num_ids, zero = q.shape[3], zeros_for(len(runs))
+        compiled.td_update(q, runs, s_tm1, a_tm1, s_t, zero, goal_t, zero[:1], num_ids,
+                           zeros_for(num_ids), 0, q.dtype.type(alpha), q.dtype.type(gamma),
+                           compiled.TARGET_CODES[target], zero if a_star is None else a_star)
+        return
     if len(runs) == 1:  # one run: basic indexing on views is several times cheaper
         a = None if a_star is None else int(a_star[0])
         td_update_run(q[int(runs[0])], int(s_tm1[0]), int(a_tm1[0]), int(s_t[0]),
@@ -99,3 +110,15 @@ def td_update_run(q: np.ndarray, s_tm1: int, a_tm1: int, s_t: int, goal_t: int,
     y -= q_tm1
     y *= alpha
     q_tm1 += y
+
+
+_ZEROS: dict[int, np.ndarray] = {}
+
+
+def zeros_for(length: int) -> np.ndarray:
+    """(length,) intp zeros, made once per length (read-only)."""
+    if length not in _ZEROS:
+        _ZEROS[length] = np.zeros(length, np.intp)
+        _ZEROS[length].flags.writeable = False
+    return _ZEROS[length]
+

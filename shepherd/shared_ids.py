@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd import kernels as compiled
 from shepherd.grid import Grid
-from shepherd.ids import bootstrap
+from shepherd.ids import bootstrap, zeros_for
 
 
 class OffsetIndex:
@@ -41,6 +42,8 @@ class OffsetIndex:
         bins = np.stack(np.unravel_index(np.arange(grid.num_cells), (n,) * d), axis=1)
         place = self.width ** np.arange(d - 1, -1, -1)
         self.padded = bins @ place  # (K,)
+        # each grid row's N goals lie side by side in O: the kernels' windows start here
+        self.row_starts = np.ascontiguousarray(self.padded[::n])
         self.centre = int((n - 1) * place.sum())
         self._bins = bins
         self._view = None  # (q, its window view), see `windows`
@@ -82,7 +85,7 @@ class OffsetIndex:
 def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: np.ndarray,
                      actions: np.ndarray, next_cell: np.ndarray, next_vel: np.ndarray,
                      alpha: float, gamma: float, target: str = "max", a_star=None,
-                     runs: np.ndarray | None = None) -> None:
+                     runs: np.ndarray | None = None, kernels: str = "numpy") -> None:
     """`shepherd.ids.td_update` for K Ids stored by offset, in place.
 
     For goal k of run e (o = offset of k from the cell of s, o' = from the cell of s'):
@@ -95,10 +98,18 @@ def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: n
         cell, vel, actions, next_cell, next_vel: (B,) ints: the player's cell and velocity
             cell at s, the action, the same at s'.
         runs: (B,) the runs of q these transitions belong to (default: all, in order).
+        kernels: "numpy" (this code, the reference) or "numba" (the same arithmetic
+            compiled, `shepherd.kernels`).
     """
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:  # every transition masked out (e.g. all boards were re-dealt)
+        return
+    if kernels == "numba":
+        compiled.td_update(q, runs, vel, actions, next_vel, cell, next_cell, index.row_starts,
+                           index.bins, index.padded, index.centre, q.dtype.type(alpha),
+                           q.dtype.type(gamma), compiled.TARGET_CODES[target],
+                           zeros_for(len(runs)) if a_star is None else a_star)
         return
     if len(runs) == 1:
         e, c, c_next = int(runs[0]), int(cell[0]), int(next_cell[0])

@@ -2,16 +2,27 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
+from shepherd import kernels as compiled
 from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import Rules
+from shepherd.fused import FusedStack
 from shepherd.grid import EdgeGrid, Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
 from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
+
+
+def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
+    """w (E, C) and q_s (E, C, A) -> (E, A) float64 sum over c of w_c q_c, added left to
+    right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
+    order): the sum `shepherd.kernels.add_field` computes, bit for bit."""
+    return (w[:, :, None] * q_s).sum(axis=1)
 _POINT_COLUMNS: dict[tuple, np.ndarray] = {}  # (obs width, D) -> columns of the points
 
 
@@ -20,35 +31,44 @@ class Placement:
 
     Made once per observation and shared by every Shepherd that looks at it: the
     observation of step t serves acting at t, learning at t (as s') and at t + 1 (as s).
-    Observations are [pos (D), vel (D), (is_good, centre (D)) x C] (`shepherd.env.spaces`),
-    `points` (E, 1 + C, D) the player's position and the creeps' centres.
+    Observations are [pos (D), vel (D), (is_good, centre (D)) x C] (`shepherd.env.spaces`).
+    With a GridStack, the first cells asked of any of its grids places the points on all.
     """
 
-    def __init__(self, obs: np.ndarray, dims: int = 2):
-        self.obs, self.dims = obs, dims
-        width = obs.shape[1]
-        key = (width, dims)
-        if key not in _POINT_COLUMNS:  # the player's D coordinates, then each creep's
-            flags = np.arange(2 * dims, width, 1 + dims)  # the creeps' is_good columns
-            creeps = flags[:, None] + np.arange(1, 1 + dims)
-            _POINT_COLUMNS[key] = np.concatenate([np.arange(dims), creeps.ravel()])
-        self.points = obs.take(_POINT_COLUMNS[key], axis=1).reshape(len(obs), -1, dims)
-        self.good = obs[:, 2 * dims::1 + dims] > 0.5  # (E, C)
+    def __init__(self, obs: np.ndarray, dims: int = 2, stack: GridStack | None = None):
+        self.obs, self.dims, self.stack = obs, dims, stack
         self._cells: dict[int, np.ndarray] = {}
         self._weights: dict[tuple, np.ndarray] = {}
+        self.memo: dict[tuple, np.ndarray] = {}  # what a Shepherd derives, by (what, id)
+
+    # computed on first use: the compiled path (`shepherd.fused`) reads obs directly
+    @functools.cached_property
+    def points(self) -> np.ndarray:
+        """(E, 1 + C, D) the player's position and the creeps' centres."""
+        obs, dims = self.obs, self.dims
+        key = (obs.shape[1], dims)
+        if key not in _POINT_COLUMNS:  # the player's D coordinates, then each creep's
+            flags = np.arange(2 * dims, obs.shape[1], 1 + dims)  # the is_good columns
+            creeps = flags[:, None] + np.arange(1, 1 + dims)
+            _POINT_COLUMNS[key] = np.concatenate([np.arange(dims), creeps.ravel()])
+        return obs.take(_POINT_COLUMNS[key], axis=1).reshape(len(obs), -1, dims)
+
+    @functools.cached_property
+    def good(self) -> np.ndarray:
+        """(E, C) whether each creep is green."""
+        return self.obs[:, 2 * self.dims::1 + self.dims] > 0.5
 
     def cells(self, grid: Grid) -> np.ndarray:
         """(E, 1 + C) cells on `grid`: column 0 the player's (the state), then the creeps'."""
         key = id(grid)
         if key not in self._cells:
-            self._cells[key] = grid.cells(self.points)
+            if self.stack is not None and any(g is grid for g in self.stack.grids):
+                # every grid of the stack in a single pass
+                for g, cells in zip(self.stack.grids, self.stack.cells(self.points)):
+                    self._cells[id(g)] = cells
+            else:
+                self._cells[key] = grid.cells(self.points)
         return self._cells[key]
-
-    def prepare(self, stack: GridStack) -> None:
-        """Place the points on every grid of `stack` in a single pass."""
-        if id(stack.grids[-1]) not in self._cells:
-            for grid, cells in zip(stack.grids, stack.cells(self.points)):
-                self._cells[id(grid)] = cells
 
     def velocity_cells(self, grid: Grid) -> np.ndarray:
         """(E,) the player's velocity cell on `grid`."""
@@ -76,9 +96,7 @@ class _PlacementCache:
         for placement in self._recent:
             if placement.obs is obs:
                 return placement
-        placement = Placement(obs, self.dims)
-        if self.stack is not None:
-            placement.prepare(self.stack)
+        placement = Placement(obs, self.dims, self.stack)
         self._recent = [placement] + self._recent[:1]
         return placement
 
@@ -124,6 +142,8 @@ class Shepherd(Agent):
             (3^D V^D and (2N-1)^D on D axes).
             Not in the paper (False, the default); docs/tuning.md has how it fared.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
+        kernels: "numpy" or "numba" (`shepherd.kernels`: the same arithmetic compiled,
+            so the choice changes the speed, never a result); None: numba if installed.
     """
 
     def __init__(self, resolution: int, rules: Rules, num_runs: int = 1, rng=None,
@@ -131,8 +151,9 @@ class Shepherd(Agent):
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
                  red_weight: float = -1.0, velocity_bins: int = 1,
                  velocity_scale: float | None = None, velocity_edges=None,
-                 shared: bool = False, dtype="float32"):
+                 shared: bool = False, dtype="float32", kernels: str | None = None):
         self.resolution = positive_int("resolution", resolution)
+        self.kernels = compiled.check_kernels(kernels)
         self.rules = rules
         self.num_runs = positive_int("num_runs", num_runs)
         self.alpha = probability("alpha", alpha)
@@ -174,6 +195,8 @@ class Shepherd(Agent):
                               draws_per_step(rules.num_actions))
         self._runs = np.arange(self.num_runs)
         self._place = _PlacementCache(dims=d)
+        self._fused = FusedStack([self]) if self.kernels == "numba" else None
+        self._unit_priority = np.ones(1)
 
     @property
     def num_ids(self) -> int:
@@ -187,11 +210,21 @@ class Shepherd(Agent):
         cell = placement.cells(self.grid)[:, 0]
         if self.velocity_grid is None:
             return cell
-        return cell * self.velocity_grid.num_cells + placement.velocity_cells(self.velocity_grid)
+        key = ("state", id(self))  # an observation's state serves act, then learn twice
+        if key not in placement.memo:
+            placement.memo[key] = (cell * self.velocity_grid.num_cells
+                                   + placement.velocity_cells(self.velocity_grid))
+        return placement.memo[key]
 
     def _velocity(self, placement: Placement) -> np.ndarray:
         """(E,) the player's velocity cell (all 0 without velocity_bins); for shared Ids
         combined with the cell's wall context, the table's second index."""
+        key = ("velocity", id(self))
+        if key not in placement.memo:
+            placement.memo[key] = self._velocity_row(placement)
+        return placement.memo[key]
+
+    def _velocity_row(self, placement: Placement) -> np.ndarray:
         if self.velocity_grid is None:
             v = np.zeros(len(placement.obs), np.intp)
         else:
@@ -200,37 +233,42 @@ class Shepherd(Agent):
             v = v + self._context[placement.cells(self.grid)[:, 0]]
         return v
 
+    def field_index(self, placement: Placement) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The creeps' weights w (E, C) and where their Ids' Q-values at the state lie:
+        q[e, rows[e], :, cols[e, c]] for rows (E,) and cols (E, C). Dense Ids: the state
+        and the creeps' cells; shared Ids: the velocity context and the creeps' offsets."""
+        cells = placement.cells(self.grid)
+        w = self._creep_weights(placement, cells[:, 1:])
+        if self.offsets is not None:
+            return w, self._velocity(placement), self.offsets.offsets(cells[:, 1:], cells[:, 0])
+        return w, self._state(placement), cells[:, 1:]
+
     def field_terms(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
         """The creeps' weights w (E, C) and their Ids' Q-values at the state (E, C, A):
         W_k is the sum of w over the creeps in cell k, and the field is sum_c w_c Q_c."""
-        cells = placement.cells(self.grid)
-        if self.offsets is not None:
-            return self._shared_field_terms(placement, cells)
-        if self.velocity_grid is not None:
-            cells = np.concatenate([self._state(placement)[:, None], cells[:, 1:]], axis=1)
-        ids = cells[:, 1:]
-        w = self._creep_weights(placement, ids)
+        w, rows, cols = self.field_index(placement)
         if self.num_runs == 1:  # basic indexing first: one small gather instead of four
-            return w, self.q[0, cells[0, 0]][:, ids[0]].T[None]
-        return w, self.q[self._runs[:, None], cells[:, :1], :, ids]
+            return w, self.q[0, rows[0]][:, cols[0]].T[None]
+        return w, self.q[self._runs[:, None], rows[:, None], :, cols]
 
     def _creep_weights(self, placement: Placement, ids: np.ndarray) -> np.ndarray:
         """(E, C) each creep's weight times the attention of its Id (ids (E, C))."""
         w = placement.weights(self.green_weight, self.red_weight)
         return w if self.attention is None else w * self.attention[ids]
 
-    def _shared_field_terms(self, placement: Placement, cells: np.ndarray):
-        w = self._creep_weights(placement, cells[:, 1:])
-        offsets = self.offsets.offsets(cells[:, 1:], cells[:, 0])  # (E, C)
-        vel = self._velocity(placement)
-        if self.num_runs == 1:
-            return w, self.q[0, vel[0]][:, offsets[0]].T[None]
-        return w, self.q[self._runs[:, None], vel[:, None], :, offsets]
-
     def field(self, obs: np.ndarray) -> np.ndarray:
         """(E, obs) -> (E, A) the Q-field sum_k W_k Q_k(s, .) at each run's state."""
-        w, q_s = self.field_terms(self._place(obs))
-        return np.matmul(w[:, None, :], q_s)[:, 0]
+        return self._field(self._place(obs))
+
+    def _field(self, placement: Placement) -> np.ndarray:
+        if self._fused is not None and self._fused.usable:
+            return self._fused.field(placement, self._unit_priority)
+        if self.kernels == "numba":
+            w, rows, cols = self.field_index(placement)
+            out = compiled.empty_field(self.num_runs, self.rules.num_actions)
+            compiled.add_field(out, self.q, rows, cols, w, 1.0)
+            return out
+        return weighted_sum(*self.field_terms(placement))
 
     def field_map(self, obs: np.ndarray, run: int = 0) -> np.ndarray:
         """(E, obs) -> (K, A) run `run`'s Q-field with the player put in each cell k in
@@ -248,12 +286,12 @@ class Shepherd(Agent):
             tables = self._context[cells] + vel
             offsets = self.offsets.offsets(np.broadcast_to(ids, (len(cells), len(ids))), cells)
             q_s = self.q[run][tables[:, None], :, offsets]  # (K, C, A)
-            return np.matmul(w[None, None, :], q_s)[:, 0]
+            return weighted_sum(np.broadcast_to(w, (len(cells), len(w))), q_s)
         states = np.arange(self.num_ids)
         if self.velocity_grid is not None:
             states = states * self.velocity_grid.num_cells + vel
         q_s = self.q[run][states[:, None], :, ids[None, :]]  # (K, C, A)
-        return np.matmul(w[None, None, :], q_s)[:, 0]
+        return weighted_sum(np.broadcast_to(w, (len(states), len(w))), q_s)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return choose(self.field(obs), self.epsilon, self.draws.next())
@@ -263,27 +301,32 @@ class Shepherd(Agent):
         own cumulant). `a_star`: the combined agent's greedy action at s' (target
         "combined"; default: this Shepherd's own, ties to the lowest action)."""
         before, after = self._place(obs), self._place(next_obs)
+        if self.target == "combined" and a_star is None:
+            a_star = self.field(next_obs).argmax(axis=1)
+        if self._fused is not None and self._fused.usable:
+            runs = None if valid is None or np.all(valid) else np.flatnonzero(valid)
+            self._fused.learn(before, after, actions, runs, a_star)
+            return
         if self.offsets is None:  # states s, s' and the Id whose cell s' is in
             parts = [self._state(before), self._state(after), after.cells(self.grid)[:, 0]]
         else:  # cells and velocity cells of s and s'
             parts = [before.cells(self.grid)[:, 0], self._velocity(before),
                      after.cells(self.grid)[:, 0], self._velocity(after)]
-        if self.target == "combined" and a_star is None:
-            a_star = self.field(next_obs).argmax(axis=1)
-        runs = self._runs
+        runs, actions = self._runs, np.asarray(actions, np.intp)
         if valid is not None and not np.all(valid):
             runs = np.flatnonzero(valid)
             parts = [p[runs] for p in parts]
-            actions = np.asarray(actions)[runs]
+            actions = actions[runs]
             a_star = None if a_star is None else a_star[runs]
         if self.offsets is None:
             s, s_next, goal = parts
             td_update(self.q, s, actions, s_next, goal, self.alpha, self.gamma, self.target,
-                      a_star, runs)
+                      a_star, runs, self.kernels)
         else:
             cell, vel, next_cell, next_vel = parts
-            shared_td_update(self.q, self.offsets, cell, vel, np.asarray(actions), next_cell,
-                             next_vel, self.alpha, self.gamma, self.target, a_star, runs)
+            shared_td_update(self.q, self.offsets, cell, vel, actions, next_cell,
+                             next_vel, self.alpha, self.gamma, self.target, a_star, runs,
+                             self.kernels)
 
 
 class MultiShepherd(Agent):
@@ -305,10 +348,13 @@ class MultiShepherd(Agent):
         tolerance: near-tie width for "lexicographic", in field units.
         epsilon: exploration of the combined policy.
         rng: the runs' generators for the combined policy's draws.
+        kernels: how the combined field is summed, as for `Shepherd` (None: numba if
+            installed); each Shepherd learns with its own.
     """
 
     def __init__(self, shepherds: list[Shepherd], priorities=None, mode: str = "weighted",
-                 tolerance: float = 1e-6, epsilon: float = 0.05, rng=None):
+                 tolerance: float = 1e-6, epsilon: float = 0.05, rng=None,
+                 kernels: str | None = None):
         if not shepherds:
             raise ValueError("a MultiShepherd needs at least one Shepherd")
         if mode not in COMBINATION_MODES:
@@ -318,6 +364,7 @@ class MultiShepherd(Agent):
             raise ValueError(f"priorities must give one number per Shepherd: got "
                              f"{len(priorities)} for {len(shepherds)} Shepherds")
         self.mode = mode
+        self.kernels = compiled.check_kernels(kernels)
         self.tolerance = finite_number("tolerance", tolerance)
         self.epsilon = probability("epsilon", epsilon)
         self.num_runs = shepherds[0].num_runs
@@ -333,12 +380,12 @@ class MultiShepherd(Agent):
     @classmethod
     def of(cls, resolutions, rules: Rules, num_runs: int = 1, rng=None, priorities=None,
            mode: str = "weighted", tolerance: float = 1e-6, epsilon: float = 0.05,
-           **shepherd_args) -> "MultiShepherd":
+           kernels: str | None = None, **shepherd_args) -> "MultiShepherd":
         """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
         The Shepherds' own draws are unused inside; the combined policy uses `rng`."""
-        shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, **shepherd_args)
-                     for n in resolutions]
-        return cls(shepherds, priorities, mode, tolerance, epsilon, rng)
+        shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, kernels=kernels,
+                              **shepherd_args) for n in resolutions]
+        return cls(shepherds, priorities, mode, tolerance, epsilon, rng, kernels)
 
     @property
     def num_ids(self) -> int:
@@ -371,28 +418,37 @@ class MultiShepherd(Agent):
         """One Placement per observation serves every Shepherd, placed on all grids at once."""
         grids = [s.grid for s in self.shepherds]
         same_box = all(grids[0].same_box(g) for g in grids[1:])
-        self._place = _PlacementCache(GridStack(grids) if same_box else None,
+        self._place = _PlacementCache(GridStack(grids, self.kernels) if same_box else None,
                                       self.rules.dims)
         for shepherd in self.shepherds:
             shepherd._place = self._place
+        fused = self.kernels == "numba" and FusedStack.fits(self.shepherds)
+        self._fused = FusedStack(self.shepherds) if fused else None
+        self._priority_array = np.asarray(self.priorities, np.float64)
+        self._any_combined = any(s.target == "combined" for s in self.shepherds)
 
     def fields(self, obs: np.ndarray) -> np.ndarray:
         """(E, obs) -> (E, R, A) every Shepherd's Q-field."""
         placement = self._place(obs)
-        terms = [s.field_terms(placement) for s in self.shepherds]
-        w = np.stack([t[0] for t in terms], axis=1)  # (E, R, C)
-        q_s = np.stack([t[1] for t in terms], axis=1)  # (E, R, C, A)
-        return np.matmul(w[:, :, None, :], q_s)[:, :, 0]
+        return np.stack([s._field(placement) for s in self.shepherds], axis=1)
 
     def combined(self, obs: np.ndarray) -> np.ndarray:
-        """(E, obs) -> (E, A) the prioritized sum of the fields (mode "weighted")."""
+        """(E, obs) -> (E, A) the prioritized sum of the fields (mode "weighted"): one sum
+        over every Shepherd's creeps in turn, of weight x priority x Q."""
         placement = self._place(obs)
+        if self._fused is not None and self._fused.usable:
+            return self._fused.field(placement, self._priority_array)
+        if self.kernels == "numba":
+            out = compiled.empty_field(self.num_runs, self.rules.num_actions)
+            for shepherd, priority in zip(self.shepherds, self.priorities):
+                w, rows, cols = shepherd.field_index(placement)
+                compiled.add_field(out, shepherd.q, rows, cols, w, priority)
+            return out
         terms = [s.field_terms(placement) for s in self.shepherds]
-        # one product for all: the Shepherds' creeps side by side, weights x priority
+        # the Shepherds' creeps side by side, weights x priority
         w = np.concatenate([t[0] for t in terms], axis=1)
         w *= self._priority_row(terms[0][0].shape[1])
-        q_s = np.concatenate([t[1] for t in terms], axis=1)  # (E, R*C, A)
-        return np.matmul(w[:, None, :], q_s)[:, 0]
+        return weighted_sum(w, np.concatenate([t[1] for t in terms], axis=1))
 
     def _priority_row(self, num_creeps: int) -> np.ndarray:
         """(R C,) each Shepherd's priority repeated over its creeps, made once per C."""
@@ -419,8 +475,12 @@ class MultiShepherd(Agent):
         if valid is not None and np.all(valid):
             valid = None  # checked once here, not once per Shepherd
         a_star = None
-        if any(s.target == "combined" for s in self.shepherds):
+        if self._any_combined:
             # the greedy combined action at s', ties to the lowest (no draw is taken)
             a_star = self._choose(next_obs, np.ones((self.num_runs, self.draws.width)), 0.0)
+        if self._fused is not None and self._fused.usable:
+            runs = None if valid is None else np.flatnonzero(valid)
+            self._fused.learn(self._place(obs), self._place(next_obs), actions, runs, a_star)
+            return
         for shepherd in self.shepherds:
             shepherd.learn(obs, actions, rewards, next_obs, valid, a_star)

@@ -1,0 +1,159 @@
+"""A stack of Shepherds acting and learning in three compiled calls per step (numba).
+
+In numpy a Multi-Shepherd(3, 7, 23) step is some 60 small calls, each Shepherd placing,
+gathering and updating on its own; at one run that is ~100 us of call overhead for a few
+thousand multiply-adds. `FusedStack` packs what the Shepherds of one box need (grids,
+velocity bins, tables, weights) into a few arrays once, so that a step is:
+`place_stack` (every Shepherd's state row, cell and creep columns, once per observation),
+`add_fields` (the prioritized field) and `td_updates` (every Id of every Shepherd).
+The arithmetic is the numpy path's (`shepherd.kernels` says how), and the tests check
+the two paths give the same actions and the same tables.
+
+Packed per Shepherd r (`shepherd.kernels` names the columns): fparams (R, 4 + 3D)
+floats [bins, velocity bins, green, red, scale (D), velocity low (D), velocity scale
+(D)]; iparams (R, 10) ints [velocity kind, velocity cells, shared, centre, edges from,
+edges to, table from, width, starts from, starts to]. Tables (wall contexts, padded
+offset indices; zeros for dense Ids) lie end to end in `contexts` and `padded`, one
+segment of K_r per Shepherd from `table from`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shepherd import kernels as compiled
+from shepherd.grid import EdgeGrid
+
+
+class FusedStack:
+    """The compiled step of Shepherds over one box. It packs each Shepherd's settings
+    when built and again when alpha, gamma, target or the weights change; the Shepherds
+    themselves are fixed (a Multi-Shepherd builds a new stack on add and remove).
+    Attention weights are applied by the Shepherds' own path, so `usable` is False while
+    any Shepherd has them."""
+
+    def __init__(self, shepherds: list):
+        self.shepherds = list(shepherds)
+        self._pack()
+
+    def _settings(self) -> list[tuple]:
+        """What the packed parameters were made from, per Shepherd."""
+        return [(s.alpha, s.gamma, s.target, s.green_weight, s.red_weight, s.q.shape,
+                 s.q.dtype) for s in self.shepherds]
+
+    def _pack(self) -> None:
+        shepherds = self.shepherds
+        self._packed_from = self._settings()
+        self._generation = getattr(self, "_generation", -1) + 1  # placements' memo key
+        first = shepherds[0]
+        dims = first.rules.dims
+        self.dims, self.low = dims, first.grid.low
+        fparams, iparams, edges, contexts, padded, starts = [], [], [], [], [], []
+        table = 0
+        for s in shepherds:
+            vgrid, k = s.velocity_grid, s.num_ids
+            f = np.zeros(4 + 3 * dims)
+            f[:4] = s.resolution, 1.0, s.green_weight, s.red_weight
+            f[compiled.F_AXES:compiled.F_AXES + dims] = s.grid._scale
+            i = np.zeros(10, np.intp)
+            i[compiled.I_VCELLS] = 1 if vgrid is None else vgrid.num_cells
+            if isinstance(vgrid, EdgeGrid):
+                i[compiled.I_VKIND] = compiled.VKIND_EDGES
+                i[compiled.I_EDGES] = sum(len(x) for x in edges)
+                i[compiled.I_EDGES_END] = i[compiled.I_EDGES] + len(vgrid.edges)
+                edges.append(vgrid.edges)
+            elif vgrid is not None:
+                i[compiled.I_VKIND] = compiled.VKIND_UNIFORM
+                f[1] = vgrid.bins
+                f[compiled.F_AXES + dims:compiled.F_AXES + 2 * dims] = vgrid.low
+                f[compiled.F_AXES + 2 * dims:] = vgrid._scale
+            i[compiled.I_TABLE], table = table, table + k
+            i[compiled.I_STARTS] = sum(len(x) for x in starts)
+            if s.offsets is not None:
+                i[compiled.I_SHARED], i[compiled.I_CENTRE] = 1, s.offsets.centre
+                i[compiled.I_WIDTH] = s.offsets.bins
+                contexts.append(s._context)
+                padded.append(s.offsets.padded)
+                starts.append(s.offsets.row_starts)
+            else:  # dense: one run of K columns from 0, no offsets
+                i[compiled.I_WIDTH] = k
+                contexts.append(np.zeros(k, np.intp))
+                padded.append(np.zeros(k, np.intp))
+                starts.append(np.zeros(1, np.intp))
+            i[compiled.I_STARTS_END] = i[compiled.I_STARTS] + len(starts[-1])
+            fparams.append(f)
+            iparams.append(i)
+        self.fparams, self.iparams = np.stack(fparams), np.stack(iparams)
+        self.edges = np.concatenate(edges) if edges else np.zeros(1)
+        self.contexts = np.concatenate(contexts).astype(np.intp)
+        self.padded = np.concatenate(padded).astype(np.intp)
+        self.starts = np.concatenate(starts).astype(np.intp)
+        self.alphas = np.array([s.q.dtype.type(s.alpha) for s in shepherds])
+        self.gammas = np.array([s.q.dtype.type(s.gamma) for s in shepherds])
+        self.targets = np.array([compiled.TARGET_CODES[s.target] for s in shepherds], np.intp)
+        self._columns: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._runs = np.arange(first.num_runs)
+        self._no_a_star = np.zeros(first.num_runs, np.intp)
+
+    @staticmethod
+    def fits(shepherds: list) -> bool:
+        """Whether the Shepherds can share a FusedStack: one box, one Q dtype and rank
+        (the tables go to numba as one tuple), all on the numba kernels."""
+        first = shepherds[0]
+        return all(s.kernels == "numba" and s.grid.same_box(first.grid)
+                   and s.q.dtype == first.q.dtype for s in shepherds)
+
+    @property
+    def usable(self) -> bool:
+        if any(s.attention is not None for s in self.shepherds):
+            return False
+        if self._settings() != self._packed_from:
+            self._pack()
+        return True
+
+    @property
+    def qs(self) -> tuple[np.ndarray, ...]:
+        return tuple(s.q for s in self.shepherds)
+
+    def _obs_columns(self, width: int) -> tuple[np.ndarray, np.ndarray]:
+        """The player's and creeps' coordinate columns and the is_good columns of an
+        observation `width` wide (`shepherd.env.spaces`)."""
+        if width not in self._columns:
+            d = self.dims
+            flags = np.arange(2 * d, width, 1 + d)
+            points = np.concatenate([np.arange(d), (flags[:, None] + np.arange(1, 1 + d)).ravel()])
+            self._columns[width] = (points.astype(np.intp), flags.astype(np.intp))
+        return self._columns[width]
+
+    def index(self, placement) -> tuple[np.ndarray, ...]:
+        """rows (R, E), cells (R, E), cols (R, E, C), weights (R, E, C) of a Placement,
+        made once per observation (`place_stack`)."""
+        key = ("fused", id(self), self._generation)
+        if key not in placement.memo:
+            obs = placement.obs
+            points, flags = self._obs_columns(obs.shape[1])
+            r, e, c = len(self.qs), len(obs), len(flags)
+            rows, cells = np.empty((r, e), np.intp), np.empty((r, e), np.intp)
+            cols, weights = np.empty((r, e, c), np.intp), np.empty((r, e, c))
+            compiled.place_stack(obs, points, flags, self.low, self.fparams, self.iparams,
+                                 self.edges, self.contexts, self.padded, rows, cells, cols,
+                                 weights)
+            placement.memo[key] = (rows, cells, cols, weights)
+        return placement.memo[key]
+
+    def field(self, placement, priorities: np.ndarray) -> np.ndarray:
+        """(E, A) sum over the Shepherds of priority x field, in the numpy path's order."""
+        rows, _, cols, weights = self.index(placement)
+        out = compiled.empty_field(len(placement.obs), self.shepherds[0].rules.num_actions)
+        compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
+        return out
+
+    def learn(self, before, after, actions, runs=None, a_star=None) -> None:
+        """Every Id of every Shepherd from (s, a, s') of the listed runs (default all)."""
+        rows_tm1, cells_tm1, _, _ = self.index(before)
+        rows_t, cells_t, _, _ = self.index(after)
+        compiled.td_updates(self.qs, self._runs if runs is None else runs,
+                            np.asarray(actions, np.intp),
+                            self._no_a_star if a_star is None else np.asarray(a_star, np.intp),
+                            rows_tm1, cells_tm1, rows_t, cells_t, self.iparams, self.starts,
+                            self.padded, self.alphas, self.gammas, self.targets)

@@ -1,0 +1,296 @@
+"""Compiled loops for the Ids' two hot paths, equal bit for bit to the numpy reference.
+
+A step of a Multi-Shepherd is a few thousand multiply-adds, but in numpy it takes about
+30 calls of ~2 us each: too slow for a 10 kHz control loop, whatever the arithmetic.
+These kernels (numba, the `fast` extra) do a step's gather-and-sum and each TD update
+in one call. They run the same float operations in the same order as the numpy code in
+`shepherd.ids`, `shepherd.shared_ids` and `shepherd.shepherd`:
+- the TD update in Q's dtype: y = gamma * boot (1 for the Id at its goal), then
+  q += (y - q) * alpha, every bootstrap read before any write of the run;
+- the field in float64, a left-to-right sum over the creeps of (w_c * priority) * Q_c,
+  the order in which numpy's `sum(axis=1)` adds (not a BLAS product, whose order is
+  the library's own).
+So a run's actions and Parquet log do not depend on whether numba is installed; the
+tests check both paths against each other. Without fastmath, LLVM neither reorders
+nor fuses these operations.
+
+Which path runs: `SHEPHERD_KERNELS=numpy|numba` in the environment, else numba when it
+imports; a Shepherd can also be given `kernels=` directly.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:  # the `fast` extra is not installed: the numpy reference runs
+    numba = None
+
+KERNELS = ("numpy", "numba")
+TARGET_CODES = {"max": 0, "mean": 1, "combined": 2}
+
+
+def check_kernels(kernels: str | None) -> str:
+    """None -> the process default (`SHEPHERD_KERNELS`, else numba if installed);
+    otherwise one of KERNELS, "numba" only when it imports."""
+    if kernels is None:
+        kernels = os.environ.get("SHEPHERD_KERNELS") or ("numba" if numba else "numpy")
+    if kernels not in KERNELS:
+        raise ValueError(f"kernels must be one of {KERNELS}, got {kernels!r} "
+                         f"(SHEPHERD_KERNELS or the kernels argument)")
+    if kernels == "numba" and numba is None:
+        raise ValueError("kernels 'numba' needs numba: pip install 'shepherd-rl[fast]', "
+                         "or use kernels 'numpy'")
+    return kernels
+
+
+def _jit(function):
+    """Compiled once and cached on disk next to this module (or numba's cache dir)."""
+    if numba is None:
+        return function
+    return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+
+
+@_jit
+def _bootstrap(block, starts, width, base, target, a_star, out, spare):
+    """out[j W + i] = the bootstrap over actions of block[:, starts[j] + base + i] (see
+    `shepherd.ids.bootstrap`), in numpy's order: from action 0 up. block: (A, O);
+    spare: scratch of out's size."""
+    if len(starts) == 1:  # one long window (dense Ids): slices, so the loops vectorize
+        _bootstrap_window(block, starts[0] + base, target, a_star, out, spare)
+        return
+    first = block[a_star if target == 2 else 0]
+    for j in range(len(starts)):  # loops, not slice assignment: numba's is generic, slow
+        at, to = starts[j] + base, j * width
+        for i in range(width):
+            out[to + i] = first[at + i]
+    if target == 2:
+        return
+    for a in range(1, block.shape[0]):
+        values = block[a]
+        if target != 1:  # see _bootstrap_window for the copy
+            for k in range(len(out)):
+                spare[k] = out[k]
+        for j in range(len(starts)):
+            at, to = starts[j] + base, j * width
+            if target == 1:
+                for i in range(width):
+                    out[to + i] += values[at + i]
+            else:
+                for i in range(width):
+                    value, best = values[at + i], spare[to + i]
+                    out[to + i] = value if value > best else best
+    if target == 1:
+        _divide(out, block.shape[0])
+
+
+@_jit
+def _bootstrap_window(block, at, target, a_star, out, spare):
+    """_bootstrap of one window of len(out) columns from `at`."""
+    width = len(out)
+    first = block[a_star if target == 2 else 0][at:at + width]
+    for i in range(width):
+        out[i] = first[i]
+    if target == 2:
+        return
+    for a in range(1, block.shape[0]):
+        values = block[a][at:at + width]
+        if target == 1:
+            for i in range(width):
+                out[i] += values[i]
+            continue
+        # the running max goes through a copy: a select written back to its own source
+        # compiles to masked stores, several times slower than a blend on some CPUs
+        for i in range(width):
+            spare[i] = out[i]
+        for i in range(width):
+            value, best = values[i], spare[i]
+            out[i] = value if value > best else best
+    if target == 1:
+        _divide(out, block.shape[0])
+
+
+@_jit
+def _divide(out, count):
+    """numpy's mean divides the float32 sum in float64 and rounds to float32: that is the
+    float32 quotient (a double rounding that is exact for division)."""
+    divisor = np.float32(count)
+    for k in range(len(out)):
+        out[k] = out[k] / divisor
+
+
+@_jit
+def td_update(q, runs, rows_tm1, a_tm1, rows_t, cells_tm1, cells_t, starts, width, padded,
+              centre, alpha, gamma, target, a_star):
+    """The TD update of every Id of every listed run b, in place.
+
+    Id k = j W + i of run e = runs[b], seen from a cell c, sits in column starts[j] +
+    centre - padded[c] + i of the table q[e, row, action]. Its value at (rows_tm1[b],
+    a_tm1[b]) from cells_tm1[b] moves by alpha towards y_k = 1 if k == cells_t[b] (its
+    goal is reached) else gamma * boot(q[e, rows_t[b], :, its column from cells_t[b]]);
+    all of a run's y are read before its writes.
+
+    Dense Ids (`shepherd.ids`): rows are states, one run of W = K columns from 0,
+    padded all 0 and centre 0. Shared Ids (`shepherd.shared_ids`): rows are velocity
+    contexts, starts the padded index of each grid row's first cell (W = N cells each),
+    padded and centre the OffsetIndex's. target: a TARGET_CODES value; a_star: (B,)
+    actions for target "combined".
+    """
+    y = np.empty(len(starts) * width, q.dtype)
+    spare = np.empty(len(y), q.dtype)
+    for b in range(len(runs)):
+        e, goal = runs[b], cells_t[b]
+        _bootstrap(q[e, rows_t[b]], starts, width, centre - padded[goal], target, a_star[b],
+                   y, spare)
+        for k in range(len(y)):
+            y[k] = gamma * y[k]
+        y[goal] = 1.0
+        row, base = q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]]
+        for j in range(len(starts)):
+            at = starts[j] + base
+            old, new = row[at:at + width], y[j * width:(j + 1) * width]
+            for i in range(width):
+                old[i] += (new[i] - old[i]) * alpha
+
+
+@_jit
+def add_field(out, q, rows, cols, weights, priority):
+    """out[e, a] += sum over c, left to right, of (weights[e, c] * priority) *
+    q[e, rows[e], a, cols[e, c]]: one Shepherd's share of the (E, A) float64 field."""
+    for e in range(out.shape[0]):
+        for c in range(cols.shape[1]):
+            w = weights[e, c] * priority
+            for a in range(out.shape[1]):
+                out[e, a] += w * np.float64(q[e, rows[e], a, cols[e, c]])
+
+
+_EMPTY_FIELDS: dict[tuple[int, int], np.ndarray] = {}
+
+
+def empty_field(num_runs: int, num_actions: int) -> np.ndarray:
+    """(E, A) the start of a sum: -0.0, the float whose sum with any x is x bit for bit
+    (with 0.0, a field of -0.0 terms would come out +0.0)."""
+    key = (num_runs, num_actions)
+    if key not in _EMPTY_FIELDS:
+        _EMPTY_FIELDS[key] = np.full(key, -0.0)
+    return _EMPTY_FIELDS[key].copy()
+
+
+@_jit
+def grid_cells(points, low, scales, bins, out):
+    """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.grid.Grid.cells`'
+    arithmetic: per axis floor((p - low) * scale) clipped to 0..N - 1, row-major.
+    low: (D,); scales: (R, D); bins: (R,) floats; out: (R, M) intp."""
+    for r in range(out.shape[0]):
+        top = bins[r] - 1.0
+        for m in range(points.shape[0]):
+            index = 0.0
+            for d in range(points.shape[1]):
+                b = np.floor((np.float64(points[m, d]) - low[d]) * scales[r, d])
+                b = min(max(b, 0.0), top)
+                index = index * bins[r] + b
+            out[r, m] = np.intp(index)
+
+
+# Fused kernels for a stack of R Shepherds over one box (`shepherd.fused`). Their
+# parameters come packed per Shepherd (FUSED_* below name the columns), so that a step
+# is three calls whatever R is: numba's dispatch costs ~0.15 us an argument.
+F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vscale x D
+I_VKIND, I_VCELLS, I_SHARED, I_CENTRE, I_EDGES, I_EDGES_END, I_TABLE = range(7)
+I_WIDTH, I_STARTS, I_STARTS_END = 7, 8, 9
+VKIND_NONE, VKIND_UNIFORM, VKIND_EDGES = 0, 1, 2
+
+
+@_jit
+def _bin(value, low, scale, top):
+    """A coordinate's bin on a uniform axis: Grid.bin_indices' arithmetic, as a float."""
+    return min(max(np.floor((value - low) * scale), 0.0), top)
+
+
+@_jit
+def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contexts, padded,
+                rows, cells, cols, weights):
+    """Every Shepherd's view of a batch of observations (E, obs), in one pass.
+
+    For Shepherd r and run e: cells[r, e] the player's cell; rows[r, e] the table row of
+    the state (dense: cell x V + velocity cell; shared: velocity cell + wall context);
+    cols[r, e, c] creep c's column at that row (dense: its cell; shared: its offset);
+    weights[r, e, c] green or red by its colour. The arithmetic is `Grid.cells`',
+    `EdgeGrid.cells`' and `Shepherd.field_index`'s, so each equals the numpy path's.
+    point_cols: (P D,) the columns of the player's and the creeps' coordinates;
+    flag_cols: (C,) the is_good columns; low: (D,) the box; the rest packed as above.
+    """
+    dims = len(low)
+    for r in range(rows.shape[0]):
+        bins, vbins = fparams[r, F_BINS], fparams[r, F_VBINS]
+        vkind, shared, table = iparams[r, I_VKIND], iparams[r, I_SHARED], iparams[r, I_TABLE]
+        for e in range(obs.shape[0]):
+            vcell = 0
+            if vkind == VKIND_UNIFORM:
+                index = 0.0
+                for d in range(dims):
+                    index = index * vbins + _bin(np.float64(obs[e, dims + d]),
+                                                 fparams[r, F_AXES + dims + d],
+                                                 fparams[r, F_AXES + 2 * dims + d], vbins - 1.0)
+                vcell = np.intp(index)
+            elif vkind == VKIND_EDGES:  # searchsorted(edges, v, side="right") per axis
+                count = iparams[r, I_EDGES_END] - iparams[r, I_EDGES] + 1
+                for d in range(dims):
+                    value, b = np.float64(obs[e, dims + d]), 0
+                    while b < count - 1 and edges[iparams[r, I_EDGES] + b] <= value:
+                        b += 1
+                    vcell = vcell * count + b
+            for p in range(cols.shape[2] + 1):
+                index = 0.0
+                for d in range(dims):
+                    index = index * bins + _bin(np.float64(obs[e, point_cols[p * dims + d]]),
+                                                low[d], fparams[r, F_AXES + d], bins - 1.0)
+                cell = np.intp(index)
+                if p == 0:
+                    cells[r, e] = cell
+                    if shared:
+                        rows[r, e] = vcell + contexts[table + cell]
+                    else:
+                        rows[r, e] = cell * iparams[r, I_VCELLS] + vcell
+                elif shared:
+                    cols[r, e, p - 1] = (padded[table + cell] - padded[table + cells[r, e]]
+                                         + iparams[r, I_CENTRE])
+                else:
+                    cols[r, e, p - 1] = cell
+            for c in range(cols.shape[2]):
+                good = obs[e, flag_cols[c]] > 0.5
+                weights[r, e, c] = fparams[r, F_GREEN] if good else fparams[r, F_RED]
+
+
+@_jit
+def add_fields(out, qs, rows, cols, weights, priorities):
+    """out (E, A) += every Shepherd's share, r = 0 first: `add_field` for each."""
+    for r in range(len(qs)):
+        add_field(out, qs[r], rows[r], cols[r], weights[r], priorities[r])
+
+
+@_jit
+def td_updates(qs, runs, actions, a_star, rows_tm1, cells_tm1, rows_t, cells_t, iparams,
+               starts, padded, alphas, gammas, targets):
+    """`td_update` for every Shepherd r of a stack, on the listed runs: rows_* and
+    cells_* are (R, E) (`place_stack`), actions and a_star (E,); starts and padded
+    packed as `shepherd.fused` describes (dense Ids: one start 0, padded all 0)."""
+    for r in range(len(qs)):
+        table = iparams[r, I_TABLE]
+        n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
+        _td_stack_one(qs[r], runs, actions, a_star, rows_tm1[r], cells_tm1[r], rows_t[r],
+                      cells_t[r], starts[iparams[r, I_STARTS]:iparams[r, I_STARTS_END]],
+                      iparams[r, I_WIDTH], padded[table:n], iparams[r, I_CENTRE], alphas[r],
+                      gammas[r], targets[r])
+
+
+@_jit
+def _td_stack_one(q, runs, actions, a_star, rows_tm1, cells_tm1, rows_t, cells_t, starts,
+                  width, padded, centre, alpha, gamma, target):
+    """One Shepherd's `td_update` with (E,) per-run arrays indexed by run, not by b."""
+    td_update(q, runs, rows_tm1[runs], actions[runs], rows_t[runs], cells_tm1[runs],
+              cells_t[runs], starts, width, padded, centre, alpha, gamma, target,
+              a_star[runs])
