@@ -4,6 +4,8 @@ Run: python bench/agent_speed.py [--steps 2000]. Observations are recorded first
 batched game (8 creeps, random actions), so only the agent is timed. Prints run-steps/s at
 E = 1 and E = 100, single-stream latency percentiles, Q memory, and the ratio to a naive
 reference measured here: one Python object and table per Id, as HRA's tabular code has it.
+Each agent runs on both kernels (`shepherd.kernels`: numpy, and numba when installed);
+"Multi tuned" is conf/agent/multi_3_7_23.yaml (shared Ids, five velocity bins).
 """
 
 from __future__ import annotations
@@ -13,12 +15,17 @@ import time
 
 import numpy as np
 
+from shepherd import kernels
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.spaces import split_observation
 from shepherd.grid import Grid
 from shepherd.shepherd import MultiShepherd, Shepherd
 
-AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23]}
+AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23],
+          "Multi tuned": [3, 7, 23]}
+TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weight=-0.25, velocity_bins=5,
+             velocity_edges=[-36, -12, 12, 36], shared=True)  # conf/agent/multi_3_7_23.yaml
+KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 
 
@@ -34,13 +41,17 @@ def record(num_runs: int, steps: int, rules: Rules) -> np.ndarray:
     return np.stack(out)
 
 
-def make(resolutions, rules, num_runs):
+def make(name, resolutions, rules, num_runs, kernel):
     if len(resolutions) == 1:
-        return Shepherd(resolutions[0], rules, num_runs, rng=0)
-    return MultiShepherd.of(resolutions, rules, num_runs, rng=0)
+        return Shepherd(resolutions[0], rules, num_runs, rng=0, kernels=kernel)
+    extra = TUNED if name == "Multi tuned" else {}
+    return MultiShepherd.of(resolutions, rules, num_runs, rng=0, kernels=kernel, **extra)
 
 
-def q_bytes(resolutions, num_runs) -> int:
+def q_bytes(name, resolutions, num_runs) -> int:
+    """The Q tables' bytes, from their shapes (without allocating them)."""
+    if name == "Multi tuned":  # (E, 9 x 25 velocity contexts, A, (2N - 1)^2 offsets)
+        return sum(num_runs * 9 * 25 * 5 * (2 * n - 1) ** 2 * 4 for n in resolutions)
     return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in resolutions)
 
 
@@ -114,25 +125,30 @@ def main() -> None:
     rules = Rules(num_creeps=8)
     single = record(1, args.steps, rules)
     batch = record(100, max(200, args.steps // 10), rules)
-    print(f"{'agent':14s} {'Ids':>6s} {'E':>4s} {'run-steps/s':>12s} {'p50 us':>8s} "
-          f"{'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}")
+    print(f"{'agent':14s} {'kernels':7s} {'Ids':>6s} {'E':>4s} {'run-steps/s':>12s} "
+          f"{'p50 us':>8s} {'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}")
     for name, resolutions in AGENTS.items():
         ids = sum(n * n for n in resolutions)
         naive_rate = None
         if name in ("N7", "Multi(3,7,23)"):
             naive_rate = time_naive(resolutions, rules, single, args.naive_steps)
         for e, trajectory in ((1, single), (100, batch)):
-            memory = q_bytes(resolutions, e)
+            memory = q_bytes(name, resolutions, e)
             if memory > MEMORY_LIMIT:
-                print(f"{name:14s} {ids:6d} {e:4d} {'skipped: Q needs ' + f'{memory / 2**30:.0f} GiB':>40s}")
+                print(f"{name:14s} {'':7s} {ids:6d} {e:4d} "
+                      f"{'skipped: Q needs ' + f'{memory / 2**30:.0f} GiB':>40s}")
                 continue
             steps = trajectory if e == 1 or name != "N90" else trajectory[:50]
-            seconds = time_agent(make(resolutions, rules, e), steps)
-            rate = e / seconds.mean()
-            p50, p99 = np.percentile(seconds, [50, 99]) * 1e6
-            ratio = f"{rate / naive_rate:8.0f}" if naive_rate else f"{'':8s}"
-            print(f"{name:14s} {ids:6d} {e:4d} {rate:12,.0f} {p50:8.1f} {p99:8.1f} "
-                  f"{seconds.max() * 1e6:8.1f} {memory:14,d} {ratio}")
+            for kernel in KERNELS:
+                agent = make(name, resolutions, rules, e, kernel)
+                time_agent(agent, steps[:3])  # compile (or load) the kernels first
+                seconds = time_agent(agent, steps)
+                rate = e / seconds.mean()
+                p50, p99 = np.percentile(seconds, [50, 99]) * 1e6
+                ratio = f"{rate / naive_rate:8.0f}" if naive_rate else f"{'':8s}"
+                print(f"{name:14s} {kernel:7s} {ids:6d} {e:4d} {rate:12,.0f} {p50:8.1f} "
+                      f"{p99:8.1f} {seconds.max() * 1e6:8.1f} {memory:14,d} {ratio}")
+                del agent
         if naive_rate:
             print(f"{'':14s} naive reference (one object per Id, one run): {naive_rate:,.1f} "
                   f"steps/s; x naive compares run-steps/s")
