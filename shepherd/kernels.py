@@ -1,10 +1,11 @@
-"""Compiled loops for the Ids' two hot paths, equal bit for bit to the numpy reference.
+"""Compiled loops for the Ids' hot paths, equal bit for bit to the numpy reference.
 
 A step of a Multi-Shepherd is a few thousand multiply-adds, but in numpy it takes about
-30 calls of ~2 us each: too slow for a 10 kHz control loop, whatever the arithmetic.
-These kernels (numba, the `fast` extra) do a step's gather-and-sum and each TD update
-in one call. They run the same float operations in the same order as the numpy code in
-`shepherd.ids`, `shepherd.shared_ids` and `shepherd.shepherd`:
+60 calls of ~2 us each: too slow for a 10 kHz control loop, whatever the arithmetic.
+These kernels (numba, the `fast` extra) place the points on the grids, gather and sum
+the field, and run the TD updates, each in one call (`shepherd.fused` strings them into
+a step). They run the same float operations in the same order as the numpy code in
+`shepherd.grid`, `shepherd.ids`, `shepherd.shared_ids` and `shepherd.shepherd`:
 - the TD update in Q's dtype: y = gamma * boot (1 for the Id at its goal), then
   q += (y - q) * alpha, every bootstrap read before any write of the run;
 - the field in float64, a left-to-right sum over the creeps of (w_c * priority) * Q_c,

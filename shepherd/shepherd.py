@@ -16,6 +16,7 @@ from shepherd.ids import check_target, init_q, td_update
 from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
+_POINT_COLUMNS: dict[tuple, np.ndarray] = {}  # (obs width, D) -> columns of the points
 
 
 def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
@@ -23,7 +24,6 @@ def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
     order): the sum `shepherd.kernels.add_field` computes, bit for bit."""
     return (w[:, :, None] * q_s).sum(axis=1)
-_POINT_COLUMNS: dict[tuple, np.ndarray] = {}  # (obs width, D) -> columns of the points
 
 
 class Placement:
