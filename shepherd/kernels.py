@@ -49,10 +49,14 @@ def check_kernels(kernels: str | None) -> str:
 
 
 def _jit(function):
-    """Compiled once and cached on disk next to this module (or numba's cache dir)."""
+    """Compiled once and cached on disk next to this module (or in numba's user cache);
+    where neither is writable, numba refuses to cache, and each process compiles anew."""
     if numba is None:
         return function
-    return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    try:
+        return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    except RuntimeError:  # "cannot cache function ...: no locator available"
+        return numba.njit(nogil=True, error_model="numpy")(function)
 
 
 @_jit
