@@ -137,6 +137,8 @@ def environment() -> dict:
     import numpy
     import pyarrow
 
+    from shepherd import kernels
+
     commit = None
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
@@ -144,7 +146,9 @@ def environment() -> dict:
     except (OSError, subprocess.SubprocessError):
         pass
     return {"shepherd": __version__, "python": platform.python_version(),
-            "numpy": numpy.__version__, "pyarrow": pyarrow.__version__, "git_commit": commit}
+            "numpy": numpy.__version__, "pyarrow": pyarrow.__version__,
+            "numba": None if kernels.numba is None else kernels.numba.__version__,
+            "git_commit": commit}
 
 
 _PROGRESS = None  # a worker's queue for progress messages (set by the pool initializer)
@@ -169,6 +173,7 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
     queue = progress or _PROGRESS
     start = time.time()
     try:
+        kernels = None  # which of shepherd.kernels ran (the same bytes either way)
         if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
             from shepherd.deep import run_deep
 
@@ -178,6 +183,7 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
             env = make_env(batch["env"], len(seeds))
             rules = Rules(**{k: v for k, v in batch["env"].items() if k != "name"})
             agent = make_agent(spec, rules, seeds)
+            kernels = getattr(agent, "kernels", None)
             report = None if queue is None else (lambda t: queue.put(len(seeds) * 1000))
             trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
         if queue is not None:
@@ -188,8 +194,8 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
                                 trace.reset[:, i])
             meta = {"hash": digest, "config": {"env": batch["env"], "agent": spec,
                                                "steps": batch["steps"]},
-                    "versions": versions, "wall_seconds": round(wall, 3),
-                    "batch_seeds": seeds}
+                    "versions": versions, "kernels": kernels,
+                    "wall_seconds": round(wall, 3), "batch_seeds": seeds}
             write_run(Path(out), spec["name"], seed, table, meta)
         return {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
     except Exception as err:  # reported with its runs; the sweep goes on

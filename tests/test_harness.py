@@ -14,6 +14,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import cli.run  # noqa: F401  (registers the schemas)
+from shepherd import kernels
 from shepherd.config import ConfigError, check, compositions
 from shepherd.store import read_results, run_dir
 from shepherd.sweep import run_sweep
@@ -93,6 +94,10 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
     cfg = small("workers=1")
     first = run_sweep(cfg, tmp_path, echo=quiet)
     assert len(first.finished) == 12
+    meta = json.loads((run_dir(tmp_path, "N7", 1) / "run.json").read_text())
+    assert meta["kernels"] == kernels.check_kernels(None)  # which path ran, for the record
+    assert "numba" in meta["versions"]
+    assert json.loads((run_dir(tmp_path, "random", 1) / "run.json").read_text())["kernels"] is None
     before = files_of(tmp_path)
     again = run_sweep(cfg, tmp_path, echo=quiet)
     assert again.finished == [] and len(again.skipped) == 12
