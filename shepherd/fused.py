@@ -132,7 +132,7 @@ class FusedStack:
         if key not in placement.memo:
             obs = placement.obs
             points, flags = self._obs_columns(obs.shape[1])
-            r, e, c = len(self.qs), len(obs), len(flags)
+            r, e, c = len(self.shepherds), len(obs), len(flags)
             rows, cells = np.empty((r, e), np.intp), np.empty((r, e), np.intp)
             cols, weights = np.empty((r, e, c), np.intp), np.empty((r, e, c))
             compiled.place_stack(obs, points, flags, self.low, self.fparams, self.iparams,
