@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd import kernels as compiled
+from shepherd.env.spaces import point_columns
 from shepherd.grid import EdgeGrid
 
 
@@ -34,6 +35,9 @@ class FusedStack:
 
     def __init__(self, shepherds: list):
         self.shepherds = list(shepherds)
+        self._runs = np.arange(shepherds[0].num_runs)
+        self._no_a_star = np.zeros(shepherds[0].num_runs, np.intp)
+        self._generation = -1  # of the packed parameters: placements' memo key
         self._pack()
 
     def _settings(self) -> list[tuple]:
@@ -44,7 +48,7 @@ class FusedStack:
     def _pack(self) -> None:
         shepherds = self.shepherds
         self._packed_from = self._settings()
-        self._generation = getattr(self, "_generation", -1) + 1  # placements' memo key
+        self._generation += 1
         first = shepherds[0]
         dims = first.rules.dims
         self.dims, self.low = dims, first.grid.low
@@ -91,9 +95,6 @@ class FusedStack:
         self.alphas = np.array([s.q.dtype.type(s.alpha) for s in shepherds])
         self.gammas = np.array([s.q.dtype.type(s.gamma) for s in shepherds])
         self.targets = np.array([compiled.TARGET_CODES[s.target] for s in shepherds], np.intp)
-        self._columns: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self._runs = np.arange(first.num_runs)
-        self._no_a_star = np.zeros(first.num_runs, np.intp)
 
     @staticmethod
     def fits(shepherds: list) -> bool:
@@ -115,23 +116,13 @@ class FusedStack:
     def qs(self) -> tuple[np.ndarray, ...]:
         return tuple(s.q for s in self.shepherds)
 
-    def _obs_columns(self, width: int) -> tuple[np.ndarray, np.ndarray]:
-        """The player's and creeps' coordinate columns and the is_good columns of an
-        observation `width` wide (`shepherd.env.spaces`)."""
-        if width not in self._columns:
-            d = self.dims
-            flags = np.arange(2 * d, width, 1 + d)
-            points = np.concatenate([np.arange(d), (flags[:, None] + np.arange(1, 1 + d)).ravel()])
-            self._columns[width] = (points.astype(np.intp), flags.astype(np.intp))
-        return self._columns[width]
-
     def index(self, placement) -> tuple[np.ndarray, ...]:
         """rows (R, E), cells (R, E), cols (R, E, C), weights (R, E, C) of a Placement,
         made once per observation (`place_stack`)."""
         key = ("fused", id(self), self._generation)
         if key not in placement.memo:
             obs = placement.obs
-            points, flags = self._obs_columns(obs.shape[1])
+            points, flags = point_columns(obs.shape[1], self.dims)
             r, e, c = len(self.shepherds), len(obs), len(flags)
             rows, cells = np.empty((r, e), np.intp), np.empty((r, e), np.intp)
             cols, weights = np.empty((r, e, c), np.intp), np.empty((r, e, c))

@@ -10,13 +10,13 @@ from shepherd import kernels as compiled
 from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import Rules
+from shepherd.env.spaces import point_columns
 from shepherd.fused import FusedStack
 from shepherd.grid import EdgeGrid, Grid, GridStack
 from shepherd.ids import check_target, init_q, td_update
 from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
-_POINT_COLUMNS: dict[tuple, np.ndarray] = {}  # (obs width, D) -> columns of the points
 
 
 def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
@@ -45,13 +45,8 @@ class Placement:
     @functools.cached_property
     def points(self) -> np.ndarray:
         """(E, 1 + C, D) the player's position and the creeps' centres."""
-        obs, dims = self.obs, self.dims
-        key = (obs.shape[1], dims)
-        if key not in _POINT_COLUMNS:  # the player's D coordinates, then each creep's
-            flags = np.arange(2 * dims, obs.shape[1], 1 + dims)  # the is_good columns
-            creeps = flags[:, None] + np.arange(1, 1 + dims)
-            _POINT_COLUMNS[key] = np.concatenate([np.arange(dims), creeps.ravel()])
-        return obs.take(_POINT_COLUMNS[key], axis=1).reshape(len(obs), -1, dims)
+        columns, _ = point_columns(self.obs.shape[1], self.dims)
+        return self.obs.take(columns, axis=1).reshape(len(self.obs), -1, self.dims)
 
     @functools.cached_property
     def good(self) -> np.ndarray:

@@ -6,6 +6,8 @@ x C]: [x, y, vx, vy, (is_good, x, y) x C] in PLE's D = 2 game.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from gymnasium import spaces
 
@@ -54,3 +56,15 @@ def split_observation(obs: np.ndarray, dims: int = 2) -> tuple[np.ndarray, np.nd
     player = obs[..., : 2 * dims]
     creeps = obs[..., 2 * dims:].reshape(*obs.shape[:-1], -1, 1 + dims)
     return player, creeps
+
+
+@functools.lru_cache(maxsize=None)
+def point_columns(width: int, dims: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Columns of an observation `width` wide: the points' coordinates ((1 + C) D,), the
+    player's position then each creep's centre, and the creeps' is_good flags (C,).
+    Made once per layout (read-only intp arrays)."""
+    flags = np.arange(2 * dims, width, 1 + dims)
+    points = np.concatenate([np.arange(dims), (flags[:, None] + np.arange(1, 1 + dims)).ravel()])
+    points, flags = points.astype(np.intp), flags.astype(np.intp)
+    points.flags.writeable = flags.flags.writeable = False
+    return points, flags
