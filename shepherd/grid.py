@@ -109,10 +109,11 @@ class GridStack:
             raise ValueError("a GridStack needs grids over the same box")
         self.grids, self.kernels = list(grids), kernels
         self._low, self._dims = first.low, first.dims
-        self._bins = np.array([g.bins for g in grids], np.float64)[:, None]  # (R, 1)
+        self._flat_bins = np.array([g.bins for g in grids], np.float64)  # (R,)
+        self._flat_scales = np.stack([g._scale for g in grids])  # (R, D)
+        # the same, shaped to broadcast over (R, D, M) in the numpy path
+        self._bins, self._scales = self._flat_bins[:, None], self._flat_scales[:, :, None]
         self._top = (self._bins - 1)[:, :, None]  # (R, 1, 1), the last bin per grid
-        self._scales = np.stack([g._scale for g in grids])[:, :, None]  # (R, D, 1)
-        self._flat_scales, self._flat_bins = self._scales[:, :, 0].copy(), self._bins[:, 0].copy()
 
     def cells(self, points: np.ndarray) -> list[np.ndarray]:
         """(..., D) points -> one (...) intp array of cells per grid."""

@@ -185,6 +185,12 @@ def empty_field(num_runs: int, num_actions: int) -> np.ndarray:
 
 
 @_jit
+def _bin(value, low, scale, top):
+    """A coordinate's bin on a uniform axis: Grid.bin_indices' arithmetic, as a float."""
+    return min(max(np.floor((value - low) * scale), 0.0), top)
+
+
+@_jit
 def grid_cells(points, low, scales, bins, out):
     """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.grid.Grid.cells`'
     arithmetic: per axis floor((p - low) * scale) clipped to 0..N - 1, row-major.
@@ -194,9 +200,8 @@ def grid_cells(points, low, scales, bins, out):
         for m in range(points.shape[0]):
             index = 0.0
             for d in range(points.shape[1]):
-                b = np.floor((np.float64(points[m, d]) - low[d]) * scales[r, d])
-                b = min(max(b, 0.0), top)
-                index = index * bins[r] + b
+                index = index * bins[r] + _bin(np.float64(points[m, d]), low[d],
+                                               scales[r, d], top)
             out[r, m] = np.intp(index)
 
 
@@ -207,12 +212,6 @@ F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vsc
 I_VKIND, I_VCELLS, I_SHARED, I_CENTRE, I_EDGES, I_EDGES_END, I_TABLE = range(7)
 I_WIDTH, I_STARTS, I_STARTS_END = 7, 8, 9
 VKIND_NONE, VKIND_UNIFORM, VKIND_EDGES = 0, 1, 2
-
-
-@_jit
-def _bin(value, low, scale, top):
-    """A coordinate's bin on a uniform axis: Grid.bin_indices' arithmetic, as a float."""
-    return min(max(np.floor((value - low) * scale), 0.0), top)
 
 
 @_jit

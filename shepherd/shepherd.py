@@ -259,11 +259,15 @@ class Shepherd(Agent):
         if self._fused is not None and self._fused.usable:
             return self._fused.field(placement, self._unit_priority)
         if self.kernels == "numba":
-            w, rows, cols = self.field_index(placement)
             out = compiled.empty_field(self.num_runs, self.rules.num_actions)
-            compiled.add_field(out, self.q, rows, cols, w, 1.0)
+            self._add_field(out, placement, 1.0)
             return out
         return weighted_sum(*self.field_terms(placement))
+
+    def _add_field(self, out: np.ndarray, placement: Placement, priority: float) -> None:
+        """out (E, A) += priority x this Shepherd's field, compiled (`kernels.add_field`)."""
+        w, rows, cols = self.field_index(placement)
+        compiled.add_field(out, self.q, rows, cols, w, priority)
 
     def field_map(self, obs: np.ndarray, run: int = 0) -> np.ndarray:
         """(E, obs) -> (K, A) run `run`'s Q-field with the player put in each cell k in
@@ -436,8 +440,7 @@ class MultiShepherd(Agent):
         if self.kernels == "numba":
             out = compiled.empty_field(self.num_runs, self.rules.num_actions)
             for shepherd, priority in zip(self.shepherds, self.priorities):
-                w, rows, cols = shepherd.field_index(placement)
-                compiled.add_field(out, shepherd.q, rows, cols, w, priority)
+                shepherd._add_field(out, placement, priority)
             return out
         terms = [s.field_terms(placement) for s in self.shepherds]
         # the Shepherds' creeps side by side, weights x priority
