@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
@@ -71,6 +72,7 @@ class AgentConfig:
     q_init: float = 0.0
     green_weight: float = 1.0
     red_weight: float = -1.0
+    red_weights: Optional[list[float]] = None  # multi: one per resolution, over red_weight
     offset_resolution: int = 5
     gain: float = 5.0
     velocity_bins: int = 1
@@ -216,11 +218,18 @@ def check_agent(spec: dict) -> None:
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
-    priorities = spec["priorities"]
-    if spec["kind"] == "multi" and priorities is not None \
-            and len(priorities) != len(spec["resolutions"]):
-        raise ConfigError(f"agent.priorities {where} must give one number per resolution: "
-                          f"{len(priorities)} for {spec['resolutions']}")
+    for key in ("priorities", "red_weights"):
+        values = spec.get(key)
+        if spec["kind"] != "multi" or values is None:
+            continue
+        if len(values) != len(spec["resolutions"]) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in values):
+            raise ConfigError(f"agent.{key} {where} must give one finite number per "
+                              f"resolution {spec['resolutions']}, or null; got {list(values)!r}")
+    if spec.get("red_weights") is not None and spec["kind"] != "multi":
+        raise ConfigError(f"agent.red_weights {where} is for kind=multi (one per resolution); "
+                          f"a {spec['kind']} takes agent.red_weight")
 
 
 def _check_velocity_edges(spec: dict, where: str) -> None:
@@ -282,8 +291,9 @@ def compositions(cfg: dict) -> list[dict]:
         else:
             for key in DEEP_KEYS:
                 spec.pop(key, None)
-        if spec.get("velocity_edges") is None:  # so runs from before the key keep hashes
-            spec.pop("velocity_edges", None)
+        for key in ("velocity_edges", "red_weights"):  # null keys leave no trace, so runs
+            if spec.get(key) is None:  # from before the key keep their hashes
+                spec.pop(key, None)
         spec["name"] = composition_name(spec)
         specs.append(spec)
     names = [s["name"] for s in specs]
@@ -334,7 +344,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
         if kind == "multi":
             shepherd.pop("epsilon")
             return MultiShepherd.of(spec["resolutions"], rules, e, rngs, spec["priorities"],
-                                    spec["mode"], spec["tolerance"], spec["epsilon"], **shepherd)
+                                    spec["mode"], spec["tolerance"], spec["epsilon"],
+                                    red_weights=spec.get("red_weights"), **shepherd)
         if kind == "random":
             return RandomAgent(e, rngs, rules.num_actions)
         if kind == "greedy":

@@ -379,11 +379,23 @@ class MultiShepherd(Agent):
     @classmethod
     def of(cls, resolutions, rules: Rules, num_runs: int = 1, rng=None, priorities=None,
            mode: str = "weighted", tolerance: float = 1e-6, epsilon: float = 0.05,
-           kernels: str | None = None, **shepherd_args) -> "MultiShepherd":
+           kernels: str | None = None, red_weights=None,
+           **shepherd_args) -> "MultiShepherd":
         """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
-        The Shepherds' own draws are unused inside; the combined policy uses `rng`."""
+        The Shepherds' own draws are unused inside; the combined policy uses `rng`.
+        `red_weights`: one red weight per resolution instead of `red_weight` for all (e.g.
+        [0, 0, -0.25]: the coarse Shepherds only pull, the fine one also dodges)."""
+        resolutions = list(resolutions)
+        if red_weights is None:
+            red_weights = [shepherd_args.pop("red_weight", -1.0)] * len(resolutions)
+        elif len(red_weights) != len(resolutions):
+            raise ValueError(f"red_weights must give one number per resolution: got "
+                             f"{len(red_weights)} for {resolutions}")
+        else:
+            shepherd_args.pop("red_weight", None)
         shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, kernels=kernels,
-                              **shepherd_args) for n in resolutions]
+                              red_weight=red, **shepherd_args)
+                     for n, red in zip(resolutions, red_weights)]
         return cls(shepherds, priorities, mode, tolerance, epsilon, rng, kernels)
 
     @property
@@ -429,6 +441,8 @@ class MultiShepherd(Agent):
     def fields(self, obs: np.ndarray) -> np.ndarray:
         """(E, obs) -> (E, R, A) every Shepherd's Q-field."""
         placement = self._place(obs)
+        if self._fused is not None and self._fused.usable:
+            return self._fused.fields(placement)
         return np.stack([s._field(placement) for s in self.shepherds], axis=1)
 
     def combined(self, obs: np.ndarray) -> np.ndarray:

@@ -165,10 +165,14 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
     ("env.collision=floor", "collision"), ("agent.velocity_bins=0", "velocity_bins"),
     ("agent.velocity_scale=-1", "velocity_scale"),
     ("agent.velocity_edges=[12,-12]", "velocity_edges"),
-    ("agent.velocity_edges=[-12,0,12]", "velocity_bins=4")])
+    ("agent.velocity_edges=[-12,0,12]", "velocity_bins=4"),
+    ("experiment.compositions=[] agent=multi_3_7_23 agent.resolutions=[7] agent.priorities=null agent.red_weights=[0,0]", r"one finite number per resolution \[7\]"),
+    ("experiment.compositions=[] agent=multi_3_7_23 agent.red_weights=[0,-0.25]", r"resolution \[3, 7, 23\]"),
+    ("experiment.compositions=[] agent=multi_3_7_23 agent.priorities=[1,2,inf]", "priorities"),
+    ("agent=shepherd agent.red_weights=[0]", "is for kind=multi")])
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
-        config(override)
+        config(*override.split())
 
 
 def test_velocity_edges_join_a_spec_only_when_set():
@@ -177,6 +181,13 @@ def test_velocity_edges_join_a_spec_only_when_set():
     spec, = compositions(config("agent.velocity_edges=[-12,12]", "agent.velocity_bins=3",
                                 "experiment.compositions=[]"))
     assert spec["velocity_edges"] == [-12, 12]
+
+
+def test_red_weights_join_a_spec_only_when_set():
+    assert all("red_weights" not in c for c in compositions(config("experiment=paper_fig3")))
+    spec, = compositions(config("agent=multi_3_7_23", "agent.red_weights=[0,0,-0.25]",
+                                "experiment.compositions=[]"))
+    assert spec["red_weights"] == [0, 0, -0.25]
 
 
 def _cli(*args, cwd, **kwargs):

@@ -160,6 +160,25 @@ def test_bad_multishepherd_arguments():
         MultiShepherd.of([3], RULES, mode="vote")
     with pytest.raises(ValueError, match="priority must be a finite number"):
         MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
+    with pytest.raises(ValueError, match="red_weights must give one number per resolution"):
+        MultiShepherd.of([3, 7], RULES, red_weights=[0.0])
+
+
+def test_red_weights_give_each_shepherd_its_own_push():
+    multi = MultiShepherd.of([3, 7, 23], RULES, red_weights=[0, -0.1, -0.25], red_weight=-9)
+    assert [s.red_weight for s in multi.shepherds] == [0, -0.1, -0.25]
+    assert [s.red_weight for s in MultiShepherd.of([3, 7], RULES, red_weight=-0.5).shepherds] \
+        == [-0.5, -0.5]
+    # a red creep beside the player, no green: only the Shepherd that weighs reds feels it
+    obs = np.zeros((1, 4 + 3 * 2))
+    obs[0, :2] = 20.0
+    obs[0, 4:7] = [0.0, 22.0, 20.0]  # red
+    obs[0, 7:10] = [0.0, 40.0, 40.0]  # red
+    for s in multi.shepherds:
+        s.q[:] = 0.5
+    fields = multi.fields(obs)[0]
+    assert np.all(fields[0] == 0) and np.all(fields[1] < 0) and np.all(fields[2] < 0)
+    assert np.allclose(fields[2], -0.25 * 0.5 * 2)
 
 
 @pytest.mark.parametrize("target", ["max", "mean", "combined"])
