@@ -139,6 +139,17 @@ class FusedStack:
         compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
         return out
 
+    def fields(self, placement) -> np.ndarray:
+        """(E, R, A) each Shepherd's own field (the lexicographic combination's input)."""
+        rows, _, cols, weights = self.index(placement)
+        e, a = len(placement.obs), self.shepherds[0].rules.num_actions
+        out = np.empty((e, len(self.shepherds), a))
+        for r, q in enumerate(self.qs):
+            one = compiled.empty_field(e, a)
+            compiled.add_field(one, q, rows[r], cols[r], weights[r], 1.0)
+            out[:, r] = one
+        return out
+
     def learn(self, before, after, actions, runs=None, a_star=None) -> None:
         """Every Id of every Shepherd from (s, a, s') of the listed runs (default all)."""
         rows_tm1, cells_tm1, _, _ = self.index(before)
