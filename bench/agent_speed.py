@@ -5,7 +5,8 @@ batched game (8 creeps, random actions), so only the agent is timed. Prints run-
 E = 1 and E = 100, single-stream latency percentiles, Q memory, and the ratio to a naive
 reference measured here: one Python object and table per Id, as HRA's tabular code has it.
 Each agent runs on both kernels (`shepherd.kernels`: numpy, and numba when installed);
-"Multi tuned" is conf/agent/multi_3_7_23.yaml (shared Ids, five velocity bins).
+"Multi tuned" is conf/agent/multi_3_7_23.yaml (shared Ids, five velocity bins, per-Shepherd
+red weights, lexicographic).
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from shepherd.shepherd import MultiShepherd, Shepherd
 
 AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23],
           "Multi tuned": [3, 7, 23]}
-TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weight=-0.25, velocity_bins=5,
-             velocity_edges=[-36, -12, 12, 36], shared=True)  # conf/agent/multi_3_7_23.yaml
+TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weights=[0, 0, -0.25],
+             velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True,
+             mode="lexicographic", tolerance=0.01)  # conf/agent/multi_3_7_23.yaml
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 

@@ -7,7 +7,9 @@ experiment:
   name: paper_150k
   compositions:
     - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
-       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
+       red_weights: [0, 0, -0.25],
+       mode: lexicographic, tolerance: 0.01}
     - {kind: greedy}
     - {kind: random}
     - {kind: monolithic, resolutions: [7]}

@@ -11,7 +11,9 @@ experiment:
        velocity_bins: 1, shared: false}
     # the tuned defaults, beside them in the same figure and table
     - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
-       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36]}
+       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
+       red_weights: [0, 0, -0.25],
+       mode: lexicographic, tolerance: 0.01}
     - {kind: dqn, gamma: 0.99}
     - {kind: ppo, gamma: 0.99}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}

@@ -4,6 +4,12 @@
 # 50,000 steps (docs/tuning.md). For the long budget: steps=150000.
 defaults:
   - override /agent: multi_3_7_23
+# tuned before the lexicographic combination and per-Shepherd red weights became the
+# default: pinned to the weighted sum with one red weight, as its tables were made
+agent:
+  mode: weighted
+  tolerance: 1.0e-06
+  red_weights: null
 experiment:
   name: tuning_lexicographic
   compositions:
