@@ -73,6 +73,7 @@ class AgentConfig:
     green_weight: float = 1.0
     red_weight: float = -1.0
     red_weights: Optional[list[float]] = None  # multi: one per resolution, over red_weight
+    red_scale: str = "fixed"  # or "green_share": red weights x the board's share of greens
     offset_resolution: int = 5
     gain: float = 5.0
     velocity_bins: int = 1
@@ -193,7 +194,7 @@ def check(cfg: dict) -> dict:
 def check_agent(spec: dict) -> None:
     """Check one composition's agent values without building it (N90 is 1.3 GB)."""
     from shepherd.ids import TARGETS
-    from shepherd.shepherd import COMBINATION_MODES
+    from shepherd.shepherd import COMBINATION_MODES, RED_SCALES
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
@@ -215,6 +216,7 @@ def check_agent(spec: dict) -> None:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
     _one_of(f"agent.target {where}", spec["target"], TARGETS)
     _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
+    _one_of(f"agent.red_scale {where}", spec.get("red_scale", "fixed"), RED_SCALES)
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
@@ -291,8 +293,10 @@ def compositions(cfg: dict) -> list[dict]:
         else:
             for key in DEEP_KEYS:
                 spec.pop(key, None)
-        for key in ("velocity_edges", "red_weights"):  # null keys leave no trace, so runs
-            if spec.get(key) is None:  # from before the key keep their hashes
+        # keys at their old behaviour leave no trace, so runs from before them keep hashes
+        for key, unset in (("velocity_edges", None), ("red_weights", None),
+                           ("red_scale", "fixed")):
+            if spec.get(key, unset) == unset:
                 spec.pop(key, None)
         spec["name"] = composition_name(spec)
         specs.append(spec)
@@ -331,7 +335,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
     learner = dict(alpha=spec["alpha"], gamma=spec["gamma"], epsilon=spec["epsilon"],
                    q_init=spec["q_init"])
     shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
-                    red_weight=spec["red_weight"], velocity_bins=spec["velocity_bins"],
+                    red_weight=spec["red_weight"], red_scale=spec.get("red_scale", "fixed"),
+                    velocity_bins=spec["velocity_bins"],
                     velocity_scale=spec["velocity_scale"],
                     velocity_edges=spec.get("velocity_edges"), shared=spec["shared"])
     kind = spec["kind"]

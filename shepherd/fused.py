@@ -42,8 +42,8 @@ class FusedStack:
 
     def _settings(self) -> list[tuple]:
         """What the packed parameters were made from, per Shepherd."""
-        return [(s.alpha, s.gamma, s.target, s.green_weight, s.red_weight, s.q.shape,
-                 s.q.dtype) for s in self.shepherds]
+        return [(s.alpha, s.gamma, s.target, s.green_weight, s.red_weight, s.red_scale,
+                 s.q.shape, s.q.dtype) for s in self.shepherds]
 
     def _pack(self) -> None:
         shepherds = self.shepherds
@@ -59,7 +59,8 @@ class FusedStack:
             f = np.zeros(4 + 3 * dims)
             f[:4] = s.resolution, 1.0, s.green_weight, s.red_weight
             f[compiled.F_AXES:compiled.F_AXES + dims] = s.grid._scale
-            i = np.zeros(10, np.intp)
+            i = np.zeros(compiled.NUM_IPARAMS, np.intp)
+            i[compiled.I_RED_SCALE] = s.red_scale == "green_share"
             i[compiled.I_VCELLS] = 1 if vgrid is None else vgrid.num_cells
             if isinstance(vgrid, EdgeGrid):
                 i[compiled.I_VKIND] = compiled.VKIND_EDGES

@@ -210,7 +210,8 @@ def grid_cells(points, low, scales, bins, out):
 # is three calls whatever R is: numba's dispatch costs ~0.15 us an argument.
 F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vscale x D
 I_VKIND, I_VCELLS, I_SHARED, I_CENTRE, I_EDGES, I_EDGES_END, I_TABLE = range(7)
-I_WIDTH, I_STARTS, I_STARTS_END = 7, 8, 9
+I_WIDTH, I_STARTS, I_STARTS_END, I_RED_SCALE = 7, 8, 9, 10
+NUM_IPARAMS = 11
 VKIND_NONE, VKIND_UNIFORM, VKIND_EDGES = 0, 1, 2
 
 
@@ -222,7 +223,8 @@ def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contex
     For Shepherd r and run e: cells[r, e] the player's cell; rows[r, e] the table row of
     the state (dense: cell x V + velocity cell; shared: velocity cell + wall context);
     cols[r, e, c] creep c's column at that row (dense: its cell; shared: its offset);
-    weights[r, e, c] green or red by its colour. The arithmetic is `Grid.cells`',
+    weights[r, e, c] green or red by its colour (red times the run's share of green
+    creeps where iparams[r, I_RED_SCALE] is set). The arithmetic is `Grid.cells`',
     `EdgeGrid.cells`' and `Shepherd.field_index`'s, so each equals the numpy path's.
     point_cols: (P D,) the columns of the player's and the creeps' coordinates;
     flag_cols: (C,) the is_good columns; low: (D,) the box; the rest packed as above.
@@ -264,9 +266,15 @@ def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contex
                                          + iparams[r, I_CENTRE])
                 else:
                     cols[r, e, p - 1] = cell
+            red = fparams[r, F_RED]
+            if iparams[r, I_RED_SCALE]:  # red_scale "green_share": x greens / creeps
+                greens = 0
+                for c in range(cols.shape[2]):
+                    greens += obs[e, flag_cols[c]] > 0.5
+                red = red * (greens / cols.shape[2])
             for c in range(cols.shape[2]):
                 good = obs[e, flag_cols[c]] > 0.5
-                weights[r, e, c] = fparams[r, F_GREEN] if good else fparams[r, F_RED]
+                weights[r, e, c] = fparams[r, F_GREEN] if good else red
 
 
 @_jit

@@ -17,6 +17,9 @@ from shepherd.ids import check_target, init_q, td_update
 from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
+#: how a red creep's weight is set: `red_weight` as it is, or times the share of green
+#: creeps on the board (a board of reds pushes less: its one green must be reached)
+RED_SCALES = ("fixed", "green_share")
 
 
 def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
@@ -72,10 +75,14 @@ class Placement:
             self._cells[key] = grid.cells(self.obs[:, self.dims:2 * self.dims])
         return self._cells[key]
 
-    def weights(self, green: float, red: float) -> np.ndarray:
-        """(E, C) each creep's weight, `green` or `red` by its colour."""
-        key = (green, red)
+    def weights(self, green: float, red: float, red_scale: str = "fixed") -> np.ndarray:
+        """(E, C) each creep's weight, `green` or `red` by its colour; with red_scale
+        "green_share", red times the run's number of green creeps / C."""
+        key = (green, red, red_scale)
         if key not in self._weights:
+            if red_scale == "green_share":
+                share = self.good.sum(axis=1) / self.good.shape[1]  # (E,) float64
+                red = red * share[:, None]
             self._weights[key] = np.where(self.good, green, red)
         return self._weights[key]
 
@@ -123,6 +130,9 @@ class Shepherd(Agent):
         q_init: initial Q-value (0: no prior knowledge, as in the paper).
         green_weight, red_weight: attention weight per green / red creep (+1 pulls, -1
             pushes).
+        red_scale: "fixed" (the paper's) or "green_share": each red creep weighs
+            red_weight x (green creeps on the board) / C, so a board of reds pushes less
+            and the player goes through them to its few greens (not in the paper).
         velocity_bins: V > 1 adds the player's velocity to the state, V bins per axis over
             [-velocity_scale, velocity_scale] (default 3 thrusts, 0.75 W px/s): S = K V^D
             states (K V^2 in PLE's two axes). The paper's state is the position only
@@ -144,7 +154,7 @@ class Shepherd(Agent):
     def __init__(self, resolution: int, rules: Rules, num_runs: int = 1, rng=None,
                  alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
                  target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
-                 red_weight: float = -1.0, velocity_bins: int = 1,
+                 red_weight: float = -1.0, red_scale: str = "fixed", velocity_bins: int = 1,
                  velocity_scale: float | None = None, velocity_edges=None,
                  shared: bool = False, dtype="float32", kernels: str | None = None):
         self.resolution = positive_int("resolution", resolution)
@@ -157,6 +167,9 @@ class Shepherd(Agent):
         self.target = check_target(target)
         self.green_weight = finite_number("green_weight", green_weight)
         self.red_weight = finite_number("red_weight", red_weight)
+        if red_scale not in RED_SCALES:
+            raise ValueError(f"red_scale must be one of {RED_SCALES}, got {red_scale!r}")
+        self.red_scale = red_scale
         d = rules.dims
         self.grid = Grid(self.resolution, np.zeros(d), rules.player_max)
         k = self.grid.num_cells
@@ -248,7 +261,7 @@ class Shepherd(Agent):
 
     def _creep_weights(self, placement: Placement, ids: np.ndarray) -> np.ndarray:
         """(E, C) each creep's weight times the attention of its Id (ids (E, C))."""
-        w = placement.weights(self.green_weight, self.red_weight)
+        w = placement.weights(self.green_weight, self.red_weight, self.red_scale)
         return w if self.attention is None else w * self.attention[ids]
 
     def field(self, obs: np.ndarray) -> np.ndarray:

@@ -169,7 +169,8 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
     ("experiment.compositions=[] agent=multi_3_7_23 agent.resolutions=[7] agent.priorities=null agent.red_weights=[0,0]", r"one finite number per resolution \[7\]"),
     ("experiment.compositions=[] agent=multi_3_7_23 agent.red_weights=[0,-0.25]", r"resolution \[3, 7, 23\]"),
     ("experiment.compositions=[] agent=multi_3_7_23 agent.priorities=[1,2,inf]", "priorities"),
-    ("agent=shepherd agent.red_weights=[0]", "is for kind=multi")])
+    ("agent=shepherd agent.red_weights=[0]", "is for kind=multi"),
+    ("agent.red_scale=greens", "agent.red_scale .* one of fixed, green_share")])
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(*override.split())
@@ -188,6 +189,9 @@ def test_red_weights_join_a_spec_only_when_set():
     spec, = compositions(config("agent=multi_3_7_23", "agent.red_weights=[0,0,-0.25]",
                                 "experiment.compositions=[]"))
     assert spec["red_weights"] == [0, 0, -0.25]
+    assert all("red_scale" not in c for c in compositions(config("experiment=paper_fig3")))
+    spec, = compositions(config("agent.red_scale=green_share", "experiment.compositions=[]"))
+    assert spec["red_scale"] == "green_share"
 
 
 def _cli(*args, cwd, **kwargs):

@@ -19,9 +19,9 @@ AGENTS = {  # name: (dims, creeps, make(rules, runs, kernels))
     "paper multi": (2, 8, lambda r, e, k: MultiShepherd.of([3, 7, 23], r, e, 5, kernels=k)),
     "tuned multi": (2, 8, lambda r, e, k: MultiShepherd.of([3, 7, 23], r, e, 5, kernels=k,
                                                            **TUNED)),
-    "fine reds, lexicographic": (2, 8, lambda r, e, k: MultiShepherd.of(
+    "fine reds by green share, lexicographic": (2, 8, lambda r, e, k: MultiShepherd.of(
         [3, 7, 23], r, e, 5, kernels=k, mode="lexicographic", tolerance=0.01,
-        red_weights=[0.0, 0.0, -0.25], **TUNED)),
+        red_weights=[0.0, -0.3, -1.0], red_scale="green_share", **TUNED)),
     # weights that are not powers of 2, so the field's sums round (above, float32 values
     # scaled by powers of 2 add up exactly in float64 in any order)
     "odd weights multi": (2, 8, lambda r, e, k: MultiShepherd.of(

@@ -5,7 +5,7 @@ import pytest
 
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.ids import td_update_run
-from shepherd.shepherd import MultiShepherd, Shepherd
+from shepherd.shepherd import MultiShepherd, Placement, Shepherd
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 
@@ -162,6 +162,21 @@ def test_bad_multishepherd_arguments():
         MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
     with pytest.raises(ValueError, match="red_weights must give one number per resolution"):
         MultiShepherd.of([3, 7], RULES, red_weights=[0.0])
+
+
+def test_green_share_scales_red_weights_by_the_greens_on_the_board():
+    obs = np.zeros((2, 4 + 3 * 4))
+    obs[0, 4::3] = [1, 0, 0, 0]  # run 0: one green of four creeps
+    obs[1, 4::3] = [1, 1, 1, 0]  # run 1: three
+    placement = Placement(obs)
+    assert np.array_equal(placement.weights(1.0, -0.5, "green_share"),
+                          [[1.0, -0.125, -0.125, -0.125], [1.0, 1.0, 1.0, -0.375]])
+    assert np.array_equal(placement.weights(1.0, -0.5), [[1, -.5, -.5, -.5], [1, 1, 1, -.5]])
+    shepherd = Shepherd(3, RULES, 2, red_weight=-0.5, red_scale="green_share")
+    shepherd.q[:] = 0.5
+    assert np.array_equal(shepherd.field(obs)[:, 0], [0.5 * (1 - 0.375), 0.5 * (3 - 0.375)])
+    with pytest.raises(ValueError, match=r"red_scale must be one of \('fixed', 'green_share'\)"):
+        Shepherd(3, RULES, red_scale="greens")
 
 
 def test_red_weights_give_each_shepherd_its_own_push():
