@@ -183,9 +183,14 @@ def comparisons(groups: dict[str, list[Run]], rng: np.random.Generator,
         summed, _ = _summed_components([groups[p] for p in parts])
         poi = stratified_bootstrap_ci(
             [multi, summed], lambda g: probability_of_improvement(g[0], g[1]), rng, resamples)
+        # the same for the reward rate at the end (per 1,000 steps, last 10% of the runs):
+        # a Multi-Shepherd that starts slower can still earn more per step by then
+        late = [np.array([r.late_rate for r in groups[n]]) for n in [name] + parts]
+        late_diff = stratified_bootstrap_ci(late, difference_of_sums, rng, resamples)
         found.append({"multi": name, "components": " + ".join(parts),
                       "difference": diff[0], "difference_ci": diff[1:],
-                      "probability_of_improvement": poi[0], "poi_ci": poi[1:]})
+                      "probability_of_improvement": poi[0], "poi_ci": poi[1:],
+                      "late_difference": late_diff[0], "late_difference_ci": late_diff[1:]})
     return found
 
 
@@ -267,7 +272,9 @@ def _comparison_lines(found: list[dict]) -> list[str]:
             f"{c['difference']:+.1f} (95% CI {c['difference_ci'][0]:+.1f} to "
             f"{c['difference_ci'][1]:+.1f}); probability of improvement "
             f"{c['probability_of_improvement']:.2f} (95% CI {c['poi_ci'][0]:.2f} to "
-            f"{c['poi_ci'][1]:.2f})" for c in found]
+            f"{c['poi_ci'][1]:.2f}); in reward per 1,000 steps over the last 10% of the "
+            f"steps {c['late_difference']:+.1f} (95% CI {c['late_difference_ci'][0]:+.1f} to "
+            f"{c['late_difference_ci'][1]:+.1f})" for c in found]
 
 
 def frame_markdown(frame: pd.DataFrame) -> str:

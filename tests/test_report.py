@@ -71,6 +71,8 @@ def test_multishepherd_is_compared_with_the_sum_of_its_components(folder):
     parts = (50 + 50 + 49) / 3 + (40 + 40 + 39) / 3 + (20 + 20 + 19) / 3
     assert f"{multi - parts:+.1f}" in line
     assert "probability of improvement 1.00" in line
+    # last 200 steps: multi 20 catches (100 per 1,000 steps); N3 2, N7 4, N23 5 (55)
+    assert "last 10% of the steps +45.0 (95% CI +45.0 to +45.0)" in line
 
 
 def test_bootstrap_makes_reports_reproducible(folder):
