@@ -24,7 +24,8 @@ from shepherd.shepherd import MultiShepherd, Shepherd
 
 AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23],
           "Multi tuned": [3, 7, 23]}
-TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weights=[0, 0, -0.25],
+TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weights=[0, 0, -1],
+             red_scale="green_share",
              velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True,
              mode="lexicographic", tolerance=0.01)  # conf/agent/multi_3_7_23.yaml
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])

@@ -12,7 +12,7 @@ experiment:
     # the tuned defaults, beside them in the same figure and table
     - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
        velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
-       red_weights: [0, 0, -0.25],
+       red_weights: [0, 0, -1], red_scale: green_share,
        mode: lexicographic, tolerance: 0.01}
     - {kind: dqn, gamma: 0.99}
     - {kind: ppo, gamma: 0.99}

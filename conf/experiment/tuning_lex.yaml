@@ -19,6 +19,7 @@ experiment:
     - {name: lex01_e7, velocity_bins: 7, velocity_edges: [-100, -36, -12, 12, 36, 100]}
 agent:
   red_weights: [0, 0, -0.25]
+  red_scale: fixed
   mode: lexicographic
   tolerance: 0.01
 seeds: 4

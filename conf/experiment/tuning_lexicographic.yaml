@@ -4,12 +4,13 @@
 # 50,000 steps (docs/tuning.md). For the long budget: steps=150000.
 defaults:
   - override /agent: multi_3_7_23
-# tuned before the lexicographic combination and per-Shepherd red weights became the
-# default: pinned to the weighted sum with one red weight, as its tables were made
+# tuned before the lexicographic combination and per-Shepherd, scaled red weights became
+# the default: pinned to the weighted sum with one fixed red weight, as its tables were made
 agent:
   mode: weighted
   tolerance: 1.0e-06
   red_weights: null
+  red_scale: fixed
 experiment:
   name: tuning_lexicographic
   compositions:

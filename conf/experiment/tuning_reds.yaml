@@ -10,6 +10,7 @@ agent:
   mode: weighted
   tolerance: 1.0e-06
   red_weights: null
+  red_scale: fixed
 experiment:
   name: tuning_reds
   compositions:
