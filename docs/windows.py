@@ -1,0 +1,56 @@
+"""Reward per window of a Multi-Shepherd against the sum of its components, per seed.
+
+Run: python docs/windows.py outputs/paper_fig4 [--window 5000] [--multi multi_3_7_23]
+[--parts N3 N7 N23]. Prints, per window of steps, the mean over seeds of the Multi-
+Shepherd's reward and of its parts' summed reward on the same seed, and the difference
+with a 95% percentile bootstrap interval over seeds (docs/reproduction.md, Fig. 4).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+
+def window_rewards(folder: Path, agent: str, window: int) -> dict[int, np.ndarray]:
+    """seed -> (W,) reward summed per window, for every run of `agent`."""
+    out = {}
+    for path in sorted((folder / "runs" / f"agent={agent}").glob("seed=*/steps.parquet")):
+        reward = pq.read_table(path, columns=["reward"])["reward"].to_numpy()
+        usable = len(reward) // window * window
+        out[int(path.parent.name.split("=")[1])] = reward[:usable].reshape(-1, window).sum(1)
+    if not out:
+        raise SystemExit(f"no runs of agent={agent} under {folder}/runs")
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folder", type=Path)
+    parser.add_argument("--window", type=int, default=5000)
+    parser.add_argument("--multi", default="multi_3_7_23")
+    parser.add_argument("--parts", nargs="+", default=["N3", "N7", "N23"])
+    parser.add_argument("--resamples", type=int, default=2000)
+    args = parser.parse_args()
+    multi = window_rewards(args.folder, args.multi, args.window)
+    parts = [window_rewards(args.folder, p, args.window) for p in args.parts]
+    seeds = sorted(set(multi).intersection(*parts))
+    m = np.array([multi[s] for s in seeds])  # (S, W)
+    summed = np.array([sum(p[s] for p in parts) for s in seeds])
+    diff = m - summed
+    rng = np.random.default_rng(0)
+    boot = diff[rng.integers(0, len(seeds), (args.resamples, len(seeds)))].mean(axis=1)
+    low, high = np.percentile(boot, [2.5, 97.5], axis=0)
+    print(f"{len(seeds)} seeds; {args.multi} against {' + '.join(args.parts)}")
+    print(f"{'steps':>15} {args.multi:>14} {'sum':>9} {'difference (95% CI)':>28}")
+    for k in range(m.shape[1]):
+        steps = f"{k * args.window}-{(k + 1) * args.window}"
+        print(f"{steps:>15} {m[:, k].mean():14.1f} {summed[:, k].mean():9.1f} "
+              f"{diff[:, k].mean():+9.1f} ({low[k]:+.1f} to {high[k]:+.1f})")
+
+
+if __name__ == "__main__":
+    main()
