@@ -30,6 +30,11 @@ experiment:
        velocity_edges: [-100, -36, -12, 12, 36, 100]}
     - {name: share_r1_e60, red_scale: green_share, red_weights: [0, 0, -1],
        velocity_edges: [-60, -20, 20, 60]}
+    - {name: share_r1_a3_eps02, red_scale: green_share, red_weights: [0, 0, -1], alpha: 0.3,
+       epsilon: 0.02}
+    - {name: share_r1_n3_second, red_scale: green_share, red_weights: [0, 0, -1],
+       priorities: [0.5, 0.25, 1.0]}
+    - {name: share_r1_tol006, red_scale: green_share, red_weights: [0, 0, -1], tolerance: 0.006}
 seeds: 4
 first_seed: 1000
 steps: 150000
