@@ -144,12 +144,17 @@ class FusedStack:
         """(E, R, A) each Shepherd's own field (the lexicographic combination's input)."""
         rows, _, cols, weights = self.index(placement)
         e, a = len(placement.obs), self.shepherds[0].rules.num_actions
-        out = np.empty((e, len(self.shepherds), a))
-        for r, q in enumerate(self.qs):
-            one = compiled.empty_field(e, a)
-            compiled.add_field(one, q, rows[r], cols[r], weights[r], 1.0)
-            out[:, r] = one
+        out = np.full((e, len(self.shepherds), a), -0.0)  # -0.0: see `kernels.empty_field`
+        compiled.stack_fields(out, self.qs, rows, cols, weights)
         return out
+
+    def lexicographic(self, placement, order: np.ndarray, tolerance: float) -> np.ndarray:
+        """(E, A) bool: the actions left after each Shepherd in `order` keeps those within
+        `tolerance` of its best (`MultiShepherd`'s lexicographic mode), compiled."""
+        fields = self.fields(placement)
+        candidates = np.ones((fields.shape[0], fields.shape[2]), np.bool_)
+        compiled.lexicographic(fields, order, float(tolerance), candidates)
+        return candidates
 
     def learn(self, before, after, actions, runs=None, a_star=None) -> None:
         """Every Id of every Shepherd from (s, a, s') of the listed runs (default all)."""

@@ -285,6 +285,29 @@ def add_fields(out, qs, rows, cols, weights, priorities):
 
 
 @_jit
+def stack_fields(out, qs, rows, cols, weights):
+    """out (E, R, A), -0.0 on entry: out[:, r] = Shepherd r's own field (`add_field`)."""
+    for r in range(len(qs)):
+        add_field(out[:, r], qs[r], rows[r], cols[r], weights[r], 1.0)
+
+
+@_jit
+def lexicographic(fields, order, tolerance, candidates):
+    """candidates (E, A), all True on entry: for Shepherd r in `order` in turn, keep the
+    candidates whose fields[e, r] is within `tolerance` of the best candidate's: the
+    numpy path's `max(where(candidates, f, -inf)) - tolerance` and `>=`, per run."""
+    for e in range(fields.shape[0]):
+        for r in order:
+            best = -np.inf
+            for a in range(fields.shape[2]):
+                if candidates[e, a] and fields[e, r, a] > best:
+                    best = fields[e, r, a]
+            threshold = best - tolerance
+            for a in range(fields.shape[2]):
+                candidates[e, a] = candidates[e, a] and fields[e, r, a] >= threshold
+
+
+@_jit
 def td_updates(qs, runs, actions, a_star, rows_tm1, cells_tm1, rows_t, cells_t, iparams,
                starts, padded, alphas, gammas, targets):
     """`td_update` for every Shepherd r of a stack, on the listed runs: rows_* and

@@ -449,6 +449,8 @@ class MultiShepherd(Agent):
         fused = self.kernels == "numba" and FusedStack.fits(self.shepherds)
         self._fused = FusedStack(self.shepherds) if fused else None
         self._priority_array = np.asarray(self.priorities, np.float64)
+        # the lexicographic order: highest priority first, ties in the order added
+        self._order = np.argsort(-self._priority_array, kind="stable")
         self._any_combined = any(s.target == "combined" for s in self.shepherds)
 
     def fields(self, obs: np.ndarray) -> np.ndarray:
@@ -486,12 +488,18 @@ class MultiShepherd(Agent):
     def _choose(self, obs: np.ndarray, u: np.ndarray, epsilon: float) -> np.ndarray:
         if self.mode == "weighted":
             return choose(self.combined(obs), epsilon, u)
-        fields = self.fields(obs)
-        candidates = np.ones(fields[:, 0].shape, bool)
-        for r in np.argsort(-np.asarray(self.priorities), kind="stable"):
-            f = np.where(candidates, fields[:, r], -np.inf)
-            candidates &= f >= f.max(axis=1, keepdims=True) - self.tolerance
-        return choose(np.zeros(candidates.shape), epsilon, u, candidates)
+        if self._fused is not None and self._fused.usable:
+            candidates = self._fused.lexicographic(self._place(obs), self._order,
+                                                   self.tolerance)
+        else:
+            fields = self.fields(obs)
+            candidates = np.ones(fields[:, 0].shape, bool)
+            for r in self._order:
+                f = np.where(candidates, fields[:, r], -np.inf)
+                candidates &= f >= f.max(axis=1, keepdims=True) - self.tolerance
+        # 1 on the candidates, 0 elsewhere: the argmax's ties are the candidates, drawn
+        # as `choose` draws any tie (and with its one-run fast path)
+        return choose(candidates.astype(np.float64), epsilon, u)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self._choose(obs, self.draws.next(), self.epsilon)
