@@ -27,7 +27,7 @@ AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7
 TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weights=[0, 0, -1],
              red_scale="green_share",
              velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True,
-             mode="lexicographic", tolerance=0.01)  # conf/agent/multi_3_7_23.yaml
+             mode="lexicographic", tolerance=0.01, alpha=0.3)  # conf/agent/multi_3_7_23.yaml
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 

@@ -7,7 +7,7 @@ resolutions: [3, 7, 23]
 priorities: [0.25, 0.5, 1.0]
 mode: lexicographic  # N23 decides; the others choose among its actions within tolerance
 tolerance: 0.01     # field units (docs/tuning.md: 0.01-0.015 best, 0.006 and 0.02 close)
-alpha: 0.2
+alpha: 0.3          # learns faster than 0.2 and ends level (docs/tuning.md, tuning_alpha)
 gamma: 0.8         # with shared Ids the shorter horizon did as well or better (docs/tuning.md)
 epsilon: 0.05
 target: max

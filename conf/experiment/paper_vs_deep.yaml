@@ -13,7 +13,7 @@ experiment:
     - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
        velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
        red_weights: [0, 0, -1], red_scale: green_share,
-       mode: lexicographic, tolerance: 0.01}
+       mode: lexicographic, tolerance: 0.01, alpha: 0.3}
     - {kind: dqn, gamma: 0.99}
     - {kind: ppo, gamma: 0.99}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}

@@ -6,6 +6,7 @@
 defaults:
   - override /agent: multi_3_7_23
 agent:
+  alpha: 0.2  # the default when this ran
   mode: lexicographic
   tolerance: 0.01
   red_weights: [0, 0, -0.25]

@@ -18,6 +18,7 @@ experiment:
     - {name: lex006_g7, gamma: 0.7, tolerance: 0.006}
     - {name: lex01_e7, velocity_bins: 7, velocity_edges: [-100, -36, -12, 12, 36, 100]}
 agent:
+  alpha: 0.2  # the default when this ran
   red_weights: [0, 0, -0.25]
   red_scale: fixed
   mode: lexicographic

@@ -7,6 +7,7 @@ defaults:
 # tuned before the lexicographic combination and per-Shepherd, scaled red weights became
 # the default: pinned to the weighted sum with one fixed red weight, as its tables were made
 agent:
+  alpha: 0.2  # the default when this ran
   mode: weighted
   tolerance: 1.0e-06
   red_weights: null

@@ -7,6 +7,7 @@ defaults:
 # the red weights and the combination as they were before this sweep (one red weight,
 # weighted sum); each composition sets its own
 agent:
+  alpha: 0.2  # the default when this ran
   mode: weighted
   tolerance: 1.0e-06
   red_weights: null
