@@ -74,12 +74,13 @@ def agent_spec(name: str, resolutions, overrides: list[str]) -> dict:
                               OmegaConf.from_dotlist(overrides))
         if resolutions:
             cfg.resolutions = list(resolutions)
-            set_priorities = any(o.startswith("priorities=") for o in overrides)
-            if not set_priorities and cfg.priorities is not None \
-                    and len(cfg.priorities) != len(resolutions):
-                cfg.priorities = None  # the config's priorities were for other resolutions
             if cfg.kind in WATCHABLE:
                 cfg.kind = "shepherd" if len(resolutions) == 1 else "multi"
+            for key in ("priorities", "red_weights"):  # per resolution: the config's were
+                given = any(o.startswith(f"{key}=") for o in overrides)  # for others
+                if not given and cfg[key] is not None and (
+                        len(cfg[key]) != len(resolutions) or cfg.kind != "multi"):
+                    cfg[key] = None
     except OmegaConfBaseException as err:
         raise ConfigError(f"--set {' '.join(overrides)}: {str(err).splitlines()[0]}") from None
     spec = OmegaConf.to_container(cfg)

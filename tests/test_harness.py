@@ -67,8 +67,9 @@ def test_every_agent_group_composes(agent):
 
 
 def test_overrides_reach_every_composition():
-    cfg = config("experiment=paper_fig4", "seeds=10", "agent.alpha=0.3")
-    assert all(c["alpha"] == 0.3 for c in compositions(cfg)) and cfg["seeds"] == 10
+    # a key no composition sets (a composition's own keys win over agent.*)
+    cfg = config("experiment=paper_fig4", "seeds=10", "agent.epsilon=0.1")
+    assert all(c["epsilon"] == 0.1 for c in compositions(cfg)) and cfg["seeds"] == 10
 
 
 @pytest.mark.parametrize("override,match", [("seeds=0", "seeds"), ("steps=-5", "steps"),
@@ -115,9 +116,9 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
 def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     run_sweep(small("workers=1"), tmp_path, echo=quiet)
     with pytest.raises(ConfigError, match="different config.*overwrite=true"):
-        run_sweep(small("workers=1", "agent.alpha=0.5"), tmp_path, echo=quiet)
+        run_sweep(small("workers=1", "agent.epsilon=0.1"), tmp_path, echo=quiet)
     assert len(files_of(tmp_path)) == 12  # nothing lost
-    done = run_sweep(small("workers=1", "agent.alpha=0.5", "overwrite=true"), tmp_path, echo=quiet)
+    done = run_sweep(small("workers=1", "agent.epsilon=0.1", "overwrite=true"), tmp_path, echo=quiet)
     assert len(done.finished) == 12
 
 

@@ -208,11 +208,17 @@ def test_cli_records_a_gif(tmp_path):
 
     out = tmp_path / "run.gif"
     done = _watch("--resolutions", "3", "7", "--steps", "30", "--every", "10", "--scale", "2",
-                  "--record", str(out), cwd=tmp_path)
+                  "--record", str(out), "--set", "mode=weighted", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert "30 steps, 3 frames" in done.stdout
     with Image.open(out) as gif:  # board, N3, N7, combined: 4 panels of 96 and 3 gaps of 2
         assert gif.n_frames == 3 and gif.size == (4 * 96 + 3 * 2, 96)
+    # lexicographic (the default) has no one combined field: board, N3, N7
+    done = _watch("--resolutions", "3", "7", "--steps", "10", "--every", "10", "--scale", "2",
+                  "--record", str(out), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    with Image.open(out) as gif:
+        assert gif.size == (3 * 96 + 2 * 2, 96)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -228,3 +234,14 @@ def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     assert done.returncode == 2
     assert message in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "out.avi").exists()
+
+
+def test_watch_drops_per_resolution_keys_made_for_other_resolutions():
+    from cli.watch import agent_spec
+
+    spec = agent_spec("multi_3_7_23", [3, 7], [])
+    assert spec["kind"] == "multi" and spec["priorities"] is None and spec["red_weights"] is None
+    spec = agent_spec("multi_3_7_23", [3, 7], ["red_weights=[0,-1]"])
+    assert spec["red_weights"] == [0, -1]
+    assert agent_spec("multi_3_7_23", [3, 7, 23], [])["red_weights"] == [0, 0, -1]
+    assert agent_spec("multi_3_7_23", [7], [])["kind"] == "shepherd"
