@@ -11,8 +11,8 @@ the two paths give the same actions and the same tables.
 
 Packed per Shepherd r (`shepherd.kernels` names the columns): fparams (R, 4 + 3D)
 floats [bins, velocity bins, green, red, scale (D), velocity low (D), velocity scale
-(D)]; iparams (R, 10) ints [velocity kind, velocity cells, shared, centre, edges from,
-edges to, table from, width, starts from, starts to]. Tables (wall contexts, padded
+(D)]; iparams (R, 11) ints [velocity kind, velocity cells, shared, centre, edges from,
+edges to, table from, width, starts from, starts to, red scale]. Tables (wall contexts, padded
 offset indices; zeros for dense Ids) lie end to end in `contexts` and `padded`, one
 segment of K_r per Shepherd from `table from`.
 """

@@ -399,13 +399,11 @@ class MultiShepherd(Agent):
         `red_weights`: one red weight per resolution instead of `red_weight` for all (e.g.
         [0, 0, -0.25]: the coarse Shepherds only pull, the fine one also dodges)."""
         resolutions = list(resolutions)
-        if red_weights is None:
-            red_weights = [shepherd_args.pop("red_weight", -1.0)] * len(resolutions)
-        elif len(red_weights) != len(resolutions):
+        red_weight = shepherd_args.pop("red_weight", -1.0)  # Shepherd's default
+        red_weights = [red_weight] * len(resolutions) if red_weights is None else red_weights
+        if len(red_weights) != len(resolutions):
             raise ValueError(f"red_weights must give one number per resolution: got "
                              f"{len(red_weights)} for {resolutions}")
-        else:
-            shepherd_args.pop("red_weight", None)
         shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, kernels=kernels,
                               red_weight=red, **shepherd_args)
                      for n, red in zip(resolutions, red_weights)]
