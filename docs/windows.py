@@ -12,18 +12,22 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
+
+from shepherd.stats import bootstrap_mean_ci
+from shepherd.store import StoreError, read_results
 
 
-def window_rewards(folder: Path, agent: str, window: int) -> dict[int, np.ndarray]:
-    """seed -> (W,) reward summed per window, for every run of `agent`."""
+def window_rewards(results, agent: str, window: int) -> dict[int, np.ndarray]:
+    """seed -> (W,) reward summed per full window, for every finished run of `agent`."""
+    runs = results[results["agent"] == agent]
+    if runs.empty:
+        raise SystemExit(f"no finished runs of agent={agent}; the folder has "
+                         f"{sorted(results['agent'].unique())}")
     out = {}
-    for path in sorted((folder / "runs" / f"agent={agent}").glob("seed=*/steps.parquet")):
-        reward = pq.read_table(path, columns=["reward"])["reward"].to_numpy()
+    for seed, run in runs.groupby("seed"):
+        reward = run.sort_values("step")["reward"].to_numpy(np.float64)
         usable = len(reward) // window * window
-        out[int(path.parent.name.split("=")[1])] = reward[:usable].reshape(-1, window).sum(1)
-    if not out:
-        raise SystemExit(f"no runs of agent={agent} under {folder}/runs")
+        out[int(seed)] = reward[:usable].reshape(-1, window).sum(axis=1)
     return out
 
 
@@ -35,21 +39,23 @@ def main() -> None:
     parser.add_argument("--parts", nargs="+", default=["N3", "N7", "N23"])
     parser.add_argument("--resamples", type=int, default=2000)
     args = parser.parse_args()
-    multi = window_rewards(args.folder, args.multi, args.window)
-    parts = [window_rewards(args.folder, p, args.window) for p in args.parts]
+    try:
+        results = read_results(args.folder, ["step", "reward"])
+    except StoreError as err:
+        raise SystemExit(f"windows.py: error: {err}") from None
+    results["agent"] = results["agent"].astype(str)
+    multi = window_rewards(results, args.multi, args.window)
+    parts = [window_rewards(results, p, args.window) for p in args.parts]
     seeds = sorted(set(multi).intersection(*parts))
     m = np.array([multi[s] for s in seeds])  # (S, W)
     summed = np.array([sum(p[s] for p in parts) for s in seeds])
-    diff = m - summed
-    rng = np.random.default_rng(0)
-    boot = diff[rng.integers(0, len(seeds), (args.resamples, len(seeds)))].mean(axis=1)
-    low, high = np.percentile(boot, [2.5, 97.5], axis=0)
+    diff, low, high = bootstrap_mean_ci(m - summed, np.random.default_rng(0), args.resamples)
     print(f"{len(seeds)} seeds; {args.multi} against {' + '.join(args.parts)}")
     print(f"{'steps':>15} {args.multi:>14} {'sum':>9} {'difference (95% CI)':>28}")
     for k in range(m.shape[1]):
         steps = f"{k * args.window}-{(k + 1) * args.window}"
         print(f"{steps:>15} {m[:, k].mean():14.1f} {summed[:, k].mean():9.1f} "
-              f"{diff[:, k].mean():+9.1f} ({low[k]:+.1f} to {high[k]:+.1f})")
+              f"{diff[k]:+9.1f} ({low[k]:+.1f} to {high[k]:+.1f})")
 
 
 if __name__ == "__main__":
