@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -24,10 +25,7 @@ from shepherd.shepherd import MultiShepherd, Shepherd
 
 AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23],
           "Multi tuned": [3, 7, 23]}
-TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weights=[0, 0, -1],
-             red_scale="green_share",
-             velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True,
-             mode="lexicographic", tolerance=0.01, alpha=0.3)  # conf/agent/multi_3_7_23.yaml
+TUNED_CONFIG = Path(__file__).resolve().parents[1] / "conf" / "agent" / "multi_3_7_23.yaml"
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 
@@ -44,17 +42,29 @@ def record(num_runs: int, steps: int, rules: Rules) -> np.ndarray:
     return np.stack(out)
 
 
+def tuned_settings() -> dict:
+    """MultiShepherd.of's arguments from conf/agent/multi_3_7_23.yaml (the resolutions are
+    AGENTS')."""
+    from omegaconf import OmegaConf
+
+    settings = OmegaConf.to_container(OmegaConf.load(TUNED_CONFIG))
+    for key in ("kind", "resolutions"):
+        settings.pop(key)
+    return settings
+
+
 def make(name, resolutions, rules, num_runs, kernel):
     if len(resolutions) == 1:
         return Shepherd(resolutions[0], rules, num_runs, rng=0, kernels=kernel)
-    extra = TUNED if name == "Multi tuned" else {}
+    extra = tuned_settings() if name == "Multi tuned" else {}
     return MultiShepherd.of(resolutions, rules, num_runs, rng=0, kernels=kernel, **extra)
 
 
 def q_bytes(name, resolutions, num_runs) -> int:
     """The Q tables' bytes, from their shapes (without allocating them)."""
-    if name == "Multi tuned":  # (E, 9 x 25 velocity contexts, A, (2N - 1)^2 offsets)
-        return sum(num_runs * 9 * 25 * 5 * (2 * n - 1) ** 2 * 4 for n in resolutions)
+    if name == "Multi tuned":  # shared: (E, 9 V^2 velocity contexts, A, (2N - 1)^2 offsets)
+        v = tuned_settings()["velocity_bins"]
+        return sum(num_runs * 9 * v * v * 5 * (2 * n - 1) ** 2 * 4 for n in resolutions)
     return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in resolutions)
 
 
