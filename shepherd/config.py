@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from dataclasses import dataclass, field
 from typing import Any, Optional
@@ -12,6 +10,7 @@ import numpy as np
 
 from shepherd.checks import positive_int
 from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
+from shepherd.identity import fingerprint, game_identity  # noqa: F401 (their old home)
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
@@ -304,20 +303,6 @@ def compositions(cfg: dict) -> list[dict]:
     if len(set(names)) != len(names):
         raise ConfigError(f"composition names must differ, got {names}")
     return specs
-
-
-def game_identity(env: dict) -> dict:
-    """The env config keys that change the game: `dims` only when not PLE's 2, `depth`
-    only when there is a z axis. So D = 2 runs keep the hashes they had before `dims`."""
-    dims = env.get("dims", 2)
-    return {k: v for k, v in env.items()
-            if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)}
-
-
-def fingerprint(data: dict) -> str:
-    """A short stable hash of a JSON-able dict."""
-    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def agent_seed_sequence(seed: int) -> np.random.SeedSequence:

@@ -10,7 +10,7 @@ import pytest
 
 from shepherd.config import DEEP_KEYS, ConfigError, compositions
 from shepherd.deep import DEEP_SPEC_KEYS
-from shepherd.sweep import run_hash
+from shepherd.identity import run_hash
 from test_harness import config, files_of, quiet
 
 ROOT = Path(__file__).resolve().parents[1]

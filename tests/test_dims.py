@@ -340,8 +340,8 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
 def test_d2_runs_keep_their_hashes():
     """`dims` and `depth` at their D = 2 values leave a run's identity as it was before."""
-    from shepherd.config import fingerprint
-    from shepherd.sweep import run_hash
+    from shepherd.identity import fingerprint
+    from shepherd.identity import run_hash
 
     cfg = _config()
     old_env = {k: v for k, v in cfg["env"].items() if k not in ("dims", "depth")}

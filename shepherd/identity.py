@@ -1,0 +1,33 @@
+"""What makes two runs the same computation: the game's identity, a composition's spec, the
+budget and the seed, hashed. Nothing about where, when or how (workers, kernels) enters."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+
+def fingerprint(data: dict) -> str:
+    """A short stable hash of a JSON-able dict."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def game_identity(env: dict) -> dict:
+    """The env config keys that change the game: `dims` only when not PLE's 2, `depth`
+    only when there is a z axis. So D = 2 runs keep the hashes they had before `dims`."""
+    dims = env.get("dims", 2)
+    return {k: v for k, v in env.items()
+            if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)}
+
+
+def config_identity(config: dict) -> dict:
+    """A run's config (run.json's `config`: env, agent, steps) as what it computes, seed
+    aside: configs written by versions that added keys at their old behaviour compare equal."""
+    return {"env": game_identity(config.get("env") or {}), "agent": config.get("agent"),
+            "steps": config.get("steps")}
+
+
+def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
+    """The identity of one run: what it computes, nothing about where or how."""
+    return fingerprint({"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed})
