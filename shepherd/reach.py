@@ -115,10 +115,10 @@ def options(folder: Path, given: dict | None) -> dict | None:
     """The reach options: `given` ({reference, step, window}, missing keys from the
     experiment's or the defaults), else the experiment.json's `experiment.reach`; None if no
     reference is named."""
-    from shepherd.store import read_json
+    from shepherd.store import read_experiment
 
-    stored = ((read_json(Path(folder) / "experiment.json") or {}).get("config", {})
-              .get("experiment", {}).get("reach")) or {}
+    stored = (((read_experiment(folder) or {}).get("config") or {})
+              .get("experiment") or {}).get("reach") or {}
     merged = {"reference": None, "step": 50000, "window": 10000, **stored,
               **{k: v for k, v in (given or {}).items() if v is not None}}
     return merged if merged["reference"] else None

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import base64
 import html
+import os
 import re
-from collections import Counter
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,7 +20,8 @@ import pyarrow.parquet as pq
 
 from shepherd.stats import (bootstrap_mean_ci, difference_of_sums, moving_average,
                             probability_of_improvement, stratified_bootstrap_ci)
-from shepherd.store import StoreError, check_steps_file, read_json
+from shepherd.store import (TEMP_MARK, StoredRun, StoreError, check_one_config,
+                            experiment_steps, scan)
 
 REFERENCE_KINDS = ("random", "greedy")
 
@@ -50,19 +52,20 @@ class Loaded:
     points: np.ndarray  # (P,) step numbers the curves are sampled at (1-based counts)
 
 
-def _reduce(path: Path, meta: dict, window: int, points: int) -> Run:
-    table = pq.read_table(path, columns=["reward", "green", "red", "reset"])
+def _reduce(stored: StoredRun, window: int, points: int) -> Run:
+    table = pq.read_table(stored.path, columns=["reward", "green", "red", "reset"])
     reward = table["reward"].to_numpy().astype(np.float64)
     reset = table["reset"].to_numpy()
     t = len(reward)
     at = np.unique(np.linspace(0, t - 1, min(points, t)).round().astype(int))
     resets = np.flatnonzero(reset)
     tail = reward[t - max(1, t // 10):]
-    return Run(agent=meta["agent"], seed=int(meta["seed"]), config=meta.get("config", {}),
+    return Run(agent=stored.agent, seed=stored.seed, config=stored.config,
                steps=t, total=float(reward.sum()), green=int(table["green"].to_numpy().sum()),
                red=int(table["red"].to_numpy().sum()), resets=len(resets),
                first_reset=float(resets[0] + 1) if len(resets) else np.nan,
-               late_rate=1000.0 * float(tail.mean()), wall=float(meta.get("wall_seconds", np.nan)),
+               late_rate=1000.0 * float(tail.mean()),
+               wall=float(stored.meta.get("wall_seconds", np.nan)),
                cumulative=np.cumsum(reward)[at], rate=_full_windows(reward, window, at))
 
 
@@ -75,43 +78,20 @@ def _full_windows(reward: np.ndarray, window: int, at: np.ndarray) -> np.ndarray
 
 
 def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
-    """Reduce every valid run of a results folder; list what was left out and why."""
+    """Reduce every finished run of a results folder (`shepherd.store.scan`, the same
+    runs `read_results` reads); list what was left out and why."""
     folder = Path(folder)
-    run_dirs = sorted((folder / "runs").glob("agent=*/seed=*")) if (folder / "runs").is_dir() else []
-    if not run_dirs:
+    if not (folder / "runs").is_dir():
         raise StoreError(f"{folder}: no runs here (expected runs/agent=<name>/seed=<s>/)")
-    runs, left_out = [], []
-    for directory in run_dirs:
-        path = directory / "steps.parquet"
-        meta = read_json(directory / "run.json")
-        if not path.exists():
-            left_out.append((str(directory), "no steps.parquet (unfinished run)"))
-            continue
-        if meta is None or meta.get("status") != "done":
-            left_out.append((str(path), "no run.json with status done (unfinished run)"))
-            continue
-        try:
-            check_steps_file(path)
-            runs.append(_reduce(path, meta, window, points))
-        except StoreError as err:
-            left_out.append((str(path), str(err).split(": ", 1)[-1]))
-    expected = (read_json(folder / "experiment.json") or {}).get("config", {}).get("steps")
-    kept = []
-    for agent in sorted({r.agent for r in runs}):
-        mine = [r for r in runs if r.agent == agent]
-        length = expected or Counter(r.steps for r in mine).most_common(1)[0][0]
-        for r in mine:
-            if r.steps == length:
-                kept.append(r)
-            else:
-                left_out.append((f"{folder}/runs/agent={agent}/seed={r.seed}/steps.parquet",
-                                 f"{r.steps} steps where the experiment's runs have {length}"))
-    if not kept:
-        raise StoreError(f"{folder}: no valid runs; left out: "
-                         + "; ".join(f"{p} ({why})" for p, why in left_out))
+    found = scan(folder, experiment_steps(folder))
+    if not found.runs:
+        raise StoreError(f"{folder}: no valid runs" + ("; left out: " + "; ".join(
+            f"{p} ({why})" for p, why in found.left_out) if found.left_out else ""))
+    check_one_config(found, folder)
+    kept = [_reduce(stored, window, points) for stored in found.runs]
     steps = max(r.steps for r in kept)
     at = np.unique(np.linspace(0, steps - 1, min(points, steps)).round().astype(int))
-    return Loaded(kept, left_out, at + 1)
+    return Loaded(kept, found.left_out, at + 1)
 
 
 def natural_key(name: str) -> list:
@@ -242,15 +222,41 @@ def write_report(folder: Path, window: int = 1000, points: int = 500,
                  resamples: int = 2000, seed: int = 0, reach: dict | None = None) -> Path:
     """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv, and
     reach.csv when a reach reference is set: `reach` {reference, step, window}, else the
-    experiment's `experiment.reach`; see shepherd/reach.py)."""
-    from shepherd import reach as reaching
+    experiment's `experiment.reach`; see shepherd/reach.py).
 
+    The report is built in a hidden temp folder and swapped in whole, so a full disk or a
+    kill leaves the previous report as it was. Raises StoreError if it cannot be written.
+    """
     folder = Path(folder)
     loaded = load(folder, window, points)
+    final = folder / "report"
+    for stale in folder.glob(f".report{TEMP_MARK}*"):  # a killed report's (callers lock)
+        shutil.rmtree(stale, ignore_errors=True)
+    build = folder / f".report{TEMP_MARK}{os.getpid()}"
+    try:
+        shutil.rmtree(build, ignore_errors=True)
+        build.mkdir()
+        _write_files(folder, loaded, build, window, resamples, seed, reach)
+        if final.exists():
+            old = folder / f".report{TEMP_MARK}old-{os.getpid()}"
+            os.replace(final, old)
+            os.replace(build, final)
+            shutil.rmtree(old)
+        else:
+            os.replace(build, final)
+    except OSError as err:
+        raise StoreError(f"cannot write the report to {final}: {err.strerror or err}") from None
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+    return final
+
+
+def _write_files(folder: Path, loaded: Loaded, out: Path, window: int, resamples: int,
+                 seed: int, reach: dict | None) -> None:
+    from shepherd import reach as reaching
+
     groups = groups_of(loaded.runs)
     rng = np.random.default_rng(seed)  # seeded: the same folder gives the same report
-    out = folder / "report"
-    out.mkdir(exist_ok=True)
     table = summary_table(groups, rng, resamples)
     table.to_csv(out / "summary.csv", index=False)
     found = comparisons(groups, rng, resamples)
@@ -260,11 +266,10 @@ def write_report(folder: Path, window: int = 1000, points: int = 500,
         _plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
     extra, extra_html = reaching.sections(folder, {g: [r.seed for r in runs] for g, runs in
                                                    groups.items()}, reach, rng, resamples, out)
-    md = _markdown(folder, table, found, loaded.left_out, list(figures), window, extra)
-    (out / "report.md").write_text(md)
-    (out / "report.html").write_text(_html(folder, table, found, loaded.left_out, out, figures,
-                                           extra_html))
-    return out
+    (out / "report.md").write_text(_markdown(folder, table, found, loaded.left_out,
+                                             list(figures), window, extra))
+    (out / "report.html").write_text(_html(folder, table, found, loaded.left_out, out,
+                                           figures, extra_html))
 
 
 def _comparison_lines(found: list[dict]) -> list[str]:

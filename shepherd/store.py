@@ -1,20 +1,28 @@
-"""The results store: one Parquet schema, atomic writes, and reading a results folder.
+"""The results store: one Parquet schema, atomic writes, verified finished runs, reading a folder.
 
 Layout: <out>/experiment.json, and per run <out>/runs/agent=<name>/seed=<s>/steps.parquet
-with run.json beside it. A run is finished exactly when its run.json says status "done";
-run.json is written after steps.parquet, and both by rename from a hidden temp file, so a
-run killed at any moment leaves nothing a reader takes as finished.
+with run.json beside it. steps.parquet is written first, then run.json, each by rename
+from a hidden temp file; run.json records the sha256 and row count of its steps.parquet.
+A run is finished exactly when `verify_run` accepts it: the sweep (what to skip), the
+reader (`read_results`) and the report share that one definition, so they never disagree.
+A run's agent and seed are those of its folder names, so a copied folder is not counted
+twice, and every finished run of one composition name must have one config.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from shepherd.identity import config_identity
 
 #: The per-step schema of steps.parquet.
 SCHEMA = pa.schema([
@@ -25,20 +33,38 @@ SCHEMA = pa.schema([
     ("reset", pa.bool_()),
 ])
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
+#: Composition and experiment names: they become folder names (`agent=<name>`).
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_+][A-Za-z0-9_.+-]{0,99}")
+NAME_RULE = ("letters, digits and _ . + -, 1 to 100 characters, not starting with . or -")
+TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
 
 class StoreError(ValueError):
     """A results folder or file that cannot be used; the message names it."""
 
 
+def check_name(what: str, name) -> str:
+    """`name` if it is a safe folder name (`NAME_PATTERN`), else StoreError naming `what`."""
+    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
+        raise StoreError(f"{what} {name!r} is not a safe name: use {NAME_RULE}")
+    return name
+
+
 def run_dir(out: Path, agent: str, seed: int) -> Path:
-    return Path(out) / "runs" / f"agent={agent}" / f"seed={seed}"
+    """<out>/runs/agent=<agent>/seed=<seed>, refused (StoreError) unless `agent` is a safe
+    name and the folder resolves inside <out>/runs."""
+    check_name("composition name", agent)
+    runs = Path(out) / "runs"
+    directory = runs / f"agent={agent}" / f"seed={int(seed)}"
+    if not directory.resolve().is_relative_to(runs.resolve()):  # e.g. agent= a symlink out
+        raise StoreError(f"{directory} resolves outside {runs}")
+    return directory
 
 
 def _atomic(path: Path, write) -> None:
     """Call write(temp_path), then rename the temp file onto `path`."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    temp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    temp = path.with_name(f".{path.name}{TEMP_MARK}{os.getpid()}")
     try:
         write(temp)
         with open(temp, "rb") as handle:
@@ -62,6 +88,24 @@ def read_json(path: Path) -> dict | None:
     return data if isinstance(data, dict) else None
 
 
+def read_experiment(out: Path) -> dict | None:
+    """<out>/experiment.json, None if absent; StoreError naming it if it is damaged."""
+    path = Path(out) / "experiment.json"
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        raise StoreError(f"{path} is damaged (not JSON: {err})") from None
+    if not isinstance(data, dict):
+        raise StoreError(f"{path} is damaged: {type(data).__name__}, not a JSON object")
+    for key in ("config", "identity"):
+        if key in data and not isinstance(data[key], dict):
+            raise StoreError(f"{path} is damaged: its {key} is {type(data[key]).__name__}, "
+                             "not a mapping")
+    return data
+
+
 def steps_table(reward, green, red, reset) -> pa.Table:
     """(T,) arrays of one run -> the steps table (step counts from 0)."""
     return pa.table({
@@ -73,38 +117,32 @@ def steps_table(reward, green, red, reset) -> pa.Table:
     }, schema=SCHEMA)
 
 
+def sha256_of(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def write_run(out: Path, agent: str, seed: int, table: pa.Table, meta: dict) -> Path:
-    """Write one finished run: steps.parquet, then run.json with status "done"."""
+    """Write one finished run: steps.parquet, then run.json with status "done" and the
+    file's sha256 and row count."""
     directory = run_dir(out, agent, seed)
-    _atomic(directory / "steps.parquet",
-            lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
-    write_json(directory / "run.json", {**meta, "status": "done", "agent": agent, "seed": seed})
+    path = directory / "steps.parquet"
+    _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
+    write_json(directory / "run.json", {**meta, "status": "done", "agent": agent, "seed": seed,
+                                        "steps_sha256": sha256_of(path),
+                                        "steps_rows": table.num_rows})
     return directory
 
 
-def run_status(out: Path, agent: str, seed: int) -> dict | None:
-    """The run.json of a finished run, else None."""
-    directory = run_dir(out, agent, seed)
-    meta = read_json(directory / "run.json")
-    if meta is None or meta.get("status") != "done" or not (directory / "steps.parquet").exists():
-        return None
-    return meta
-
-
-def finished_runs(out: Path) -> list[dict]:
-    """run.json of every finished run under out/runs."""
-    found = []
-    for meta_path in sorted((Path(out) / "runs").glob("agent=*/seed=*/run.json")):
-        meta = read_json(meta_path)
-        if meta and meta.get("status") == "done" and (meta_path.parent / "steps.parquet").exists():
-            found.append(meta)
-    return found
-
-
-def check_steps_file(path: Path) -> None:
-    """Raise StoreError naming `path` unless it is a Parquet file with the steps schema."""
+def check_steps_file(path: Path) -> int:
+    """The row count of `path`; StoreError naming it unless it is a readable Parquet file
+    with the steps schema."""
     try:
         schema = pq.read_schema(path)
+        rows = pq.ParquetFile(path).metadata.num_rows
     except Exception as err:  # pyarrow raises several types for foreign or broken files
         raise StoreError(f"{path}: not a readable Parquet file ({err})") from None
     missing = [f.name for f in SCHEMA if f.name not in schema.names]
@@ -115,6 +153,185 @@ def check_steps_file(path: Path) -> None:
              for f in SCHEMA if schema.field(f.name).type != f.type]
     if wrong:
         raise StoreError(f"{path}: wrong column type(s): {'; '.join(wrong)}")
+    return rows
+
+
+class Unfinished(StoreError):
+    """A run folder whose run is not (yet) finished: redone, not reported as damaged."""
+
+
+def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None) -> dict:
+    """run.json of the finished run in `directory` (of `agent` and `seed`, from the folder
+    names), checked against its steps.parquet; else Unfinished or StoreError saying why.
+
+    Runs written before run.json recorded a checksum are checked by schema and rows only.
+    `steps`, if given, is the experiment's run length.
+    """
+    meta_path, path = directory / "run.json", directory / "steps.parquet"
+    if not meta_path.exists():
+        raise Unfinished(f"{directory}: no run.json (unfinished run)")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (OSError, ValueError) as err:
+        raise StoreError(f"{meta_path}: not a JSON file ({err})") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("config"), dict):
+        raise StoreError(f"{meta_path}: not a run.json (no config mapping)")
+    if meta.get("status") != "done":
+        raise Unfinished(f"{meta_path}: status {meta.get('status')!r} (unfinished run)")
+    if (meta.get("agent"), meta.get("seed")) != (agent, seed):
+        raise StoreError(f"{meta_path}: a run of agent={meta.get('agent')} seed="
+                         f"{meta.get('seed')} in the folder of agent={agent} seed={seed} "
+                         "(a copied folder?)")
+    if not path.exists():
+        raise StoreError(f"{path}: missing (run.json says done)")
+    recorded = meta.get("steps_sha256")
+    if recorded is not None and sha256_of(path) != recorded:
+        raise StoreError(f"{path}: its sha256 is not the one run.json recorded (the file "
+                         "was changed, swapped or damaged after it was written)")
+    rows = check_steps_file(path)
+    for want, what in ((meta.get("steps_rows"), "run.json recorded"),
+                       (meta["config"].get("steps"), "the run's config has"),
+                       (steps, "the experiment's runs have")):
+        if want is not None and rows != want:
+            raise StoreError(f"{path}: {rows} rows where {what} {want} steps")
+    return meta
+
+
+@dataclass
+class StoredRun:
+    """A verified finished run: its agent and seed (from the folder names) and run.json."""
+
+    agent: str
+    seed: int
+    directory: Path
+    meta: dict = field(repr=False)
+
+    @property
+    def path(self) -> Path:
+        return self.directory / "steps.parquet"
+
+    @property
+    def config(self) -> dict:
+        return self.meta["config"]
+
+    @property
+    def identity(self) -> dict:
+        """What the run computes, seed aside (`shepherd.identity.config_identity`)."""
+        return config_identity(self.config)
+
+
+@dataclass
+class Scan:
+    """A results folder read once: its finished runs, and what was left out and why."""
+
+    runs: list[StoredRun] = field(default_factory=list)
+    left_out: list[tuple[str, str]] = field(default_factory=list)  # (path, why)
+    damaged: list[tuple[str, str]] = field(default_factory=list)  # left out, not unfinished
+
+    def of(self, agent: str) -> list[StoredRun]:
+        return [r for r in self.runs if r.agent == agent]
+
+
+def parse_run_folder(directory: Path) -> tuple[str, int] | None:
+    """(agent, seed) of a folder runs/agent=<name>/seed=<s> with a safe name and a seed
+    written as `str(int)` (so seed=07 cannot pose as seed=7), else None."""
+    agent, seed = directory.parent.name, directory.name
+    if not (agent.startswith("agent=") and seed.startswith("seed=")):
+        return None
+    agent, seed = agent[len("agent="):], seed[len("seed="):]
+    if not NAME_PATTERN.fullmatch(agent) or not re.fullmatch(r"0|[1-9][0-9]{0,18}", seed):
+        return None
+    return agent, int(seed)
+
+
+def experiment_steps(out: Path) -> int | None:
+    """The run length experiment.json gives (None without one); StoreError if damaged."""
+    return ((read_experiment(out) or {}).get("config") or {}).get("steps")
+
+
+def scan(out: Path, steps: int | None = None) -> Scan:
+    """Verify every run folder under <out>/runs (an absent folder scans as empty); `steps`,
+    if given, is the run length every run must have."""
+    found = Scan()
+    runs = Path(out) / "runs"
+    if not runs.is_dir():
+        return found
+    for directory in sorted(p for p in runs.glob("*/*") if not p.name.startswith(".")):
+        if directory.parent.name.startswith(".") or not directory.is_dir():
+            continue
+        names = parse_run_folder(directory)
+        if names is None:
+            found.left_out.append((str(directory), "not a run folder: expected "
+                                   "agent=<name>/seed=<integer>"))
+            found.damaged.append(found.left_out[-1])
+            continue
+        try:
+            meta = verify_run(directory, *names, steps=steps)
+        except StoreError as err:  # named by its folder; the reason names the file
+            why = str(err).replace(f"{directory}/", "").removeprefix(f"{directory}: ")
+            found.left_out.append((str(directory), why))
+            if not isinstance(err, Unfinished):
+                found.damaged.append(found.left_out[-1])
+            continue
+        found.runs.append(StoredRun(*names, directory, meta))
+    return found
+
+
+def flat(data: dict, prefix: str = "") -> dict:
+    """Nested mappings as one level of dotted keys: {"agent": {"alpha": 1}} -> {"agent.alpha": 1}."""
+    out = {}
+    for key, value in data.items():
+        if isinstance(value, dict) and value:
+            out.update(flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def config_difference(a: dict, b: dict) -> str:
+    """The keys in which two run configs differ, as `key: a vs b; ...`."""
+    fa, fb = flat(a), flat(b)
+    keys = sorted(k for k in set(fa) | set(fb) if fa.get(k, "<unset>") != fb.get(k, "<unset>"))
+    return "; ".join(f"{k}: {fa.get(k, '<unset>')!r} vs {fb.get(k, '<unset>')!r}" for k in keys)
+
+
+def seed_list(seeds) -> str:
+    """[0, 1, 2, 5] -> "0-2, 5"."""
+    seeds, parts = sorted(seeds), []
+    for s in seeds:
+        if parts and s == parts[-1][1] + 1:
+            parts[-1][1] = s
+        else:
+            parts.append([s, s])
+    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in parts)
+
+
+def config_groups(runs: list[StoredRun]) -> list[tuple[dict, list[int]]]:
+    """The distinct configs (identities) among `runs` (one composition's), each with its
+    seeds, the most common first."""
+    groups: list[tuple[dict, list[int]]] = []
+    for run in runs:
+        for identity, seeds in groups:
+            if identity == run.identity:
+                seeds.append(run.seed)
+                break
+        else:
+            groups.append((run.identity, [run.seed]))
+    return sorted(groups, key=lambda g: -len(g[1]))
+
+
+def check_one_config(found: Scan, out: Path) -> None:
+    """StoreError naming the composition and the differing keys if any composition name
+    holds finished runs of two configs (they must never be pooled)."""
+    for agent in sorted({r.agent for r in found.runs}):
+        groups = config_groups(found.of(agent))
+        if len(groups) > 1:
+            (a, seeds_a), (b, seeds_b) = groups[:2]
+            raise StoreError(
+                f"{out}/runs/agent={agent} holds runs of {len(groups)} configs under one name "
+                f"(seeds {seed_list(seeds_a)} vs {seed_list(seeds_b)} differ in "
+                f"{config_difference(a, b)}); rerun one config with overwrite=true, or move "
+                "the other's run folders out")
 
 
 def read_results(out: Path, columns: list[str] | None = None):
@@ -125,22 +342,30 @@ def read_results(out: Path, columns: list[str] | None = None):
         columns: the step columns to read (default: all); `agent` and `seed` always come.
 
     Returns:
-        a pandas DataFrame with columns agent, seed and the requested ones.
+        a pandas DataFrame with columns agent, seed and the requested ones; `attrs["left_out"]`
+        lists (path, why) of the run folders that are not finished runs, as the report does.
+
+    Raises:
+        StoreError: not a results folder, no finished run, or two configs under one name.
     """
     import pyarrow.dataset as ds
 
     out = Path(out)
     if not (out / "runs").is_dir():
         raise StoreError(f"{out}: no runs/ folder here; is it a shepherd results folder?")
-    files = [str(run_dir(out, m["agent"], m["seed"]) / "steps.parquet") for m in finished_runs(out)]
-    if not files:
-        raise StoreError(f"{out}: no finished runs")
     wanted = list(SCHEMA.names) if columns is None else list(columns)
     unknown = [c for c in wanted if c not in SCHEMA.names]
     if unknown:
         raise StoreError(f"unknown column(s) {unknown}; the steps columns are {SCHEMA.names}")
-    dataset = ds.dataset(files, schema=pa.schema(list(SCHEMA) + list(PARTITIONS)), format="parquet",
+    found = scan(out, experiment_steps(out))
+    if not found.runs:
+        raise StoreError(f"{out}: no finished runs" + "".join(
+            f"; {path}: {why}" for path, why in found.left_out[:5]))
+    check_one_config(found, out)
+    dataset = ds.dataset([str(r.path) for r in found.runs],
+                         schema=pa.schema(list(SCHEMA) + list(PARTITIONS)), format="parquet",
                          partitioning=ds.partitioning(PARTITIONS, flavor="hive"),
                          partition_base_dir=str(out / "runs"))
-    table = dataset.to_table(columns=["agent", "seed"] + wanted)
-    return table.to_pandas()
+    frame = dataset.to_table(columns=["agent", "seed"] + wanted).to_pandas()
+    frame.attrs["left_out"] = found.left_out
+    return frame

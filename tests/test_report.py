@@ -1,5 +1,6 @@
 """Reports from results folders: values, figures, the sum of components, what is left out."""
 
+import json
 import subprocess
 import sys
 
@@ -80,22 +81,42 @@ def test_bootstrap_makes_reports_reproducible(folder):
     assert (write_report(folder, resamples=200) / "summary.csv").read_bytes() == first
 
 
+def as_written_before_checksums(out, agent, seed):
+    """Drop run.json's sha256, as in runs written before it was recorded: the schema and
+    row checks still hold for them."""
+    path = run_dir(out, agent, seed) / "run.json"
+    meta = json.loads(path.read_text())
+    del meta["steps_sha256"], meta["steps_rows"]
+    path.write_text(json.dumps(meta))
+
+
 def test_bad_files_are_left_out_with_their_reason(folder):
-    (run_dir(folder, "N3", 0) / "steps.parquet").write_bytes(b"not parquet at all")
     import pyarrow as pa
     import pyarrow.parquet as pq
+
+    for agent in ("N3", "N7", "N23"):
+        as_written_before_checksums(folder, agent, 0)
+    (run_dir(folder, "N3", 0) / "steps.parquet").write_bytes(b"not parquet at all")
     pq.write_table(pa.table({"step": np.arange(2000)}), run_dir(folder, "N7", 0) / "steps.parquet")
-    fake_run(folder, "N23", 0, np.zeros(1500, np.float32), agent_config("shepherd", [23]))
+    pq.write_table(steps_table(*np.zeros((3, 1500)), np.zeros(1500, bool)),
+                   run_dir(folder, "N23", 0) / "steps.parquet")
     (run_dir(folder, "random", 1) / "run.json").unlink()
     loaded = load(folder, 100, 50)
     reasons = {p.split("runs/")[1]: why for p, why in loaded.left_out}
-    assert "not a readable Parquet file" in reasons["agent=N3/seed=0/steps.parquet"]
-    assert "missing column(s)" in reasons["agent=N7/seed=0/steps.parquet"]
-    assert "1500 steps" in reasons["agent=N23/seed=0/steps.parquet"]
-    assert "unfinished" in reasons["agent=random/seed=1/steps.parquet"]
+    assert reasons["agent=N3/seed=0"].startswith("steps.parquet: not a readable Parquet file")
+    assert "missing column(s)" in reasons["agent=N7/seed=0"]
+    assert "1500 rows where the run's config has 2000 steps" in reasons["agent=N23/seed=0"]
+    assert "unfinished" in reasons["agent=random/seed=1"]
     assert len(loaded.runs) == 15 - 4
     md = (write_report(folder, resamples=100) / "report.md").read_text()
     assert "## Left out" in md and "agent=N23/seed=0" in md
+
+
+def test_a_changed_or_swapped_steps_file_fails_its_checksum(folder):
+    n7 = run_dir(folder, "N7", 1) / "steps.parquet"
+    n7.write_bytes((run_dir(folder, "N7", 2) / "steps.parquet").read_bytes())  # swapped
+    reasons = dict(load(folder, 100, 50).left_out)
+    assert "sha256 is not the one run.json recorded" in reasons[str(n7.parent)]
 
 
 def test_a_folder_without_runs_is_an_error(tmp_path):
@@ -119,6 +140,7 @@ def test_wrong_column_types_are_named(folder):
 
     table = steps_table(np.zeros(2000), np.zeros(2000), np.zeros(2000), np.zeros(2000, bool))
     table = table.set_column(1, "reward", pa.array(np.zeros(2000), pa.float64()))
+    as_written_before_checksums(folder, "N7", 2)
     pq.write_table(table, run_dir(folder, "N7", 2) / "steps.parquet")
     reasons = dict(load(folder, 100, 50).left_out)
     why = next(w for p, w in reasons.items() if "agent=N7/seed=2" in p)
