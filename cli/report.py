@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from shepherd.store import StoreError
 
@@ -26,13 +27,17 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, name) is not None and getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be a positive integer, got "
                          f"{getattr(args, name)}")
+    from shepherd.lock import folder_lock
     from shepherd.report import write_report
 
     try:
+        if not Path(args.folder).is_dir():
+            raise StoreError(f"{args.folder}: no such folder")
         reach = {"reference": args.reach_reference, "step": args.reach_step,
                  "window": args.reach_window}
-        out = write_report(args.folder, args.window, args.points, args.resamples, args.seed,
-                           reach)
+        with folder_lock(args.folder, "shepherd-report"):  # not while a sweep writes it
+            out = write_report(args.folder, args.window, args.points, args.resamples,
+                               args.seed, reach)
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
         return 2

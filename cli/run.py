@@ -11,7 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from shepherd.config import ConfigError, check, register
 from shepherd.store import StoreError, read_results
-from shepherd.sweep import run_sweep
+from shepherd.sweep import run_sweep, sweep_lock
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
@@ -29,7 +29,8 @@ def summary(out: Path) -> str:
     from shepherd.report import natural_key
 
     table = table.loc[sorted(table.index, key=natural_key)]
-    return table.round(1).to_string()
+    left = [f"left out {path}: {why}" for path, why in frame.attrs.get("left_out", [])]
+    return "\n".join([table.round(1).to_string()] + left)
 
 
 def _out(cfg: dict) -> Path:
@@ -47,19 +48,23 @@ def app(cfg: DictConfig) -> None:
     try:
         check(data)
         out = _out(data)
-        outcome = run_sweep(data, out)
-        done = len(outcome.finished)
-        print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
-              f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
-        if done or outcome.skipped:
-            print(summary(out))
-            if data["report"]:
-                from shepherd.report import write_report
+        with sweep_lock(data, out):  # the summary and report read what this sweep wrote
+            outcome = run_sweep(data, out)
+            done = len(outcome.finished)
+            print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
+                  f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
+            if (done or outcome.skipped) and not outcome.interrupted:
+                print(summary(out))
+                if data["report"]:
+                    from shepherd.report import write_report
 
-                print(f"report written to {write_report(out)}")
+                    print(f"report written to {write_report(out)}")
     except (ConfigError, StoreError) as err:
         print(f"shepherd-run: error: {err}", file=sys.stderr)
         sys.exit(2)
+    except KeyboardInterrupt:  # outside the sweep's own handling (planning, the report)
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
     if outcome.interrupted:
         print("interrupted: finished runs are kept; rerun the same command to resume",
               file=sys.stderr)

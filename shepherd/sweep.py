@@ -1,26 +1,28 @@
-"""Expand an experiment into runs, skip what is done, fan batches out over processes or Ray."""
+"""Run an experiment's plan into its results folder: one sweep per folder (an OS lock),
+batches fanned out over worker processes or Ray, resumable, stopped cleanly by Ctrl-C."""
 
 from __future__ import annotations
 
-import math
 import os
 import platform
 import shutil
+import signal
 import subprocess
 import sys
+import threading
 import time
 import traceback
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import (DEEP_KINDS, ConfigError, compositions, fingerprint,
-                             game_identity, make_agent, make_env)
-from shepherd.store import read_json, run_status, steps_table, write_json, write_run
-
-Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes
+from shepherd.config import DEEP_KINDS, ConfigError, make_agent, make_env
+from shepherd.lock import folder_lock
+from shepherd.plan import Plan, experiment_identity, plan
+from shepherd.pool import Interrupted, Pool
+from shepherd.store import (TEMP_MARK, StoreError, run_dir, steps_table, verify_run,
+                            write_json, write_run)
 
 
 @dataclass
@@ -32,104 +34,6 @@ class Outcome:
     failed: dict[str, str] = field(default_factory=dict)
     interrupted: bool = False
     wall: float = 0.0
-
-
-def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
-    """The identity of one run: what it computes, nothing about where or how."""
-    return fingerprint({"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed})
-
-
-def experiment_identity(cfg: dict) -> dict:
-    """What makes two sweeps the same experiment. Seeds and compositions may differ: more
-    of either extends the experiment, and each run's own hash (`run_hash`) refuses a run
-    folder that holds another config of the same composition name and seed."""
-    return {"experiment": cfg["experiment"]["name"], "env": game_identity(cfg["env"]),
-            "steps": cfg["steps"]}
-
-
-def _same_experiment(previous: dict, identity: dict) -> bool:
-    """Whether experiment.json's identity is this one (written before compositions left
-    the identity, it lists them: they are compared run by run instead)."""
-    stored = dict(previous.get("identity") or {})
-    stored.pop("compositions", None)
-    return fingerprint(stored) == fingerprint(identity)
-
-
-def plan(cfg: dict, out: Path) -> tuple[list[dict], list[str]]:
-    """The runs still to do, as batches, and the names of the runs already done.
-
-    Raises ConfigError if `out` holds results of a different config (unless overwrite).
-    """
-    identity = experiment_identity(cfg)
-    previous = read_json(out / "experiment.json")
-    if previous is not None and not _same_experiment(previous, identity):
-        if not cfg["overwrite"]:
-            raise ConfigError(
-                f"{out} holds results of a different config (experiment.json differs); "
-                "pass overwrite=true to replace them, or choose another out=")
-        shutil.rmtree(out / "runs", ignore_errors=True)
-    todo, done = {}, []
-    for spec in compositions(cfg):
-        for seed in range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"]):
-            name = f"agent={spec['name']}/seed={seed}"
-            digest = run_hash(cfg["env"], spec, cfg["steps"], seed)
-            meta = run_status(out, spec["name"], seed)
-            if meta is not None and meta.get("hash") == digest:
-                done.append(name)
-                continue
-            if meta is not None and not cfg["overwrite"]:
-                raise ConfigError(f"{out}/runs/{name} holds a run of a different config; "
-                                  "pass overwrite=true to replace it")
-            todo.setdefault(spec["name"], (spec, []))[1].append((seed, digest))
-    check_memory([spec for spec, _ in todo.values()], cfg["env"].get("dims", 2))
-    batches = []
-    workers = cfg["workers"] or os.cpu_count() or 1
-    per_worker = max(1, math.ceil(workers / max(1, len(todo))))
-    for spec, runs in todo.values():
-        size = cfg["batch_size"] or math.ceil(len(runs) / per_worker)
-        size = max(1, min(size, _memory_cap(spec, cfg["env"].get("dims", 2))))
-        for start in range(0, len(runs), size):
-            chunk = runs[start:start + size]
-            batches.append({"spec": spec, "env": cfg["env"], "steps": cfg["steps"],
-                            "seeds": [s for s, _ in chunk], "hashes": [h for _, h in chunk]})
-    return batches, done
-
-
-def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
-    """The float32 Q-values one run of a Shepherd composition holds (0 for other kinds)."""
-    if spec["kind"] not in ("shepherd", "multi"):
-        return 0
-    # D axes, A = 2D + 1 actions, V^D velocity cells
-    d, a = dims, 2 * dims + 1
-    v = spec.get("velocity_bins", 1) ** d
-    if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
-        return sum(3 ** d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
-    return sum(n ** d * v * a * n ** d * 4 for n in spec["resolutions"])  # (N^D V^D, A, N^D)
-
-
-def _memory_cap(spec: dict, dims: int = 2) -> int:
-    if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
-        return 1                     # when done and times itself (wall_seconds)
-    per_run = q_bytes_per_run(spec, dims)
-    if per_run == 0:
-        return 1024
-    return max(1, Q_BYTES_PER_BATCH // per_run)
-
-
-def check_memory(specs: list[dict], dims: int, memory: int | None = None) -> None:
-    """Refuse, before any run starts, a composition one run of which cannot fit in memory."""
-    if memory is None:
-        try:
-            memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-        except (ValueError, OSError, AttributeError):  # not on this platform: no check
-            return
-    for spec in specs:
-        need = q_bytes_per_run(spec, dims)
-        if need > memory:
-            raise ConfigError(
-                f"composition {spec['name']}: one run's Q-values need {need / 2**30:.1f} GiB, "
-                f"more than this machine's {memory / 2**30:.1f} GiB; use agent.shared=true "
-                f"or fewer agent.velocity_bins, or a lower resolution")
 
 
 def environment() -> dict:
@@ -151,16 +55,13 @@ def environment() -> dict:
             "git_commit": commit}
 
 
-_PROGRESS = None  # a worker's queue for progress messages (set by the pool initializer)
-
-
-def _init_worker(queue) -> None:
-    global _PROGRESS
-    _PROGRESS = queue
-
-
-def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
+def execute_batch(task: tuple, progress=None) -> dict:
     """Run one batch (one composition, several seeds in lockstep) and write its runs.
+
+    Args:
+        task: (batch, out, versions): a batch of `Plan.batches`, the results folder and
+            the versions to record.
+        progress: optional callable(run_steps_done_since_last_call).
 
     Returns {"ok": True, "runs": [...]} or {"ok": False, "runs": [...], "error": text}; an
     error never escapes, so one failing batch does not stop the others.
@@ -168,26 +69,25 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
     from shepherd.env.rules import Rules
     from shepherd.runner import run_batch
 
+    batch, out, versions = task
     spec, seeds = batch["spec"], batch["seeds"]
     names = [f"agent={spec['name']}/seed={s}" for s in seeds]
-    queue = progress or _PROGRESS
     start = time.time()
     try:
         kernels = None  # which of shepherd.kernels ran (the same bytes either way)
         if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
             from shepherd.deep import run_deep
 
-            report = None if queue is None else queue.put
-            trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=report)
+            trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress)
         else:
             env = make_env(batch["env"], len(seeds))
             rules = Rules(**{k: v for k, v in batch["env"].items() if k != "name"})
             agent = make_agent(spec, rules, seeds)
             kernels = getattr(agent, "kernels", None)
-            report = None if queue is None else (lambda t: queue.put(len(seeds) * 1000))
+            report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
             trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
-        if queue is not None:
-            queue.put(len(seeds) * (batch["steps"] % 1000))
+        if progress is not None:
+            progress(len(seeds) * (batch["steps"] % 1000))
         wall = time.time() - start
         for i, (seed, digest) in enumerate(zip(seeds, batch["hashes"])):
             table = steps_table(trace.reward[:, i], trace.green[:, i], trace.red[:, i],
@@ -203,99 +103,136 @@ def execute_batch(batch: dict, out: str, versions: dict, progress=None) -> dict:
                 "traceback": traceback.format_exc()}
 
 
-def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
-    """Run every unfinished run of the experiment into `out`; resumable, never mixing configs."""
+@contextmanager
+def sweep_lock(cfg: dict, out: Path):
+    """Hold `out`'s lock for a sweep (and what the caller does after it, e.g. its report).
+    A config refused by planning leaves no folder behind: a new folder is planned first."""
     out = Path(out)
-    batches, done = plan(cfg, out)  # first: a refused config leaves no folder behind
-    _check_writable(out)
-    identity = experiment_identity(cfg)
-    write_json(out / "experiment.json", {"identity": identity, "seeds": cfg["seeds"],
-                                          "config": cfg})
-    outcome = Outcome(skipped=done)
-    total = sum(len(b["seeds"]) * b["steps"] for b in batches)
-    echo(f"{len(done)} run(s) already done, {sum(len(b['seeds']) for b in batches)} to run "
-         f"in {len(batches)} batch(es) -> {out}")
-    start = time.time()
-    if batches:
-        versions = environment()
-        runner = _run_ray if cfg["backend"] == "ray" else _run_local
-        runner(cfg, batches, out, versions, outcome, total)
-    outcome.wall = time.time() - start
-    return outcome
-
-
-def _check_writable(out: Path) -> None:
+    if not out.exists():
+        plan(cfg, out)
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / f".write-probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as err:
-        raise ConfigError(f"out={out} is not a writable folder ({err.strerror})") from None
+        with folder_lock(out, "shepherd-run"):
+            yield
+    except StoreError as err:
+        if "not a writable folder" in str(err):
+            raise ConfigError(f"out={err}") from None
+        raise
+
+
+def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
+    """Run every unfinished run of the experiment into `out`; resumable, never mixing
+    configs, and refused at once while another sweep or report holds `out`."""
+    out = Path(out)
+    with sweep_lock(cfg, out):
+        removed = clean_temp(out)
+        todo = plan(cfg, out)
+        _apply(todo, out)
+        write_json(out / "experiment.json", {"identity": experiment_identity(cfg),
+                                              "seeds": cfg["seeds"], "config": cfg})
+        for path, why in todo.redo:
+            echo(f"redoing {path}: {why}", file=sys.stderr)
+        if removed:
+            echo(f"removed {removed} temp file(s) left by a killed writer", file=sys.stderr)
+        outcome = Outcome(skipped=todo.done)
+        echo(f"{len(todo.done)} run(s) already done, {len(todo.runs)} to run in "
+             f"{len(todo.batches)} batch(es) -> {out}")
+        start = time.time()
+        if todo.batches:
+            runner = _run_ray if cfg["backend"] == "ray" else _run_local
+            try:
+                runner(cfg, todo.batches, out, environment(), outcome)
+            except Interrupted:
+                outcome.interrupted = True
+        outcome.finished = written(todo, out)  # what is on disk, even after an interrupt
+        outcome.wall = time.time() - start
+        return outcome
+
+
+def written(todo: Plan, out: Path) -> list[str]:
+    """The planned runs that are now finished with their planned hash."""
+    names = []
+    for agent, seed, digest in todo.runs:
+        try:
+            meta = verify_run(run_dir(out, agent, seed), agent, seed)
+        except StoreError:
+            continue
+        if meta.get("hash") == digest:
+            names.append(f"agent={agent}/seed={seed}")
+    return names
+
+
+def clean_temp(out: Path) -> int:
+    """Remove temp files and folders a killed writer left (the lock says none is live)."""
+    count = 0
+    for path in list(Path(out).glob(f"**/.*{TEMP_MARK}*")) + list(Path(out).glob(".trash-*")):
+        if path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+        count += 1
+    return count
+
+
+def _apply(todo: Plan, out: Path) -> None:
+    """Remove what the plan replaces: moved aside first, so a kill never leaves a
+    half-deleted run folder that could read as finished."""
+    doomed = [out / "runs"] if todo.wipe and (out / "runs").exists() else todo.remove
+    if not doomed:
+        return
+    trash = out / f".trash-{os.getpid()}"
+    trash.mkdir(exist_ok=True)
+    for i, path in enumerate(doomed):
+        os.replace(path, trash / str(i))
+    shutil.rmtree(trash)
+
+
+@contextmanager
+def _interruptible(on_second):
+    """Ctrl-C or SIGTERM raises Interrupted once; a second one calls on_second() and
+    exits the process at once (exit 130)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def second(signum, frame):
+        on_second()
+        os.write(2, b"\ninterrupted again: stopped at once\n")
+        os._exit(130)
+
+    def first(signum, frame):
+        signal.signal(signal.SIGINT, second)
+        signal.signal(signal.SIGTERM, second)
+        raise Interrupted(signal.Signals(signum).name)
+
+    old = {s: signal.signal(s, first) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
 
 
 def _record(result: dict, outcome: Outcome, echo=print, bar=None) -> None:
-    if result["ok"]:
-        outcome.finished.extend(result["runs"])
-    else:
+    if not result["ok"]:
         for name in result["runs"]:
             outcome.failed[name] = result["error"]
         echo(f"error in {', '.join(result['runs'])}: {result['error']}", file=sys.stderr)
+    else:
+        outcome.finished.extend(result["runs"])
     if bar is not None:
         bar.set_postfix_str(f"runs done {len(outcome.finished)}/{bar.runs}"
                             + (f", failed {len(outcome.failed)}" if outcome.failed else ""))
 
 
-def _progress_bar(total: int, runs: int):
+def _progress_bar(batches: list[dict]):
     """One bar in the parent: run-steps done, steps/s and ETA, runs done."""
     from tqdm import tqdm
 
-    bar = tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
-               desc="run-steps", disable=None, file=sys.stderr)
-    bar.runs = runs
+    bar = tqdm(total=sum(len(b["seeds"]) * b["steps"] for b in batches), unit="step",
+               unit_scale=True, dynamic_ncols=True, desc="run-steps", disable=None,
+               file=sys.stderr)
+    bar.runs = sum(len(b["seeds"]) for b in batches)
     return bar
-
-
-def _run_local(cfg, batches, out, versions, outcome, total) -> None:
-    workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
-    bar = _progress_bar(total, sum(len(b["seeds"]) for b in batches))
-    try:
-        if workers == 1:  # in-process: no pool start-up for a single stream of batches
-            class Direct:
-                put = staticmethod(bar.update)
-            for batch in batches:
-                _record(execute_batch(batch, str(out), versions, Direct), outcome, _echo(bar),
-                        bar)
-            return
-        context = get_context("spawn")
-        queue = context.Queue()
-        with ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker,
-                                 initargs=(queue,)) as pool:
-            pending = {pool.submit(execute_batch, b, str(out), versions) for b in batches}
-            try:
-                while pending:
-                    finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                    _drain(queue, bar)
-                    for future in finished:
-                        _record(future.result(), outcome, _echo(bar), bar)
-            except KeyboardInterrupt:
-                outcome.interrupted = True
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-    except KeyboardInterrupt:
-        outcome.interrupted = True
-    finally:
-        bar.close()
-
-
-def _drain(queue, bar) -> None:
-    import queue as queues
-
-    while True:
-        try:
-            bar.update(queue.get_nowait())
-        except queues.Empty:
-            return
 
 
 def _echo(bar):
@@ -304,7 +241,31 @@ def _echo(bar):
     return echo
 
 
-def _run_ray(cfg, batches, out, versions, outcome, total) -> None:
+def _run_local(cfg, batches, out, versions, outcome) -> None:
+    workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
+    bar = _progress_bar(batches)
+    tasks = [(b, str(out), versions) for b in batches]
+    try:
+        if workers == 1:  # in-process: no pool start-up for a single stream of batches
+            with _interruptible(lambda: None):
+                for task in tasks:
+                    _record(execute_batch(task, bar.update), outcome, _echo(bar), bar)
+            return
+        pool = Pool(execute_batch, workers)
+
+        def died(index, why):
+            _record({"ok": False, "runs": [f"agent={batches[index]['spec']['name']}/seed={s}"
+                                           for s in batches[index]["seeds"]],
+                     "error": why}, outcome, _echo(bar), bar)
+
+        with _interruptible(pool.kill):
+            pool.run(tasks, lambda i, result: _record(result, outcome, _echo(bar), bar),
+                     bar.update, died)
+    finally:
+        bar.close()
+
+
+def _run_ray(cfg, batches, out, versions, outcome) -> None:
     try:
         import ray
     except ImportError:
@@ -313,19 +274,19 @@ def _run_ray(cfg, batches, out, versions, outcome, total) -> None:
         ray.init(address=cfg["ray"]["address"], include_dashboard=False,
                  log_to_driver=False, ignore_reinit_error=True)
     remote = ray.remote(execute_batch)
-    bar = _progress_bar(total, sum(len(b["seeds"]) for b in batches))
-    refs = {remote.remote(b, str(out.resolve()), versions): b for b in batches}
+    bar = _progress_bar(batches)
+    refs = {remote.remote((b, str(out.resolve()), versions)): b for b in batches}
     try:
-        pending = list(refs)
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            for ref in ready:
-                result = ray.get(ref)
-                bar.update(len(refs[ref]["seeds"]) * refs[ref]["steps"])
-                _record(result, outcome, _echo(bar), bar)
-    except KeyboardInterrupt:
-        outcome.interrupted = True
+        with _interruptible(lambda: None):
+            pending = list(refs)
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                for ref in ready:
+                    bar.update(len(refs[ref]["seeds"]) * refs[ref]["steps"])
+                    _record(ray.get(ref), outcome, _echo(bar), bar)
+    except Interrupted:
         for ref in refs:
             ray.cancel(ref, force=True)
+        raise
     finally:
         bar.close()

@@ -115,7 +115,9 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
 
 def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     run_sweep(small("workers=1"), tmp_path, echo=quiet)
-    with pytest.raises(ConfigError, match="different config.*overwrite=true"):
+    with pytest.raises(ConfigError, match=r"agent=N7 holds 3 run\(s\) of another config "
+                                          r"\(seeds 0-2; agent.epsilon: 0.05 vs 0.1.*"
+                                          "overwrite=true"):
         run_sweep(small("workers=1", "agent.epsilon=0.1"), tmp_path, echo=quiet)
     assert len(files_of(tmp_path)) == 12  # nothing lost
     done = run_sweep(small("workers=1", "agent.epsilon=0.1", "overwrite=true"), tmp_path, echo=quiet)
@@ -131,9 +133,10 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
     assert len(added.finished) == 3 and len(added.skipped) == 3
     assert {k: v for k, v in files_of(tmp_path).items() if k in before} == before
     changed = ("experiment.compositions=[{kind: random},{kind: greedy, gain: 3.0}]",)
-    with pytest.raises(ConfigError, match="agent=greedy/seed=0 holds a run of a different"):
+    with pytest.raises(ConfigError, match=r"agent=greedy holds 3 run\(s\) of another config "
+                                          r"\(seeds 0-2; agent.gain: 5.0 vs 3.0"):
         run_sweep(small("workers=1", *changed), tmp_path, echo=quiet)
-    with pytest.raises(ConfigError, match="different config"):  # another budget
+    with pytest.raises(ConfigError, match="different experiment"):  # another budget
         run_sweep(config("steps=1300", "seeds=3", "workers=1", *two), tmp_path, echo=quiet)
     # a folder written when the identity still listed the compositions resumes
     meta = json.loads((tmp_path / "experiment.json").read_text())
@@ -343,23 +346,54 @@ def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
 
 
 def test_a_composition_too_big_for_memory_is_refused_before_any_run():
-    from shepherd.sweep import check_memory, q_bytes_per_run
+    from shepherd.plan import check_run_fits, q_bytes_per_run
 
     n90 = {"kind": "shepherd", "name": "N90", "resolutions": [90], "velocity_bins": 3,
            "shared": False}
     assert q_bytes_per_run(n90) == 8100 * 9 * 5 * 8100 * 4  # 11.0 GiB
     assert q_bytes_per_run({**n90, "shared": True}) == 9 * 9 * 5 * 179 ** 2 * 4
     with pytest.raises(ConfigError, match=r"N90: one run's Q-values need 11.0 GiB, more than"):
-        check_memory([n90], 2, memory=8 * 2**30)
-    check_memory([{**n90, "shared": True}], 2, memory=8 * 2**30)  # 52 MB: fine
+        check_run_fits(n90, 2, 1000, memory=8 * 2**30)
+    check_run_fits({**n90, "shared": True}, 2, 1000, memory=8 * 2**30)  # 52 MB: fine
+    with pytest.raises(ConfigError, match=r"step log of steps=1,000,000,000,000 needs 6519"):
+        check_run_fits({**n90, "shared": True}, 2, 10**12, memory=8 * 2**30)
+
+
+@pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
+def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory,
+                                                               fits):
+    import shepherd.plan
+
+    cfg = small("workers=2", "batch_size=1")
+    n23 = {"kind": "shepherd", "name": "N23", "resolutions": [23], "velocity_bins": 1,
+           "shared": False}
+    one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])  # 23^4 * 5 * 4 bytes + the log
+    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: int(runs_in_memory * one))
+    todo = [(n23, [(0, "a"), (1, "b"), (2, "c")])]
+    if fits:
+        assert len(shepherd.plan.batches_of(cfg, todo)) == 3
+    else:
+        with pytest.raises(ConfigError, match=r"the 2 batches that run at once \(workers=2\) "
+                                              r"need .*composition N23 .*use workers=1"):
+            shepherd.plan.batches_of(cfg, todo)
+
+
+def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
+    import shepherd.plan
+
+    n23 = {"kind": "shepherd", "name": "N23", "resolutions": [23], "velocity_bins": 1,
+           "shared": False}
+    cfg = small("workers=2")
+    one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])
+    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: 4 * one)
+    batches = shepherd.plan.batches_of(cfg, [(n23, [(s, str(s)) for s in range(6)])])
+    assert [len(b["seeds"]) for b in batches] == [2, 2, 2]  # 3 each would need 6 at once
 
 
 def test_a_refused_sweep_leaves_no_folder(tmp_path, monkeypatch):
-    import shepherd.sweep
+    import shepherd.plan
 
-    real = shepherd.sweep.check_memory
-    monkeypatch.setattr(shepherd.sweep, "check_memory",
-                        lambda specs, dims: real(specs, dims, memory=1))  # nothing fits
+    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: 1)  # nothing fits
     with pytest.raises(ConfigError, match="one run's Q-values need"):
         run_sweep(small("workers=1"), tmp_path / "out", echo=quiet)
     assert not (tmp_path / "out").exists()

@@ -1,0 +1,307 @@
+"""The results store's guarantees, through `shepherd-run` and `shepherd-report` subprocesses:
+one config per name, one sweep per folder, verified finished runs, clean stops."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from shepherd.store import StoreError, read_results, run_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
+SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
+LONG = ("experiment=single", "seeds=6", "steps=20000", "batch_size=1")  # ~1 s a run
+
+
+def shepherd(command, *args, cwd, **kwargs):
+    module = {"run": "cli.run", "report": "cli.report"}[command]
+    return subprocess.run([sys.executable, "-m", module, *map(str, args)], cwd=cwd, env=ENV,
+                          capture_output=True, text=True, timeout=600, **kwargs)
+
+
+def start(*args, cwd):
+    """A sweep in its own process group with Ctrl-C's default disposition (a shell starts
+    background jobs with SIGINT ignored, and children inherit that)."""
+    return subprocess.Popen([sys.executable, "-m", "cli.run", *args], cwd=cwd, env=ENV,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def wait_for(condition, timeout=180.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    raise AssertionError("timed out")
+
+
+def done_runs(out: Path) -> int:
+    return len(list(out.glob("runs/*/*/run.json")))
+
+
+def workers_of(pid: int) -> list[int]:
+    """The pool's worker processes of `pid` (from /proc: the resource tracker excluded)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = (entry / "cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == pid and b"spawn_main" in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def stored_alphas(out: Path) -> dict[int, float]:
+    return {int(p.parent.name[5:]): json.loads(p.read_text())["config"]["agent"]["alpha"]
+            for p in out.glob("runs/agent=N7/*/run.json")}
+
+
+# ------------------------------------------------------------ one config per name
+def test_a_second_config_under_one_name_is_refused_and_nothing_moves(tmp_path):
+    out = tmp_path / "x"
+    assert shepherd("run", *SMALL, "seeds=3", "agent.alpha=0.2", f"out={out}",
+                    cwd=tmp_path).returncode == 0
+    before = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
+    other = shepherd("run", *SMALL, "seeds=3", "first_seed=3", "agent.alpha=0.9", f"out={out}",
+                     cwd=tmp_path)
+    assert other.returncode == 2 and "Traceback" not in other.stderr
+    assert "agent=N7 holds 3 run(s) of another config (seeds 0-2; agent.alpha: 0.2 vs 0.9" \
+        in other.stderr
+    assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == before
+
+
+def test_overwrite_removes_every_run_of_the_old_config_under_that_name(tmp_path):
+    out = tmp_path / "x"
+    assert shepherd("run", *SMALL, "seeds=5", "agent.alpha=0.2", f"out={out}",
+                    cwd=tmp_path).returncode == 0
+    result = shepherd("run", *SMALL, "seeds=3", "agent.alpha=0.9", "overwrite=true",
+                      f"out={out}", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert stored_alphas(out) == {0: 0.9, 1: 0.9, 2: 0.9}  # seeds 3 and 4 of 0.2 are gone
+    assert "N7         3" in result.stdout  # the summary: 3 seeds, one config
+
+
+def test_readers_refuse_a_folder_that_pools_two_configs(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    shepherd("run", *SMALL, "seeds=2", "agent.alpha=0.2", f"out={a}", cwd=tmp_path)
+    shepherd("run", *SMALL, "seeds=1", "first_seed=2", "agent.alpha=0.9", f"out={b}",
+             cwd=tmp_path)
+    shutil.copytree(run_dir(b, "N7", 2), run_dir(a, "N7", 2))  # pooled by hand
+    with pytest.raises(StoreError, match=r"agent=N7 holds runs of 2 configs under one name "
+                                         r"\(seeds 0-1 vs 2 differ in agent.alpha: 0.2 vs 0.9"):
+        read_results(a)
+    report = shepherd("report", a, cwd=tmp_path)
+    assert report.returncode == 2 and "agent.alpha: 0.2 vs 0.9" in report.stderr
+    assert "Traceback" not in report.stderr
+    # planning checks every run of the name, not only the seeds asked for
+    again = shepherd("run", *SMALL, "seeds=1", "agent.alpha=0.2", f"out={a}", cwd=tmp_path)
+    assert again.returncode == 2 and "seeds 2; agent.alpha: 0.9 vs 0.2" in again.stderr
+
+
+def test_the_summary_and_the_report_leave_out_the_same_runs(tmp_path):
+    out = tmp_path / "x"
+    shepherd("run", *SMALL, "seeds=3", f"out={out}", cwd=tmp_path)
+    (run_dir(out, "N7", 1) / "steps.parquet").write_bytes(b"junk")
+    frame = read_results(out)
+    assert sorted(frame.seed.unique()) == [0, 2]
+    assert [p for p, _ in frame.attrs["left_out"]] == [str(run_dir(out, "N7", 1))]
+    report = shepherd("report", out, "--resamples", 50, cwd=tmp_path)
+    assert report.returncode == 0, report.stderr
+    assert "N7,2," in (out / "report" / "summary.csv").read_text()  # composition, seeds
+    md = (out / "report" / "report.md").read_text()
+    assert "seed=1`: steps.parquet: its sha256 is not" in md
+
+
+# ------------------------------------------------------------ one sweep per folder
+@pytest.mark.parametrize("second", [("agent.alpha=0.9",), ()])
+def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
+    out = tmp_path / "x"
+    first = start(*LONG, "workers=1", f"out={out}", cwd=tmp_path)
+    try:
+        wait_for(lambda: (out / ".lock").exists() and b"pid" in (out / ".lock").read_bytes())
+        began = time.time()
+        other = shepherd("run", *LONG, "workers=1", *second, f"out={out}", cwd=tmp_path)
+        assert time.time() - began < 30  # refused at once, not after waiting
+        assert other.returncode == 2 and "Traceback" not in other.stderr
+        assert f"{out} is in use by shepherd-run (pid {first.pid} on host " in other.stderr
+        report = shepherd("report", out, cwd=tmp_path)
+        assert report.returncode == 2 and f"pid {first.pid}" in report.stderr
+    finally:
+        first.send_signal(signal.SIGKILL)
+        first.wait()
+    # the killed holder's lock dies with it: the next sweep runs and finishes the rest
+    rerun = shepherd("run", *LONG, "workers=1", f"out={out}", cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert len(read_results(out, ["step"])) == 6 * 20000
+
+
+# ------------------------------------------------------------ finished means verified
+def test_damaged_and_copied_runs_are_named_and_redone(tmp_path):
+    clean, out = tmp_path / "clean", tmp_path / "x"
+    for folder in (clean, out):
+        assert shepherd("run", *SMALL, "seeds=4", f"out={folder}", cwd=tmp_path).returncode == 0
+    steps = [run_dir(out, "N7", s) / "steps.parquet" for s in range(4)]
+    steps[0].write_bytes(steps[0].read_bytes()[:-100])  # truncated
+    steps[1].write_bytes(steps[2].read_bytes())  # swapped
+    (run_dir(out, "N7", 3) / "run.json").write_text("{not json")
+    shutil.copytree(run_dir(out, "N7", 2), run_dir(out, "N7", 5))  # copied beside
+    (run_dir(out, "N7", 2) / ".steps.parquet.tmp-4242").write_bytes(b"a killed writer's")
+    frame = read_results(out, ["step"])
+    assert sorted(frame.seed.unique()) == [2]  # seed 5's copy says seed 2: not counted twice
+    rerun = shepherd("run", *SMALL, "seeds=4", f"out={out}", cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "3 run(s) finished, 1 already done" in rerun.stdout
+    for seed, why in [(0, "sha256 is not the one"), (1, "sha256 is not the one"),
+                      (3, "run.json: not a JSON file")]:
+        assert f"redoing {run_dir(out, 'N7', seed)}: " in rerun.stderr
+        assert why in rerun.stderr.split(f"seed={seed}: ", 1)[1].splitlines()[0]
+    assert "removed 1 temp file(s) left by a killed writer" in rerun.stderr
+    for seed in range(4):
+        assert (run_dir(out, "N7", seed) / "steps.parquet").read_bytes() == \
+            (run_dir(clean, "N7", seed) / "steps.parquet").read_bytes()
+    assert not list(out.glob("runs/*/*/.*tmp*"))
+    frame = read_results(out, ["step"])
+    assert sorted(frame.seed.unique()) == [0, 1, 2, 3]
+    assert "agent=N7/seed=5" in frame.attrs["left_out"][0][0]
+    assert "a run of agent=N7 seed=2 in the folder of agent=N7 seed=5" in \
+        frame.attrs["left_out"][0][1]
+
+
+@pytest.mark.parametrize("content", ['{"config": [1, 2], "identity": {}}', "[]", "{broken"])
+def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(tmp_path, content):
+    out = tmp_path / "x"
+    shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path)
+    (out / "experiment.json").write_text(content)
+    runs = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
+    for result in (shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path),
+                   shepherd("report", out, cwd=tmp_path)):
+        assert result.returncode == 2 and "Traceback" not in result.stderr
+        assert f"{out}/experiment.json is damaged" in result.stderr
+    assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == runs
+    fresh = shepherd("run", *SMALL, "seeds=2", "overwrite=true", f"out={out}", cwd=tmp_path)
+    assert fresh.returncode == 0, fresh.stderr
+
+
+# ------------------------------------------------------------ interrupts and dying processes
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm", "ctrl-c twice"])
+def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path, how):
+    out = tmp_path / "x"
+    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    wait_for(lambda: done_runs(out) >= 1 and len(workers_of(proc.pid)) == 2)
+    workers = workers_of(proc.pid)
+    began = time.time()
+    if how == "sigterm":
+        proc.send_signal(signal.SIGTERM)
+    else:
+        os.killpg(proc.pid, signal.SIGINT)  # a terminal's Ctrl-C: the whole group
+        if how == "ctrl-c twice":
+            time.sleep(0.05)
+            os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert time.time() - began < 10, stderr
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    wait_for(lambda: not any(alive(w) for w in workers), timeout=5)
+    kept = done_runs(out)
+    assert 1 <= kept < 6
+    if how != "ctrl-c twice":  # the second exits without a summary
+        assert f"{kept} run(s) finished" in stdout
+    assert len(read_results(out, ["step"])) == kept * 20000
+    resumed = shepherd("run", *LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    assert resumed.returncode == 0 and f"{6 - kept} run(s) finished, {kept} already" in \
+        resumed.stdout
+    assert not list(out.glob("**/.*tmp*"))
+
+
+def test_workers_die_with_a_killed_sweep(tmp_path):
+    out = tmp_path / "x"
+    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    wait_for(lambda: len(workers_of(proc.pid)) == 2)
+    workers = workers_of(proc.pid)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    wait_for(lambda: not any(alive(w) for w in workers), timeout=5)
+    files = sorted(out.glob("runs/**/*"))
+    time.sleep(3)
+    assert sorted(out.glob("runs/**/*")) == files  # no orphan writes on
+
+
+def test_a_worker_killed_mid_sweep_fails_its_batch_and_the_sweep_goes_on(tmp_path):
+    out = tmp_path / "x"
+    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    wait_for(lambda: done_runs(out) >= 1 and len(workers_of(proc.pid)) == 2)
+    victim = workers_of(proc.pid)[0]
+    os.kill(victim, signal.SIGKILL)  # as the OOM killer would
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 1, stderr
+    assert "Traceback" not in stderr and "BrokenProcessPool" not in stderr
+    failed = [line for line in stderr.splitlines() if line.startswith("error in ")]
+    assert len(failed) == 1 and "its worker process was killed by SIGKILL" in failed[0]
+    assert "5 run(s) finished, 0 already done, 1 failed" in stdout
+    assert "N7         5" in stdout  # the summary of what finished
+    assert done_runs(out) == 5
+
+
+# ------------------------------------------------------------ the report's own writes
+def _report_twice(tmp_path):
+    out = tmp_path / "x"
+    assert shepherd("run", *SMALL, "seeds=2", "report=true", f"out={out}",
+                    cwd=tmp_path).returncode == 0
+    return out, {p.name: p.read_bytes() for p in (out / "report").iterdir()}
+
+
+def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(tmp_path):
+    import resource
+
+    out, before = _report_twice(tmp_path)
+
+    def small_files():  # a full disk: any write past 4 kB fails (EFBIG, not a signal)
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+    full = shepherd("report", out, "--resamples", 50, cwd=tmp_path, preexec_fn=small_files)
+    assert full.returncode == 2, full.stderr
+    assert f"shepherd-report: error: cannot write the report to {out}/report: File too large" \
+        in full.stderr and "Traceback" not in full.stderr
+    assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
+    assert not list(out.glob(".*tmp*"))
+
+
+def test_a_report_on_a_read_only_folder_is_one_line(tmp_path):
+    out, before = _report_twice(tmp_path)
+    if os.geteuid() == 0:  # root writes through permission bits: make it immutable
+        if subprocess.run(["chattr", "+i", str(out)], capture_output=True).returncode:
+            pytest.skip("running as root where chattr +i is not available")
+        undo = ["chattr", "-i", str(out)]
+    else:
+        out.chmod(0o555)
+        undo = ["chmod", "755", str(out)]
+    try:
+        result = shepherd("report", out, "--resamples", 50, cwd=tmp_path)
+    finally:
+        subprocess.run(undo, check=True)
+    assert result.returncode == 2, result.stderr
+    assert f"cannot write the report to {out}/report" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
