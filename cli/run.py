@@ -62,6 +62,9 @@ def app(cfg: DictConfig) -> None:
     except (ConfigError, StoreError) as err:
         print(f"shepherd-run: error: {err}", file=sys.stderr)
         sys.exit(2)
+    except OSError as err:  # the folder's own files (experiment.json) on a full disk
+        print(f"shepherd-run: error: {err}", file=sys.stderr)
+        sys.exit(2)
     except KeyboardInterrupt:  # outside the sweep's own handling (planning, the report)
         print("interrupted", file=sys.stderr)
         sys.exit(130)

@@ -145,3 +145,11 @@ def test_wrong_column_types_are_named(folder):
     reasons = dict(load(folder, 100, 50).left_out)
     why = next(w for p, w in reasons.items() if "agent=N7/seed=2" in p)
     assert "reward is double, expected float" in why
+
+
+def test_names_and_paths_are_escaped_in_html(tmp_path):
+    folder = tmp_path / "<b>x&y"
+    write_json(folder / "experiment.json", {"config": {"steps": 2000}})
+    fake_run(folder, "N7", 0, np.zeros(2000, np.float32), agent_config("shepherd", [7]))
+    page = (write_report(folder, resamples=50) / "report.html").read_text()
+    assert "&lt;b&gt;x&amp;y" in page and "<b>x" not in page
