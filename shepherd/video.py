@@ -93,18 +93,42 @@ class Mp4Recorder:
 
 
 def open_recorder(path, fps: float, palette: np.ndarray):
-    """A GifRecorder or Mp4Recorder for `path` by its extension (see RECORD_FORMATS)."""
+    """A GifRecorder or Mp4Recorder for `path` by its extension (see RECORD_FORMATS).
+
+    Raises VideoError if the file cannot be written (checked now, by opening it: a GIF is
+    written only at the end, after every step)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in RECORD_FORMATS:
         raise VideoError(f"cannot record {path.name!r}: the file must end in "
                          f"{' or '.join(RECORD_FORMATS)}")
-    if not path.parent.is_dir():
-        raise VideoError(f"cannot record to {str(path)!r}: folder {str(path.parent)!r} "
-                         f"does not exist")
+    check_writable(path)
     if suffix == ".gif":
         return GifRecorder(path, fps, palette)
     return Mp4Recorder(path, fps)
+
+
+def check_writable(path: Path) -> None:
+    """Raise VideoError unless `path` can be written as a file: its folder exists and is a
+    folder, it is not a folder itself, and opening it for writing works (for root, whom
+    permission bits do not stop, that is the only sure test). An existing file is opened
+    to append, so it is left as it is; a new one is removed again."""
+    where = f"cannot record to {str(path)!r}"
+    if path.is_dir():
+        raise VideoError(f"{where}: it is a folder; give a file name ending in "
+                         f"{' or '.join(RECORD_FORMATS)}")
+    if not path.parent.is_dir():
+        if path.parent.exists():
+            raise VideoError(f"{where}: {str(path.parent)!r} is a file, not a folder")
+        raise VideoError(f"{where}: folder {str(path.parent)!r} does not exist")
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+        if not existed:
+            path.unlink()
+    except OSError as err:
+        raise VideoError(f"{where}: {err.strerror or err}") from None
 
 
 class Window:

@@ -10,7 +10,7 @@ from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
 from shepherd.runner import run_batch
 from shepherd.shepherd import MultiShepherd, Shepherd
-from shepherd.video import GifRecorder, VideoError, Window, open_recorder
+from shepherd.video import GifRecorder, VideoError, Window, check_writable, open_recorder
 from shepherd.watch import (GRID_COLOR, HEAT_LEVELS, HEAT_LUT, PALETTE, STATE_COLOR, FieldView,
                             watch_run)
 
@@ -157,6 +157,17 @@ def test_bad_recordings_are_clear_errors(tmp_path, monkeypatch):
         open_recorder(tmp_path / "out.mp4", 30, PALETTE)
 
 
+def test_the_write_check_leaves_no_file_and_an_old_one_as_it_was(tmp_path):
+    old = tmp_path / "old.gif"
+    old.write_bytes(b"keep me")
+    check_writable(old)
+    check_writable(tmp_path / "new.gif")
+    assert old.read_bytes() == b"keep me" and sorted(tmp_path.iterdir()) == [old]
+    (tmp_path / "dir.gif").mkdir()
+    with pytest.raises(VideoError, match="it is a folder"):
+        open_recorder(tmp_path / "dir.gif", 30, PALETTE)
+
+
 def test_an_mp4_has_the_frames(tmp_path):
     imageio = pytest.importorskip("imageio.v2")
     pytest.importorskip("imageio_ffmpeg")
@@ -221,8 +232,26 @@ def test_cli_records_a_gif(tmp_path):
         assert gif.size == (3 * 96 + 2 * 2, 96)
 
 
+@pytest.mark.parametrize("record, message", [
+    ("missing/out.gif", "folder 'missing' does not exist"),
+    ("/etc/hostname/out.gif", "'/etc/hostname' is a file, not a folder"),
+    # read-only for root too (permission bits do not stop root)
+    ("/proc/shepherd-cannot-write.gif", "cannot record to '/proc/shepherd-cannot-write.gif'"),
+    ("/proc/shepherd-cannot-write.mp4", "cannot record to '/proc/shepherd-cannot-write.mp4'"),
+    ("folder.gif", "'folder.gif': it is a folder"),
+    ("out.avi", "must end in .gif or .mp4"),
+])
+def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, message):
+    (tmp_path / "folder.gif").mkdir()
+    done = _watch("--resolutions", "3", "--steps", "30", "--every", "10", "--scale", "1",
+                  "--record", record, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr and "Traceback" not in done.stderr
+    assert "a frame every" not in done.stdout  # printed just before the first step
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder.gif"]
+
+
 @pytest.mark.parametrize("args, message", [
-    (["--record", "out.avi"], "must end in .gif or .mp4"),
     (["--agent", "greedy"], "only Shepherds have Q-fields"),
     (["--agent", "nope"], "--agent must be one of"),
     (["--set", "gamma=7"], "agent.gamma"),
@@ -233,7 +262,7 @@ def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     done = _watch(*args, "--steps", "5", cwd=tmp_path)
     assert done.returncode == 2
     assert message in done.stderr and "Traceback" not in done.stderr
-    assert not (tmp_path / "out.avi").exists()
+    assert not list(tmp_path.iterdir())
 
 
 def test_watch_drops_per_resolution_keys_made_for_other_resolutions():
