@@ -40,9 +40,55 @@ def require_sb3():
     return stable_baselines3
 
 
+#: sb3 constructor arguments a config may not set in agent.sb3_kwargs, and why. The run's
+#: files are all under out= and its bytes repeat; these would break one or the other (or,
+#: for classes, cannot be given in a config at all). shepherd's own (seed, verbose, ...)
+#: are refused by `check_deep` as not passed through.
+REFUSED_SB3_KWARGS = {
+    "tensorboard_log": "it writes TensorBoard logs to a folder of its own, outside out=",
+    "device": "shepherd trains on the CPU, one torch thread per worker, so runs repeat",
+    "replay_buffer_class": "it takes a Python class, which a config cannot give",
+    "rollout_buffer_class": "it takes a Python class, which a config cannot give",
+    "_init_setup_model": "a run needs sb3 to set its model up",
+}
+#: sb3_kwargs that are keyword arguments of the buffer; sb3 passes the buffer its device.
+BUFFER_KWARGS = ("replay_buffer_kwargs", "rollout_buffer_kwargs")
+
+
+def check_sb3_kwargs(spec: dict, where: str) -> None:
+    """Refuse agent.sb3_kwargs that choose paths or devices (REFUSED_SB3_KWARGS) or hold
+    an inf or NaN; needs no sb3, so a bad key is named even without the deep extra."""
+    kwargs = spec["sb3_kwargs"] or {}
+    for key, why in REFUSED_SB3_KWARGS.items():
+        if key in kwargs:
+            raise ValueError(f"agent.sb3_kwargs.{key} {where} cannot be set: {why}")
+    for key in BUFFER_KWARGS:
+        inner = kwargs.get(key)
+        if inner is not None and not isinstance(inner, dict):
+            raise ValueError(f"agent.sb3_kwargs.{key} {where} must be a mapping of the "
+                             f"buffer's arguments, got {inner!r}")
+        if inner and "device" in inner:
+            raise ValueError(f"agent.sb3_kwargs.{key}.device {where} cannot be set: "
+                             f"{REFUSED_SB3_KWARGS['device']}")
+    bad = next(_non_finite(kwargs, "agent.sb3_kwargs"), None)
+    if bad is not None:
+        raise ValueError(f"{bad[0]} {where} must be a finite number, got {bad[1]!r}")
+
+
+def _non_finite(value, key: str):
+    """(key, value) of every inf or NaN float inside `value` (mappings and lists walked)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _non_finite(v, f"{key}.{k}")
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            yield from _non_finite(v, f"{key}[{i}]")
+    elif isinstance(value, float) and not np.isfinite(value):
+        yield key, value
+
+
 def check_deep(spec: dict, where: str) -> None:
     """Check a dqn/ppo composition's deep keys (and that sb3 is there) without training."""
-    sb3 = require_sb3()
     lr = spec["learning_rate"]
     if lr is not None and (isinstance(lr, bool) or not isinstance(lr, (int, float)) or lr <= 0):
         raise ValueError(f"agent.learning_rate {where} must be a positive number or "
@@ -52,9 +98,11 @@ def check_deep(spec: dict, where: str) -> None:
                                              or n < 1 for n in arch)):
         raise ValueError(f"agent.net_arch {where} must list positive layer widths, "
                               f"e.g. [64, 64], or be null; got {arch!r}")
+    check_sb3_kwargs(spec, where)
+    sb3 = require_sb3()  # the checks above need no sb3: they name a bad key without it
     cls = sb3.DQN if spec["kind"] == "dqn" else sb3.PPO
     allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"} \
-        - {"seed", "device", "verbose", "learning_rate", "gamma", "policy_kwargs"}
+        - {"seed", "verbose", "learning_rate", "gamma", "policy_kwargs"} - set(REFUSED_SB3_KWARGS)
     unknown = sorted(set(spec["sb3_kwargs"] or {}) - allowed)
     if unknown:
         raise ValueError(f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "

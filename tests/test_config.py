@@ -1,16 +1,21 @@
 """shepherd/config.py: bad values are refused up front, by name; valid configs keep their
 run hashes."""
 
+import copy
+import functools
 import importlib.util
 import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import cli.run  # noqa: F401  (registers the schemas)
-from shepherd.config import DEEP_KINDS, check, compositions
+from shepherd.config import (DEEP_KINDS, ConfigError, check, compositions)
 from shepherd.sweep import run_hash
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,7 +25,12 @@ HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
 
 def composed(*overrides) -> dict:
-    """The resolved config of `shepherd-run <overrides>`, not yet checked."""
+    """The resolved config of `shepherd-run <overrides>`, not yet checked (a fresh copy)."""
+    return copy.deepcopy(_composed(overrides))
+
+
+@functools.lru_cache(maxsize=None)
+def _composed(overrides: tuple) -> dict:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides))
     return OmegaConf.to_container(cfg, resolve=True)
@@ -52,6 +62,58 @@ def test_every_shipped_config_keeps_its_run_hashes():
     # a run's hash is the fingerprint of its spec: a check that retyped or rewrote any value
     # of a valid config would make every stored run of it look like another config
     assert run_hashes() == json.loads(HASHES.read_text())
+
+
+def _cli(*args, cwd):
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "cli.run", "seeds=1", "steps=50", *args],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("args,message", [
+    # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
+    (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
+     "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
+    (["experiment=single", "agent=ppo", "+agent.sb3_kwargs.device=cuda"],
+     "agent.sb3_kwargs.device (composition ppo) cannot be set"),
+])
+def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path):
+    result = _cli(*args, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shepherd-run: error: "), result.stderr
+    assert message in lines[0]
+    assert not list(tmp_path.iterdir())  # no outputs/, no results folder
+
+
+def single(**agent) -> dict:
+    """experiment=single's config with one composition `agent`, unchecked."""
+    cfg = composed("experiment=single")
+    cfg["experiment"]["compositions"] = [agent]
+    return cfg
+
+
+def _without_sb3(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import now raises
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"tensorboard_log": "runs/tb"}, r"sb3_kwargs\.tensorboard_log .* outside out="),
+    ({"device": "cuda"}, r"sb3_kwargs\.device .* on the CPU"),
+    ({"replay_buffer_kwargs": {"device": "cuda"}},
+     r"sb3_kwargs\.replay_buffer_kwargs\.device .* on the CPU"),
+    ({"replay_buffer_class": "DictReplayBuffer"}, r"replay_buffer_class .* Python class"),
+    ({"ent_coef": float("nan")}, r"sb3_kwargs\.ent_coef .* finite number, got nan"),
+    ({"replay_buffer_kwargs": {"gamma": [0.5, float("inf")]}},
+     r"sb3_kwargs\.replay_buffer_kwargs\.gamma\[1\] .* finite"),
+])
+def test_sb3_kwargs_that_leave_the_run_are_refused_even_without_sb3(kwargs, message, monkeypatch):
+    _without_sb3(monkeypatch)
+    with pytest.raises(ConfigError, match=message):
+        check(single(kind="dqn", sb3_kwargs=kwargs))
+    with pytest.raises(ConfigError, match=r"pip install '\.\[deep\]'"):  # when they are fine
+        check(single(kind="dqn", sb3_kwargs={"buffer_size": 500}))
 
 
 if __name__ == "__main__":  # python tests/test_config.py --write: re-record the hashes
