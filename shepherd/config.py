@@ -5,7 +5,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, fields
 from typing import Any, Optional
 
 import numpy as np
@@ -99,8 +100,9 @@ class ReachConfig:
 
 @dataclass
 class ExperimentConfig:
-    """A list of compositions (partial agent configs over `agent`); none means `agent`.
-    `reach` configures the report only (it is not part of the runs' identity)."""
+    """A list of compositions (partial agent configs over `agent`, each key of
+    AgentConfig's type); none means `agent`. `reach` configures the report only (it is not
+    part of the runs' identity)."""
 
     name: str = "quick"
     compositions: list[dict[str, Any]] = field(default_factory=list)
@@ -156,27 +158,14 @@ def _one_of(name: str, value, allowed) -> str:
 
 
 def check(cfg: dict) -> dict:
-    """Check the values a schema cannot (ranges, choices); return cfg. Raises ConfigError."""
-    _positive("seeds", cfg["seeds"])
-    if isinstance(cfg["first_seed"], bool) or not isinstance(cfg["first_seed"], int) \
-            or cfg["first_seed"] < 0:
-        raise ConfigError(f"first_seed must be an integer >= 0, got {cfg['first_seed']!r}")
-    _positive("steps", cfg["steps"])
-    for key in ("workers", "batch_size"):
-        if cfg[key] is not None:
-            _positive(key, cfg[key])
+    """Check the values a schema cannot (ranges, choices) and the
+    compositions' types; return cfg unchanged. Raises ConfigError naming the key, what is
+    allowed and what was given, before anything is written."""
+    _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
-    _one_of("env.name", cfg["env"]["name"], ENV_NAMES)
-    from shepherd.env.rules import Rules
-
-    try:
-        Rules(**{k: v for k, v in cfg["env"].items() if k != "name"})
-    except ValueError as err:
-        raise ConfigError(f"env.{err}") from None
-    if cfg["env"]["name"] == "ple" and cfg["env"].get("dims", 2) != 2:
-        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
-                          f"dims={cfg['env']['dims']} (use env=waterworld)")
+    _check_env(cfg["env"])
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
+    check_composition_types(cfg)
     for spec in compositions(cfg):
         check_agent(spec)
         if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
@@ -189,6 +178,83 @@ def check(cfg: dict) -> dict:
         raise ConfigError(f"experiment.reach.window ({reach['window']}) must be at most "
                           f"experiment.reach.step ({reach['step']})")
     return cfg
+
+
+def _check_counts(cfg: dict) -> None:
+    """seeds, first_seed, steps, workers, batch_size."""
+    _positive("seeds", cfg["seeds"])
+    first = cfg["first_seed"]
+    if isinstance(first, bool) or not isinstance(first, int) or first < 0:
+        raise ConfigError(f"first_seed must be an integer >= 0, got {first!r}")
+    _positive("steps", cfg["steps"])
+    for key in ("workers", "batch_size"):
+        if cfg[key] is not None:
+            _positive(key, cfg[key])
+
+
+def _check_env(env: dict) -> None:
+    _one_of("env.name", env["name"], ENV_NAMES)
+    from shepherd.env.rules import Rules
+
+    try:
+        Rules(**{k: v for k, v in env.items() if k != "name"})
+    except ValueError as err:
+        raise ConfigError(f"env.{err}") from None
+    if env["name"] == "ple" and env.get("dims", 2) != 2:
+        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
+                          f"dims={env['dims']} (use env=waterworld)")
+
+
+def check_composition_types(cfg: dict) -> None:
+    """Check each composition's keys against AgentConfig's types, as Hydra checks `agent`.
+
+    A composition is a plain mapping (ExperimentConfig.compositions is dict[str, Any]), so
+    Hydra lets `alpha: abc` or `resolutions: 7` through. Each is merged onto the typed
+    AgentConfig to see if OmegaConf would take it, and refused if it would not or if the
+    merge would have to convert the value (a str '0.3' for a float, 1 for a bool): the
+    spec keeps the value as written, since run hashes are a fingerprint of it, so only
+    values the merge leaves as they are (an int for a float: 1 == 1.0) may pass."""
+    from omegaconf import OmegaConf
+    from omegaconf.errors import ValidationError
+
+    schema = OmegaConf.structured(AgentConfig)
+    types = {f.name: f.type for f in fields(AgentConfig)}
+    for index, item in enumerate(cfg["experiment"]["compositions"] or []):
+        known = {k: v for k, v in item.items() if k in types}  # unknown: compositions()
+        where = f"experiment.compositions[{index}]"
+        if isinstance(item.get("name"), str):
+            where += f" ({item['name']})"
+        try:
+            typed = OmegaConf.to_container(OmegaConf.merge(schema, known))
+        except ValidationError as err:
+            key = re.split(r"[.\[]", err.full_key or "", maxsplit=1)[0]
+            if key not in known:
+                raise ConfigError(f"{where}: {str(err).splitlines()[0]}") from None
+            typed = {key: _NOT_TAKEN}
+        for key, value in known.items():
+            if not _unchanged(value, typed.get(key, value)):
+                raise ConfigError(f"{where}: {key} must be of type {types[key]} (as agent."
+                                  f"{key}), got {value!r}")
+
+
+_NOT_TAKEN = object()  # the typed merge refused the value
+
+
+def _unchanged(raw, typed) -> bool:
+    """Whether the typed merge kept `raw` as it is: equal, and a bool, str, list or mapping
+    where it was one (so 1 for True or '0.3' for 0.3 count as changed, 0 for 0.0 not)."""
+    if isinstance(raw, (list, tuple)) or isinstance(typed, (list, tuple)):
+        return (isinstance(raw, (list, tuple)) and isinstance(typed, (list, tuple))
+                and len(raw) == len(typed) and all(map(_unchanged, raw, typed)))
+    if isinstance(raw, dict) or isinstance(typed, dict):
+        return (isinstance(raw, dict) and isinstance(typed, dict) and raw.keys() == typed.keys()
+                and all(_unchanged(raw[k], typed[k]) for k in raw))
+    for kind in (bool, str):
+        if isinstance(raw, kind) != isinstance(typed, kind):
+            return False
+    if isinstance(raw, float) and isinstance(typed, float) and math.isnan(raw):
+        return math.isnan(typed)  # NaN is kept; the finiteness check names it
+    return raw == typed
 
 
 def check_agent(spec: dict) -> None:
@@ -220,6 +286,11 @@ def check_agent(spec: dict) -> None:
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
+    _check_per_resolution(spec, where)
+
+
+def _check_per_resolution(spec: dict, where: str) -> None:
+    """priorities and red_weights: one number per resolution, and red_weights multi's only."""
     for key in ("priorities", "red_weights"):
         values = spec.get(key)
         if spec["kind"] != "multi" or values is None:
@@ -266,8 +337,14 @@ def _check_deep(spec: dict, where: str) -> None:
 
 
 def composition_name(spec: dict) -> str:
+    """The composition's `name`, or one derived from its kind and resolutions (N7,
+    multi_3_7_23, random). Raises ConfigError if a Shepherd's name would need a resolution
+    and there is none."""
     if spec.get("name"):
         return str(spec["name"])
+    if spec["kind"] in ("shepherd", "multi") and not spec["resolutions"]:
+        raise ConfigError(f"agent.resolutions must list at least one resolution for kind "
+                          f"{spec['kind']}, got {spec['resolutions']!r}")
     if spec["kind"] == "shepherd":
         return f"N{spec['resolutions'][0]}"
     if spec["kind"] == "multi":
@@ -280,7 +357,7 @@ def compositions(cfg: dict) -> list[dict]:
     base = dict(cfg["agent"])
     known = set(base)
     specs = []
-    for item in cfg["experiment"]["compositions"] or [{}]:
+    for index, item in enumerate(cfg["experiment"]["compositions"] or [{}]):
         unknown = set(item) - known
         if unknown:
             raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
@@ -298,7 +375,12 @@ def compositions(cfg: dict) -> list[dict]:
                            ("red_scale", "fixed")):
             if spec.get(key, unset) == unset:
                 spec.pop(key, None)
-        spec["name"] = composition_name(spec)
+        try:
+            spec["name"] = composition_name(spec)
+        except ConfigError as err:
+            where = "" if not cfg["experiment"]["compositions"] else \
+                f"experiment.compositions[{index}]: "
+            raise ConfigError(f"{where}{err}") from None
         specs.append(spec)
     names = [s["name"] for s in specs]
     if len(set(names)) != len(names):

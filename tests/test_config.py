@@ -6,6 +6,7 @@ import functools
 import importlib.util
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -71,6 +72,18 @@ def _cli(*args, cwd):
 
 
 @pytest.mark.parametrize("args,message", [
+    # a composition is typed as `agent` is (raw tracebacks before)
+    (["experiment.compositions=[{kind: shepherd, alpha: abc}]"],
+     "experiment.compositions[0]: alpha must be of type float (as agent.alpha), got 'abc'"),
+    (["experiment.compositions=[{kind: shepherd, resolutions: 7}]"],
+     "experiment.compositions[0]: resolutions must be of type list[int]"),
+    (["experiment.compositions=[{name: s, kind: shepherd, shared: 'yes'}]"],
+     "experiment.compositions[0] (s): shared must be of type bool"),
+    # no resolution to derive a name from (an IndexError before)
+    (["experiment=single", "agent.resolutions=[]"],
+     "agent.resolutions must list at least one resolution for kind shepherd, got []"),
+    (["experiment.compositions=[{kind: multi, resolutions: []}]"],
+     "experiment.compositions[0]: agent.resolutions must list at least one resolution"),
     # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
     (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
      "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
@@ -92,6 +105,30 @@ def single(**agent) -> dict:
     cfg = composed("experiment=single")
     cfg["experiment"]["compositions"] = [agent]
     return cfg
+
+
+MULTI = dict(kind="multi", resolutions=[3, 7])
+
+
+@pytest.mark.parametrize("key,value", [
+    ("alpha", "abc"), ("alpha", "0.3"), ("alpha", True), ("alpha", None), ("resolutions", 7),
+    ("resolutions", ["a"]), ("resolutions", [7.0]), ("priorities", 3), ("shared", 1),
+    ("shared", "yes"), ("sb3_kwargs", 3), ("name", 7), ("velocity_edges", "x"),
+])
+def test_a_composition_value_of_another_type_is_refused(key, value):
+    cfg = single(**dict(kind="shepherd", **{key: value}))
+    with pytest.raises(ConfigError, match=rf"^experiment\.compositions\[0\]: {key} must be "
+                                          rf"of type .*got {re.escape(repr(value))}$"):
+        check(cfg)
+
+
+def test_a_typed_composition_keeps_its_values_as_written():
+    # ints where AgentConfig says float are taken but not converted: the spec, so the run
+    # hash, keeps [0, -1] as written (conf/experiment/*.yaml write red_weights so)
+    cfg = single(**MULTI, red_weights=[0, -1], tolerance=1, gamma=1, name="m")
+    (spec,) = compositions(check(cfg))
+    assert spec["red_weights"] == [0, -1] and [type(v) for v in spec["red_weights"]] == [int, int]
+    assert type(spec["tolerance"]) is int and type(spec["gamma"]) is int
 
 
 def _without_sb3(monkeypatch):
