@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from shepherd.config import (AgentConfig, ConfigError, EnvConfig, check_agent,
+from shepherd.config import (MAX_SEED, AgentConfig, ConfigError, EnvConfig, check_agent,
                              composition_name, make_agent, make_env)
 from shepherd.video import RECORD_FORMATS, VideoError
 
@@ -27,6 +27,14 @@ def _positive(kind, least=1e-300, what="a positive number"):
     return parse
 
 
+def _seed(text: str) -> int:
+    value = _positive(int, 0, f"an integer from 0 to {MAX_SEED}")(text)
+    if value > MAX_SEED:  # the game's RandomState takes no more (shepherd.config.MAX_SEED)
+        raise argparse.ArgumentTypeError(f"must be an integer from 0 to {MAX_SEED}, got "
+                                         f"{text!r}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     agents = sorted(p.stem for p in (CONF / "agent").glob("*.yaml"))
     parser = argparse.ArgumentParser(
@@ -43,7 +51,7 @@ def _parser() -> argparse.ArgumentParser:
                              "Multi-Shepherd")
     parser.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
                         help="override agent config keys, e.g. --set alpha=0.3 velocity_bins=3")
-    parser.add_argument("--seed", type=_positive(int, 0, "an integer >= 0"), default=0,
+    parser.add_argument("--seed", type=_seed, default=0,
                         help="the run's seed (the same run as shepherd-run's seed)")
     parser.add_argument("--steps", type=_positive(int), default=20_000, help="learning steps")
     parser.add_argument("--every", type=_positive(int), default=20,

@@ -11,12 +11,16 @@ from typing import Any, Optional
 
 import numpy as np
 
-from shepherd.checks import positive_int
+from shepherd.checks import finite_number, positive_int
 from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
 BACKENDS = ("local", "ray")
+#: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
+#: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
+#: (`agent_seed_sequence`) and sb3's seed (`shepherd.deep.learner_seed`) take any of them.
+MAX_SEED = 2**32 - 1
 
 
 class ConfigError(ValueError):
@@ -45,7 +49,7 @@ class EnvConfig:
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
     (keys a kind does not use are ignored). `name` labels results (default: derived,
-    e.g. N7 or multi_3_7_23).
+    e.g. N7 or multi_3_7_23). Float keys must be finite; `tolerance` >= 0.
 
     Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
     `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
@@ -84,6 +88,10 @@ class AgentConfig:
     learning_rate: Optional[float] = None
     net_arch: Optional[list[int]] = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+#: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.
+FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
 
 
 @dataclass
@@ -158,7 +166,7 @@ def _one_of(name: str, value, allowed) -> str:
 
 
 def check(cfg: dict) -> dict:
-    """Check the values a schema cannot (ranges, choices) and the
+    """Check the values a schema cannot (ranges, choices, finiteness) and the
     compositions' types; return cfg unchanged. Raises ConfigError naming the key, what is
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
@@ -181,11 +189,17 @@ def check(cfg: dict) -> dict:
 
 
 def _check_counts(cfg: dict) -> None:
-    """seeds, first_seed, steps, workers, batch_size."""
+    """seeds, first_seed, steps, workers, batch_size; the last seed within MAX_SEED."""
     _positive("seeds", cfg["seeds"])
     first = cfg["first_seed"]
     if isinstance(first, bool) or not isinstance(first, int) or first < 0:
         raise ConfigError(f"first_seed must be an integer >= 0, got {first!r}")
+    last = first + cfg["seeds"] - 1
+    if last > MAX_SEED:
+        raise ConfigError(f"first_seed + seeds - 1 = {last} is past the largest seed "
+                          f"{MAX_SEED} (2**32 - 1: a run's seed seeds the game's numpy "
+                          f"RandomState, as PLE's rng=); got first_seed={first}, "
+                          f"seeds={cfg['seeds']}")
     _positive("steps", cfg["steps"])
     for key in ("workers", "batch_size"):
         if cfg[key] is not None:
@@ -196,7 +210,7 @@ def _check_env(env: dict) -> None:
     _one_of("env.name", env["name"], ENV_NAMES)
     from shepherd.env.rules import Rules
 
-    try:
+    try:  # Rules checks every game key, tick_reward and win_reward finite among them
         Rules(**{k: v for k, v in env.items() if k != "name"})
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
@@ -264,6 +278,7 @@ def check_agent(spec: dict) -> None:
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
+    _check_numbers(spec, where)
     if spec["kind"] in DEEP_KINDS:
         _check_deep(spec, where)
         return
@@ -287,6 +302,30 @@ def check_agent(spec: dict) -> None:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
     _check_per_resolution(spec, where)
+
+
+def _check_numbers(spec: dict, where: str) -> None:
+    """Every float key the spec holds is finite, and `tolerance` >= 0.
+
+    The agents refuse an inf or NaN too, but only when they are built in the workers,
+    after experiment.json is written. Lexicographic combination keeps the actions within
+    `tolerance` of the best: below 0 none is, and the Multi-Shepherd acts at random."""
+    for key in FLOAT_KEYS:
+        value = spec.get(key)
+        if value is None:
+            continue
+        many = isinstance(value, (list, tuple))
+        try:
+            for v in value if many else [value]:
+                finite_number(key, v)
+        except ValueError:
+            what = "a list of finite numbers" if many else "a finite number"
+            raise ConfigError(f"agent.{key} {where} must be {what}, got {value!r}") from None
+    if spec.get("tolerance", 0.0) < 0:
+        raise ConfigError(f"agent.tolerance {where} must be a finite number >= 0 (the near-tie "
+                          f"width of mode lexicographic, in field units; below 0 no action is "
+                          f"near the best and the agent acts at random), got "
+                          f"{spec['tolerance']!r}")
 
 
 def _check_per_resolution(spec: dict, where: str) -> None:

@@ -378,6 +378,8 @@ class MultiShepherd(Agent):
         self.mode = mode
         self.kernels = compiled.check_kernels(kernels)
         self.tolerance = finite_number("tolerance", tolerance)
+        if self.tolerance < 0:  # then no action is near the best and the agent acts at random
+            raise ValueError(f"tolerance must be a finite number >= 0, got {tolerance!r}")
         self.epsilon = probability("epsilon", epsilon)
         self.num_runs = shepherds[0].num_runs
         self.rules = shepherds[0].rules

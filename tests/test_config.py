@@ -16,8 +16,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import cli.run  # noqa: F401  (registers the schemas)
-from shepherd.config import (DEEP_KINDS, ConfigError, check, compositions)
-from shepherd.sweep import run_hash
+from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, ConfigError, check, compositions)
+from shepherd.sweep import run_hash, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
@@ -84,6 +84,30 @@ def _cli(*args, cwd):
      "agent.resolutions must list at least one resolution for kind shepherd, got []"),
     (["experiment.compositions=[{kind: multi, resolutions: []}]"],
      "experiment.compositions[0]: agent.resolutions must list at least one resolution"),
+    # a negative near-tie width: the Multi-Shepherd acted at random
+    (["experiment=single", "agent=multi_3_7_23", "agent.tolerance=-1"],
+     "agent.tolerance (composition multi_3_7_23) must be a finite number >= 0"),
+    # inf and NaN: the agents refused them only in the workers, after experiment.json
+    (["agent.q_init=inf"], "agent.q_init (composition N7) must be a finite number, got inf"),
+    (["agent.green_weight=nan"], "agent.green_weight (composition N7) must be a finite number"),
+    (["agent.red_weight=-inf"], "agent.red_weight (composition N7) must be a finite number"),
+    (["experiment=single", "agent=multi_3_7_23", "agent.red_weights=[0,0,-inf]"],
+     "agent.red_weights (composition multi_3_7_23) must be a list of finite numbers"),
+    (["experiment=single", "agent=multi_3_7_23", "agent.priorities=[0.25,nan,1]"],
+     "agent.priorities (composition multi_3_7_23) must be a list of finite numbers"),
+    (["experiment=single", "agent=greedy", "agent.gain=inf"],
+     "agent.gain (composition greedy) must be a finite number"),
+    (["agent.velocity_scale=inf"], "agent.velocity_scale (composition N7) must be a finite"),
+    (["agent.velocity_edges=[-12,inf]", "agent.velocity_bins=3"],
+     "agent.velocity_edges (composition N7) must be a list of finite numbers"),
+    (["experiment=single", "agent=dqn", "agent.learning_rate=inf"],
+     "agent.learning_rate (composition dqn) must be a finite number"),
+    # (the game's were refused up front already: pinned here with the others)
+    (["env.tick_reward=nan"], "env.tick_reward must be a finite number"),
+    (["env.win_reward=inf"], "env.win_reward must be a finite number"),
+    # the game's RandomState takes seeds up to 2**32 - 1
+    ([f"first_seed={MAX_SEED + 1}"],
+     f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}"),
     # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
     (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
      "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
@@ -108,6 +132,20 @@ def single(**agent) -> dict:
 
 
 MULTI = dict(kind="multi", resolutions=[3, 7])
+FLOAT_KEY_KINDS = {"priorities": MULTI, "red_weights": MULTI,
+                   "learning_rate": dict(kind="dqn"), "gain": dict(kind="greedy")}
+
+
+@pytest.mark.parametrize("key", FLOAT_KEYS)
+@pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
+def test_every_float_key_must_be_finite(key, bad):
+    base = FLOAT_KEY_KINDS.get(key, dict(kind="shepherd"))
+    many = key in ("priorities", "red_weights", "velocity_edges")
+    value = [1.0, bad] if many else bad
+    extra = dict(velocity_bins=3) if key == "velocity_edges" else {}
+    with pytest.raises(ConfigError, match=rf"^agent\.{key} \(composition \w+\) must be a"):
+        check(single(**base, **extra, **{key: value}))
+    check(single(**base, **extra, **{key: [1.0, 2.0] if many else 0.5}))  # finite: fine
 
 
 @pytest.mark.parametrize("key,value", [
@@ -129,6 +167,30 @@ def test_a_typed_composition_keeps_its_values_as_written():
     (spec,) = compositions(check(cfg))
     assert spec["red_weights"] == [0, -1] and [type(v) for v in spec["red_weights"]] == [int, int]
     assert type(spec["tolerance"]) is int and type(spec["gamma"]) is int
+
+
+@pytest.mark.parametrize("tolerance,ok", [(0.0, True), (0.01, True), (-1e-9, False)])
+def test_tolerance_is_at_least_zero(tolerance, ok):
+    cfg = single(**MULTI, mode="lexicographic", tolerance=tolerance)
+    if ok:
+        check(cfg)
+    else:
+        with pytest.raises(ConfigError, match=r"agent\.tolerance \(composition multi_3_7\)"):
+            check(cfg)
+
+
+def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
+    from shepherd.env.spawn import CreepSource
+
+    check(composed(f"first_seed={MAX_SEED}", "seeds=1"))
+    with pytest.raises(ConfigError, match=rf"first_seed \+ seeds - 1 = {MAX_SEED + 1} "):
+        check(composed(f"first_seed={MAX_SEED}", "seeds=2"))
+    with pytest.raises(ValueError):  # the bound is the game's: one past it does not seed
+        CreepSource(MAX_SEED + 1, 0.0, 40.0, 1.0)
+    cfg = check(composed(f"first_seed={MAX_SEED}", "seeds=1", "steps=30", "workers=1",
+                         "experiment.compositions=[{kind: shepherd, resolutions: [3]}]"))
+    outcome = run_sweep(cfg, tmp_path, echo=lambda *a, **k: None)  # and the last one runs
+    assert outcome.finished == [f"agent=N3/seed={MAX_SEED}"] and not outcome.failed
 
 
 def _without_sb3(monkeypatch):

@@ -77,6 +77,8 @@ def test_lexicographic_lets_the_first_decide_and_the_next_break_near_ties():
     assert multi.act(obs)[0] == 1
     multi.tolerance = 0.0
     assert multi.act(obs.copy())[0] == 0
+    multi.tolerance = -0.01  # refused when built (below): no action is within it of the best,
+    assert {int(multi.act(obs.copy())[0]) for _ in range(60)} == set(range(5))  # so: random
 
 
 def drive(agent, steps, seeds, start_step=0, hook=None):
@@ -162,6 +164,8 @@ def test_bad_multishepherd_arguments():
         MultiShepherd.of([3, 7], RULES, priorities=[1.0, "high"])
     with pytest.raises(ValueError, match="red_weights must give one number per resolution"):
         MultiShepherd.of([3, 7], RULES, red_weights=[0.0])
+    with pytest.raises(ValueError, match="tolerance must be a finite number >= 0"):
+        MultiShepherd.of([3, 7], RULES, mode="lexicographic", tolerance=-1e-3)
 
 
 def test_green_share_scales_red_weights_by_the_greens_on_the_board():

@@ -257,6 +257,10 @@ def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, m
     (["--set", "gamma=7"], "agent.gamma"),
     (["--set", "nokey=1"], "nokey"),
     (["--every", "0"], "--every: must be a positive number"),
+    (["--seed", str(2**32)], "--seed: must be an integer from 0 to 4294967295"),
+    (["--set", "tolerance=-1"], "agent.tolerance (composition multi_3_7_23) must be a finite "
+                                "number >= 0"),
+    (["--set", "q_init=nan"], "agent.q_init (composition multi_3_7_23) must be a finite"),
 ])
 def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     done = _watch(*args, "--steps", "5", cwd=tmp_path)
