@@ -11,7 +11,9 @@ from typing import Any, Optional
 
 import numpy as np
 
-from shepherd.checks import finite_number, positive_int
+# NAME_PATTERN and NAME_RULE also serve the store, which re-checks the names it is given
+from shepherd.checks import (NAME_PATTERN, NAME_RULE, finite_number,  # noqa: F401
+                             positive_int, safe_name)
 from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
@@ -49,7 +51,9 @@ class EnvConfig:
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
     (keys a kind does not use are ignored). `name` labels results (default: derived,
-    e.g. N7 or multi_3_7_23). Float keys must be finite; `tolerance` >= 0.
+    e.g. N7 or multi_3_7_23) and names the runs' folders (`runs/agent=<name>`), so it must
+    match NAME_PATTERN: letters, digits, `_ . + -`, not starting with `.` or `-`, 1-100
+    characters (no `/` or `=`). Float keys must be finite; `tolerance` >= 0.
 
     Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
     `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
@@ -109,8 +113,10 @@ class ReachConfig:
 @dataclass
 class ExperimentConfig:
     """A list of compositions (partial agent configs over `agent`, each key of
-    AgentConfig's type); none means `agent`. `reach` configures the report only (it is not
-    part of the runs' identity)."""
+    AgentConfig's type); none means `agent`. `name` names the default results folder
+    (outputs/<name>) and, as composition names, must match NAME_PATTERN (letters, digits,
+    `_ . + -`, not starting with `.` or `-`, 1-100 characters). `reach` configures the
+    report only (it is not part of the runs' identity)."""
 
     name: str = "quick"
     compositions: list[dict[str, Any]] = field(default_factory=list)
@@ -166,16 +172,18 @@ def _one_of(name: str, value, allowed) -> str:
 
 
 def check(cfg: dict) -> dict:
-    """Check the values a schema cannot (ranges, choices, finiteness) and the
+    """Check the values a schema cannot (ranges, choices, finiteness, safe names) and the
     compositions' types; return cfg unchanged. Raises ConfigError naming the key, what is
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
     _check_env(cfg["env"])
+    _check_name("experiment.name", cfg["experiment"]["name"])
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
     check_composition_types(cfg)
-    for spec in compositions(cfg):
+    for index, spec in enumerate(compositions(cfg)):
         check_agent(spec)
+        _check_name(_name_key(cfg, index), spec["name"])
         if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
             raise ConfigError(f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
                               f"on env.name=waterworld only, got {cfg['env']['name']!r}")
@@ -217,6 +225,24 @@ def _check_env(env: dict) -> None:
     if env["name"] == "ple" and env.get("dims", 2) != 2:
         raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
                           f"dims={env['dims']} (use env=waterworld)")
+
+
+def _check_name(key: str, value) -> None:
+    try:
+        safe_name(key, value)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+
+
+def _name_key(cfg: dict, index: int) -> str:
+    """Which key gave composition `index` its name (for messages)."""
+    items = cfg["experiment"]["compositions"]
+    if items and items[index].get("name"):
+        return f"experiment.compositions[{index}].name"
+    if cfg["agent"].get("name"):
+        return "agent.name"
+    return f"the derived name of experiment.compositions[{index}]" if items else \
+        "the derived name of agent"
 
 
 def check_composition_types(cfg: dict) -> None:

@@ -16,7 +16,9 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import cli.run  # noqa: F401  (registers the schemas)
-from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, ConfigError, check, compositions)
+from shepherd.checks import safe_name
+from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, NAME_PATTERN, ConfigError, check,
+                             compositions)
 from shepherd.sweep import run_hash, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,6 +73,9 @@ def _cli(*args, cwd):
                           cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
+ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> would write
+
+
 @pytest.mark.parametrize("args,message", [
     # a composition is typed as `agent` is (raw tracebacks before)
     (["experiment.compositions=[{kind: shepherd, alpha: abc}]"],
@@ -108,6 +113,12 @@ def _cli(*args, cwd):
     # the game's RandomState takes seeds up to 2**32 - 1
     ([f"first_seed={MAX_SEED + 1}"],
      f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}"),
+    # names become folders
+    (["experiment=single", "agent.name=../../../x"], "agent.name must match"),
+    (["experiment=single", "agent.name=a/b"], "agent.name must match"),
+    ([f"experiment.name=../../{ESCAPED}"], "experiment.name must match"),
+    (["experiment.compositions=[{name: 'a=b', kind: random}]"],
+     "experiment.compositions[0].name must match"),
     # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
     (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
      "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
@@ -122,6 +133,7 @@ def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path)
     assert len(lines) == 1 and lines[0].startswith("shepherd-run: error: "), result.stderr
     assert message in lines[0]
     assert not list(tmp_path.iterdir())  # no outputs/, no results folder
+    assert not (tmp_path.parent / ESCAPED).exists()
 
 
 def single(**agent) -> dict:
@@ -191,6 +203,42 @@ def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
                          "experiment.compositions=[{kind: shepherd, resolutions: [3]}]"))
     outcome = run_sweep(cfg, tmp_path, echo=lambda *a, **k: None)  # and the last one runs
     assert outcome.finished == [f"agent=N3/seed={MAX_SEED}"] and not outcome.failed
+
+
+GOOD_NAMES = ["N7", "multi_3_7_23", "a.b+c-d", "_x", "+x", "1", "x" * 100]
+BAD_NAMES = ["", ".", "..", ".hidden", "-x", "a/b", "../x", "a=b", "a b", "x" * 101, "é",
+             "a\\b", "a\n"]
+
+
+@pytest.mark.parametrize("name", GOOD_NAMES)
+def test_safe_names_pass(name):
+    assert safe_name("n", name) == name and re.fullmatch(NAME_PATTERN, name)
+    check(single(kind="random", name=name))
+    check(composed(f"experiment.name={name}"))
+
+
+@pytest.mark.parametrize("name", BAD_NAMES)
+def test_unsafe_names_are_refused_naming_the_pattern(name):
+    assert re.fullmatch(NAME_PATTERN, name) is None
+    pattern = re.escape(f"must match {NAME_PATTERN} (letters, digits")
+    cfg = composed()
+    cfg["experiment"]["name"] = name
+    with pytest.raises(ConfigError, match=rf"^experiment\.name {pattern}"):
+        check(cfg)
+    if not name:  # an empty composition or agent name means "derive one"
+        return
+    with pytest.raises(ConfigError, match=rf"^experiment\.compositions\[0\]\.name {pattern}"):
+        check(single(kind="random", name=name))
+    cfg = composed("experiment=single")
+    cfg["agent"]["name"] = name
+    with pytest.raises(ConfigError, match=rf"^agent\.name {pattern}"):
+        check(cfg)
+
+
+def test_every_derived_name_is_safe():
+    names = {s["name"] for overrides in json.loads(HASHES.read_text())
+             for s in compositions(composed(*overrides.split()))}
+    assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)
 
 
 def _without_sb3(monkeypatch):
