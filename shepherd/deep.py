@@ -167,6 +167,8 @@ def _stop_callback(recorder: Recorder, progress):
 def build_model(spec: dict, venv, seed: int):
     """The sb3 model of a dqn/ppo spec on `venv` (defaults: see AgentConfig)."""
     sb3 = require_sb3()
+    from stable_baselines3.common.logger import Logger
+
     kind = spec["kind"]
     common = dict(learning_rate=spec["learning_rate"] or DEFAULT_LEARNING_RATE[kind],
                   gamma=spec["gamma"], seed=learner_seed(seed), device="cpu", verbose=0,
@@ -177,8 +179,13 @@ def build_model(spec: dict, venv, seed: int):
         args = dict(buffer_size=100_000, learning_starts=1000, batch_size=64, train_freq=4,
                     gradient_steps=1, target_update_interval=1000, exploration_fraction=0.1,
                     exploration_final_eps=spec["epsilon"])
-        return sb3.DQN("MlpPolicy", venv, **common, **{**args, **spec["sb3_kwargs"]})
-    return sb3.PPO("MlpPolicy", venv, **common, **spec["sb3_kwargs"])
+        model = sb3.DQN("MlpPolicy", venv, **common, **{**args, **spec["sb3_kwargs"]})
+    else:
+        model = sb3.PPO("MlpPolicy", venv, **common, **spec["sb3_kwargs"])
+    # a logger with no outputs: sb3's default makes an (empty) folder $TMPDIR/SB3-<time>
+    # per learn(), outside out=; the run records its steps itself
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    return model
 
 
 def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Recorder:

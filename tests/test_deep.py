@@ -117,6 +117,19 @@ def test_a_run_records_exactly_its_steps_and_their_catches(kind):
     assert run.green.sum() + run.red.sum() > 0
 
 
+@pytest.mark.parametrize("kind", ["dqn", "ppo"])
+def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
+    import tempfile
+
+    # sb3's default logger makes $SB3_LOGDIR or $TMPDIR/SB3-<time> at every learn()
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    spec = dict(kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99,
+                epsilon=0.05)
+    assert run_one(spec, ENV, seed=0, steps=200).t == 200
+    assert not list(tmp_path.iterdir())
+
+
 def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
     outs = []
     for name in ("a", "b"):
