@@ -3,18 +3,25 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, fields
 from typing import Any, Optional
 
 import numpy as np
 
-from shepherd.checks import positive_int
+# NAME_PATTERN and NAME_RULE also serve the store, which re-checks the names it is given
+from shepherd.checks import (NAME_PATTERN, NAME_RULE, finite_number,  # noqa: F401
+                             positive_int, safe_name)
 from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 from shepherd.identity import fingerprint, game_identity  # noqa: F401 (their old home)
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
 BACKENDS = ("local", "ray")
+#: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
+#: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
+#: (`agent_seed_sequence`) and sb3's seed (`shepherd.deep.learner_seed`) take any of them.
+MAX_SEED = 2**32 - 1
 
 
 class ConfigError(ValueError):
@@ -43,7 +50,9 @@ class EnvConfig:
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
     (keys a kind does not use are ignored). `name` labels results (default: derived,
-    e.g. N7 or multi_3_7_23).
+    e.g. N7 or multi_3_7_23) and names the runs' folders (`runs/agent=<name>`), so it must
+    match NAME_PATTERN: letters, digits, `_ . + -`, not starting with `.` or `-`, 1-100
+    characters (no `/` or `=`). Float keys must be finite; `tolerance` >= 0.
 
     Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
     `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
@@ -84,6 +93,10 @@ class AgentConfig:
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
+#: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.
+FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
+
+
 @dataclass
 class ReachConfig:
     """The report's "steps to reach" table (shepherd/reach.py): for each composition, the
@@ -98,8 +111,11 @@ class ReachConfig:
 
 @dataclass
 class ExperimentConfig:
-    """A list of compositions (partial agent configs over `agent`); none means `agent`.
-    `reach` configures the report only (it is not part of the runs' identity)."""
+    """A list of compositions (partial agent configs over `agent`, each key of
+    AgentConfig's type); none means `agent`. `name` names the default results folder
+    (outputs/<name>) and, as composition names, must match NAME_PATTERN (letters, digits,
+    `_ . + -`, not starting with `.` or `-`, 1-100 characters). `reach` configures the
+    report only (it is not part of the runs' identity)."""
 
     name: str = "quick"
     compositions: list[dict[str, Any]] = field(default_factory=list)
@@ -155,29 +171,18 @@ def _one_of(name: str, value, allowed) -> str:
 
 
 def check(cfg: dict) -> dict:
-    """Check the values a schema cannot (ranges, choices); return cfg. Raises ConfigError."""
-    _positive("seeds", cfg["seeds"])
-    if isinstance(cfg["first_seed"], bool) or not isinstance(cfg["first_seed"], int) \
-            or cfg["first_seed"] < 0:
-        raise ConfigError(f"first_seed must be an integer >= 0, got {cfg['first_seed']!r}")
-    _positive("steps", cfg["steps"])
-    for key in ("workers", "batch_size"):
-        if cfg[key] is not None:
-            _positive(key, cfg[key])
+    """Check the values a schema cannot (ranges, choices, finiteness, safe names) and the
+    compositions' types; return cfg unchanged. Raises ConfigError naming the key, what is
+    allowed and what was given, before anything is written."""
+    _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
-    _one_of("env.name", cfg["env"]["name"], ENV_NAMES)
-    from shepherd.env.rules import Rules
-
-    try:
-        Rules(**{k: v for k, v in cfg["env"].items() if k != "name"})
-    except ValueError as err:
-        raise ConfigError(f"env.{err}") from None
-    if cfg["env"]["name"] == "ple" and cfg["env"].get("dims", 2) != 2:
-        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
-                          f"dims={cfg['env']['dims']} (use env=waterworld)")
+    _check_env(cfg["env"])
+    _check_name("experiment.name", cfg["experiment"]["name"])
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
-    for spec in compositions(cfg):
+    check_composition_types(cfg)
+    for index, spec in enumerate(compositions(cfg)):
         check_agent(spec)
+        _check_name(_name_key(cfg, index), spec["name"])
         if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
             raise ConfigError(f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
                               f"on env.name=waterworld only, got {cfg['env']['name']!r}")
@@ -190,6 +195,107 @@ def check(cfg: dict) -> dict:
     return cfg
 
 
+def _check_counts(cfg: dict) -> None:
+    """seeds, first_seed, steps, workers, batch_size; the last seed within MAX_SEED."""
+    _positive("seeds", cfg["seeds"])
+    first = cfg["first_seed"]
+    if isinstance(first, bool) or not isinstance(first, int) or first < 0:
+        raise ConfigError(f"first_seed must be an integer >= 0, got {first!r}")
+    last = first + cfg["seeds"] - 1
+    if last > MAX_SEED:
+        raise ConfigError(f"first_seed + seeds - 1 = {last} is past the largest seed "
+                          f"{MAX_SEED} (2**32 - 1: a run's seed seeds the game's numpy "
+                          f"RandomState, as PLE's rng=); got first_seed={first}, "
+                          f"seeds={cfg['seeds']}")
+    _positive("steps", cfg["steps"])
+    for key in ("workers", "batch_size"):
+        if cfg[key] is not None:
+            _positive(key, cfg[key])
+
+
+def _check_env(env: dict) -> None:
+    _one_of("env.name", env["name"], ENV_NAMES)
+    from shepherd.env.rules import Rules
+
+    try:  # Rules checks every game key, tick_reward and win_reward finite among them
+        Rules(**{k: v for k, v in env.items() if k != "name"})
+    except ValueError as err:
+        raise ConfigError(f"env.{err}") from None
+    if env["name"] == "ple" and env.get("dims", 2) != 2:
+        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
+                          f"dims={env['dims']} (use env=waterworld)")
+
+
+def _check_name(key: str, value) -> None:
+    try:
+        safe_name(key, value)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+
+
+def _name_key(cfg: dict, index: int) -> str:
+    """Which key gave composition `index` its name (for messages)."""
+    items = cfg["experiment"]["compositions"]
+    if items and items[index].get("name"):
+        return f"experiment.compositions[{index}].name"
+    if cfg["agent"].get("name"):
+        return "agent.name"
+    return f"the derived name of experiment.compositions[{index}]" if items else \
+        "the derived name of agent"
+
+
+def check_composition_types(cfg: dict) -> None:
+    """Check each composition's keys against AgentConfig's types, as Hydra checks `agent`.
+
+    A composition is a plain mapping (ExperimentConfig.compositions is dict[str, Any]), so
+    Hydra lets `alpha: abc` or `resolutions: 7` through. Each is merged onto the typed
+    AgentConfig to see if OmegaConf would take it, and refused if it would not or if the
+    merge would have to convert the value (a str '0.3' for a float, 1 for a bool): the
+    spec keeps the value as written, since run hashes are a fingerprint of it, so only
+    values the merge leaves as they are (an int for a float: 1 == 1.0) may pass."""
+    from omegaconf import OmegaConf
+    from omegaconf.errors import ValidationError
+
+    schema = OmegaConf.structured(AgentConfig)
+    types = {f.name: f.type for f in fields(AgentConfig)}
+    for index, item in enumerate(cfg["experiment"]["compositions"] or []):
+        known = {k: v for k, v in item.items() if k in types}  # unknown: compositions()
+        where = f"experiment.compositions[{index}]"
+        if isinstance(item.get("name"), str):
+            where += f" ({item['name']})"
+        try:
+            typed = OmegaConf.to_container(OmegaConf.merge(schema, known))
+        except ValidationError as err:
+            key = re.split(r"[.\[]", err.full_key or "", maxsplit=1)[0]
+            if key not in known:
+                raise ConfigError(f"{where}: {str(err).splitlines()[0]}") from None
+            typed = {key: _NOT_TAKEN}
+        for key, value in known.items():
+            if not _unchanged(value, typed.get(key, value)):
+                raise ConfigError(f"{where}: {key} must be of type {types[key]} (as agent."
+                                  f"{key}), got {value!r}")
+
+
+_NOT_TAKEN = object()  # the typed merge refused the value
+
+
+def _unchanged(raw, typed) -> bool:
+    """Whether the typed merge kept `raw` as it is: equal, and a bool, str, list or mapping
+    where it was one (so 1 for True or '0.3' for 0.3 count as changed, 0 for 0.0 not)."""
+    if isinstance(raw, (list, tuple)) or isinstance(typed, (list, tuple)):
+        return (isinstance(raw, (list, tuple)) and isinstance(typed, (list, tuple))
+                and len(raw) == len(typed) and all(map(_unchanged, raw, typed)))
+    if isinstance(raw, dict) or isinstance(typed, dict):
+        return (isinstance(raw, dict) and isinstance(typed, dict) and raw.keys() == typed.keys()
+                and all(_unchanged(raw[k], typed[k]) for k in raw))
+    for kind in (bool, str):
+        if isinstance(raw, kind) != isinstance(typed, kind):
+            return False
+    if isinstance(raw, float) and isinstance(typed, float) and math.isnan(raw):
+        return math.isnan(typed)  # NaN is kept; the finiteness check names it
+    return raw == typed
+
+
 def check_agent(spec: dict) -> None:
     """Check one composition's agent values without building it (N90 is 1.3 GB)."""
     from shepherd.ids import TARGETS
@@ -197,6 +303,7 @@ def check_agent(spec: dict) -> None:
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
+    _check_numbers(spec, where)
     if spec["kind"] in DEEP_KINDS:
         _check_deep(spec, where)
         return
@@ -219,6 +326,35 @@ def check_agent(spec: dict) -> None:
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
                           f"{spec['resolutions']} (use kind=multi for several)")
+    _check_per_resolution(spec, where)
+
+
+def _check_numbers(spec: dict, where: str) -> None:
+    """Every float key the spec holds is finite, and `tolerance` >= 0.
+
+    The agents refuse an inf or NaN too, but only when they are built in the workers,
+    after experiment.json is written. Lexicographic combination keeps the actions within
+    `tolerance` of the best: below 0 none is, and the Multi-Shepherd acts at random."""
+    for key in FLOAT_KEYS:
+        value = spec.get(key)
+        if value is None:
+            continue
+        many = isinstance(value, (list, tuple))
+        try:
+            for v in value if many else [value]:
+                finite_number(key, v)
+        except ValueError:
+            what = "a list of finite numbers" if many else "a finite number"
+            raise ConfigError(f"agent.{key} {where} must be {what}, got {value!r}") from None
+    if spec.get("tolerance", 0.0) < 0:
+        raise ConfigError(f"agent.tolerance {where} must be a finite number >= 0 (the near-tie "
+                          f"width of mode lexicographic, in field units; below 0 no action is "
+                          f"near the best and the agent acts at random), got "
+                          f"{spec['tolerance']!r}")
+
+
+def _check_per_resolution(spec: dict, where: str) -> None:
+    """priorities and red_weights: one number per resolution, and red_weights multi's only."""
     for key in ("priorities", "red_weights"):
         values = spec.get(key)
         if spec["kind"] != "multi" or values is None:
@@ -265,8 +401,14 @@ def _check_deep(spec: dict, where: str) -> None:
 
 
 def composition_name(spec: dict) -> str:
+    """The composition's `name`, or one derived from its kind and resolutions (N7,
+    multi_3_7_23, random). Raises ConfigError if a Shepherd's name would need a resolution
+    and there is none."""
     if spec.get("name"):
         return str(spec["name"])
+    if spec["kind"] in ("shepherd", "multi") and not spec["resolutions"]:
+        raise ConfigError(f"agent.resolutions must list at least one resolution for kind "
+                          f"{spec['kind']}, got {spec['resolutions']!r}")
     if spec["kind"] == "shepherd":
         return f"N{spec['resolutions'][0]}"
     if spec["kind"] == "multi":
@@ -279,7 +421,7 @@ def compositions(cfg: dict) -> list[dict]:
     base = dict(cfg["agent"])
     known = set(base)
     specs = []
-    for item in cfg["experiment"]["compositions"] or [{}]:
+    for index, item in enumerate(cfg["experiment"]["compositions"] or [{}]):
         unknown = set(item) - known
         if unknown:
             raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
@@ -297,7 +439,12 @@ def compositions(cfg: dict) -> list[dict]:
                            ("red_scale", "fixed")):
             if spec.get(key, unset) == unset:
                 spec.pop(key, None)
-        spec["name"] = composition_name(spec)
+        try:
+            spec["name"] = composition_name(spec)
+        except ConfigError as err:
+            where = "" if not cfg["experiment"]["compositions"] else \
+                f"experiment.compositions[{index}]: "
+            raise ConfigError(f"{where}{err}") from None
         specs.append(spec)
     names = [s["name"] for s in specs]
     if len(set(names)) != len(names):

@@ -1,0 +1,268 @@
+"""shepherd/config.py: bad values are refused up front, by name; valid configs keep their
+run hashes."""
+
+import copy
+import functools
+import importlib.util
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+import cli.run  # noqa: F401  (registers the schemas)
+from shepherd.checks import safe_name
+from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, NAME_PATTERN, ConfigError, check,
+                             compositions)
+from shepherd.sweep import run_hash, run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+HASHES = Path(__file__).parent / "data" / "run-hashes.json"
+HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
+
+
+def composed(*overrides) -> dict:
+    """The resolved config of `shepherd-run <overrides>`, not yet checked (a fresh copy)."""
+    return copy.deepcopy(_composed(overrides))
+
+
+@functools.lru_cache(maxsize=None)
+def _composed(overrides: tuple) -> dict:
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+def run_hashes() -> dict:
+    """{experiment: {"agent=<name>/seed=<s>": run hash}} for every conf/experiment/*.yaml,
+    and for every conf/agent/*.yaml as experiment=single ("agent=<group>").
+
+    Configs are checked first (so a check that altered cfg would show here), except those
+    with a deep kind when the deep extra is missing: their specs need no sb3 to build."""
+    runs = [[f"experiment={p.stem}"] for p in sorted((CONF / "experiment").glob("*.yaml"))]
+    runs += [["experiment=single", f"agent={p.stem}"]
+             for p in sorted((CONF / "agent").glob("*.yaml"))]
+    hashes = {}
+    for overrides in runs:
+        cfg = composed(*overrides)
+        deep = any(s["kind"] in DEEP_KINDS for s in compositions(cfg))
+        if HAVE_SB3 or not deep:
+            cfg = check(cfg)
+        seeds = range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"])
+        hashes[" ".join(overrides)] = {
+            f"agent={spec['name']}/seed={seed}": run_hash(cfg["env"], spec, cfg["steps"], seed)
+            for spec in compositions(cfg) for seed in seeds}
+    return hashes
+
+
+def test_every_shipped_config_keeps_its_run_hashes():
+    # a run's hash is the fingerprint of its spec: a check that retyped or rewrote any value
+    # of a valid config would make every stored run of it look like another config
+    assert run_hashes() == json.loads(HASHES.read_text())
+
+
+def _cli(*args, cwd):
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "cli.run", "seeds=1", "steps=50", *args],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+
+
+ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> would write
+
+
+@pytest.mark.parametrize("args,message", [
+    # a composition is typed as `agent` is (raw tracebacks before)
+    (["experiment.compositions=[{kind: shepherd, alpha: abc}]"],
+     "experiment.compositions[0]: alpha must be of type float (as agent.alpha), got 'abc'"),
+    (["experiment.compositions=[{kind: shepherd, resolutions: 7}]"],
+     "experiment.compositions[0]: resolutions must be of type list[int]"),
+    (["experiment.compositions=[{name: s, kind: shepherd, shared: 'yes'}]"],
+     "experiment.compositions[0] (s): shared must be of type bool"),
+    # no resolution to derive a name from (an IndexError before)
+    (["experiment=single", "agent.resolutions=[]"],
+     "agent.resolutions must list at least one resolution for kind shepherd, got []"),
+    (["experiment.compositions=[{kind: multi, resolutions: []}]"],
+     "experiment.compositions[0]: agent.resolutions must list at least one resolution"),
+    # a negative near-tie width: the Multi-Shepherd acted at random
+    (["experiment=single", "agent=multi_3_7_23", "agent.tolerance=-1"],
+     "agent.tolerance (composition multi_3_7_23) must be a finite number >= 0"),
+    # inf and NaN: the agents refused them only in the workers, after experiment.json
+    (["agent.q_init=inf"], "agent.q_init (composition N7) must be a finite number, got inf"),
+    (["agent.green_weight=nan"], "agent.green_weight (composition N7) must be a finite number"),
+    (["agent.red_weight=-inf"], "agent.red_weight (composition N7) must be a finite number"),
+    (["experiment=single", "agent=multi_3_7_23", "agent.red_weights=[0,0,-inf]"],
+     "agent.red_weights (composition multi_3_7_23) must be a list of finite numbers"),
+    (["experiment=single", "agent=multi_3_7_23", "agent.priorities=[0.25,nan,1]"],
+     "agent.priorities (composition multi_3_7_23) must be a list of finite numbers"),
+    (["experiment=single", "agent=greedy", "agent.gain=inf"],
+     "agent.gain (composition greedy) must be a finite number"),
+    (["agent.velocity_scale=inf"], "agent.velocity_scale (composition N7) must be a finite"),
+    (["agent.velocity_edges=[-12,inf]", "agent.velocity_bins=3"],
+     "agent.velocity_edges (composition N7) must be a list of finite numbers"),
+    (["experiment=single", "agent=dqn", "agent.learning_rate=inf"],
+     "agent.learning_rate (composition dqn) must be a finite number"),
+    # (the game's were refused up front already: pinned here with the others)
+    (["env.tick_reward=nan"], "env.tick_reward must be a finite number"),
+    (["env.win_reward=inf"], "env.win_reward must be a finite number"),
+    # the game's RandomState takes seeds up to 2**32 - 1
+    ([f"first_seed={MAX_SEED + 1}"],
+     f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}"),
+    # names become folders
+    (["experiment=single", "agent.name=../../../x"], "agent.name must match"),
+    (["experiment=single", "agent.name=a/b"], "agent.name must match"),
+    ([f"experiment.name=../../{ESCAPED}"], "experiment.name must match"),
+    (["experiment.compositions=[{name: 'a=b', kind: random}]"],
+     "experiment.compositions[0].name must match"),
+    # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
+    (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
+     "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
+    (["experiment=single", "agent=ppo", "+agent.sb3_kwargs.device=cuda"],
+     "agent.sb3_kwargs.device (composition ppo) cannot be set"),
+])
+def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path):
+    result = _cli(*args, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("shepherd-run: error: "), result.stderr
+    assert message in lines[0]
+    assert not list(tmp_path.iterdir())  # no outputs/, no results folder
+    assert not (tmp_path.parent / ESCAPED).exists()
+
+
+def single(**agent) -> dict:
+    """experiment=single's config with one composition `agent`, unchecked."""
+    cfg = composed("experiment=single")
+    cfg["experiment"]["compositions"] = [agent]
+    return cfg
+
+
+MULTI = dict(kind="multi", resolutions=[3, 7])
+FLOAT_KEY_KINDS = {"priorities": MULTI, "red_weights": MULTI,
+                   "learning_rate": dict(kind="dqn"), "gain": dict(kind="greedy")}
+
+
+@pytest.mark.parametrize("key", FLOAT_KEYS)
+@pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
+def test_every_float_key_must_be_finite(key, bad):
+    base = FLOAT_KEY_KINDS.get(key, dict(kind="shepherd"))
+    many = key in ("priorities", "red_weights", "velocity_edges")
+    value = [1.0, bad] if many else bad
+    extra = dict(velocity_bins=3) if key == "velocity_edges" else {}
+    with pytest.raises(ConfigError, match=rf"^agent\.{key} \(composition \w+\) must be a"):
+        check(single(**base, **extra, **{key: value}))
+    check(single(**base, **extra, **{key: [1.0, 2.0] if many else 0.5}))  # finite: fine
+
+
+@pytest.mark.parametrize("key,value", [
+    ("alpha", "abc"), ("alpha", "0.3"), ("alpha", True), ("alpha", None), ("resolutions", 7),
+    ("resolutions", ["a"]), ("resolutions", [7.0]), ("priorities", 3), ("shared", 1),
+    ("shared", "yes"), ("sb3_kwargs", 3), ("name", 7), ("velocity_edges", "x"),
+])
+def test_a_composition_value_of_another_type_is_refused(key, value):
+    cfg = single(**dict(kind="shepherd", **{key: value}))
+    with pytest.raises(ConfigError, match=rf"^experiment\.compositions\[0\]: {key} must be "
+                                          rf"of type .*got {re.escape(repr(value))}$"):
+        check(cfg)
+
+
+def test_a_typed_composition_keeps_its_values_as_written():
+    # ints where AgentConfig says float are taken but not converted: the spec, so the run
+    # hash, keeps [0, -1] as written (conf/experiment/*.yaml write red_weights so)
+    cfg = single(**MULTI, red_weights=[0, -1], tolerance=1, gamma=1, name="m")
+    (spec,) = compositions(check(cfg))
+    assert spec["red_weights"] == [0, -1] and [type(v) for v in spec["red_weights"]] == [int, int]
+    assert type(spec["tolerance"]) is int and type(spec["gamma"]) is int
+
+
+@pytest.mark.parametrize("tolerance,ok", [(0.0, True), (0.01, True), (-1e-9, False)])
+def test_tolerance_is_at_least_zero(tolerance, ok):
+    cfg = single(**MULTI, mode="lexicographic", tolerance=tolerance)
+    if ok:
+        check(cfg)
+    else:
+        with pytest.raises(ConfigError, match=r"agent\.tolerance \(composition multi_3_7\)"):
+            check(cfg)
+
+
+def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
+    from shepherd.env.spawn import CreepSource
+
+    check(composed(f"first_seed={MAX_SEED}", "seeds=1"))
+    with pytest.raises(ConfigError, match=rf"first_seed \+ seeds - 1 = {MAX_SEED + 1} "):
+        check(composed(f"first_seed={MAX_SEED}", "seeds=2"))
+    with pytest.raises(ValueError):  # the bound is the game's: one past it does not seed
+        CreepSource(MAX_SEED + 1, 0.0, 40.0, 1.0)
+    cfg = check(composed(f"first_seed={MAX_SEED}", "seeds=1", "steps=30", "workers=1",
+                         "experiment.compositions=[{kind: shepherd, resolutions: [3]}]"))
+    outcome = run_sweep(cfg, tmp_path, echo=lambda *a, **k: None)  # and the last one runs
+    assert outcome.finished == [f"agent=N3/seed={MAX_SEED}"] and not outcome.failed
+
+
+GOOD_NAMES = ["N7", "multi_3_7_23", "a.b+c-d", "_x", "+x", "1", "x" * 100]
+BAD_NAMES = ["", ".", "..", ".hidden", "-x", "a/b", "../x", "a=b", "a b", "x" * 101, "é",
+             "a\\b", "a\n"]
+
+
+@pytest.mark.parametrize("name", GOOD_NAMES)
+def test_safe_names_pass(name):
+    assert safe_name("n", name) == name and re.fullmatch(NAME_PATTERN, name)
+    check(single(kind="random", name=name))
+    check(composed(f"experiment.name={name}"))
+
+
+@pytest.mark.parametrize("name", BAD_NAMES)
+def test_unsafe_names_are_refused_naming_the_pattern(name):
+    assert re.fullmatch(NAME_PATTERN, name) is None
+    pattern = re.escape(f"must match {NAME_PATTERN} (letters, digits")
+    cfg = composed()
+    cfg["experiment"]["name"] = name
+    with pytest.raises(ConfigError, match=rf"^experiment\.name {pattern}"):
+        check(cfg)
+    if not name:  # an empty composition or agent name means "derive one"
+        return
+    with pytest.raises(ConfigError, match=rf"^experiment\.compositions\[0\]\.name {pattern}"):
+        check(single(kind="random", name=name))
+    cfg = composed("experiment=single")
+    cfg["agent"]["name"] = name
+    with pytest.raises(ConfigError, match=rf"^agent\.name {pattern}"):
+        check(cfg)
+
+
+def test_every_derived_name_is_safe():
+    names = {s["name"] for overrides in json.loads(HASHES.read_text())
+             for s in compositions(composed(*overrides.split()))}
+    assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)
+
+
+def _without_sb3(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import now raises
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"tensorboard_log": "runs/tb"}, r"sb3_kwargs\.tensorboard_log .* outside out="),
+    ({"device": "cuda"}, r"sb3_kwargs\.device .* on the CPU"),
+    ({"replay_buffer_kwargs": {"device": "cuda"}},
+     r"sb3_kwargs\.replay_buffer_kwargs\.device .* on the CPU"),
+    ({"replay_buffer_class": "DictReplayBuffer"}, r"replay_buffer_class .* Python class"),
+    ({"ent_coef": float("nan")}, r"sb3_kwargs\.ent_coef .* finite number, got nan"),
+    ({"replay_buffer_kwargs": {"gamma": [0.5, float("inf")]}},
+     r"sb3_kwargs\.replay_buffer_kwargs\.gamma\[1\] .* finite"),
+])
+def test_sb3_kwargs_that_leave_the_run_are_refused_even_without_sb3(kwargs, message, monkeypatch):
+    _without_sb3(monkeypatch)
+    with pytest.raises(ConfigError, match=message):
+        check(single(kind="dqn", sb3_kwargs=kwargs))
+    with pytest.raises(ConfigError, match=r"pip install '\.\[deep\]'"):  # when they are fine
+        check(single(kind="dqn", sb3_kwargs={"buffer_size": 500}))
+
+
+if __name__ == "__main__":  # python tests/test_config.py --write: re-record the hashes
+    if sys.argv[1:] == ["--write"]:
+        HASHES.write_text(json.dumps(run_hashes(), indent=0, sort_keys=True) + "\n")
