@@ -22,6 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from shepherd.checks import NAME_PATTERN, safe_name
 from shepherd.identity import config_identity
 
 #: The per-step schema of steps.parquet.
@@ -33,9 +34,6 @@ SCHEMA = pa.schema([
     ("reset", pa.bool_()),
 ])
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
-#: Composition and experiment names: they become folder names (`agent=<name>`).
-NAME_PATTERN = re.compile(r"[A-Za-z0-9_+][A-Za-z0-9_.+-]{0,99}")
-NAME_RULE = ("letters, digits and _ . + -, 1 to 100 characters, not starting with . or -")
 TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
 
@@ -44,10 +42,12 @@ class StoreError(ValueError):
 
 
 def check_name(what: str, name) -> str:
-    """`name` if it is a safe folder name (`NAME_PATTERN`), else StoreError naming `what`."""
-    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
-        raise StoreError(f"{what} {name!r} is not a safe name: use {NAME_RULE}")
-    return name
+    """`name` if it is a safe folder name (`shepherd.checks.NAME_PATTERN`: composition names
+    become folders agent=<name>), else StoreError naming `what`."""
+    try:
+        return safe_name(what, name)
+    except ValueError as err:
+        raise StoreError(str(err)) from None
 
 
 def run_dir(out: Path, agent: str, seed: int) -> Path:
@@ -239,7 +239,7 @@ def parse_run_folder(directory: Path) -> tuple[str, int] | None:
     if not (agent.startswith("agent=") and seed.startswith("seed=")):
         return None
     agent, seed = agent[len("agent="):], seed[len("seed="):]
-    if not NAME_PATTERN.fullmatch(agent) or not re.fullmatch(r"0|[1-9][0-9]{0,18}", seed):
+    if not re.fullmatch(NAME_PATTERN, agent) or not re.fullmatch(r"0|[1-9][0-9]{0,18}", seed):
         return None
     return agent, int(seed)
 

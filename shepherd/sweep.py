@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import DEEP_KINDS, ConfigError, make_agent, make_env
+from shepherd.config import DEEP_KINDS, ConfigError, check, make_agent, make_env
 from shepherd.lock import folder_lock
 from shepherd.plan import Plan, experiment_identity, plan
 from shepherd.pool import Interrupted, Pool
@@ -108,6 +108,7 @@ def sweep_lock(cfg: dict, out: Path):
     """Hold `out`'s lock for a sweep (and what the caller does after it, e.g. its report).
     A config refused by planning leaves no folder behind: a new folder is planned first."""
     out = Path(out)
+    check(cfg)  # Python callers too: names and values are checked before anything is written
     if not out.exists():
         plan(cfg, out)
     try:

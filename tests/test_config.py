@@ -19,7 +19,8 @@ import cli.run  # noqa: F401  (registers the schemas)
 from shepherd.checks import safe_name
 from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, NAME_PATTERN, ConfigError, check,
                              compositions)
-from shepherd.sweep import run_hash, run_sweep
+from shepherd.identity import run_hash
+from shepherd.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"

@@ -22,7 +22,7 @@ def a_run(out, agent="N7", seed=0, steps=100):
 @pytest.mark.parametrize("name", ["../../../x", "a/b", ".hidden", "-flag", "a=b", "", "x" * 101,
                                   "<script>", "tab\there"])
 def test_unsafe_names_never_make_a_folder(tmp_path, name):
-    with pytest.raises(StoreError, match="is not a safe name: use letters, digits"):
+    with pytest.raises(StoreError, match=r"composition name must match .* \(letters, digits"):
         run_dir(tmp_path, name, 0)
     assert list(tmp_path.iterdir()) == []
 
