@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -50,6 +52,9 @@ def app(cfg: DictConfig) -> None:
         out = _out(data)
         with sweep_lock(data, out):  # the summary and report read what this sweep wrote
             outcome = run_sweep(data, out)
+            if outcome.interrupted:  # a second Ctrl-C on the way out exits at once
+                signal.signal(signal.SIGINT, _exit_at_once)
+                signal.signal(signal.SIGTERM, _exit_at_once)
             done = len(outcome.finished)
             print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
                   f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
@@ -71,9 +76,16 @@ def app(cfg: DictConfig) -> None:
     if outcome.interrupted:
         print("interrupted: finished runs are kept; rerun the same command to resume",
               file=sys.stderr)
-        sys.exit(130)
+        _exit_at_once()  # no interpreter teardown for a second Ctrl-C to land in
     if outcome.failed:
         sys.exit(1)
+
+
+def _exit_at_once(signum=None, frame=None) -> None:
+    """Exit 130 now: the runs are written, the lock goes with the process."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(130)
 
 
 def main() -> None:

@@ -144,6 +144,7 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
                 runner(cfg, todo.batches, out, environment(), outcome)
             except Interrupted:
                 outcome.interrupted = True
+            clean_temp(out)  # what terminated or killed workers were writing
         outcome.finished = written(todo, out)  # what is on disk, even after an interrupt
         outcome.wall = time.time() - start
         return outcome

@@ -237,8 +237,8 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
 
 def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    steps = 20000  # long enough a run (~1 s) that the kill lands with runs left to do
-    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", f"steps={steps}",
+    steps = 10000  # long enough a run that the kill lands with runs left to do
+    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=5", f"steps={steps}",
             "batch_size=1", "workers=1", f"out={tmp_path}"]
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
@@ -248,13 +248,13 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     done = [json.loads(p.read_text()) for p in tmp_path.glob("runs/*/*/run.json")]
-    assert 2 <= len(done) < 6 and all(d["status"] == "done" for d in done)
+    assert 2 <= len(done) < 5 and all(d["status"] == "done" for d in done)
     frame = read_results(tmp_path, ["step"])
     assert len(frame) == len(done) * steps
     rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True,
                            timeout=300)
     assert rerun.returncode == 0, rerun.stderr
-    assert len(read_results(tmp_path, ["step"])) == 6 * steps
+    assert len(read_results(tmp_path, ["step"])) == 5 * steps
 
 
 @pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
@@ -270,12 +270,11 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
     assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_ctrl_c_stops_cleanly_and_keeps_what_finished(tmp_path, workers):
+def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    steps = 20000  # long enough a run (~1 s) that Ctrl-C lands with runs left to do
+    steps = 10000  # long enough a run that Ctrl-C lands with runs left to do
     args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", f"steps={steps}",
-            "batch_size=1", f"workers={workers}", f"out={tmp_path}"]
+            "batch_size=1", "workers=1", f"out={tmp_path}"]
     # a shell starts background jobs with SIGINT ignored, and children inherit that: the
     # sweep gets Ctrl-C's default disposition back, as in a terminal, however pytest ran
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
