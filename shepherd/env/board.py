@@ -17,7 +17,9 @@ class StepResult:
 
     `reward` is the score difference, as PLE's `act` returns it; `green` and `red` count the
     creeps caught; `game_over` is True where no green creep was left after the catches (the
-    step that paid the win bonus); `redealt` is True where continuous play dealt a new board.
+    step that paid the win bonus) and, in continuous play, where the board was already over
+    when the step began (an all-red deal: the step pays 0 and only re-deals it); `redealt`
+    is True where continuous play dealt a new board.
     """
 
     reward: np.ndarray
@@ -61,8 +63,11 @@ class Boards:
         num_boards: E.
         continuous: deal a new board by itself on the step that leaves no green creep (the
             win bonus is paid on that step), dealing again at once while a deal is all red,
-            so that a long life is one loop. Without it a finished board is frozen until
-            `deal` is called, as PLE's `act` does nothing after game over.
+            so that a long life is one loop. A `deal` that comes out all red (a dead first
+            deal) is re-dealt on the next step, which pays 0 and ignores its action, as PLE
+            through the adapter does (`act` does nothing, then `reset_game`). Without
+            `continuous` a finished board is frozen until `deal` is called, as PLE's `act`
+            does nothing after game over.
     """
 
     def __init__(self, rules: Rules, num_boards: int, continuous: bool = False):
@@ -91,6 +96,9 @@ class Boards:
         self.score = np.zeros(e)
         self.over = np.ones(e, bool)
         self.empty_deals = np.zeros(e, np.int64)  # deals that came out all red
+        # continuous play: boards `deal` left all red, re-dealt on the next step. A set,
+        # so the step's check is one truthiness test, not a numpy call on `over`.
+        self._dead: set[int] = set()
         self.sources = [self._source(b) for b in range(e)]
         self._next_key = [0] * e
         self._greens = [0] * e  # green creeps per board, as PLE's creep_counts["GOOD"]
@@ -157,6 +165,8 @@ class Boards:
             if seed is not None:
                 self.sources[b] = self._source(seed)
             self._deal(b)
+            if self.continuous:
+                (self._dead.add if self.over[b] else self._dead.discard)(b)
 
     def _source(self, seed: int) -> CreepSource:
         return CreepSource.for_rules(seed, self.rules)
@@ -207,6 +217,10 @@ class Boards:
         caught = self._collisions()
         if frozen is not None:
             caught &= ~frozen
+        dead = self._dead
+        if dead:  # all-red deals are not played (PLE's act does nothing): no catches
+            dead = sorted(dead)
+            caught[:, dead] = False
         green, red = np.zeros((2, self.num_boards), np.int64)
         game_over, finished = self._none, ()
         caught = caught.reshape(-1).nonzero()[0]  # flatnonzero's work, a third of its cost
@@ -222,11 +236,40 @@ class Boards:
             self.over[finished] = True
         if self.continuous:
             for b in finished:
-                self._deal(b)
-                while self.over[b]:  # an all-red deal is over at once: deal again
-                    self._deal(b)
+                self._deal_until_green(b)
+        if dead:
+            game_over = self._redeal_dead(dead, reward, game_over)
         redealt = game_over if self.continuous else self._none
         return StepResult(reward, green, red, game_over, redealt.copy())
+
+    def _deal_until_green(self, b: int) -> None:
+        """Deal board b from its stream until a deal holds a green creep."""
+        self._deal(b)
+        while self.over[b]:  # an all-red deal is over at once: deal again
+            self._deal(b)
+
+    def _redeal_dead(self, dead: list[int], reward: np.ndarray,
+                     game_over: np.ndarray) -> np.ndarray:
+        """Re-deal the boards that began the step all red, as the PLE adapter does: PLE's
+        `act` returned 0 and changed nothing, then `reset_game` deals until a green.
+
+        The step moved their player and creeps and added the tick; every one of those
+        values is dealt afresh here, and their reward is set to PLE's 0.
+
+        Args:
+            dead: the boards' indices; reward: (E,) this step's rewards, fixed in place;
+            game_over: (E,) the step's game-over flags (may be shared: not written).
+
+        Returns:
+            (E,) bool game_over with the dead boards set.
+        """
+        self._dead.clear()
+        game_over = game_over.copy()
+        for b in dead:
+            self._deal_until_green(b)
+            reward[b] = 0.0
+            game_over[b] = True
+        return game_over
 
     def _move_player(self, actions: np.ndarray) -> None:
         """Impulse, integrate, clamp at the walls (zeroing that velocity) or apply friction."""

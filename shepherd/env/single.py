@@ -89,9 +89,18 @@ class Board:
         self.empty_deals += self.over
 
     def step(self, action: int) -> tuple[float, int, int, bool, bool]:
-        """One PLE step; returns (reward, green, red, game_over, redealt)."""
-        if self.over and not self.continuous:
-            return 0.0, 0, 0, False, False  # PLE's act() does nothing after game over
+        """One PLE step; returns (reward, green, red, game_over, redealt).
+
+        A board that is over before the step (only a deal leaves it so: an all-red deal) is
+        not played, as PLE's `act()` does nothing after game over: without `continuous` the
+        step returns (0.0, 0, 0, False, False); with it the board is re-dealt, as the PLE
+        adapter's `reset_game()` calls do, and the step returns (0.0, 0, 0, True, True).
+        """
+        if self.over:
+            if not self.continuous:
+                return 0.0, 0, 0, False, False  # PLE's act() does nothing after game over
+            self._deal_until_green()
+            return 0.0, 0, 0, True, True
         rules = self.rules
         before = self.score
         self.score += rules.tick_reward
@@ -117,10 +126,15 @@ class Board:
         reward = self.score - before
         redealt = self.continuous and game_over
         if redealt:
-            self.deal()
-            while self.over:  # an all-red deal is over at once: deal again
-                self.deal()
+            self._deal_until_green()
         return reward, green, red, game_over, redealt
+
+    def _deal_until_green(self) -> None:
+        """Deal from the board's stream until a deal holds a green creep (continuous play:
+        an all-red deal is over at once)."""
+        self.deal()
+        while self.over:
+            self.deal()
 
     def _move_player(self, action: int) -> None:
         ix, iy = self._impulse[action]

@@ -91,3 +91,16 @@ class BoardND(Board):
 def make_board(rules: Rules, continuous: bool = False) -> Board:
     """The scalar engine for `rules`: PLE's unrolled `Board` for D = 2, else `BoardND`."""
     return (Board if rules.dims == 2 else BoardND)(rules, continuous)
+
+
+def first_deal_is_dead(rules: Rules, seed: int) -> bool:
+    """Whether the board that seed `seed` deals first holds no green creep.
+
+    PLE's game is then over before any step. Continuous play re-deals it on the first step
+    (PLE's `act` does nothing, then the adapter's `reset_game`); engines before that fix
+    played the dead board instead, so the runs of exactly these seeds changed. Deals the
+    board (one `RandomState` and C creep draws), without stepping.
+    """
+    board = make_board(rules)
+    board.deal(seed)
+    return board.over

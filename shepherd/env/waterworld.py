@@ -61,7 +61,9 @@ class WaterWorld(gymnasium.Env):
     board changes nothing and pays 0, as in PLE. There is no truncation; wrap the env in
     `TimeLimit` for one. With `continuous=True` a finished board is re-dealt within the
     same step (`info["redealt"]`), dealing again while the deal is all red, and the episode
-    never terminates: a 150,000-step life is one loop.
+    never terminates: a 150,000-step life is one loop. A reset that deals an all-red board
+    (a dead first deal) leaves it to the first step, which ignores its action, pays 0 and
+    re-deals (`game_over` and `redealt` both True), as PLE does through the adapter.
 
     ## Info
     After every reset and step: `player` (4,) [x, y, vx, vy]; `creeps` (C, 3) [is_good, x,
@@ -221,7 +223,7 @@ class WaterWorldVectorEnv(VectorEnv):
         self._pending[boards] = False
         obs = self._observe()
         zeros = np.zeros(e, np.int64)
-        return obs, self._info(obs, zeros, zeros, np.zeros(e, bool))
+        return obs, self._info(obs, zeros, zeros, np.zeros(e, bool), np.zeros(e, bool))
 
     def step(self, actions):
         if not self._dealt:
@@ -240,7 +242,7 @@ class WaterWorldVectorEnv(VectorEnv):
             terminated = self.boards.over.copy()
             terminated[pending] = False  # a fresh deal starts an episode, even an all-red one
             self._pending = terminated.copy()
-        info = self._info(obs, result.green, result.red, result.redealt)
+        info = self._info(obs, result.green, result.red, result.game_over, result.redealt)
         return obs, result.reward, terminated, np.zeros(self.num_envs, bool), info
 
     def _observe(self) -> np.ndarray:
@@ -252,11 +254,13 @@ class WaterWorldVectorEnv(VectorEnv):
             obs[:, column] = values  # is_good, then the creeps' axes
         return obs
 
-    def _info(self, obs, green, red, redealt) -> dict:
+    def _info(self, obs, green, red, game_over, redealt) -> dict:
+        """`WaterWorld`'s info keys with a leading E axis; `game_over` (E,) is, as there, the
+        step's game over (kept when continuous play re-dealt) or a board over now."""
         d = self.rules.dims
         return {"player": obs[:, :2 * d],
                 "creeps": obs[:, 2 * d:].reshape(self.num_envs, -1, 1 + d),
-                "green": green, "red": red, "game_over": self.boards.over.copy(),
+                "green": green, "red": red, "game_over": game_over | self.boards.over,
                 "redealt": redealt, "score": self.boards.score.copy()}
 
     def render(self):
