@@ -35,8 +35,18 @@ class Outcome:
 
 
 def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
-    """The identity of one run: what it computes, nothing about where or how."""
-    return fingerprint({"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed})
+    """The identity of one run: what it computes, nothing about where or how.
+
+    A run whose first deal is dead (no green) is marked: its bytes changed when continuous
+    play began re-dealing that deal on the first step, as PLE does; the adapter always
+    did, so env=ple runs keep their hash, as do all runs of other seeds."""
+    from shepherd.env import Rules, first_deal_is_dead
+
+    identity = {"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed}
+    rules = Rules(**{k: v for k, v in env.items() if k != "name"})
+    if env.get("name") != "ple" and first_deal_is_dead(rules, seed):
+        identity["redeal_first"] = True
+    return fingerprint(identity)
 
 
 def experiment_identity(cfg: dict) -> dict:

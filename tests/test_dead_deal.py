@@ -186,3 +186,21 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
     assert first.set_index(["agent", "seed"]).reset.xs(17, level="seed").all()  # re-dealt
     assert not first.set_index(["agent", "seed"]).reset.xs(16, level="seed").any()
 
+
+def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
+    from shepherd.config import compositions
+    from shepherd.sweep import run_hash
+    from test_harness import config
+
+    # hashes computed before dead first deals were re-dealt (quick's N7, dims3's N3)
+    cfg = config("experiment=quick")
+    n7 = compositions(cfg)[0]
+    assert run_hash(cfg["env"], n7, cfg["steps"], 16) == "b100d0e70573c213"  # kept
+    assert run_hash(cfg["env"], n7, cfg["steps"], 17) not in ("beea12b2c82ec1c2", "")  # moved
+    ple = config("experiment=quick", "env=ple")["env"]
+    assert run_hash(ple, n7, cfg["steps"], 17) == "f5ed65098342cad1"  # the adapter always re-dealt
+    cfg = config("experiment=dims3")
+    n3 = compositions(cfg)[0]
+    assert first_deal_is_dead(Rules(num_creeps=8, dims=3), 94)
+    assert run_hash(cfg["env"], n3, cfg["steps"], 93) == "b0d4b44f974f622a"
+    assert run_hash(cfg["env"], n3, cfg["steps"], 94) != "28ada68a865e1d1f"
