@@ -1,6 +1,9 @@
 """Headless frames look like PLE's: white board, player and creep sprites where PLE puts them."""
 
+import re
+
 import numpy as np
+import pytest
 
 from shepherd.env import WaterWorld, WaterWorldVectorEnv
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
@@ -57,3 +60,20 @@ def test_vector_env_renders_every_board():
     frames = env.render()
     assert len(frames) == 3 and all(f.shape == (48, 48, 3) for f in frames)
     assert not np.array_equal(frames[0], frames[1])
+
+
+@pytest.mark.parametrize("scale", [0, -2, 1.5, True, "2"])
+@pytest.mark.parametrize("mode", [None, "rgb_array", "human"])
+def test_a_bad_render_scale_is_refused_at_construction(scale, mode):
+    for make in (lambda: WaterWorld(render_mode=mode, render_scale=scale),
+                 lambda: WaterWorldVectorEnv(2, render_mode=mode, render_scale=scale)):
+        with pytest.raises(ValueError, match=r"render_scale must be a positive integer or "
+                                             rf"None.*got {re.escape(repr(scale))}"):
+            make()
+
+
+def test_render_scale_none_and_positive_integers_are_accepted():
+    assert WaterWorld(render_mode="rgb_array", render_scale=None).reset(seed=0)
+    env = WaterWorldVectorEnv(1, render_mode="rgb_array", render_scale=np.int64(2))
+    env.reset(seed=0)
+    assert env.render()[0].shape == (96, 96, 3)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
 from shepherd.env.rules import Rules
@@ -12,6 +14,17 @@ PLAYER_COLOR = (60, 60, 140)
 GOOD_COLOR = (40, 140, 40)
 BAD_COLOR = (150, 95, 95)
 RENDER_MODES = ("human", "rgb_array")
+
+
+def check_render_scale(scale) -> int | None:
+    """`scale` as an int if it is a positive integer (bools refused), None if None; else
+    ValueError. A zoom of 0 or less would give an empty or negative frame size."""
+    if scale is None:
+        return None
+    if isinstance(scale, bool) or not isinstance(scale, numbers.Integral) or scale < 1:
+        raise ValueError(f"render_scale must be a positive integer or None (the default "
+                         f"zoom), got {scale!r}")
+    return int(scale)
 
 
 def _pygame():
@@ -45,6 +58,7 @@ class Renderer:
         if mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {mode!r}")
         self.rules, self.mode, self.fps = rules, mode, fps
+        scale = check_render_scale(scale)
         default = max(1, 480 // max(rules.width, rules.height)) if mode == "human" else 1
         self.scale = default if scale is None else scale
         self._pg = None

@@ -9,7 +9,7 @@ from gymnasium.vector.utils import batch_space
 
 from shepherd.checks import positive_int
 from shepherd.env.board import Boards
-from shepherd.env.render import RENDER_MODES, Renderer
+from shepherd.env.render import RENDER_MODES, Renderer, check_render_scale
 from shepherd.env.rules import Rules, check_actions
 from shepherd.env.single_nd import make_board
 from shepherd.env.spaces import action_space, observation_size, observation_space
@@ -75,7 +75,8 @@ class WaterWorld(gymnasium.Env):
     uses 8). collision: "round" (pygame >= 2.3, default) or "trunc" (older pygame), the
     float -> int rule of pygame's Rect, which decides collisions. tick_reward, win_reward:
     PLE's `tick` and `win` reward values. continuous: see above. render_mode: None,
-    "rgb_array" (frames (H, W, 3) uint8) or "human" (a pygame window); render_scale: zoom.
+    "rgb_array" (frames (H, W, 3) uint8) or "human" (a pygame window); render_scale: zoom, a
+    positive integer (None: 1 for frames, about 480 px for a window).
 
     ## Other numbers of axes
     `dims=1` or `dims=3` plays the same rules per axis on a line of `width` px or a box of
@@ -97,6 +98,7 @@ class WaterWorld(gymnasium.Env):
                  render_scale: int | None = None, dims: int = 2, depth: int = 48):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
                            dims, depth)
+        render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
         self.board = make_board(self.rules, continuous=bool(continuous))
@@ -180,6 +182,7 @@ class WaterWorldVectorEnv(VectorEnv):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
                            dims, depth)
         positive_int("num_envs", num_envs)
+        render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.boards = Boards(self.rules, self.num_envs, continuous=bool(continuous))
