@@ -51,3 +51,33 @@ def test_real_ple_matches_our_game():
     for creeps in (3, 8):
         _run_both(PLEWaterWorld(num_creeps=creeps), WaterWorld(num_creeps=creeps, collision=rule),
                   3000, 24)
+
+
+def test_two_adapter_games_render_their_own_screens(monkeypatch):
+    # PLE points every game's screen at pygame's one display; the adapter gives each game
+    # its own, so two games of different sizes render their own boards at their own sizes
+    fake_ple.install(monkeypatch)
+    sizes = [dict(width=48, height=48, num_creeps=8), dict(width=64, height=40, num_creeps=5)]
+    theirs = [PLEWaterWorld(**size, render_mode="rgb_array") for size in sizes]
+    ours = [WaterWorld(**size, render_mode="rgb_array") for size in sizes]
+    for seed, (adapter, game) in enumerate(zip(theirs, ours)):
+        adapter.reset(seed=seed)
+        game.reset(seed=seed)
+    assert all((env.render() == 0).all() for env in theirs)  # PLE: black before a step
+    rng = np.random.default_rng(1)
+    compared = 0
+    for t in range(300):
+        for adapter, game, size in zip(theirs, ours, sizes):
+            action = int(rng.integers(5))
+            terminated = adapter.step(action)[2]
+            game.step(action)
+            if terminated:  # PLE has not drawn the new deal yet: stop here
+                break
+            frame = adapter.render()
+            assert frame.shape == (size["height"], size["width"], 3), t
+            np.testing.assert_array_equal(frame, game.render(), err_msg=f"step {t}")
+            compared += 1
+        else:
+            continue
+        break
+    assert compared >= 200  # frames of both games

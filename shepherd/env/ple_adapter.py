@@ -41,7 +41,14 @@ class PLEWaterWorld(gymnasium.Env):
     """`shepherd.env.WaterWorld`'s interface over the `ple` package.
 
     Arguments are those of `WaterWorld`; `collision` is fixed by the installed pygame and
-    only recorded. `render_mode="rgb_array"` returns PLE's own screen as (H, W, 3).
+    only recorded. `render_mode="rgb_array"` returns the frame PLE's game drew as (H, W, 3): black before
+    the first step, and, as in PLE, the frame of the last step played (a deal is not drawn
+    until the next step).
+
+    PLE's games draw on `game.screen`, which PLE sets to pygame's one display surface
+    (`display.set_mode`), and `getScreenRGB` reads that display: two games in one process
+    would draw on, and read, the same surface at the size of the last one made. Each game
+    here gets its own surface of its size instead, and `render` reads that.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -65,6 +72,7 @@ class PLEWaterWorld(gymnasium.Env):
         game = self._Game(width=r.width, height=r.height, num_creeps=r.num_creeps)
         self._ple = self._PLE(game, fps=r.fps, force_fps=True, display_screen=False, rng=seed,
                               reward_values={"tick": r.tick_reward, "win": r.win_reward})
+        game.screen = _own_screen(r.width, r.height)  # PLE set the shared display
         self._game = game
         self._keys = list(self._ple.getActionSet())  # [K_w, K_a, K_d, K_s, None]
         if len(self._keys) != NUM_ACTIONS:
@@ -114,9 +122,20 @@ class PLEWaterWorld(gymnasium.Env):
                 "score": float(self._game.getScore())}
 
     def render(self):
-        if self.render_mode != "rgb_array":
+        """(H, W, 3) uint8: this game's own screen (None without render_mode="rgb_array")."""
+        if self.render_mode != "rgb_array" or self._ple is None:
             return None
-        return np.transpose(self._ple.getScreenRGB(), (1, 0, 2)).copy()
+        import pygame
+
+        # what PLE's getScreenRGB does, on this game's surface rather than the display
+        return np.transpose(pygame.surfarray.array3d(self._game.screen), (1, 0, 2)).copy()
+
+
+def _own_screen(width: int, height: int):
+    """A black (W, H) surface of the display's format (PLE's set_mode(dims, 0, 32))."""
+    import pygame
+
+    return pygame.Surface((width, height), 0, 32)
 
 
 class PLEVectorEnv:
