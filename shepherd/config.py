@@ -176,6 +176,13 @@ def check(cfg: dict) -> dict:
     if cfg["env"]["name"] == "ple" and cfg["env"].get("dims", 2) != 2:
         raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
                           f"dims={cfg['env']['dims']} (use env=waterworld)")
+    if cfg["env"]["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
+        from shepherd.env.ple_adapter import check_collision
+
+        try:
+            check_collision(cfg["env"]["collision"])
+        except ValueError as err:
+            raise ConfigError(f"env.{err}") from None
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
     for spec in compositions(cfg):
         check_agent(spec)

@@ -17,6 +17,8 @@ import pygame
 from ple_mimic import MimicWaterWorld
 
 KEYS = [119, 97, 100, 115, None]  # K_w, K_a, K_d, K_s, NOOP
+# the real PLE collides by the installed pygame's Rect rule (rounding from pygame 2.3 on)
+RECT_RULE = "round" if tuple(pygame.version.vernum)[:2] >= (2, 3) else "trunc"
 
 
 class _Pos:
@@ -96,7 +98,7 @@ class PLE:
         pygame.display.init()
         pygame.display.set_mode((1, 1), pygame.NOFRAME)
         game._setup()
-        game.sim = MimicWaterWorld(**game.config, fps=fps, seed=rng,
+        game.sim = MimicWaterWorld(**game.config, fps=fps, seed=rng, rule=RECT_RULE,
                                    tick=values.get("tick", 0.0), win=values.get("win", 5.0))
         self.game = game
 

@@ -173,7 +173,8 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
     from test_harness import config, quiet
 
     fake_ple.install(monkeypatch)
-    args = ("experiment=quick", "first_seed=16", "seeds=2", "steps=400", "workers=1")
+    args = ("experiment=quick", "first_seed=16", "seeds=2", "steps=400", "workers=1",
+            f"env.collision={fake_ple.RECT_RULE}")  # the rule PLE plays here
     theirs = run_sweep(config(*args, "env=ple"), tmp_path / "ple", echo=quiet)
     ours = run_sweep(config(*args), tmp_path / "ours", echo=quiet)
     assert not theirs.failed and not ours.failed

@@ -37,11 +37,34 @@ def import_ple():
     return PLE, PLEGame
 
 
+def installed_collision() -> str:
+    """The installed pygame's float -> int Rect rule, which PLE's collisions follow: "round"
+    (half away from zero, pygame >= 2.3) or "trunc" (older pygame, PLE's own era)."""
+    import pygame
+
+    return "round" if tuple(pygame.version.vernum)[:2] >= (2, 3) else "trunc"
+
+
+def check_collision(collision: str) -> None:
+    """Raise ValueError, naming both rules and the value to use, if `collision` is not the
+    installed pygame's Rect rule: the real PLE would play that rule whatever is asked."""
+    import pygame
+
+    rule = installed_collision()
+    if collision != rule:
+        raise ValueError(
+            f"collision={collision!r} cannot be played by the real PLE here: the installed "
+            f"pygame {pygame.version.ver} converts Rect coordinates by {rule!r}, and PLE's "
+            f"collisions follow it; use collision={rule!r} (or the game without PLE, "
+            f"env=waterworld / shepherd.env.WaterWorld, which plays both)")
+
+
 class PLEWaterWorld(gymnasium.Env):
     """`shepherd.env.WaterWorld`'s interface over the `ple` package.
 
-    Arguments are those of `WaterWorld`; `collision` is fixed by the installed pygame and
-    only recorded. `render_mode="rgb_array"` returns the frame PLE's game drew as (H, W, 3): black before
+    Arguments are those of `WaterWorld`; `collision` must be the installed pygame's Rect
+    rule (`installed_collision()`): it decides PLE's collisions whatever is asked, so another
+    value is refused rather than recorded beside results it did not make. `render_mode="rgb_array"` returns the frame PLE's game drew as (H, W, 3): black before
     the first step, and, as in PLE, the frame of the last step played (a deal is not drawn
     until the next step).
 
@@ -57,6 +80,7 @@ class PLEWaterWorld(gymnasium.Env):
                  collision: str = "round", tick_reward: float = 0.0, win_reward: float = 5.0,
                  continuous: bool = False, render_mode: str | None = None):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
+        check_collision(collision)
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
         self._PLE, self._Game = import_ple()
         if render_mode not in (None, "rgb_array"):
