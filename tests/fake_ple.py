@@ -1,11 +1,12 @@
 """A stand-in `ple` package over the literal transcription, to test the adapter's plumbing
 (key codes, getGameState, reset_game, sprite reading, screens) where the real PLE is absent.
 
-Screens are set up and drawn as PLE does (FACTS.md sections 2, 6 and 9): PLE's constructor
-calls `display.set_mode((1, 1), NOFRAME)`, then the game's `_setup` sets `game.screen` to
-`display.set_mode((W, H), 0, 32)`, pygame's one display; each step played fills it white
-and blits the player's sprite at its rect's centre and each creep's at its rect (real
-`pygame.Rect`s, so the installed pygame's rounding); `getScreenRGB` reads the display.
+Screens are set up and drawn as PLE's source does (`PLE.__init__`, `PyGameWrapper._setup`
+and `getScreenRGB`, `WaterWorld.step`): PLE's constructor calls `display.set_mode((1, 1),
+NOFRAME)`, then the game's `_setup` sets `game.screen` to `display.set_mode((W, H), 0, 32)`,
+pygame's one display; each step played fills it white and blits the player's sprite at its
+rect's centre and each creep's at its rect (real `pygame.Rect`s, so the installed pygame's
+rounding); a finished game's `act` draws nothing; `getScreenRGB` reads the display.
 """
 
 import sys
