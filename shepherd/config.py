@@ -224,6 +224,13 @@ def _check_env(env: dict) -> None:
     if env["name"] == "ple" and env.get("dims", 2) != 2:
         raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
                           f"dims={env['dims']} (use env=waterworld)")
+    if env["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
+        from shepherd.env.ple_adapter import check_collision
+
+        try:
+            check_collision(env["collision"])
+        except ValueError as err:
+            raise ConfigError(f"env.{err}") from None
 
 
 def _check_name(key: str, value) -> None:

@@ -62,10 +62,29 @@ def run_hashes() -> dict:
     return hashes
 
 
+def dead_first_deals() -> set[tuple[str, str]]:
+    """(experiment, run) of the runs whose first deal has no green creep."""
+    from shepherd.env import Rules, first_deal_is_dead
+
+    dead = set()
+    for experiment, runs in json.loads(HASHES.read_text()).items():
+        env = composed(*experiment.split())["env"]
+        rules = Rules(**{k: v for k, v in env.items() if k != "name"})
+        dead |= {(experiment, run) for run in runs
+                 if first_deal_is_dead(rules, int(run.rsplit("seed=", 1)[1]))}
+    return dead
+
+
 def test_every_shipped_config_keeps_its_run_hashes():
     # a run's hash is the fingerprint of its spec: a check that retyped or rewrote any value
-    # of a valid config would make every stored run of it look like another config
-    assert run_hashes() == json.loads(HASHES.read_text())
+    # of a valid config would make every stored run of it look like another config. The
+    # file holds the hashes before dead first deals were re-dealt (docs/reproduction.md):
+    # exactly those runs (seed 17 of the 100-seed experiments) moved
+    recorded, now, dead = json.loads(HASHES.read_text()), run_hashes(), dead_first_deals()
+    assert now.keys() == recorded.keys()
+    moved = {(e, r) for e in now for r in now[e] if now[e][r] != recorded[e].get(r)}
+    assert moved == dead and {r.rsplit("/", 1)[1] for _, r in dead} == {"seed=17"}
+    assert all(now[e].keys() == recorded[e].keys() for e in now)
 
 
 def _cli(*args, cwd):

@@ -9,7 +9,7 @@ from gymnasium.vector.utils import batch_space
 
 from shepherd.checks import positive_int
 from shepherd.env.board import Boards
-from shepherd.env.render import RENDER_MODES, Renderer
+from shepherd.env.render import RENDER_MODES, Renderer, check_render_scale
 from shepherd.env.rules import Rules, check_actions
 from shepherd.env.single_nd import make_board
 from shepherd.env.spaces import action_space, observation_size, observation_space
@@ -61,7 +61,9 @@ class WaterWorld(gymnasium.Env):
     board changes nothing and pays 0, as in PLE. There is no truncation; wrap the env in
     `TimeLimit` for one. With `continuous=True` a finished board is re-dealt within the
     same step (`info["redealt"]`), dealing again while the deal is all red, and the episode
-    never terminates: a 150,000-step life is one loop.
+    never terminates: a 150,000-step life is one loop. A reset that deals an all-red board
+    (a dead first deal) leaves it to the first step, which ignores its action, pays 0 and
+    re-deals (`game_over` and `redealt` both True), as PLE does through the adapter.
 
     ## Info
     After every reset and step: `player` (4,) [x, y, vx, vy]; `creeps` (C, 3) [is_good, x,
@@ -73,7 +75,8 @@ class WaterWorld(gymnasium.Env):
     uses 8). collision: "round" (pygame >= 2.3, default) or "trunc" (older pygame), the
     float -> int rule of pygame's Rect, which decides collisions. tick_reward, win_reward:
     PLE's `tick` and `win` reward values. continuous: see above. render_mode: None,
-    "rgb_array" (frames (H, W, 3) uint8) or "human" (a pygame window); render_scale: zoom.
+    "rgb_array" (frames (H, W, 3) uint8) or "human" (a pygame window); render_scale: zoom, a
+    positive integer (None: 1 for frames, about 480 px for a window).
 
     ## Other numbers of axes
     `dims=1` or `dims=3` plays the same rules per axis on a line of `width` px or a box of
@@ -95,6 +98,7 @@ class WaterWorld(gymnasium.Env):
                  render_scale: int | None = None, dims: int = 2, depth: int = 48):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
                            dims, depth)
+        render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
         self.board = make_board(self.rules, continuous=bool(continuous))
@@ -178,6 +182,7 @@ class WaterWorldVectorEnv(VectorEnv):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
                            dims, depth)
         positive_int("num_envs", num_envs)
+        render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.boards = Boards(self.rules, self.num_envs, continuous=bool(continuous))
@@ -221,7 +226,7 @@ class WaterWorldVectorEnv(VectorEnv):
         self._pending[boards] = False
         obs = self._observe()
         zeros = np.zeros(e, np.int64)
-        return obs, self._info(obs, zeros, zeros, np.zeros(e, bool))
+        return obs, self._info(obs, zeros, zeros, np.zeros(e, bool), np.zeros(e, bool))
 
     def step(self, actions):
         if not self._dealt:
@@ -240,7 +245,7 @@ class WaterWorldVectorEnv(VectorEnv):
             terminated = self.boards.over.copy()
             terminated[pending] = False  # a fresh deal starts an episode, even an all-red one
             self._pending = terminated.copy()
-        info = self._info(obs, result.green, result.red, result.redealt)
+        info = self._info(obs, result.green, result.red, result.game_over, result.redealt)
         return obs, result.reward, terminated, np.zeros(self.num_envs, bool), info
 
     def _observe(self) -> np.ndarray:
@@ -252,11 +257,13 @@ class WaterWorldVectorEnv(VectorEnv):
             obs[:, column] = values  # is_good, then the creeps' axes
         return obs
 
-    def _info(self, obs, green, red, redealt) -> dict:
+    def _info(self, obs, green, red, game_over, redealt) -> dict:
+        """`WaterWorld`'s info keys with a leading E axis; `game_over` (E,) is, as there, the
+        step's game over (kept when continuous play re-dealt) or a board over now."""
         d = self.rules.dims
         return {"player": obs[:, :2 * d],
                 "creeps": obs[:, 2 * d:].reshape(self.num_envs, -1, 1 + d),
-                "green": green, "red": red, "game_over": self.boards.over.copy(),
+                "green": green, "red": red, "game_over": game_over | self.boards.over,
                 "redealt": redealt, "score": self.boards.score.copy()}
 
     def render(self):
