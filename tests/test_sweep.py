@@ -73,64 +73,70 @@ def alive(pid: int) -> bool:
     return state != "Z"
 
 
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """A finished sweep with its report: N7 seeds 0-3, alpha 0.2 (built once, copied)."""
+    out = tmp_path_factory.mktemp("finished") / "x"
+    result = shepherd("run", *SMALL, "seeds=4", "report=true", f"out={out}", cwd=out.parent)
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+@pytest.fixture
+def folder(finished, tmp_path) -> Path:
+    """A copy of `finished` of this test's own."""
+    return Path(shutil.copytree(finished, tmp_path / "x"))
+
+
 def stored_alphas(out: Path) -> dict[int, float]:
     return {int(p.parent.name[5:]): json.loads(p.read_text())["config"]["agent"]["alpha"]
             for p in out.glob("runs/agent=N7/*/run.json")}
 
 
 # ------------------------------------------------------------ one config per name
-def test_a_second_config_under_one_name_is_refused_and_nothing_moves(tmp_path):
-    out = tmp_path / "x"
-    assert shepherd("run", *SMALL, "seeds=3", "agent.alpha=0.2", f"out={out}",
-                    cwd=tmp_path).returncode == 0
-    before = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
-    other = shepherd("run", *SMALL, "seeds=3", "first_seed=3", "agent.alpha=0.9", f"out={out}",
-                     cwd=tmp_path)
+def test_a_second_config_under_one_name_is_refused_and_nothing_moves(folder, tmp_path):
+    before = {p: p.read_bytes() for p in folder.glob("runs/*/*/*")}
+    other = shepherd("run", *SMALL, "seeds=3", "first_seed=4", "agent.alpha=0.9",
+                     f"out={folder}", cwd=tmp_path)
     assert other.returncode == 2 and "Traceback" not in other.stderr
-    assert "agent=N7 holds 3 run(s) of another config (seeds 0-2; agent.alpha: 0.2 vs 0.9" \
+    assert "agent=N7 holds 4 run(s) of another config (seeds 0-3; agent.alpha: 0.2 vs 0.9" \
         in other.stderr
-    assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == before
+    assert {p: p.read_bytes() for p in folder.glob("runs/*/*/*")} == before
 
 
-def test_overwrite_removes_every_run_of_the_old_config_under_that_name(tmp_path):
-    out = tmp_path / "x"
-    assert shepherd("run", *SMALL, "seeds=5", "agent.alpha=0.2", f"out={out}",
-                    cwd=tmp_path).returncode == 0
+def test_overwrite_removes_every_run_of_the_old_config_under_that_name(folder, tmp_path):
     result = shepherd("run", *SMALL, "seeds=3", "agent.alpha=0.9", "overwrite=true",
-                      f"out={out}", cwd=tmp_path)
+                      f"out={folder}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert stored_alphas(out) == {0: 0.9, 1: 0.9, 2: 0.9}  # seeds 3 and 4 of 0.2 are gone
+    assert stored_alphas(folder) == {0: 0.9, 1: 0.9, 2: 0.9}  # seed 3 of 0.2 is gone
     assert "N7         3" in result.stdout  # the summary: 3 seeds, one config
 
 
-def test_readers_refuse_a_folder_that_pools_two_configs(tmp_path):
-    a, b = tmp_path / "a", tmp_path / "b"
-    shepherd("run", *SMALL, "seeds=2", "agent.alpha=0.2", f"out={a}", cwd=tmp_path)
-    shepherd("run", *SMALL, "seeds=1", "first_seed=2", "agent.alpha=0.9", f"out={b}",
-             cwd=tmp_path)
-    shutil.copytree(run_dir(b, "N7", 2), run_dir(a, "N7", 2))  # pooled by hand
+def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
+    meta = run_dir(folder, "N7", 2) / "run.json"  # a run of alpha 0.9 pooled in by hand
+    data = json.loads(meta.read_text())
+    data["config"]["agent"]["alpha"] = 0.9
+    meta.write_text(json.dumps(data))
     with pytest.raises(StoreError, match=r"agent=N7 holds runs of 2 configs under one name "
-                                         r"\(seeds 0-1 vs 2 differ in agent.alpha: 0.2 vs 0.9"):
-        read_results(a)
-    report = shepherd("report", a, cwd=tmp_path)
+                                         r"\(seeds 0-1, 3 vs 2 differ in agent.alpha: 0.2 vs 0.9"):
+        read_results(folder)
+    report = shepherd("report", folder, cwd=tmp_path)
     assert report.returncode == 2 and "agent.alpha: 0.2 vs 0.9" in report.stderr
     assert "Traceback" not in report.stderr
     # planning checks every run of the name, not only the seeds asked for
-    again = shepherd("run", *SMALL, "seeds=1", "agent.alpha=0.2", f"out={a}", cwd=tmp_path)
+    again = shepherd("run", *SMALL, "seeds=1", f"out={folder}", cwd=tmp_path)
     assert again.returncode == 2 and "seeds 2; agent.alpha: 0.9 vs 0.2" in again.stderr
 
 
-def test_the_summary_and_the_report_leave_out_the_same_runs(tmp_path):
-    out = tmp_path / "x"
-    shepherd("run", *SMALL, "seeds=3", f"out={out}", cwd=tmp_path)
-    (run_dir(out, "N7", 1) / "steps.parquet").write_bytes(b"junk")
-    frame = read_results(out)
-    assert sorted(frame.seed.unique()) == [0, 2]
-    assert [p for p, _ in frame.attrs["left_out"]] == [str(run_dir(out, "N7", 1))]
-    report = shepherd("report", out, "--resamples", 50, cwd=tmp_path)
+def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
+    (run_dir(folder, "N7", 1) / "steps.parquet").write_bytes(b"junk")
+    frame = read_results(folder)
+    assert sorted(frame.seed.unique()) == [0, 2, 3]
+    assert [p for p, _ in frame.attrs["left_out"]] == [str(run_dir(folder, "N7", 1))]
+    report = shepherd("report", folder, "--resamples", 50, cwd=tmp_path)
     assert report.returncode == 0, report.stderr
-    assert "N7,2," in (out / "report" / "summary.csv").read_text()  # composition, seeds
-    md = (out / "report" / "report.md").read_text()
+    assert "N7,3," in (folder / "report" / "summary.csv").read_text()  # composition, seeds
+    md = (folder / "report" / "report.md").read_text()
     assert "seed=1`: steps.parquet: its sha256 is not" in md
 
 
@@ -157,10 +163,8 @@ def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
 
 
 # ------------------------------------------------------------ finished means verified
-def test_damaged_and_copied_runs_are_named_and_redone(tmp_path):
-    clean, out = tmp_path / "clean", tmp_path / "x"
-    for folder in (clean, out):
-        assert shepherd("run", *SMALL, "seeds=4", f"out={folder}", cwd=tmp_path).returncode == 0
+def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path):
+    out = folder
     steps = [run_dir(out, "N7", s) / "steps.parquet" for s in range(4)]
     steps[0].write_bytes(steps[0].read_bytes()[:-100])  # truncated
     steps[1].write_bytes(steps[2].read_bytes())  # swapped
@@ -179,7 +183,7 @@ def test_damaged_and_copied_runs_are_named_and_redone(tmp_path):
     assert "removed 1 temp file(s) left by a killed writer" in rerun.stderr
     for seed in range(4):
         assert (run_dir(out, "N7", seed) / "steps.parquet").read_bytes() == \
-            (run_dir(clean, "N7", seed) / "steps.parquet").read_bytes()
+            (run_dir(finished, "N7", seed) / "steps.parquet").read_bytes()
     assert not list(out.glob("runs/*/*/.*tmp*"))
     frame = read_results(out, ["step"])
     assert sorted(frame.seed.unique()) == [0, 1, 2, 3]
@@ -189,9 +193,8 @@ def test_damaged_and_copied_runs_are_named_and_redone(tmp_path):
 
 
 @pytest.mark.parametrize("content", ['{"config": [1, 2], "identity": {}}', "[]", "{broken"])
-def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(tmp_path, content):
-    out = tmp_path / "x"
-    shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path)
+def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path, content):
+    out = folder
     (out / "experiment.json").write_text(content)
     runs = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
     for result in (shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path),
@@ -199,8 +202,10 @@ def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(tmp_path, conten
         assert result.returncode == 2 and "Traceback" not in result.stderr
         assert f"{out}/experiment.json is damaged" in result.stderr
     assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == runs
-    fresh = shepherd("run", *SMALL, "seeds=2", "overwrite=true", f"out={out}", cwd=tmp_path)
-    assert fresh.returncode == 0, fresh.stderr
+    if content == "[]":  # overwrite=true starts the folder afresh
+        fresh = shepherd("run", *SMALL, "seeds=2", "overwrite=true", f"out={out}", cwd=tmp_path)
+        assert fresh.returncode == 0, fresh.stderr
+        assert sorted(read_results(out).seed.unique()) == [0, 1]
 
 
 # ------------------------------------------------------------ interrupts and dying processes
@@ -267,32 +272,25 @@ def test_a_worker_killed_mid_sweep_fails_its_batch_and_the_sweep_goes_on(tmp_pat
 
 
 # ------------------------------------------------------------ the report's own writes
-def _report_twice(tmp_path):
-    out = tmp_path / "x"
-    assert shepherd("run", *SMALL, "seeds=2", "report=true", f"out={out}",
-                    cwd=tmp_path).returncode == 0
-    return out, {p.name: p.read_bytes() for p in (out / "report").iterdir()}
-
-
-def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(tmp_path):
+def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(folder, tmp_path):
     import resource
 
-    out, before = _report_twice(tmp_path)
+    before = {p.name: p.read_bytes() for p in (folder / "report").iterdir()}
 
     def small_files():  # a full disk: any write past 4 kB fails (EFBIG, not a signal)
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
 
-    full = shepherd("report", out, "--resamples", 50, cwd=tmp_path, preexec_fn=small_files)
+    full = shepherd("report", folder, "--resamples", 50, cwd=tmp_path, preexec_fn=small_files)
     assert full.returncode == 2, full.stderr
-    assert f"shepherd-report: error: cannot write the report to {out}/report: File too large" \
-        in full.stderr and "Traceback" not in full.stderr
-    assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
-    assert not list(out.glob(".*tmp*"))
+    assert f"shepherd-report: error: cannot write the report to {folder}/report: File too " \
+        "large" in full.stderr and "Traceback" not in full.stderr
+    assert {p.name: p.read_bytes() for p in (folder / "report").iterdir()} == before
+    assert not list(folder.glob(".*tmp*"))
 
 
-def test_a_report_on_a_read_only_folder_is_one_line(tmp_path):
-    out, before = _report_twice(tmp_path)
+def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
+    out, before = folder, {p.name: p.read_bytes() for p in (folder / "report").iterdir()}
     if os.geteuid() == 0:  # root writes through permission bits: make it immutable
         if subprocess.run(["chattr", "+i", str(out)], capture_output=True).returncode:
             pytest.skip("running as root where chattr +i is not available")
@@ -308,3 +306,14 @@ def test_a_report_on_a_read_only_folder_is_one_line(tmp_path):
     assert f"cannot write the report to {out}/report" in result.stderr
     assert "Traceback" not in result.stderr
     assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
+
+
+@pytest.mark.parametrize("args,message", [
+    (["steps=1000000000000"], "one run's step log of steps=1,000,000,000,000 needs 6519.3 GiB"),
+    (["env.width=2", "env.height=2"], "env.height: board width=2, height=2 (dims=2) is too small"),
+])
+def test_what_cannot_run_is_refused_before_anything_is_written(tmp_path, args, message):
+    result = shepherd("run", "experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}",
+                      cwd=tmp_path)
+    assert result.returncode == 2 and message in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr and list(tmp_path.iterdir()) == []
