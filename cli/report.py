@@ -31,8 +31,10 @@ def main(argv: list[str] | None = None) -> int:
     from shepherd.report import write_report
 
     try:
-        if not Path(args.folder).is_dir():
-            raise StoreError(f"{args.folder}: no such folder")
+        if not (Path(args.folder) / "runs").is_dir():  # before the lock leaves a file
+            what = "not a shepherd results folder (no runs/)" if Path(args.folder).is_dir() \
+                else "no such folder"
+            raise StoreError(f"{args.folder}: {what}")
         reach = {"reference": args.reach_reference, "step": args.reach_step,
                  "window": args.reach_window}
         with folder_lock(args.folder, "shepherd-report"):  # not while a sweep writes it
