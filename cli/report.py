@@ -27,18 +27,19 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, name) is not None and getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be a positive integer, got "
                          f"{getattr(args, name)}")
-    from shepherd.lock import folder_lock
+    from shepherd.lock import LOCK_NAME, folder_lock
     from shepherd.report import write_report
 
     try:
-        if not (Path(args.folder) / "runs").is_dir():  # before the lock leaves a file
-            what = "not a shepherd results folder (no runs/)" if Path(args.folder).is_dir() \
-                else "no such folder"
-            raise StoreError(f"{args.folder}: {what}")
+        folder = Path(args.folder)
+        if not folder.is_dir():
+            raise StoreError(f"{folder}: no such folder")
+        if not (folder / "runs").is_dir() and not (folder / LOCK_NAME).exists():
+            raise StoreError(f"{folder}: not a shepherd results folder (no runs/)")
         reach = {"reference": args.reach_reference, "step": args.reach_step,
                  "window": args.reach_window}
-        with folder_lock(args.folder, "shepherd-report"):  # not while a sweep writes it
-            out = write_report(args.folder, args.window, args.points, args.resamples,
+        with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
+            out = write_report(folder, args.window, args.points, args.resamples,
                                args.seed, reach)
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
