@@ -23,8 +23,14 @@ from shepherd.env.spaces import split_observation
 from shepherd.grid import Grid
 from shepherd.shepherd import MultiShepherd, Shepherd
 
-AGENTS = {"N3": [3], "N7": [7], "N23": [23], "N90": [90], "Multi(3,7,23)": [3, 7, 23],
-          "Multi tuned": [3, 7, 23]}
+AGENTS = {
+    "N3": [3],
+    "N7": [7],
+    "N23": [23],
+    "N90": [90],
+    "Multi(3,7,23)": [3, 7, 23],
+    "Multi tuned": [3, 7, 23],
+}
 TUNED_CONFIG = Path(__file__).resolve().parents[1] / "conf" / "agent" / "multi_3_7_23.yaml"
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
@@ -100,8 +106,9 @@ class NaiveShepherds:
 
     def __init__(self, resolutions, rules: Rules, seed: int = 0):
         self.grids = [Grid(n, [0, 0], rules.player_max) for n in resolutions]
-        self.ids = [[NaiveId(k, g.num_cells, 0.2, 0.9) for k in range(g.num_cells)]
-                    for g in self.grids]
+        self.ids = [
+            [NaiveId(k, g.num_cells, 0.2, 0.9) for k in range(g.num_cells)] for g in self.grids
+        ]
         self.rng = np.random.default_rng(seed)
 
     def act(self, obs: np.ndarray) -> int:
@@ -133,13 +140,17 @@ def time_naive(resolutions, rules, trajectory, steps: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--steps", type=int, default=2000, help="steps timed per configuration")
-    parser.add_argument("--naive-steps", type=int, default=200, help="steps for the naive reference")
+    parser.add_argument(
+        "--naive-steps", type=int, default=200, help="steps for the naive reference"
+    )
     args = parser.parse_args()
     rules = Rules(num_creeps=8)
     single = record(1, args.steps, rules)
     batch = record(100, max(200, args.steps // 10), rules)
-    print(f"{'agent':14s} {'kernels':7s} {'Ids':>6s} {'E':>4s} {'run-steps/s':>12s} "
-          f"{'p50 us':>8s} {'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}")
+    print(
+        f"{'agent':14s} {'kernels':7s} {'Ids':>6s} {'E':>4s} {'run-steps/s':>12s} "
+        f"{'p50 us':>8s} {'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}"
+    )
     for name, resolutions in AGENTS.items():
         ids = sum(n * n for n in resolutions)
         naive_rate = None
@@ -148,8 +159,10 @@ def main() -> None:
         for e, trajectory in ((1, single), (100, batch)):
             memory = q_bytes(name, resolutions, e)
             if memory > MEMORY_LIMIT:
-                print(f"{name:14s} {'':7s} {ids:6d} {e:4d} "
-                      f"{'skipped: Q needs ' + f'{memory / 2**30:.0f} GiB':>40s}")
+                print(
+                    f"{name:14s} {'':7s} {ids:6d} {e:4d} "
+                    f"{'skipped: Q needs ' + f'{memory / 2**30:.0f} GiB':>40s}"
+                )
                 continue
             steps = trajectory if e == 1 or name != "N90" else trajectory[:50]
             for kernel in KERNELS:
@@ -159,12 +172,16 @@ def main() -> None:
                 rate = e / seconds.mean()
                 p50, p99 = np.percentile(seconds, [50, 99]) * 1e6
                 ratio = f"{rate / naive_rate:8.0f}" if naive_rate else f"{'':8s}"
-                print(f"{name:14s} {kernel:7s} {ids:6d} {e:4d} {rate:12,.0f} {p50:8.1f} "
-                      f"{p99:8.1f} {seconds.max() * 1e6:8.1f} {memory:14,d} {ratio}")
+                print(
+                    f"{name:14s} {kernel:7s} {ids:6d} {e:4d} {rate:12,.0f} {p50:8.1f} "
+                    f"{p99:8.1f} {seconds.max() * 1e6:8.1f} {memory:14,d} {ratio}"
+                )
                 del agent
         if naive_rate:
-            print(f"{'':14s} naive reference (one object per Id, one run): {naive_rate:,.1f} "
-                  f"steps/s; x naive compares run-steps/s")
+            print(
+                f"{'':14s} naive reference (one object per Id, one run): {naive_rate:,.1f} "
+                f"steps/s; x naive compares run-steps/s"
+            )
 
 
 if __name__ == "__main__":

@@ -43,25 +43,45 @@ def main() -> None:
     rows.append(("single engine (Board.step)", 1, single))
     env = WaterWorld(num_creeps=8, continuous=True)
     env.reset(seed=0)
-    rows.append(("single env (WaterWorld.step, obs + info)", 1,
-                 _rate(env.step, single_actions, 1, args.seconds)))
+    rows.append(
+        (
+            "single env (WaterWorld.step, obs + info)",
+            1,
+            _rate(env.step, single_actions, 1, args.seconds),
+        )
+    )
     for e in (1, 16, 128):
         boards = Boards(rules, e, continuous=True)
         boards.deal(seeds=range(e))
         actions = rng.integers(0, 5, size=(2000, e))
-        rows.append((f"batched engine (Boards.step), E={e}", e,
-                     _rate(boards.step, actions, e, args.seconds)))
+        rows.append(
+            (
+                f"batched engine (Boards.step), E={e}",
+                e,
+                _rate(boards.step, actions, e, args.seconds),
+            )
+        )
     for dims in (1, 3):  # the other numbers of axes (docs/dimensions.md), 2D + 1 actions
         boards = Boards(Rules(num_creeps=8, dims=dims), 128, continuous=True)
         boards.deal(seeds=range(128))
         actions = rng.integers(0, 2 * dims + 1, size=(2000, 128))
-        rows.append((f"batched engine, dims={dims}, E=128", 128,
-                     _rate(boards.step, actions, 128, args.seconds)))
+        rows.append(
+            (
+                f"batched engine, dims={dims}, E=128",
+                128,
+                _rate(boards.step, actions, 128, args.seconds),
+            )
+        )
     venv = WaterWorldVectorEnv(num_envs=128, num_creeps=8, continuous=True)
     venv.reset(seed=0)
     actions = rng.integers(0, 5, size=(2000, 128))
-    rows.append(("vector env (WaterWorldVectorEnv.step), E=128", 128,
-                 _rate(venv.step, actions, 128, args.seconds)))
+    rows.append(
+        (
+            "vector env (WaterWorldVectorEnv.step), E=128",
+            128,
+            _rate(venv.step, actions, 128, args.seconds),
+        )
+    )
 
     print(f"{'configuration':48s} {'board-steps/s':>14s} {'x single':>9s} {'x PLE':>7s}")
     for name, _, rate in rows:

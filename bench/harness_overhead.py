@@ -29,8 +29,9 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 def config(*overrides) -> dict:
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        return check(OmegaConf.to_container(compose("config", overrides=list(overrides)),
-                                            resolve=True))
+        return check(
+            OmegaConf.to_container(compose("config", overrides=list(overrides)), resolve=True)
+        )
 
 
 def bare(cfg: dict, seeds) -> float:
@@ -57,21 +58,30 @@ def main() -> None:
     one = config("experiment=single", "seeds=1", f"steps={args.steps}", "workers=1")
     t_bare = bare(one, [0])
     t_harness = through_harness(one)
-    print(f"one run, N7, {args.steps:,} steps: bare {t_bare:.2f} s, harness in-process "
-          f"{t_harness:.2f} s, overhead {100 * (t_harness / t_bare - 1):+.1f}%")
+    print(
+        f"one run, N7, {args.steps:,} steps: bare {t_bare:.2f} s, harness in-process "
+        f"{t_harness:.2f} s, overhead {100 * (t_harness / t_bare - 1):+.1f}%"
+    )
     # the pool's fixed cost: spawn two workers, import, run one step each, write, collect
     tiny = config("experiment=single", "seeds=2", "steps=1", "workers=2", "batch_size=1")
     t_pool = through_harness(tiny)
-    print(f"process pool, two 1-step runs end to end (spawn, imports, IPC, writes): "
-          f"{t_pool:.2f} s, paid once per sweep")
+    print(
+        f"process pool, two 1-step runs end to end (spawn, imports, IPC, writes): "
+        f"{t_pool:.2f} s, paid once per sweep"
+    )
     for runs in (2, 16, 400):
-        print(f"  per run in a sweep of {runs:3d} runs: {t_pool / runs:.3f} s = "
-              f"{100 * t_pool / runs / t_bare:.2f}% of a {args.steps:,}-step run")
+        print(
+            f"  per run in a sweep of {runs:3d} runs: {t_pool / runs:.3f} s = "
+            f"{100 * t_pool / runs / t_bare:.2f}% of a {args.steps:,}-step run"
+        )
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "cli.run", f"out={out}"], check=True,
-                       capture_output=True)
-        print(f"quick experiment (shepherd-run, defaults): {time.perf_counter() - start:.1f} s wall")
+        subprocess.run(
+            [sys.executable, "-m", "cli.run", f"out={out}"], check=True, capture_output=True
+        )
+        print(
+            f"quick experiment (shepherd-run, defaults): {time.perf_counter() - start:.1f} s wall"
+        )
 
 
 if __name__ == "__main__":

@@ -76,8 +76,14 @@ def control_loop(agent, env, rate: float, seconds: float) -> dict[str, np.ndarra
             skipped += int(behind)
             tick += int(behind) * period
     elapsed = time.perf_counter_ns() - start
-    return {"compute": compute[:n], "game": game[:n], "wake": wake[:n], "missed": missed[:n],
-            "ticks_skipped": skipped, "elapsed_ns": elapsed}
+    return {
+        "compute": compute[:n],
+        "game": game[:n],
+        "wake": wake[:n],
+        "missed": missed[:n],
+        "ticks_skipped": skipped,
+        "elapsed_ns": elapsed,
+    }
 
 
 def _step(agent, env, obs, t0=None):
@@ -97,17 +103,21 @@ def percentiles_us(ns: np.ndarray) -> list[float]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--seconds", type=float, default=3.0, help="timed seconds per run")
-    parser.add_argument("--rates", type=float, nargs="+", default=[1000.0, 10000.0],
-                        help="loop rates in Hz")
+    parser.add_argument(
+        "--rates", type=float, nargs="+", default=[1000.0, 10000.0], help="loop rates in Hz"
+    )
     parser.add_argument("--agents", nargs="+", default=list(AGENTS), choices=list(AGENTS))
     args = parser.parse_args()
     rules = Rules(num_creeps=8)
-    print(f"{'agent':14s} {'rate Hz':>8s} {'got Hz':>8s} {'iters':>7s} {'missed %':>9s} "
-          f"{'over %':>7s} {'skipped':>8s} | act+learn us: {'p50':>6s} {'p90':>6s} {'p99':>6s} "
-          f"{'p99.9':>7s} {'max':>7s} | game us: {'p50':>5s} {'p99':>6s} | wake p99 us")
+    print(
+        f"{'agent':14s} {'rate Hz':>8s} {'got Hz':>8s} {'iters':>7s} {'missed %':>9s} "
+        f"{'over %':>7s} {'skipped':>8s} | act+learn us: {'p50':>6s} {'p90':>6s} {'p99':>6s} "
+        f"{'p99.9':>7s} {'max':>7s} | game us: {'p50':>5s} {'p99':>6s} | wake p99 us"
+    )
     for name, resolutions in AGENTS.items():
         if name not in args.agents:
             continue
@@ -120,11 +130,13 @@ def main() -> None:
             c = percentiles_us(out["compute"])
             g = percentiles_us(out["game"])
             over = (out["compute"] > 1e9 / rate).mean()  # act + learn alone overran
-            print(f"{name:14s} {rate:8,.0f} {got:8,.0f} {iters:7,d} "
-                  f"{100 * out['missed'].mean():9.2f} {100 * over:7.2f} "
-                  f"{out['ticks_skipped']:8,d} | "
-                  f"{'':13s} {c[0]:6.1f} {c[1]:6.1f} {c[2]:6.1f} {c[3]:7.1f} {c[4]:7.0f} | "
-                  f"{'':8s} {g[0]:5.1f} {g[2]:6.1f} | {np.percentile(out['wake'], 99) / 1e3:7.1f}")
+            print(
+                f"{name:14s} {rate:8,.0f} {got:8,.0f} {iters:7,d} "
+                f"{100 * out['missed'].mean():9.2f} {100 * over:7.2f} "
+                f"{out['ticks_skipped']:8,d} | "
+                f"{'':13s} {c[0]:6.1f} {c[1]:6.1f} {c[2]:6.1f} {c[3]:7.1f} {c[4]:7.0f} | "
+                f"{'':8s} {g[0]:5.1f} {g[2]:6.1f} | {np.percentile(out['wake'], 99) / 1e3:7.1f}"
+            )
         del agent
 
 

@@ -27,16 +27,28 @@ def make_folder(out: Path, runs: int, steps: int) -> None:
     rng = np.random.default_rng(0)
     for i in range(runs):
         name, seed = names[i % len(names)], i // len(names)
-        kind = ("multi" if name.startswith("multi") else name if name in ("random", "greedy")
-                else "shepherd")
-        config = {"agent": {"kind": kind, "resolutions": kinds.get(name, [3, 7, 23])},
-                  "steps": steps}
+        kind = (
+            "multi"
+            if name.startswith("multi")
+            else name
+            if name in ("random", "greedy")
+            else "shepherd"
+        )
+        config = {
+            "agent": {"kind": kind, "resolutions": kinds.get(name, [3, 7, 23])},
+            "steps": steps,
+        }
         catch = rng.random(steps)
         green, red = catch < 0.03, catch > 0.985
         reset = rng.random(steps) < 0.002
         reward = green.astype(np.float32) - red + 5.0 * reset
-        write_run(out, name, seed, steps_table(reward, green, red, reset),
-                  {"config": config, "wall_seconds": 10.0, "hash": "synthetic"})
+        write_run(
+            out,
+            name,
+            seed,
+            steps_table(reward, green, red, reset),
+            {"config": config, "wall_seconds": 10.0, "hash": "synthetic"},
+        )
 
 
 def main() -> None:
@@ -48,14 +60,19 @@ def main() -> None:
         out = Path(tmp)
         start = time.perf_counter()
         make_folder(out, args.runs, args.steps)
-        print(f"wrote {args.runs} runs x {args.steps:,} steps in {time.perf_counter() - start:.1f} s")
+        print(
+            f"wrote {args.runs} runs x {args.steps:,} steps in {time.perf_counter() - start:.1f} s"
+        )
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "cli.report", str(out)], check=True,
-                       capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "cli.report", str(out)], check=True, capture_output=True
+        )
         wall = time.perf_counter() - start
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 2**20  # KiB -> GiB
-        print(f"shepherd-report: {wall:.1f} s wall, peak memory {peak:.2f} GiB "
-              f"(targets: under 60 s and 4 GiB)")
+        print(
+            f"shepherd-report: {wall:.1f} s wall, peak memory {peak:.2f} GiB "
+            f"(targets: under 60 s and 4 GiB)"
+        )
 
 
 if __name__ == "__main__":

@@ -16,17 +16,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=500, help="points per curve")
     parser.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples")
     parser.add_argument("--seed", type=int, default=0, help="bootstrap seed")
-    parser.add_argument("--reach-reference", metavar="NAME",
-                        help="composition whose rate the others must reach (default: the "
-                             "experiment's experiment.reach.reference; none: no table)")
+    parser.add_argument(
+        "--reach-reference",
+        metavar="NAME",
+        help="composition whose rate the others must reach (default: the "
+        "experiment's experiment.reach.reference; none: no table)",
+    )
     parser.add_argument("--reach-step", type=int, help="the reference's step (default 50000)")
-    parser.add_argument("--reach-window", type=int,
-                        help="steps the reach rates are taken over (default 10000)")
+    parser.add_argument(
+        "--reach-window", type=int, help="steps the reach rates are taken over (default 10000)"
+    )
     args = parser.parse_args(argv)
     for name in ("window", "points", "resamples", "reach_step", "reach_window"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
-            parser.error(f"--{name.replace('_', '-')} must be a positive integer, got "
-                         f"{getattr(args, name)}")
+            parser.error(
+                f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
+            )
     from shepherd.lock import LOCK_NAME, folder_lock
     from shepherd.report import write_report
 
@@ -36,11 +41,13 @@ def main(argv: list[str] | None = None) -> int:
             raise StoreError(f"{folder}: no such folder")
         if not (folder / "runs").is_dir() and not (folder / LOCK_NAME).exists():
             raise StoreError(f"{folder}: not a shepherd results folder (no runs/)")
-        reach = {"reference": args.reach_reference, "step": args.reach_step,
-                 "window": args.reach_window}
+        reach = {
+            "reference": args.reach_reference,
+            "step": args.reach_step,
+            "window": args.reach_window,
+        }
         with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
-            out = write_report(folder, args.window, args.points, args.resamples,
-                               args.seed, reach)
+            out = write_report(folder, args.window, args.points, args.resamples, args.seed, reach)
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
         return 2

@@ -26,8 +26,12 @@ def summary(out: Path) -> str:
     totals = frame.groupby(["agent", "seed"], observed=True)[["reward", "green", "red"]].sum()
     totals = totals.astype(float)
     table = totals.groupby("agent", observed=True).agg(
-        seeds=("reward", "size"), reward=("reward", "mean"), sd=("reward", "std"),
-        green=("green", "mean"), red=("red", "mean"))
+        seeds=("reward", "size"),
+        reward=("reward", "mean"),
+        sd=("reward", "std"),
+        green=("green", "mean"),
+        red=("red", "mean"),
+    )
     from shepherd.report import natural_key
 
     table = table.loc[sorted(table.index, key=natural_key)]
@@ -56,8 +60,10 @@ def app(cfg: DictConfig) -> None:
                 signal.signal(signal.SIGINT, _exit_at_once)
                 signal.signal(signal.SIGTERM, _exit_at_once)
             done = len(outcome.finished)
-            print(f"{done} run(s) finished, {len(outcome.skipped)} already done, "
-                  f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}")
+            print(
+                f"{done} run(s) finished, {len(outcome.skipped)} already done, "
+                f"{len(outcome.failed)} failed in {outcome.wall:.1f} s -> {out}"
+            )
             if (done or outcome.skipped) and not outcome.interrupted:
                 print(summary(out))
                 if data["report"]:
@@ -74,8 +80,9 @@ def app(cfg: DictConfig) -> None:
         print("interrupted", file=sys.stderr)
         sys.exit(130)
     if outcome.interrupted:
-        print("interrupted: finished runs are kept; rerun the same command to resume",
-              file=sys.stderr)
+        print(
+            "interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr
+        )
         _exit_at_once()  # no interpreter teardown for a second Ctrl-C to land in
     if outcome.failed:
         sys.exit(1)

@@ -21,8 +21,9 @@ def window_rewards(results, agent: str, window: int) -> dict[int, np.ndarray]:
     """seed -> (W,) reward summed per full window, for every finished run of `agent`."""
     runs = results[results["agent"] == agent]
     if runs.empty:
-        raise SystemExit(f"no finished runs of agent={agent}; the folder has "
-                         f"{sorted(results['agent'].unique())}")
+        raise SystemExit(
+            f"no finished runs of agent={agent}; the folder has {sorted(results['agent'].unique())}"
+        )
     out = {}
     for seed, run in runs.groupby("seed"):
         reward = run.sort_values("step")["reward"].to_numpy(np.float64)
@@ -54,8 +55,10 @@ def main() -> None:
     print(f"{'steps':>15} {args.multi:>14} {'sum':>9} {'difference (95% CI)':>28}")
     for k in range(m.shape[1]):
         steps = f"{k * args.window}-{(k + 1) * args.window}"
-        print(f"{steps:>15} {m[:, k].mean():14.1f} {summed[:, k].mean():9.1f} "
-              f"{diff[k]:+9.1f} ({low[k]:+.1f} to {high[k]:+.1f})")
+        print(
+            f"{steps:>15} {m[:, k].mean():14.1f} {summed[:, k].mean():9.1f} "
+            f"{diff[k]:+9.1f} ({low[k]:+.1f} to {high[k]:+.1f})"
+        )
 
 
 if __name__ == "__main__":

@@ -25,8 +25,14 @@ class Agent:
     def act(self, obs: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
-    def learn(self, obs: np.ndarray, actions: np.ndarray, rewards: np.ndarray,
-              next_obs: np.ndarray, valid: np.ndarray | None = None) -> None:
+    def learn(
+        self,
+        obs: np.ndarray,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_obs: np.ndarray,
+        valid: np.ndarray | None = None,
+    ) -> None:
         """Learn from one transition per run (a no-op for fixed policies)."""
 
 
@@ -35,8 +41,9 @@ def run_generators(rng, num_runs: int) -> list[np.random.Generator]:
     spawned from it), an int seed or a SeedSequence (likewise), or None (fresh entropy)."""
     if isinstance(rng, Sequence) and not isinstance(rng, (str, bytes)):
         if len(rng) != num_runs:
-            raise ValueError(f"rng must give one generator per run: got {len(rng)} for "
-                             f"{num_runs} runs")
+            raise ValueError(
+                f"rng must give one generator per run: got {len(rng)} for {num_runs} runs"
+            )
         return list(rng)
     if isinstance(rng, np.random.Generator):
         return rng.spawn(num_runs)
@@ -85,8 +92,9 @@ def argmax_random(values: np.ndarray, u: np.ndarray, candidates=None) -> np.ndar
     return (u * best).argmax(axis=1)
 
 
-def epsilon_greedy(greedy: np.ndarray, epsilon: float, u: np.ndarray,
-                   num_actions: int = NUM_ACTIONS) -> np.ndarray:
+def epsilon_greedy(
+    greedy: np.ndarray, epsilon: float, u: np.ndarray, num_actions: int = NUM_ACTIONS
+) -> np.ndarray:
     """Replace run e's greedy action by a uniform one where u[e, 0] < epsilon, the action
     being floor(u[e, 1] * A), A = num_actions (PLE's 5 by default)."""
     explore = u[:, 0] < epsilon

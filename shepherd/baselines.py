@@ -40,8 +40,15 @@ class GreedyVelocityAgent(Agent):
     def act(self, obs: np.ndarray) -> np.ndarray:
         d = self.dims
         player, creeps = split_observation(obs, d)
-        return greedy_velocity(player[:, :d], player[:, d:], creeps[:, :, 0] > 0.5,
-                               creeps[:, :, 1:], self.speed, self.gain, self.thrust)
+        return greedy_velocity(
+            player[:, :d],
+            player[:, d:],
+            creeps[:, :, 0] > 0.5,
+            creeps[:, :, 1:],
+            self.speed,
+            self.gain,
+            self.thrust,
+        )
 
 
 class MonolithicQ(Agent):
@@ -62,14 +69,23 @@ class MonolithicQ(Agent):
         rng: the runs' generators (see `shepherd.agent.run_generators`).
     """
 
-    def __init__(self, rules: Rules, num_runs: int = 1, resolution: int = 7,
-                 offset_resolution: int = 5, alpha: float = 0.2, gamma: float = 0.9,
-                 epsilon: float = 0.05, q_init: float = 0.0, rng=None, dtype="float32"):
+    def __init__(
+        self,
+        rules: Rules,
+        num_runs: int = 1,
+        resolution: int = 7,
+        offset_resolution: int = 5,
+        alpha: float = 0.2,
+        gamma: float = 0.9,
+        epsilon: float = 0.05,
+        q_init: float = 0.0,
+        rng=None,
+        dtype="float32",
+    ):
         resolution = positive_int("resolution", resolution)
         offset_resolution = positive_int("offset_resolution", offset_resolution)
         self.num_runs = positive_int("num_runs", num_runs)
-        self.draws = RunDraws(run_generators(rng, self.num_runs),
-                              draws_per_step(rules.num_actions))
+        self.draws = RunDraws(run_generators(rng, self.num_runs), draws_per_step(rules.num_actions))
         self.dims = rules.dims
         self.alpha = probability("alpha", alpha)
         self.gamma = probability("gamma", gamma)
@@ -79,8 +95,11 @@ class MonolithicQ(Agent):
         self.offset = Grid(offset_resolution, -span, span)
         m2 = self.offset.num_cells
         self.num_states = self.own.num_cells * m2 * m2
-        self.q = np.full((num_runs, self.num_states, rules.num_actions),
-                         finite_number("q_init", q_init), np.dtype(dtype))
+        self.q = np.full(
+            (num_runs, self.num_states, rules.num_actions),
+            finite_number("q_init", q_init),
+            np.dtype(dtype),
+        )
         self._runs = np.arange(num_runs)
 
     def states(self, obs: np.ndarray) -> np.ndarray:
@@ -89,7 +108,7 @@ class MonolithicQ(Agent):
         player, creeps = split_observation(obs, d)
         own = self.own.cells(player[:, :d])
         offsets = creeps[:, :, 1:] - player[:, None, :d]  # (E, C, D)
-        dist = (offsets ** 2).sum(axis=2)
+        dist = (offsets**2).sum(axis=2)
         good = creeps[:, :, 0] > 0.5
         m2 = self.offset.num_cells
         parts = []

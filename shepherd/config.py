@@ -9,9 +9,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-# NAME_PATTERN and NAME_RULE also serve the store, which re-checks the names it is given
-from shepherd.checks import (NAME_PATTERN, NAME_RULE, finite_number,  # noqa: F401
-                             positive_int, safe_name)
+from shepherd.checks import finite_number, positive_int, safe_name
 from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 from shepherd.identity import fingerprint, game_identity  # noqa: F401 (their old home)
 
@@ -184,14 +182,18 @@ def check(cfg: dict) -> dict:
         check_agent(spec)
         _check_name(_name_key(cfg, index), spec["name"])
         if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
-            raise ConfigError(f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
-                              f"on env.name=waterworld only, got {cfg['env']['name']!r}")
+            raise ConfigError(
+                f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
+                f"on env.name=waterworld only, got {cfg['env']['name']!r}"
+            )
     reach = cfg["experiment"]["reach"]
     _positive("experiment.reach.step", reach["step"])
     _positive("experiment.reach.window", reach["window"])
     if reach["window"] > reach["step"]:
-        raise ConfigError(f"experiment.reach.window ({reach['window']}) must be at most "
-                          f"experiment.reach.step ({reach['step']})")
+        raise ConfigError(
+            f"experiment.reach.window ({reach['window']}) must be at most "
+            f"experiment.reach.step ({reach['step']})"
+        )
     return cfg
 
 
@@ -203,10 +205,12 @@ def _check_counts(cfg: dict) -> None:
         raise ConfigError(f"first_seed must be an integer >= 0, got {first!r}")
     last = first + cfg["seeds"] - 1
     if last > MAX_SEED:
-        raise ConfigError(f"first_seed + seeds - 1 = {last} is past the largest seed "
-                          f"{MAX_SEED} (2**32 - 1: a run's seed seeds the game's numpy "
-                          f"RandomState, as PLE's rng=); got first_seed={first}, "
-                          f"seeds={cfg['seeds']}")
+        raise ConfigError(
+            f"first_seed + seeds - 1 = {last} is past the largest seed "
+            f"{MAX_SEED} (2**32 - 1: a run's seed seeds the game's numpy "
+            f"RandomState, as PLE's rng=); got first_seed={first}, "
+            f"seeds={cfg['seeds']}"
+        )
     _positive("steps", cfg["steps"])
     for key in ("workers", "batch_size"):
         if cfg[key] is not None:
@@ -222,8 +226,10 @@ def _check_env(env: dict) -> None:
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
     if env["name"] == "ple" and env.get("dims", 2) != 2:
-        raise ConfigError(f"env.dims: the real PLE plays two axes only, got "
-                          f"dims={env['dims']} (use env=waterworld)")
+        raise ConfigError(
+            f"env.dims: the real PLE plays two axes only, got "
+            f"dims={env['dims']} (use env=waterworld)"
+        )
     if env["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
         from shepherd.env.ple_adapter import check_collision
 
@@ -247,8 +253,11 @@ def _name_key(cfg: dict, index: int) -> str:
         return f"experiment.compositions[{index}].name"
     if cfg["agent"].get("name"):
         return "agent.name"
-    return f"the derived name of experiment.compositions[{index}]" if items else \
-        "the derived name of agent"
+    return (
+        f"the derived name of experiment.compositions[{index}]"
+        if items
+        else "the derived name of agent"
+    )
 
 
 def check_composition_types(cfg: dict) -> None:
@@ -279,8 +288,9 @@ def check_composition_types(cfg: dict) -> None:
             typed = {key: _NOT_TAKEN}
         for key, value in known.items():
             if not _unchanged(value, typed.get(key, value)):
-                raise ConfigError(f"{where}: {key} must be of type {types[key]} (as agent."
-                                  f"{key}), got {value!r}")
+                raise ConfigError(
+                    f"{where}: {key} must be of type {types[key]} (as agent.{key}), got {value!r}"
+                )
 
 
 _NOT_TAKEN = object()  # the typed merge refused the value
@@ -290,11 +300,19 @@ def _unchanged(raw, typed) -> bool:
     """Whether the typed merge kept `raw` as it is: equal, and a bool, str, list or mapping
     where it was one (so 1 for True or '0.3' for 0.3 count as changed, 0 for 0.0 not)."""
     if isinstance(raw, (list, tuple)) or isinstance(typed, (list, tuple)):
-        return (isinstance(raw, (list, tuple)) and isinstance(typed, (list, tuple))
-                and len(raw) == len(typed) and all(map(_unchanged, raw, typed)))
+        return (
+            isinstance(raw, (list, tuple))
+            and isinstance(typed, (list, tuple))
+            and len(raw) == len(typed)
+            and all(map(_unchanged, raw, typed))
+        )
     if isinstance(raw, dict) or isinstance(typed, dict):
-        return (isinstance(raw, dict) and isinstance(typed, dict) and raw.keys() == typed.keys()
-                and all(_unchanged(raw[k], typed[k]) for k in raw))
+        return (
+            isinstance(raw, dict)
+            and isinstance(typed, dict)
+            and raw.keys() == typed.keys()
+            and all(_unchanged(raw[k], typed[k]) for k in raw)
+        )
     for kind in (bool, str):
         if isinstance(raw, kind) != isinstance(typed, kind):
             return False
@@ -321,8 +339,10 @@ def check_agent(spec: dict) -> None:
     _positive(f"agent.offset_resolution {where}", spec["offset_resolution"])
     _positive(f"agent.velocity_bins {where}", spec["velocity_bins"])
     if spec["velocity_scale"] is not None and not spec["velocity_scale"] > 0:
-        raise ConfigError(f"agent.velocity_scale {where} must be a positive number of px/s "
-                          f"or null, got {spec['velocity_scale']!r}")
+        raise ConfigError(
+            f"agent.velocity_scale {where} must be a positive number of px/s "
+            f"or null, got {spec['velocity_scale']!r}"
+        )
     _check_velocity_edges(spec, where)
     for key in ("alpha", "gamma", "epsilon"):
         if not 0.0 <= spec[key] <= 1.0:
@@ -331,8 +351,10 @@ def check_agent(spec: dict) -> None:
     _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
     _one_of(f"agent.red_scale {where}", spec.get("red_scale", "fixed"), RED_SCALES)
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
-        raise ConfigError(f"agent.resolutions {where}: a shepherd has one resolution, got "
-                          f"{spec['resolutions']} (use kind=multi for several)")
+        raise ConfigError(
+            f"agent.resolutions {where}: a shepherd has one resolution, got "
+            f"{spec['resolutions']} (use kind=multi for several)"
+        )
     _check_per_resolution(spec, where)
 
 
@@ -354,10 +376,12 @@ def _check_numbers(spec: dict, where: str) -> None:
             what = "a list of finite numbers" if many else "a finite number"
             raise ConfigError(f"agent.{key} {where} must be {what}, got {value!r}") from None
     if spec.get("tolerance", 0.0) < 0:
-        raise ConfigError(f"agent.tolerance {where} must be a finite number >= 0 (the near-tie "
-                          f"width of mode lexicographic, in field units; below 0 no action is "
-                          f"near the best and the agent acts at random), got "
-                          f"{spec['tolerance']!r}")
+        raise ConfigError(
+            f"agent.tolerance {where} must be a finite number >= 0 (the near-tie "
+            f"width of mode lexicographic, in field units; below 0 no action is "
+            f"near the best and the agent acts at random), got "
+            f"{spec['tolerance']!r}"
+        )
 
 
 def _check_per_resolution(spec: dict, where: str) -> None:
@@ -367,13 +391,18 @@ def _check_per_resolution(spec: dict, where: str) -> None:
         if spec["kind"] != "multi" or values is None:
             continue
         if len(values) != len(spec["resolutions"]) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                for v in values):
-            raise ConfigError(f"agent.{key} {where} must give one finite number per "
-                              f"resolution {spec['resolutions']}, or null; got {list(values)!r}")
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in values
+        ):
+            raise ConfigError(
+                f"agent.{key} {where} must give one finite number per "
+                f"resolution {spec['resolutions']}, or null; got {list(values)!r}"
+            )
     if spec.get("red_weights") is not None and spec["kind"] != "multi":
-        raise ConfigError(f"agent.red_weights {where} is for kind=multi (one per resolution); "
-                          f"a {spec['kind']} takes agent.red_weight")
+        raise ConfigError(
+            f"agent.red_weights {where} is for kind=multi (one per resolution); "
+            f"a {spec['kind']} takes agent.red_weight"
+        )
 
 
 def _check_velocity_edges(spec: dict, where: str) -> None:
@@ -387,12 +416,16 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
             raise ValueError
         EdgeGrid(edges, dims=1)
     except ValueError:
-        raise ConfigError(f"agent.velocity_edges {where} must be strictly increasing numbers "
-                          f"(px/s), at least one, or null; got {list(edges)!r}") from None
+        raise ConfigError(
+            f"agent.velocity_edges {where} must be strictly increasing numbers "
+            f"(px/s), at least one, or null; got {list(edges)!r}"
+        ) from None
     if spec["velocity_bins"] != len(edges) + 1:
-        raise ConfigError(f"agent.velocity_edges {where} make {len(edges) + 1} bins per axis: "
-                          f"set agent.velocity_bins={len(edges) + 1} (got "
-                          f"{spec['velocity_bins']})")
+        raise ConfigError(
+            f"agent.velocity_edges {where} make {len(edges) + 1} bins per axis: "
+            f"set agent.velocity_bins={len(edges) + 1} (got "
+            f"{spec['velocity_bins']})"
+        )
 
 
 def _check_deep(spec: dict, where: str) -> None:
@@ -414,8 +447,10 @@ def composition_name(spec: dict) -> str:
     if spec.get("name"):
         return str(spec["name"])
     if spec["kind"] in ("shepherd", "multi") and not spec["resolutions"]:
-        raise ConfigError(f"agent.resolutions must list at least one resolution for kind "
-                          f"{spec['kind']}, got {spec['resolutions']!r}")
+        raise ConfigError(
+            f"agent.resolutions must list at least one resolution for kind "
+            f"{spec['kind']}, got {spec['resolutions']!r}"
+        )
     if spec["kind"] == "shepherd":
         return f"N{spec['resolutions'][0]}"
     if spec["kind"] == "multi":
@@ -431,8 +466,10 @@ def compositions(cfg: dict) -> list[dict]:
     for index, item in enumerate(cfg["experiment"]["compositions"] or [{}]):
         unknown = set(item) - known
         if unknown:
-            raise ConfigError(f"unknown key(s) {sorted(unknown)} in a composition of experiment "
-                              f"{cfg['experiment']['name']}; allowed: {sorted(known)}")
+            raise ConfigError(
+                f"unknown key(s) {sorted(unknown)} in a composition of experiment "
+                f"{cfg['experiment']['name']}; allowed: {sorted(known)}"
+            )
         spec = {**base, **item}
         # each kind's spec holds only keys it may read, so a new or retuned key of one
         # family changes no run hash of the other
@@ -442,15 +479,17 @@ def compositions(cfg: dict) -> list[dict]:
             for key in DEEP_KEYS:
                 spec.pop(key, None)
         # keys at their old behaviour leave no trace, so runs from before them keep hashes
-        for key, unset in (("velocity_edges", None), ("red_weights", None),
-                           ("red_scale", "fixed")):
+        for key, unset in (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed")):
             if spec.get(key, unset) == unset:
                 spec.pop(key, None)
         try:
             spec["name"] = composition_name(spec)
         except ConfigError as err:
-            where = "" if not cfg["experiment"]["compositions"] else \
-                f"experiment.compositions[{index}]: "
+            where = (
+                ""
+                if not cfg["experiment"]["compositions"]
+                else f"experiment.compositions[{index}]: "
+            )
             raise ConfigError(f"{where}{err}") from None
         specs.append(spec)
     names = [s["name"] for s in specs]
@@ -471,32 +510,50 @@ def make_agent(spec: dict, rules, seeds: list[int]):
 
     e = len(seeds)
     rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
-    learner = dict(alpha=spec["alpha"], gamma=spec["gamma"], epsilon=spec["epsilon"],
-                   q_init=spec["q_init"])
-    shepherd = dict(learner, target=spec["target"], green_weight=spec["green_weight"],
-                    red_weight=spec["red_weight"], red_scale=spec.get("red_scale", "fixed"),
-                    velocity_bins=spec["velocity_bins"],
-                    velocity_scale=spec["velocity_scale"],
-                    velocity_edges=spec.get("velocity_edges"), shared=spec["shared"])
+    learner = dict(
+        alpha=spec["alpha"], gamma=spec["gamma"], epsilon=spec["epsilon"], q_init=spec["q_init"]
+    )
+    shepherd = dict(
+        learner,
+        target=spec["target"],
+        green_weight=spec["green_weight"],
+        red_weight=spec["red_weight"],
+        red_scale=spec.get("red_scale", "fixed"),
+        velocity_bins=spec["velocity_bins"],
+        velocity_scale=spec["velocity_scale"],
+        velocity_edges=spec.get("velocity_edges"),
+        shared=spec["shared"],
+    )
     kind = spec["kind"]
     if kind in DEEP_KINDS:
-        raise ConfigError(f"agent.kind {kind} trains through shepherd.deep.run_deep, not as "
-                          "a lockstep Agent")
+        raise ConfigError(
+            f"agent.kind {kind} trains through shepherd.deep.run_deep, not as a lockstep Agent"
+        )
     try:
         if kind == "shepherd":
             return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
         if kind == "multi":
             shepherd.pop("epsilon")
-            return MultiShepherd.of(spec["resolutions"], rules, e, rngs, spec["priorities"],
-                                    spec["mode"], spec["tolerance"], spec["epsilon"],
-                                    red_weights=spec.get("red_weights"), **shepherd)
+            return MultiShepherd.of(
+                spec["resolutions"],
+                rules,
+                e,
+                rngs,
+                spec["priorities"],
+                spec["mode"],
+                spec["tolerance"],
+                spec["epsilon"],
+                red_weights=spec.get("red_weights"),
+                **shepherd,
+            )
         if kind == "random":
             return RandomAgent(e, rngs, rules.num_actions)
         if kind == "greedy":
             return GreedyVelocityAgent(rules, e, spec["gain"])
         if kind == "monolithic":
-            return MonolithicQ(rules, e, spec["resolutions"][0], spec["offset_resolution"],
-                               rng=rngs, **learner)
+            return MonolithicQ(
+                rules, e, spec["resolutions"][0], spec["offset_resolution"], rng=rngs, **learner
+            )
     except ValueError as err:
         raise ConfigError(f"composition {spec['name']}: {err}") from None
     raise ConfigError(f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {kind!r}")

@@ -13,9 +13,13 @@ or built, so the core install stays light (`pip install '.[deep]'` adds them).
 from __future__ import annotations
 
 import inspect
+from typing import TYPE_CHECKING
 
 import gymnasium
 import numpy as np
+
+if TYPE_CHECKING:  # only an annotation here: the runner imports lazily
+    from shepherd.runner import Trace
 
 DEEP_KINDS = ("dqn", "ppo")
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
@@ -24,8 +28,7 @@ DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs")
 DEEP_SPEC_KEYS = ("kind", "name", "gamma", "epsilon") + DEEP_KEYS
 DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4}
 DEFAULT_NET_ARCH = [64, 64]
-INSTALL_HINT = ("pip install torch==2.13.0 stable-baselines3 (CPU build), or "
-                "pip install '.[deep]'")
+INSTALL_HINT = "pip install torch==2.13.0 stable-baselines3 (CPU build), or pip install '.[deep]'"
 
 
 def require_sb3():
@@ -35,8 +38,7 @@ def require_sb3():
         import stable_baselines3
         import torch  # noqa: F401
     except ImportError:
-        raise ValueError(f"agent.kind dqn and ppo need the deep extra: {INSTALL_HINT}") \
-            from None
+        raise ValueError(f"agent.kind dqn and ppo need the deep extra: {INSTALL_HINT}") from None
     return stable_baselines3
 
 
@@ -65,11 +67,15 @@ def check_sb3_kwargs(spec: dict, where: str) -> None:
     for key in BUFFER_KWARGS:
         inner = kwargs.get(key)
         if inner is not None and not isinstance(inner, dict):
-            raise ValueError(f"agent.sb3_kwargs.{key} {where} must be a mapping of the "
-                             f"buffer's arguments, got {inner!r}")
+            raise ValueError(
+                f"agent.sb3_kwargs.{key} {where} must be a mapping of the "
+                f"buffer's arguments, got {inner!r}"
+            )
         if inner and "device" in inner:
-            raise ValueError(f"agent.sb3_kwargs.{key}.device {where} cannot be set: "
-                             f"{REFUSED_SB3_KWARGS['device']}")
+            raise ValueError(
+                f"agent.sb3_kwargs.{key}.device {where} cannot be set: "
+                f"{REFUSED_SB3_KWARGS['device']}"
+            )
     bad = next(_non_finite(kwargs, "agent.sb3_kwargs"), None)
     if bad is not None:
         raise ValueError(f"{bad[0]} {where} must be a finite number, got {bad[1]!r}")
@@ -91,22 +97,33 @@ def check_deep(spec: dict, where: str) -> None:
     """Check a dqn/ppo composition's deep keys (and that sb3 is there) without training."""
     lr = spec["learning_rate"]
     if lr is not None and (isinstance(lr, bool) or not isinstance(lr, (int, float)) or lr <= 0):
-        raise ValueError(f"agent.learning_rate {where} must be a positive number or "
-                              f"null (the kind's default), got {lr!r}")
+        raise ValueError(
+            f"agent.learning_rate {where} must be a positive number or "
+            f"null (the kind's default), got {lr!r}"
+        )
     arch = spec["net_arch"]
-    if arch is not None and (not arch or any(isinstance(n, bool) or not isinstance(n, int)
-                                             or n < 1 for n in arch)):
-        raise ValueError(f"agent.net_arch {where} must list positive layer widths, "
-                              f"e.g. [64, 64], or be null; got {arch!r}")
+    if arch is not None and (
+        not arch or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in arch)
+    ):
+        raise ValueError(
+            f"agent.net_arch {where} must list positive layer widths, "
+            f"e.g. [64, 64], or be null; got {arch!r}"
+        )
     check_sb3_kwargs(spec, where)
     sb3 = require_sb3()  # the checks above need no sb3: they name a bad key without it
     cls = sb3.DQN if spec["kind"] == "dqn" else sb3.PPO
-    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"} \
-        - {"seed", "verbose", "learning_rate", "gamma", "policy_kwargs"} - set(REFUSED_SB3_KWARGS)
+    allowed = (
+        set(inspect.signature(cls.__init__).parameters)
+        - {"self", "policy", "env"}
+        - {"seed", "verbose", "learning_rate", "gamma", "policy_kwargs"}
+        - set(REFUSED_SB3_KWARGS)
+    )
     unknown = sorted(set(spec["sb3_kwargs"] or {}) - allowed)
     if unknown:
-        raise ValueError(f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "
-                              f"arguments shepherd passes through; allowed: {sorted(allowed)}")
+        raise ValueError(
+            f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "
+            f"arguments shepherd passes through; allowed: {sorted(allowed)}"
+        )
 
 
 def learner_seed(seed: int) -> int:
@@ -145,7 +162,11 @@ class Recorder(gymnasium.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if self.t < self.steps:
             self.reward[self.t], self.green[self.t], self.red[self.t], self.redealt[self.t] = (
-                reward, info["green"], info["red"], info["redealt"])
+                reward,
+                info["green"],
+                info["red"],
+                info["redealt"],
+            )
         self.t += 1
         return obs, reward, terminated, truncated, info
 
@@ -170,15 +191,27 @@ def build_model(spec: dict, venv, seed: int):
     from stable_baselines3.common.logger import Logger
 
     kind = spec["kind"]
-    common = dict(learning_rate=spec["learning_rate"] or DEFAULT_LEARNING_RATE[kind],
-                  gamma=spec["gamma"], seed=learner_seed(seed), device="cpu", verbose=0,
-                  policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)))
+    common = dict(
+        learning_rate=spec["learning_rate"] or DEFAULT_LEARNING_RATE[kind],
+        gamma=spec["gamma"],
+        seed=learner_seed(seed),
+        device="cpu",
+        verbose=0,
+        policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)),
+    )
     if kind == "dqn":
         # a replay buffer and target net sized for 10^5-step runs; exploration anneals to
         # the tabular agents' epsilon over the first 10% of the run, as sb3's default
-        args = dict(buffer_size=100_000, learning_starts=1000, batch_size=64, train_freq=4,
-                    gradient_steps=1, target_update_interval=1000, exploration_fraction=0.1,
-                    exploration_final_eps=spec["epsilon"])
+        args = dict(
+            buffer_size=100_000,
+            learning_starts=1000,
+            batch_size=64,
+            train_freq=4,
+            gradient_steps=1,
+            target_update_interval=1000,
+            exploration_fraction=0.1,
+            exploration_final_eps=spec["epsilon"],
+        )
         model = sb3.DQN("MlpPolicy", venv, **common, **{**args, **spec["sb3_kwargs"]})
     else:
         model = sb3.PPO("MlpPolicy", venv, **common, **spec["sb3_kwargs"])
@@ -223,5 +256,9 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
     from shepherd.runner import Trace
 
     runs = [run_one(spec, env, s, steps, progress) for s in seeds]
-    return Trace(*(np.stack([getattr(r, k) for r in runs], axis=1)
-                   for k in ("reward", "green", "red", "redealt")))
+    return Trace(
+        *(
+            np.stack([getattr(r, k) for r in runs], axis=1)
+            for k in ("reward", "green", "red", "redealt")
+        )
+    )

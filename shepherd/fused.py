@@ -42,8 +42,19 @@ class FusedStack:
 
     def _settings(self) -> list[tuple]:
         """What the packed parameters were made from, per Shepherd."""
-        return [(s.alpha, s.gamma, s.target, s.green_weight, s.red_weight, s.red_scale,
-                 s.q.shape, s.q.dtype) for s in self.shepherds]
+        return [
+            (
+                s.alpha,
+                s.gamma,
+                s.target,
+                s.green_weight,
+                s.red_weight,
+                s.red_scale,
+                s.q.shape,
+                s.q.dtype,
+            )
+            for s in self.shepherds
+        ]
 
     def _pack(self) -> None:
         shepherds = self.shepherds
@@ -58,7 +69,7 @@ class FusedStack:
             vgrid, k = s.velocity_grid, s.num_ids
             f = np.zeros(4 + 3 * dims)
             f[:4] = s.resolution, 1.0, s.green_weight, s.red_weight
-            f[compiled.F_AXES:compiled.F_AXES + dims] = s.grid._scale
+            f[compiled.F_AXES : compiled.F_AXES + dims] = s.grid._scale
             i = np.zeros(compiled.NUM_IPARAMS, np.intp)
             i[compiled.I_RED_SCALE] = s.red_scale == "green_share"
             i[compiled.I_VCELLS] = 1 if vgrid is None else vgrid.num_cells
@@ -70,8 +81,8 @@ class FusedStack:
             elif vgrid is not None:
                 i[compiled.I_VKIND] = compiled.VKIND_UNIFORM
                 f[1] = vgrid.bins
-                f[compiled.F_AXES + dims:compiled.F_AXES + 2 * dims] = vgrid.low
-                f[compiled.F_AXES + 2 * dims:] = vgrid._scale
+                f[compiled.F_AXES + dims : compiled.F_AXES + 2 * dims] = vgrid.low
+                f[compiled.F_AXES + 2 * dims :] = vgrid._scale
             i[compiled.I_TABLE], table = table, table + k
             i[compiled.I_STARTS] = sum(len(x) for x in starts)
             if s.offsets is not None:
@@ -102,8 +113,10 @@ class FusedStack:
         """Whether the Shepherds can share a FusedStack: one box, one Q dtype and rank
         (the tables go to numba as one tuple), all on the numba kernels."""
         first = shepherds[0]
-        return all(s.kernels == "numba" and s.grid.same_box(first.grid)
-                   and s.q.dtype == first.q.dtype for s in shepherds)
+        return all(
+            s.kernels == "numba" and s.grid.same_box(first.grid) and s.q.dtype == first.q.dtype
+            for s in shepherds
+        )
 
     @property
     def usable(self) -> bool:
@@ -127,9 +140,21 @@ class FusedStack:
             r, e, c = len(self.shepherds), len(obs), len(flags)
             rows, cells = np.empty((r, e), np.intp), np.empty((r, e), np.intp)
             cols, weights = np.empty((r, e, c), np.intp), np.empty((r, e, c))
-            compiled.place_stack(obs, points, flags, self.low, self.fparams, self.iparams,
-                                 self.edges, self.contexts, self.padded, rows, cells, cols,
-                                 weights)
+            compiled.place_stack(
+                obs,
+                points,
+                flags,
+                self.low,
+                self.fparams,
+                self.iparams,
+                self.edges,
+                self.contexts,
+                self.padded,
+                rows,
+                cells,
+                cols,
+                weights,
+            )
             placement.memo[key] = (rows, cells, cols, weights)
         return placement.memo[key]
 
@@ -160,8 +185,19 @@ class FusedStack:
         """Every Id of every Shepherd from (s, a, s') of the listed runs (default all)."""
         rows_tm1, cells_tm1, _, _ = self.index(before)
         rows_t, cells_t, _, _ = self.index(after)
-        compiled.td_updates(self.qs, self._runs if runs is None else runs,
-                            np.asarray(actions, np.intp),
-                            self._no_a_star if a_star is None else np.asarray(a_star, np.intp),
-                            rows_tm1, cells_tm1, rows_t, cells_t, self.iparams, self.starts,
-                            self.padded, self.alphas, self.gammas, self.targets)
+        compiled.td_updates(
+            self.qs,
+            self._runs if runs is None else runs,
+            np.asarray(actions, np.intp),
+            self._no_a_star if a_star is None else np.asarray(a_star, np.intp),
+            rows_tm1,
+            cells_tm1,
+            rows_t,
+            cells_t,
+            self.iparams,
+            self.starts,
+            self.padded,
+            self.alphas,
+            self.gammas,
+            self.targets,
+        )

@@ -27,13 +27,16 @@ class Grid:
         self.low = np.atleast_1d(np.asarray(low, np.float64))
         self.high = np.atleast_1d(np.asarray(high, np.float64))
         if self.low.shape != self.high.shape or self.low.ndim != 1:
-            raise ValueError(f"low and high must be (D,) arrays of one size, got "
-                             f"{self.low.shape} and {self.high.shape}")
+            raise ValueError(
+                f"low and high must be (D,) arrays of one size, got "
+                f"{self.low.shape} and {self.high.shape}"
+            )
         if not np.all(self.high > self.low):
-            raise ValueError(f"high must exceed low on every axis, got low={self.low} "
-                             f"high={self.high}")
+            raise ValueError(
+                f"high must exceed low on every axis, got low={self.low} high={self.high}"
+            )
         self.dims = len(self.low)
-        self.num_cells = self.bins ** self.dims
+        self.num_cells = self.bins**self.dims
         self._scale = self.bins / (self.high - self.low)
         self._place = self.bins ** np.arange(self.dims - 1, -1, -1.0)  # row-major weights
 
@@ -49,13 +52,14 @@ class Grid:
         """(..., D) points -> (...) intp cell indices in 0..N**D - 1 (row-major)."""
         return (self.bin_indices(points) @ self._place).astype(np.intp)
 
-    def same_box(self, other: "Grid") -> bool:
+    def same_box(self, other: Grid) -> bool:
         return np.array_equal(self.low, other.low) and np.array_equal(self.high, other.high)
 
     def centres(self) -> np.ndarray:
         """(N**D, D) the centre of every cell, in cell order."""
-        axes = [self.low[d] + (np.arange(self.bins) + 0.5) / self._scale[d]
-                for d in range(self.dims)]
+        axes = [
+            self.low[d] + (np.arange(self.bins) + 0.5) / self._scale[d] for d in range(self.dims)
+        ]
         mesh = np.meshgrid(*axes, indexing="ij")
         return np.stack([m.ravel() for m in mesh], axis=1)
 
@@ -76,13 +80,19 @@ class EdgeGrid:
 
     def __init__(self, edges, dims: int):
         edges = np.asarray(edges, np.float64)
-        if edges.ndim != 1 or len(edges) == 0 or not np.all(np.isfinite(edges)) \
-                or not np.all(np.diff(edges) > 0):
-            raise ValueError(f"velocity_edges must be strictly increasing finite numbers, "
-                             f"at least one, got {edges.tolist()}")
+        if (
+            edges.ndim != 1
+            or len(edges) == 0
+            or not np.all(np.isfinite(edges))
+            or not np.all(np.diff(edges) > 0)
+        ):
+            raise ValueError(
+                f"velocity_edges must be strictly increasing finite numbers, "
+                f"at least one, got {edges.tolist()}"
+            )
         self.edges, self.dims = edges, positive_int("dims", dims)
         self.bins = len(edges) + 1
-        self.num_cells = self.bins ** self.dims
+        self.num_cells = self.bins**self.dims
         self._place = self.bins ** np.arange(self.dims - 1, -1, -1)  # row-major weights
 
     def cells(self, points: np.ndarray) -> np.ndarray:
@@ -120,8 +130,9 @@ class GridStack:
         lead = points.shape[:-1]
         if self.kernels == "numba":  # the same arithmetic in one compiled pass
             out = np.empty((len(self.grids), math.prod(lead)), np.intp)
-            compiled.grid_cells(points.reshape(-1, self._dims), self._low, self._flat_scales,
-                                self._flat_bins, out)
+            compiled.grid_cells(
+                points.reshape(-1, self._dims), self._low, self._flat_scales, self._flat_bins, out
+            )
             return list(out.reshape((len(self.grids),) + lead))
         # the points along the last axis, (D, M): numpy's loops then run over M points,
         # not over D = 2 coordinates at a time (5x faster at 900 points)

@@ -17,15 +17,21 @@ def game_identity(env: dict) -> dict:
     """The env config keys that change the game: `dims` only when not PLE's 2, `depth`
     only when there is a z axis. So D = 2 runs keep the hashes they had before `dims`."""
     dims = env.get("dims", 2)
-    return {k: v for k, v in env.items()
-            if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)}
+    return {
+        k: v
+        for k, v in env.items()
+        if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)
+    }
 
 
 def config_identity(config: dict) -> dict:
     """A run's config (run.json's `config`: env, agent, steps) as what it computes, seed
     aside: configs written by versions that added keys at their old behaviour compare equal."""
-    return {"env": game_identity(config.get("env") or {}), "agent": config.get("agent"),
-            "steps": config.get("steps")}
+    return {
+        "env": game_identity(config.get("env") or {}),
+        "agent": config.get("agent"),
+        "steps": config.get("steps"),
+    }
 
 
 def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:

@@ -29,8 +29,14 @@ def check_target(target: str) -> str:
     return target
 
 
-def init_q(num_runs: int, num_states: int, num_actions: int, num_ids: int,
-           value: float = 0.0, dtype=np.float32) -> np.ndarray:
+def init_q(
+    num_runs: int,
+    num_states: int,
+    num_actions: int,
+    num_ids: int,
+    value: float = 0.0,
+    dtype=np.float32,
+) -> np.ndarray:
     """(E, S, A, K) Q-values, all `value`."""
     return np.full((num_runs, num_states, num_actions, num_ids), value, dtype=dtype)
 
@@ -55,10 +61,19 @@ def bootstrap(q_t: np.ndarray, target: str, a_star=None) -> np.ndarray:
     raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
 
 
-def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarray,
-              goal_t: np.ndarray, alpha: float, gamma: float, target: str = "max",
-              a_star: np.ndarray | None = None, runs: np.ndarray | None = None,
-              kernels: str = "numpy") -> None:
+def td_update(
+    q: np.ndarray,
+    s_tm1: np.ndarray,
+    a_tm1: np.ndarray,
+    s_t: np.ndarray,
+    goal_t: np.ndarray,
+    alpha: float,
+    gamma: float,
+    target: str = "max",
+    a_star: np.ndarray | None = None,
+    runs: np.ndarray | None = None,
+    kernels: str = "numpy",
+) -> None:
     """Update every Id of every run from one transition per run, in place.
 
     For Id k of run e:  y_k = c_k + d_k * boot_k(s_t),  with c_k = 1, d_k = 0 if k is the
@@ -79,14 +94,37 @@ def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarr
         runs = np.arange(q.shape[0])
     if kernels == "numba":  # one run of K goal columns from column 0 (`kernels.td_update`)
         num_ids, zero = q.shape[3], zeros_for(len(runs))
-        compiled.td_update(q, runs, s_tm1, a_tm1, s_t, zero, goal_t, zero[:1], num_ids,
-                           zeros_for(num_ids), 0, q.dtype.type(alpha), q.dtype.type(gamma),
-                           compiled.TARGET_CODES[target], zero if a_star is None else a_star)
+        compiled.td_update(
+            q,
+            runs,
+            s_tm1,
+            a_tm1,
+            s_t,
+            zero,
+            goal_t,
+            zero[:1],
+            num_ids,
+            zeros_for(num_ids),
+            0,
+            q.dtype.type(alpha),
+            q.dtype.type(gamma),
+            compiled.TARGET_CODES[target],
+            zero if a_star is None else a_star,
+        )
         return
     if len(runs) == 1:  # one run: basic indexing on views is several times cheaper
         a = None if a_star is None else int(a_star[0])
-        td_update_run(q[int(runs[0])], int(s_tm1[0]), int(a_tm1[0]), int(s_t[0]),
-                      int(goal_t[0]), alpha, gamma, target, a)
+        td_update_run(
+            q[int(runs[0])],
+            int(s_tm1[0]),
+            int(a_tm1[0]),
+            int(s_t[0]),
+            int(goal_t[0]),
+            alpha,
+            gamma,
+            target,
+            a,
+        )
         return
     rows = np.arange(len(runs))
     y = bootstrap(q[runs, s_t], target, a_star)  # (B, K)
@@ -99,9 +137,17 @@ def td_update(q: np.ndarray, s_tm1: np.ndarray, a_tm1: np.ndarray, s_t: np.ndarr
     q[runs, s_tm1, a_tm1] = q_tm1
 
 
-def td_update_run(q: np.ndarray, s_tm1: int, a_tm1: int, s_t: int, goal_t: int,
-                  alpha: float, gamma: float, target: str = "max",
-                  a_star: int | None = None) -> None:
+def td_update_run(
+    q: np.ndarray,
+    s_tm1: int,
+    a_tm1: int,
+    s_t: int,
+    goal_t: int,
+    alpha: float,
+    gamma: float,
+    target: str = "max",
+    a_star: int | None = None,
+) -> None:
     """`td_update` for one run: q is (S, A, K), the transition is four ints."""
     y = bootstrap(q[s_t], target, a_star)  # q[s_t] is an (A, K) view
     y *= gamma
@@ -121,4 +167,3 @@ def zeros_for(length: int) -> np.ndarray:
         _ZEROS[length] = np.zeros(length, np.intp)
         _ZEROS[length].flags.writeable = False
     return _ZEROS[length]
-

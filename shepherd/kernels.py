@@ -40,11 +40,14 @@ def check_kernels(kernels: str | None) -> str:
     if kernels is None:
         kernels = os.environ.get("SHEPHERD_KERNELS") or ("numba" if numba else "numpy")
     if kernels not in KERNELS:
-        raise ValueError(f"kernels must be one of {KERNELS}, got {kernels!r} "
-                         f"(SHEPHERD_KERNELS or the kernels argument)")
+        raise ValueError(
+            f"kernels must be one of {KERNELS}, got {kernels!r} "
+            f"(SHEPHERD_KERNELS or the kernels argument)"
+        )
     if kernels == "numba" and numba is None:
-        raise ValueError("kernels 'numba' needs numba: pip install 'shepherd-rl[fast]', "
-                         "or use kernels 'numpy'")
+        raise ValueError(
+            "kernels 'numba' needs numba: pip install 'shepherd-rl[fast]', or use kernels 'numpy'"
+        )
     return kernels
 
 
@@ -96,13 +99,13 @@ def _bootstrap(block, starts, width, base, target, a_star, out, spare):
 def _bootstrap_window(block, at, target, a_star, out, spare):
     """_bootstrap of one window of len(out) columns from `at`."""
     width = len(out)
-    first = block[a_star if target == 2 else 0][at:at + width]
+    first = block[a_star if target == 2 else 0][at : at + width]
     for i in range(width):
         out[i] = first[i]
     if target == 2:
         return
     for a in range(1, block.shape[0]):
-        values = block[a][at:at + width]
+        values = block[a][at : at + width]
         if target == 1:
             for i in range(width):
                 out[i] += values[i]
@@ -128,8 +131,23 @@ def _divide(out, count):
 
 
 @_jit
-def td_update(q, runs, rows_tm1, a_tm1, rows_t, cells_tm1, cells_t, starts, width, padded,
-              centre, alpha, gamma, target, a_star):
+def td_update(
+    q,
+    runs,
+    rows_tm1,
+    a_tm1,
+    rows_t,
+    cells_tm1,
+    cells_t,
+    starts,
+    width,
+    padded,
+    centre,
+    alpha,
+    gamma,
+    target,
+    a_star,
+):
     """The TD update of every Id of every listed run b, in place.
 
     Id k = j W + i of run e = runs[b], seen from a cell c, sits in column starts[j] +
@@ -148,15 +166,16 @@ def td_update(q, runs, rows_tm1, a_tm1, rows_t, cells_tm1, cells_t, starts, widt
     spare = np.empty(len(y), q.dtype)
     for b in range(len(runs)):
         e, goal = runs[b], cells_t[b]
-        _bootstrap(q[e, rows_t[b]], starts, width, centre - padded[goal], target, a_star[b],
-                   y, spare)
+        _bootstrap(
+            q[e, rows_t[b]], starts, width, centre - padded[goal], target, a_star[b], y, spare
+        )
         for k in range(len(y)):
             y[k] = gamma * y[k]
         y[goal] = 1.0
         row, base = q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]]
         for j in range(len(starts)):
             at = starts[j] + base
-            old, new = row[at:at + width], y[j * width:(j + 1) * width]
+            old, new = row[at : at + width], y[j * width : (j + 1) * width]
             for i in range(width):
                 old[i] += (new[i] - old[i]) * alpha
 
@@ -200,8 +219,7 @@ def grid_cells(points, low, scales, bins, out):
         for m in range(points.shape[0]):
             index = 0.0
             for d in range(points.shape[1]):
-                index = index * bins[r] + _bin(np.float64(points[m, d]), low[d],
-                                               scales[r, d], top)
+                index = index * bins[r] + _bin(np.float64(points[m, d]), low[d], scales[r, d], top)
             out[r, m] = np.intp(index)
 
 
@@ -216,8 +234,21 @@ VKIND_NONE, VKIND_UNIFORM, VKIND_EDGES = 0, 1, 2
 
 
 @_jit
-def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contexts, padded,
-                rows, cells, cols, weights):
+def place_stack(
+    obs,
+    point_cols,
+    flag_cols,
+    low,
+    fparams,
+    iparams,
+    edges,
+    contexts,
+    padded,
+    rows,
+    cells,
+    cols,
+    weights,
+):
     """Every Shepherd's view of a batch of observations (E, obs), in one pass.
 
     For Shepherd r and run e: cells[r, e] the player's cell; rows[r, e] the table row of
@@ -238,9 +269,12 @@ def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contex
             if vkind == VKIND_UNIFORM:
                 index = 0.0
                 for d in range(dims):
-                    index = index * vbins + _bin(np.float64(obs[e, dims + d]),
-                                                 fparams[r, F_AXES + dims + d],
-                                                 fparams[r, F_AXES + 2 * dims + d], vbins - 1.0)
+                    index = index * vbins + _bin(
+                        np.float64(obs[e, dims + d]),
+                        fparams[r, F_AXES + dims + d],
+                        fparams[r, F_AXES + 2 * dims + d],
+                        vbins - 1.0,
+                    )
                 vcell = np.intp(index)
             elif vkind == VKIND_EDGES:  # searchsorted(edges, v, side="right") per axis
                 count = iparams[r, I_EDGES_END] - iparams[r, I_EDGES] + 1
@@ -252,8 +286,12 @@ def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contex
             for p in range(cols.shape[2] + 1):
                 index = 0.0
                 for d in range(dims):
-                    index = index * bins + _bin(np.float64(obs[e, point_cols[p * dims + d]]),
-                                                low[d], fparams[r, F_AXES + d], bins - 1.0)
+                    index = index * bins + _bin(
+                        np.float64(obs[e, point_cols[p * dims + d]]),
+                        low[d],
+                        fparams[r, F_AXES + d],
+                        bins - 1.0,
+                    )
                 cell = np.intp(index)
                 if p == 0:
                     cells[r, e] = cell
@@ -262,8 +300,9 @@ def place_stack(obs, point_cols, flag_cols, low, fparams, iparams, edges, contex
                     else:
                         rows[r, e] = cell * iparams[r, I_VCELLS] + vcell
                 elif shared:
-                    cols[r, e, p - 1] = (padded[table + cell] - padded[table + cells[r, e]]
-                                         + iparams[r, I_CENTRE])
+                    cols[r, e, p - 1] = (
+                        padded[table + cell] - padded[table + cells[r, e]] + iparams[r, I_CENTRE]
+                    )
                 else:
                     cols[r, e, p - 1] = cell
             red = fparams[r, F_RED]
@@ -308,24 +347,80 @@ def lexicographic(fields, order, tolerance, candidates):
 
 
 @_jit
-def td_updates(qs, runs, actions, a_star, rows_tm1, cells_tm1, rows_t, cells_t, iparams,
-               starts, padded, alphas, gammas, targets):
+def td_updates(
+    qs,
+    runs,
+    actions,
+    a_star,
+    rows_tm1,
+    cells_tm1,
+    rows_t,
+    cells_t,
+    iparams,
+    starts,
+    padded,
+    alphas,
+    gammas,
+    targets,
+):
     """`td_update` for every Shepherd r of a stack, on the listed runs: rows_* and
     cells_* are (R, E) (`place_stack`), actions and a_star (E,); starts and padded
     packed as `shepherd.fused` describes (dense Ids: one start 0, padded all 0)."""
     for r in range(len(qs)):
         table = iparams[r, I_TABLE]
         n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
-        _td_stack_one(qs[r], runs, actions, a_star, rows_tm1[r], cells_tm1[r], rows_t[r],
-                      cells_t[r], starts[iparams[r, I_STARTS]:iparams[r, I_STARTS_END]],
-                      iparams[r, I_WIDTH], padded[table:n], iparams[r, I_CENTRE], alphas[r],
-                      gammas[r], targets[r])
+        _td_stack_one(
+            qs[r],
+            runs,
+            actions,
+            a_star,
+            rows_tm1[r],
+            cells_tm1[r],
+            rows_t[r],
+            cells_t[r],
+            starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]],
+            iparams[r, I_WIDTH],
+            padded[table:n],
+            iparams[r, I_CENTRE],
+            alphas[r],
+            gammas[r],
+            targets[r],
+        )
 
 
 @_jit
-def _td_stack_one(q, runs, actions, a_star, rows_tm1, cells_tm1, rows_t, cells_t, starts,
-                  width, padded, centre, alpha, gamma, target):
+def _td_stack_one(
+    q,
+    runs,
+    actions,
+    a_star,
+    rows_tm1,
+    cells_tm1,
+    rows_t,
+    cells_t,
+    starts,
+    width,
+    padded,
+    centre,
+    alpha,
+    gamma,
+    target,
+):
     """One Shepherd's `td_update` with (E,) per-run arrays indexed by run, not by b."""
-    td_update(q, runs, rows_tm1[runs], actions[runs], rows_t[runs], cells_tm1[runs],
-              cells_t[runs], starts, width, padded, centre, alpha, gamma, target,
-              a_star[runs])
+    td_update(
+        q,
+        runs,
+        rows_tm1[runs],
+        actions[runs],
+        rows_t[runs],
+        cells_tm1[runs],
+        cells_t[runs],
+        starts,
+        width,
+        padded,
+        centre,
+        alpha,
+        gamma,
+        target,
+        a_star[runs],
+    )

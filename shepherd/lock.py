@@ -34,8 +34,10 @@ def _holder(fd: int) -> str:
         info = {}
     if not isinstance(info, dict) or "pid" not in info:
         return "another process"
-    return (f"{info.get('command', 'a process')} (pid {info['pid']} on host "
-            f"{info.get('host', '?')}, since {info.get('since', '?')})")
+    return (
+        f"{info.get('command', 'a process')} (pid {info['pid']} on host "
+        f"{info.get('host', '?')}, since {info.get('since', '?')})"
+    )
 
 
 def _open(folder: Path) -> int:
@@ -72,13 +74,20 @@ def folder_lock(folder: Path, command: str):
         holder = _holder(fd)
         os.close(fd)
         if err.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-            raise FolderBusy(f"{folder} is in use by {holder}: one sweep or report per "
-                             "results folder at a time; wait for it, or choose another "
-                             "folder") from None
+            raise FolderBusy(
+                f"{folder} is in use by {holder}: one sweep or report per "
+                "results folder at a time; wait for it, or choose another "
+                "folder"
+            ) from None
         raise StoreError(f"cannot lock {folder / LOCK_NAME} ({err.strerror})") from None
     try:
-        info = {"pid": os.getpid(), "host": socket.gethostname(), "command": command,
-                "argv": sys.argv, "since": time.strftime("%Y-%m-%d %H:%M:%S")}
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "command": command,
+            "argv": sys.argv,
+            "since": time.strftime("%Y-%m-%d %H:%M:%S"),
+        }
         os.ftruncate(fd, 0)
         os.pwrite(fd, json.dumps(info).encode(), 0)
         _HELD[key] = [fd, 1]

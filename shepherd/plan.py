@@ -14,8 +14,7 @@ from pathlib import Path
 
 from shepherd.config import DEEP_KINDS, ConfigError, compositions
 from shepherd.identity import config_identity, fingerprint, game_identity, run_hash
-from shepherd.store import (Scan, StoreError, config_difference, read_experiment, scan,
-                            seed_list)
+from shepherd.store import Scan, StoreError, config_difference, read_experiment, scan, seed_list
 
 Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes
 TRACE_BYTES_PER_STEP = 7  # a run's step log in memory: reward f32, green, red i8, reset
@@ -41,15 +40,19 @@ class Plan:
     @property
     def runs(self) -> list[tuple[str, int, str]]:
         """(agent, seed, hash) of every run to do."""
-        return [(b["spec"]["name"], s, h) for b in self.batches
-                for s, h in zip(b["seeds"], b["hashes"])]
+        return [
+            (b["spec"]["name"], s, h) for b in self.batches for s, h in zip(b["seeds"], b["hashes"])
+        ]
 
 
 def experiment_identity(cfg: dict) -> dict:
     """What makes two sweeps the same experiment. Seeds and compositions may differ: more
     of either extends the experiment, and every run's config is checked on its own."""
-    return {"experiment": cfg["experiment"]["name"], "env": game_identity(cfg["env"]),
-            "steps": cfg["steps"]}
+    return {
+        "experiment": cfg["experiment"]["name"],
+        "env": game_identity(cfg["env"]),
+        "steps": cfg["steps"],
+    }
 
 
 def _same_experiment(previous: dict, identity: dict) -> bool:
@@ -68,14 +71,16 @@ def _previous(cfg: dict, out: Path) -> bool:
     except StoreError as err:
         if cfg["overwrite"]:
             return True
-        raise ConfigError(f"{err}; pass overwrite=true to start {out} afresh, or choose "
-                          "another out=") from None
+        raise ConfigError(
+            f"{err}; pass overwrite=true to start {out} afresh, or choose another out="
+        ) from None
     if previous is None or _same_experiment(previous, experiment_identity(cfg)):
         return False
     if not cfg["overwrite"]:
         raise ConfigError(
             f"{out} holds results of a different experiment (experiment.json's name, game "
-            "or steps differ); pass overwrite=true to replace them, or choose another out=")
+            "or steps differ); pass overwrite=true to replace them, or choose another out="
+        )
     return True
 
 
@@ -96,9 +101,11 @@ def plan(cfg: dict, out: Path) -> Plan:
         if foreign and not cfg["overwrite"]:
             raise ConfigError(
                 f"{out}/runs/agent={name} holds {len(foreign)} run(s) of another config "
-                f"(seeds {seed_list(r.seed for r in foreign)}; {config_difference(foreign[0].identity, want)}, "
-                "stored vs asked): one name, one config. Pass overwrite=true to replace "
-                "them, or give this composition another name (agent.name=...) or out=")
+                f"(seeds {seed_list(r.seed for r in foreign)}; "
+                f"{config_difference(foreign[0].identity, want)}, stored vs asked): one "
+                "name, one config. Pass overwrite=true to replace them, or give this "
+                "composition another name (agent.name=...) or out="
+            )
         result.remove += [r.directory for r in foreign]
         kept = {r.seed: r for r in found.of(name) if r.identity == want}
         for seed in seeds:
@@ -112,11 +119,15 @@ def plan(cfg: dict, out: Path) -> Plan:
                     f"{stored.directory} holds a run of this config with another run hash "
                     f"({stored.meta.get('hash')}, now {digest}): it was computed by a "
                     "version of shepherd whose game differs for this seed; pass "
-                    "overwrite=true to recompute it")
+                    "overwrite=true to recompute it"
+                )
             todo.setdefault(name, (spec, []))[1].append((seed, digest))
     planned = {f"agent={n}/seed={s}" for n, (_, runs) in todo.items() for s, _ in runs}
-    result.redo = [(p, why) for p, why in found.damaged
-                   if Path(p).relative_to(out / "runs").as_posix() in planned]
+    result.redo = [
+        (p, why)
+        for p, why in found.damaged
+        if Path(p).relative_to(out / "runs").as_posix() in planned
+    ]
     result.batches = batches_of(cfg, list(todo.values()))
     return result
 
@@ -134,9 +145,16 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
         size = cfg["batch_size"] or math.ceil(len(runs) / per_worker)
         size = max(1, min(size, _batch_cap(spec, dims, cfg["steps"], workers, memory)))
         for start in range(0, len(runs), size):
-            chunk = runs[start:start + size]
-            batches.append({"spec": spec, "env": cfg["env"], "steps": cfg["steps"],
-                            "seeds": [s for s, _ in chunk], "hashes": [h for _, h in chunk]})
+            chunk = runs[start : start + size]
+            batches.append(
+                {
+                    "spec": spec,
+                    "env": cfg["env"],
+                    "steps": cfg["steps"],
+                    "seeds": [s for s, _ in chunk],
+                    "hashes": [h for _, h in chunk],
+                }
+            )
     if cfg["backend"] == "local":
         check_concurrent_fit(batches, min(workers, len(batches)), dims, memory)
     return batches
@@ -150,8 +168,8 @@ def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
     d, a = dims, 2 * dims + 1
     v = spec.get("velocity_bins", 1) ** d
     if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
-        return sum(3 ** d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
-    return sum(n ** d * v * a * n ** d * 4 for n in spec["resolutions"])  # (N^D V^D, A, N^D)
+        return sum(3**d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
+    return sum(n**d * v * a * n**d * 4 for n in spec["resolutions"])  # (N^D V^D, A, N^D)
 
 
 def run_bytes(spec: dict, dims: int, steps: int) -> int:
@@ -169,7 +187,7 @@ def machine_memory() -> int | None:
 
 def _batch_cap(spec: dict, dims: int, steps: int, workers: int, memory: int | None) -> int:
     if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
-        return 1                     # when done and times itself (wall_seconds)
+        return 1  # when done and times itself (wall_seconds)
     budget = Q_BYTES_PER_BATCH if memory is None else min(Q_BYTES_PER_BATCH, memory // workers)
     return max(1, min(1024, budget // run_bytes(spec, dims, steps)))
 
@@ -187,21 +205,24 @@ def check_run_fits(spec: dict, dims: int, steps: int, memory: int | None) -> Non
         raise ConfigError(
             f"composition {spec['name']}: one run's Q-values need {_gib(q)}, more than "
             f"this machine's {_gib(memory)}; use agent.shared=true or fewer "
-            f"agent.velocity_bins, or a lower resolution")
+            f"agent.velocity_bins, or a lower resolution"
+        )
     if q + log > memory:
         raise ConfigError(
             f"composition {spec['name']}: one run's step log of steps={steps:,} needs "
             f"{_gib(log)} ({TRACE_BYTES_PER_STEP} bytes a step) beside {_gib(q)} of "
-            f"Q-values, more than this machine's {_gib(memory)}; use fewer steps")
+            f"Q-values, more than this machine's {_gib(memory)}; use fewer steps"
+        )
 
 
-def check_concurrent_fit(batches: list[dict], workers: int, dims: int,
-                         memory: int | None) -> None:
+def check_concurrent_fit(batches: list[dict], workers: int, dims: int, memory: int | None) -> None:
     """Refuse a sweep whose `workers` largest batches, running at once, exceed memory."""
     if memory is None or not batches:
         return
-    sizes = sorted(((len(b["seeds"]) * run_bytes(b["spec"], dims, b["steps"]), b)
-                    for b in batches), key=lambda x: -x[0])[:workers]
+    sizes = sorted(
+        ((len(b["seeds"]) * run_bytes(b["spec"], dims, b["steps"]), b) for b in batches),
+        key=lambda x: -x[0],
+    )[:workers]
     need = sum(size for size, _ in sizes)
     if need > memory:
         biggest = sizes[0][1]
@@ -211,4 +232,5 @@ def check_concurrent_fit(batches: list[dict], workers: int, dims: int,
             f"the {len(sizes)} batches that run at once (workers={workers}) need "
             f"{_gib(need)}, more than this machine's {_gib(memory)}: composition "
             f"{biggest['spec']['name']} needs {_gib(per_run)} a run; use workers={fit} "
-            "or fewer (and batch_size=1)")
+            "or fewer (and batch_size=1)"
+        )

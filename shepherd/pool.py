@@ -47,7 +47,8 @@ def die_with_parent(parent: int) -> None:
 
 
 def _serve(conn, work, parent: int) -> None:
-    """A worker's loop: receive (index, task), send ("progress", n)* then ("done", index, result)."""
+    """A worker's loop: receive (index, task); send ("progress", n) now and then, and
+    ("done", index, result) at the end."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C hits the whole group:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent decides and terminates us
     die_with_parent(parent)
@@ -91,8 +92,9 @@ class Pool:
 
     def _start(self) -> _Worker:
         parent_end, child_end = self.context.Pipe()
-        process = self.context.Process(target=_serve, args=(child_end, self.work, os.getpid()),
-                                       daemon=True)
+        process = self.context.Process(
+            target=_serve, args=(child_end, self.work, os.getpid()), daemon=True
+        )
         process.start()
         child_end.close()
         worker = _Worker(process, parent_end)
@@ -119,8 +121,11 @@ class Pool:
 
     def _wait(self, on_result, on_progress, on_death) -> None:
         busy = [w for w in self.workers if w.task is not None]
-        ready = set(connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
-                                    timeout=0.5))
+        ready = set(
+            connection.wait(
+                [w.conn for w in busy] + [w.process.sentinel for w in busy], timeout=0.5
+            )
+        )
         for worker in busy:
             try:
                 while worker.conn.poll():  # read what it sent before looking at its death
@@ -135,7 +140,9 @@ class Pool:
             if worker.process.sentinel in ready or not worker.process.is_alive():
                 worker.process.join(0.1)
                 if worker.task is not None:
-                    on_death(worker.task, f"its worker process {describe_exit(worker.process.exitcode)}")
+                    on_death(
+                        worker.task, f"its worker process {describe_exit(worker.process.exitcode)}"
+                    )
                 worker.conn.close()
                 self.workers.remove(worker)
 

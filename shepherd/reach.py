@@ -42,10 +42,13 @@ def window_sums(reward: np.ndarray, window: int) -> np.ndarray:
 def reference_rate(rewards: list[np.ndarray], step: int, window: int) -> float:
     """Mean over runs of the reward per step over steps (step - window, step] (1-based)."""
     if not window <= step <= min(len(r) for r in rewards):
-        raise ValueError(f"the reference step {step} must be at least the window {window} "
-                         f"and at most the runs' length {min(len(r) for r in rewards)}")
-    return float(np.mean([np.sum(r[step - window:step], dtype=np.float64) / window
-                          for r in rewards]))
+        raise ValueError(
+            f"the reference step {step} must be at least the window {window} "
+            f"and at most the runs' length {min(len(r) for r in rewards)}"
+        )
+    return float(
+        np.mean([np.sum(r[step - window : step], dtype=np.float64) / window for r in rewards])
+    )
 
 
 def first_reach(reward: np.ndarray, rate: float, window: int) -> float:
@@ -59,12 +62,17 @@ def first_reach(reward: np.ndarray, rate: float, window: int) -> float:
 
 
 def _rewards(folder: Path, agent: str, seeds: list[int]) -> list[np.ndarray]:
-    return [pq.read_table(run_dir(folder, agent, s) / "steps.parquet", columns=["reward"])
-            ["reward"].to_numpy().astype(np.float64) for s in seeds]
+    return [
+        pq.read_table(run_dir(folder, agent, s) / "steps.parquet", columns=["reward"])["reward"]
+        .to_numpy()
+        .astype(np.float64)
+        for s in seeds
+    ]
 
 
-def compute(folder: Path, seeds_of: dict[str, list[int]], reference: str, step: int,
-            window: int) -> Reach:
+def compute(
+    folder: Path, seeds_of: dict[str, list[int]], reference: str, step: int, window: int
+) -> Reach:
     """Read the reward column of every run again (the report keeps only sampled curves).
 
     Args:
@@ -73,8 +81,10 @@ def compute(folder: Path, seeds_of: dict[str, list[int]], reference: str, step: 
         reference, step, window: as ReachConfig.
     """
     if reference not in seeds_of:
-        raise StoreError(f"reach reference {reference!r} has no valid runs in {folder}; "
-                         f"compositions: {sorted(seeds_of)}")
+        raise StoreError(
+            f"reach reference {reference!r} has no valid runs in {folder}; "
+            f"compositions: {sorted(seeds_of)}"
+        )
     try:
         rate = reference_rate(_rewards(folder, reference, seeds_of[reference]), step, window)
     except ValueError as err:
@@ -93,22 +103,35 @@ def table(reach: Reach, rng: np.random.Generator, resamples: int) -> pd.DataFram
     rows = []
     for name, steps in reach.steps.items():
         hit = steps[np.isfinite(steps)]
-        mean, low, high = (bootstrap_mean_ci(hit[:, None], rng, resamples) if len(hit)
-                           else ([np.nan], [np.nan], [np.nan]))
-        rows.append({"composition": name, "seeds": len(steps), "reached": len(hit),
-                     "steps_mean": mean[0], "ci_low": low[0], "ci_high": high[0],
-                     "steps_min": hit.min() if len(hit) else np.nan,
-                     "steps_max": hit.max() if len(hit) else np.nan,
-                     "budget": reach.budget[name]})
+        mean, low, high = (
+            bootstrap_mean_ci(hit[:, None], rng, resamples)
+            if len(hit)
+            else ([np.nan], [np.nan], [np.nan])
+        )
+        rows.append(
+            {
+                "composition": name,
+                "seeds": len(steps),
+                "reached": len(hit),
+                "steps_mean": mean[0],
+                "ci_low": low[0],
+                "ci_high": high[0],
+                "steps_min": hit.min() if len(hit) else np.nan,
+                "steps_max": hit.max() if len(hit) else np.nan,
+                "budget": reach.budget[name],
+            }
+        )
     return pd.DataFrame(rows)
 
 
 def caption(reach: Reach) -> str:
-    return (f"Reference: {reach.reference}'s mean reward rate over steps "
-            f"{reach.step - reach.window + 1:,}-{reach.step:,}, {1000 * reach.rate:.2f} points "
-            f"per 1,000 steps. Steps to reach: the first step whose trailing {reach.window:,}-"
-            f"step reward rate is at least that; mean over the seeds that reach it within the "
-            f"budget (95% bootstrap CI), `reached` counts them.")
+    return (
+        f"Reference: {reach.reference}'s mean reward rate over steps "
+        f"{reach.step - reach.window + 1:,}-{reach.step:,}, {1000 * reach.rate:.2f} points "
+        f"per 1,000 steps. Steps to reach: the first step whose trailing {reach.window:,}-"
+        f"step reward rate is at least that; mean over the seeds that reach it within the "
+        f"budget (95% bootstrap CI), `reached` counts them."
+    )
 
 
 def options(folder: Path, given: dict | None) -> dict | None:
@@ -117,10 +140,16 @@ def options(folder: Path, given: dict | None) -> dict | None:
     reference is named."""
     from shepherd.store import read_experiment
 
-    stored = (((read_experiment(folder) or {}).get("config") or {})
-              .get("experiment") or {}).get("reach") or {}
-    merged = {"reference": None, "step": 50000, "window": 10000, **stored,
-              **{k: v for k, v in (given or {}).items() if v is not None}}
+    stored = (((read_experiment(folder) or {}).get("config") or {}).get("experiment") or {}).get(
+        "reach"
+    ) or {}
+    merged = {
+        "reference": None,
+        "step": 50000,
+        "window": 10000,
+        **stored,
+        **{k: v for k, v in (given or {}).items() if v is not None},
+    }
     return merged if merged["reference"] else None
 
 
@@ -128,20 +157,34 @@ def section(reach: Reach, frame: pd.DataFrame) -> list[str]:
     """The report's markdown lines for the steps-to-reach table."""
     from shepherd.report import frame_markdown
 
-    return [f"## Steps to reach {reach.reference}'s rate at step {reach.step:,}", "",
-            frame_markdown(frame), "", caption(reach), ""]
+    return [
+        f"## Steps to reach {reach.reference}'s rate at step {reach.step:,}",
+        "",
+        frame_markdown(frame),
+        "",
+        caption(reach),
+        "",
+    ]
 
 
 def section_html(reach: Reach, frame: pd.DataFrame) -> str:
     import html
 
-    return (f"<h2>Steps to reach {html.escape(reach.reference)}'s rate at step "
-            f"{reach.step:,}</h2>{frame.round(2).to_html(index=False)}"
-            f"<p>{html.escape(caption(reach))}</p>")
+    return (
+        f"<h2>Steps to reach {html.escape(reach.reference)}'s rate at step "
+        f"{reach.step:,}</h2>{frame.round(2).to_html(index=False)}"
+        f"<p>{html.escape(caption(reach))}</p>"
+    )
 
 
-def sections(folder: Path, seeds_of: dict[str, list[int]], reach: dict | None,
-             rng: np.random.Generator, resamples: int, out: Path) -> tuple[list[str], str]:
+def sections(
+    folder: Path,
+    seeds_of: dict[str, list[int]],
+    reach: dict | None,
+    rng: np.random.Generator,
+    resamples: int,
+    out: Path,
+) -> tuple[list[str], str]:
     """The report's markdown lines and HTML for the steps to reach (empty without a
     reference), writing out/reach.csv. A reference named in `reach` that cannot be used is
     a StoreError; one configured by the experiment (e.g. in a short smoke run of it) gives
@@ -156,8 +199,10 @@ def sections(folder: Path, seeds_of: dict[str, list[int]], reach: dict | None,
     except StoreError as err:
         if (reach or {}).get("reference"):
             raise
-        return (["## Steps to reach", "", f"Not computed: {err}", ""],
-                f"<h2>Steps to reach</h2><p>Not computed: {html.escape(str(err))}</p>")
+        return (
+            ["## Steps to reach", "", f"Not computed: {err}", ""],
+            f"<h2>Steps to reach</h2><p>Not computed: {html.escape(str(err))}</p>",
+        )
     frame = table(result, rng, resamples)
     frame.to_csv(Path(out) / "reach.csv", index=False)
     return section(result, frame), section_html(result, frame)

@@ -38,8 +38,12 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
     if not getattr(env, "continuous", False):
         raise ValueError("run_batch needs a continuous env (the board is re-dealt by itself)")
     e = env.num_envs
-    trace = Trace(np.zeros((steps, e), np.float32), np.zeros((steps, e), np.int8),
-                  np.zeros((steps, e), np.int8), np.zeros((steps, e), bool))
+    trace = Trace(
+        np.zeros((steps, e), np.float32),
+        np.zeros((steps, e), np.int8),
+        np.zeros((steps, e), np.int8),
+        np.zeros((steps, e), bool),
+    )
     obs, _ = env.reset(seed=list(seeds))
     for t in range(steps):
         actions = agent.act(obs)
@@ -47,7 +51,11 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         redealt = info["redealt"]
         agent.learn(obs, actions, reward, next_obs, ~redealt)
         trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
-            reward, info["green"], info["red"], redealt)
+            reward,
+            info["green"],
+            info["red"],
+            redealt,
+        )
         obs = next_obs
         if progress is not None and (t + 1) % 1000 == 0:
             progress(t + 1)

@@ -38,7 +38,7 @@ class OffsetIndex:
     def __init__(self, grid: Grid):
         n, d = grid.bins, grid.dims
         self.bins, self.dims, self.width = n, d, 2 * n - 1
-        self.num_offsets = self.width ** d
+        self.num_offsets = self.width**d
         bins = np.stack(np.unravel_index(np.arange(grid.num_cells), (n,) * d), axis=1)
         place = self.width ** np.arange(d - 1, -1, -1)
         self.padded = bins @ place  # (K,)
@@ -49,7 +49,7 @@ class OffsetIndex:
         self._view = None  # (q, its window view), see `windows`
         # per axis 0 on the low edge, 1 inside, 2 on the high edge (N = 1: one context)
         side = (bins > 0).astype(np.intp) + (bins == n - 1) if n > 1 else 0 * bins
-        self.num_contexts = 3 ** d
+        self.num_contexts = 3**d
         self.wall_context = side @ (3 ** np.arange(d - 1, -1, -1))  # (K,)
 
     def offsets(self, goals: np.ndarray, cells: np.ndarray) -> np.ndarray:
@@ -71,7 +71,8 @@ class OffsetIndex:
             grid = q.reshape(q.shape[:3] + (self.width,) * self.dims)
             axes = tuple(range(3, 3 + self.dims))
             view = np.lib.stride_tricks.sliding_window_view(
-                grid, (self.bins,) * self.dims, axis=axes, writeable=True)
+                grid, (self.bins,) * self.dims, axis=axes, writeable=True
+            )
             self._view = (q, view)
         return self._view[1]
 
@@ -82,10 +83,21 @@ class OffsetIndex:
         return tuple(slice(n - 1 - b, 2 * n - 1 - b) for b in self._bins[cell].tolist())
 
 
-def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: np.ndarray,
-                     actions: np.ndarray, next_cell: np.ndarray, next_vel: np.ndarray,
-                     alpha: float, gamma: float, target: str = "max", a_star=None,
-                     runs: np.ndarray | None = None, kernels: str = "numpy") -> None:
+def shared_td_update(
+    q: np.ndarray,
+    index: OffsetIndex,
+    cell: np.ndarray,
+    vel: np.ndarray,
+    actions: np.ndarray,
+    next_cell: np.ndarray,
+    next_vel: np.ndarray,
+    alpha: float,
+    gamma: float,
+    target: str = "max",
+    a_star=None,
+    runs: np.ndarray | None = None,
+    kernels: str = "numpy",
+) -> None:
     """`shepherd.ids.td_update` for K Ids stored by offset, in place.
 
     For goal k of run e (o = offset of k from the cell of s, o' = from the cell of s'):
@@ -106,16 +118,28 @@ def shared_td_update(q: np.ndarray, index: OffsetIndex, cell: np.ndarray, vel: n
     if len(runs) == 0:  # every transition masked out (e.g. all boards were re-dealt)
         return
     if kernels == "numba":
-        compiled.td_update(q, runs, vel, actions, next_vel, cell, next_cell, index.row_starts,
-                           index.bins, index.padded, index.centre, q.dtype.type(alpha),
-                           q.dtype.type(gamma), compiled.TARGET_CODES[target],
-                           zeros_for(len(runs)) if a_star is None else a_star)
+        compiled.td_update(
+            q,
+            runs,
+            vel,
+            actions,
+            next_vel,
+            cell,
+            next_cell,
+            index.row_starts,
+            index.bins,
+            index.padded,
+            index.centre,
+            q.dtype.type(alpha),
+            q.dtype.type(gamma),
+            compiled.TARGET_CODES[target],
+            zeros_for(len(runs)) if a_star is None else a_star,
+        )
         return
     if len(runs) == 1:
         e, c, c_next = int(runs[0]), int(cell[0]), int(next_cell[0])
         grid_shape = (-1,) + (index.width,) * index.dims
-        at_next = q[e, int(next_vel[0])].reshape(grid_shape)[(slice(None),)
-                                                             + index.window(c_next)]
+        at_next = q[e, int(next_vel[0])].reshape(grid_shape)[(slice(None),) + index.window(c_next)]
         a = None if a_star is None else int(a_star[0])
         y = bootstrap(at_next.reshape(len(at_next), -1), target, a).reshape(-1)  # (K,)
         y *= gamma

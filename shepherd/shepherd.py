@@ -54,7 +54,7 @@ class Placement:
     @functools.cached_property
     def good(self) -> np.ndarray:
         """(E, C) whether each creep is green."""
-        return self.obs[:, 2 * self.dims::1 + self.dims] > 0.5
+        return self.obs[:, 2 * self.dims :: 1 + self.dims] > 0.5
 
     def cells(self, grid: Grid) -> np.ndarray:
         """(E, 1 + C) cells on `grid`: column 0 the player's (the state), then the creeps'."""
@@ -72,7 +72,7 @@ class Placement:
         """(E,) the player's velocity cell on `grid`."""
         key = ("velocity", id(grid))
         if key not in self._cells:
-            self._cells[key] = grid.cells(self.obs[:, self.dims:2 * self.dims])
+            self._cells[key] = grid.cells(self.obs[:, self.dims : 2 * self.dims])
         return self._cells[key]
 
     def weights(self, green: float, red: float, red_scale: str = "fixed") -> np.ndarray:
@@ -151,12 +151,27 @@ class Shepherd(Agent):
             so the choice changes the speed, never a result); None: numba if installed.
     """
 
-    def __init__(self, resolution: int, rules: Rules, num_runs: int = 1, rng=None,
-                 alpha: float = 0.2, gamma: float = 0.9, epsilon: float = 0.05,
-                 target: str = "max", q_init: float = 0.0, green_weight: float = 1.0,
-                 red_weight: float = -1.0, red_scale: str = "fixed", velocity_bins: int = 1,
-                 velocity_scale: float | None = None, velocity_edges=None,
-                 shared: bool = False, dtype="float32", kernels: str | None = None):
+    def __init__(
+        self,
+        resolution: int,
+        rules: Rules,
+        num_runs: int = 1,
+        rng=None,
+        alpha: float = 0.2,
+        gamma: float = 0.9,
+        epsilon: float = 0.05,
+        target: str = "max",
+        q_init: float = 0.0,
+        green_weight: float = 1.0,
+        red_weight: float = -1.0,
+        red_scale: str = "fixed",
+        velocity_bins: int = 1,
+        velocity_scale: float | None = None,
+        velocity_edges=None,
+        shared: bool = False,
+        dtype="float32",
+        kernels: str | None = None,
+    ):
         self.resolution = positive_int("resolution", resolution)
         self.kernels = compiled.check_kernels(kernels)
         self.rules = rules
@@ -177,9 +192,11 @@ class Shepherd(Agent):
         if velocity_edges is not None:
             self.velocity_grid = EdgeGrid(velocity_edges, d)
             if velocity_bins != self.velocity_grid.bins:
-                raise ValueError(f"velocity_edges {self.velocity_grid.edges.tolist()} make "
-                                 f"{self.velocity_grid.bins} bins per axis; velocity_bins must "
-                                 f"match, got {velocity_bins!r}")
+                raise ValueError(
+                    f"velocity_edges {self.velocity_grid.edges.tolist()} make "
+                    f"{self.velocity_grid.bins} bins per axis; velocity_bins must "
+                    f"match, got {velocity_bins!r}"
+                )
         elif positive_int("velocity_bins", velocity_bins) > 1:
             scale = 3 * rules.speed if velocity_scale is None else velocity_scale
             scale = finite_number("velocity_scale", scale)
@@ -194,13 +211,18 @@ class Shepherd(Agent):
         a = rules.num_actions
         if shared:  # (E, 3^D V, A, O): one table for all Ids, by offset and context
             self._context = self.offsets.wall_context * v  # (K,), added to the velocity cell
-            self.q = init_q(self.num_runs, self.offsets.num_contexts * v, a,
-                            self.offsets.num_offsets, q_init, np.dtype(dtype))
+            self.q = init_q(
+                self.num_runs,
+                self.offsets.num_contexts * v,
+                a,
+                self.offsets.num_offsets,
+                q_init,
+                np.dtype(dtype),
+            )
         else:
             self.q = init_q(self.num_runs, k * v, a, k, q_init, np.dtype(dtype))
         self.attention: np.ndarray | None = None  # (K,) multiplier of each Id's weight
-        self.draws = RunDraws(run_generators(rng, self.num_runs),
-                              draws_per_step(rules.num_actions))
+        self.draws = RunDraws(run_generators(rng, self.num_runs), draws_per_step(rules.num_actions))
         self._runs = np.arange(self.num_runs)
         self._place = _PlacementCache(dims=d)
         self._fused = FusedStack([self]) if self.kernels == "numba" else None
@@ -220,8 +242,9 @@ class Shepherd(Agent):
             return cell
         key = ("state", id(self))  # an observation's state serves act, then learn twice
         if key not in placement.memo:
-            placement.memo[key] = (cell * self.velocity_grid.num_cells
-                                   + placement.velocity_cells(self.velocity_grid))
+            placement.memo[key] = cell * self.velocity_grid.num_cells + placement.velocity_cells(
+                self.velocity_grid
+            )
         return placement.memo[key]
 
     def _velocity(self, placement: Placement) -> np.ndarray:
@@ -291,8 +314,7 @@ class Shepherd(Agent):
         # evict the learner's
         creeps = placement.cells(self.grid)[:, 1:]
         ids, w = creeps[run], self._creep_weights(placement, creeps)[run]  # (C,) each
-        vel = 0 if self.velocity_grid is None else placement.velocity_cells(
-            self.velocity_grid)[run]
+        vel = 0 if self.velocity_grid is None else placement.velocity_cells(self.velocity_grid)[run]
         if self.offsets is not None:  # the player in cell k sees creep c at offset c - k
             cells = np.arange(self.num_ids)
             tables = self._context[cells] + vel
@@ -322,8 +344,12 @@ class Shepherd(Agent):
         if self.offsets is None:  # states s, s' and the Id whose cell s' is in
             parts = [self._state(before), self._state(after), after.cells(self.grid)[:, 0]]
         else:  # cells and velocity cells of s and s'
-            parts = [before.cells(self.grid)[:, 0], self._velocity(before),
-                     after.cells(self.grid)[:, 0], self._velocity(after)]
+            parts = [
+                before.cells(self.grid)[:, 0],
+                self._velocity(before),
+                after.cells(self.grid)[:, 0],
+                self._velocity(after),
+            ]
         runs, actions = self._runs, np.asarray(actions, np.intp)
         if valid is not None and not np.all(valid):
             runs = np.flatnonzero(valid)
@@ -332,13 +358,36 @@ class Shepherd(Agent):
             a_star = None if a_star is None else a_star[runs]
         if self.offsets is None:
             s, s_next, goal = parts
-            td_update(self.q, s, actions, s_next, goal, self.alpha, self.gamma, self.target,
-                      a_star, runs, self.kernels)
+            td_update(
+                self.q,
+                s,
+                actions,
+                s_next,
+                goal,
+                self.alpha,
+                self.gamma,
+                self.target,
+                a_star,
+                runs,
+                self.kernels,
+            )
         else:
             cell, vel, next_cell, next_vel = parts
-            shared_td_update(self.q, self.offsets, cell, vel, actions, next_cell,
-                             next_vel, self.alpha, self.gamma, self.target, a_star, runs,
-                             self.kernels)
+            shared_td_update(
+                self.q,
+                self.offsets,
+                cell,
+                vel,
+                actions,
+                next_cell,
+                next_vel,
+                self.alpha,
+                self.gamma,
+                self.target,
+                a_star,
+                runs,
+                self.kernels,
+            )
 
 
 class MultiShepherd(Agent):
@@ -364,17 +413,26 @@ class MultiShepherd(Agent):
             installed); each Shepherd learns with its own.
     """
 
-    def __init__(self, shepherds: list[Shepherd], priorities=None, mode: str = "weighted",
-                 tolerance: float = 1e-6, epsilon: float = 0.05, rng=None,
-                 kernels: str | None = None):
+    def __init__(
+        self,
+        shepherds: list[Shepherd],
+        priorities=None,
+        mode: str = "weighted",
+        tolerance: float = 1e-6,
+        epsilon: float = 0.05,
+        rng=None,
+        kernels: str | None = None,
+    ):
         if not shepherds:
             raise ValueError("a MultiShepherd needs at least one Shepherd")
         if mode not in COMBINATION_MODES:
             raise ValueError(f"mode must be one of {COMBINATION_MODES}, got {mode!r}")
         priorities = [1.0] * len(shepherds) if priorities is None else list(priorities)
         if len(priorities) != len(shepherds):
-            raise ValueError(f"priorities must give one number per Shepherd: got "
-                             f"{len(priorities)} for {len(shepherds)} Shepherds")
+            raise ValueError(
+                f"priorities must give one number per Shepherd: got "
+                f"{len(priorities)} for {len(shepherds)} Shepherds"
+            )
         self.mode = mode
         self.kernels = compiled.check_kernels(kernels)
         self.tolerance = finite_number("tolerance", tolerance)
@@ -383,8 +441,9 @@ class MultiShepherd(Agent):
         self.epsilon = probability("epsilon", epsilon)
         self.num_runs = shepherds[0].num_runs
         self.rules = shepherds[0].rules
-        self.draws = RunDraws(run_generators(rng, self.num_runs),
-                              draws_per_step(self.rules.num_actions))
+        self.draws = RunDraws(
+            run_generators(rng, self.num_runs), draws_per_step(self.rules.num_actions)
+        )
         self.shepherds: list[Shepherd] = []
         self.priorities: list[float] = []
         self._priority_rows: tuple = (None, None)
@@ -392,10 +451,20 @@ class MultiShepherd(Agent):
             self.add(shepherd, priority)
 
     @classmethod
-    def of(cls, resolutions, rules: Rules, num_runs: int = 1, rng=None, priorities=None,
-           mode: str = "weighted", tolerance: float = 1e-6, epsilon: float = 0.05,
-           kernels: str | None = None, red_weights=None,
-           **shepherd_args) -> "MultiShepherd":
+    def of(
+        cls,
+        resolutions,
+        rules: Rules,
+        num_runs: int = 1,
+        rng=None,
+        priorities=None,
+        mode: str = "weighted",
+        tolerance: float = 1e-6,
+        epsilon: float = 0.05,
+        kernels: str | None = None,
+        red_weights=None,
+        **shepherd_args,
+    ) -> MultiShepherd:
         """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
         The Shepherds' own draws are unused inside; the combined policy uses `rng`.
         `red_weights`: one red weight per resolution instead of `red_weight` for all (e.g.
@@ -404,11 +473,23 @@ class MultiShepherd(Agent):
         red_weight = shepherd_args.pop("red_weight", -1.0)  # Shepherd's default
         red_weights = [red_weight] * len(resolutions) if red_weights is None else red_weights
         if len(red_weights) != len(resolutions):
-            raise ValueError(f"red_weights must give one number per resolution: got "
-                             f"{len(red_weights)} for {resolutions}")
-        shepherds = [Shepherd(n, rules, num_runs, 0, epsilon=epsilon, kernels=kernels,
-                              red_weight=red, **shepherd_args)
-                     for n, red in zip(resolutions, red_weights)]
+            raise ValueError(
+                f"red_weights must give one number per resolution: got "
+                f"{len(red_weights)} for {resolutions}"
+            )
+        shepherds = [
+            Shepherd(
+                n,
+                rules,
+                num_runs,
+                0,
+                epsilon=epsilon,
+                kernels=kernels,
+                red_weight=red,
+                **shepherd_args,
+            )
+            for n, red in zip(resolutions, red_weights)
+        ]
         return cls(shepherds, priorities, mode, tolerance, epsilon, rng, kernels)
 
     @property
@@ -418,11 +499,14 @@ class MultiShepherd(Agent):
     def add(self, shepherd: Shepherd, priority: float = 1.0) -> None:
         """Attach a Shepherd from now on; it learns from the next transition."""
         if shepherd.num_runs != self.num_runs:
-            raise ValueError(f"the Shepherd has {shepherd.num_runs} runs, this "
-                             f"MultiShepherd {self.num_runs}")
+            raise ValueError(
+                f"the Shepherd has {shepherd.num_runs} runs, this MultiShepherd {self.num_runs}"
+            )
         if shepherd.rules.dims != self.rules.dims:
-            raise ValueError(f"the Shepherd plays {shepherd.rules.dims} axes, this "
-                             f"MultiShepherd {self.rules.dims}")
+            raise ValueError(
+                f"the Shepherd plays {shepherd.rules.dims} axes, this "
+                f"MultiShepherd {self.rules.dims}"
+            )
         priority = finite_number("priority", priority)
         self.shepherds.append(shepherd)
         self.priorities.append(priority)
@@ -442,8 +526,9 @@ class MultiShepherd(Agent):
         """One Placement per observation serves every Shepherd, placed on all grids at once."""
         grids = [s.grid for s in self.shepherds]
         same_box = all(grids[0].same_box(g) for g in grids[1:])
-        self._place = _PlacementCache(GridStack(grids, self.kernels) if same_box else None,
-                                      self.rules.dims)
+        self._place = _PlacementCache(
+            GridStack(grids, self.kernels) if same_box else None, self.rules.dims
+        )
         for shepherd in self.shepherds:
             shepherd._place = self._place
         fused = self.kernels == "numba" and FusedStack.fits(self.shepherds)
@@ -481,16 +566,17 @@ class MultiShepherd(Agent):
         """(R C,) each Shepherd's priority repeated over its creeps, made once per C."""
         key = (num_creeps, tuple(self.priorities))
         if self._priority_rows[0] != key:
-            self._priority_rows = (key, np.repeat(np.asarray(self.priorities, np.float64),
-                                                  num_creeps))
+            self._priority_rows = (
+                key,
+                np.repeat(np.asarray(self.priorities, np.float64), num_creeps),
+            )
         return self._priority_rows[1]
 
     def _choose(self, obs: np.ndarray, u: np.ndarray, epsilon: float) -> np.ndarray:
         if self.mode == "weighted":
             return choose(self.combined(obs), epsilon, u)
         if self._fused is not None and self._fused.usable:
-            candidates = self._fused.lexicographic(self._place(obs), self._order,
-                                                   self.tolerance)
+            candidates = self._fused.lexicographic(self._place(obs), self._order, self.tolerance)
         else:
             fields = self.fields(obs)
             candidates = np.ones(fields[:, 0].shape, bool)

@@ -24,9 +24,13 @@ def moving_average(values: np.ndarray, window: int) -> np.ndarray:
     return out / counts
 
 
-def bootstrap_mean_ci(samples: np.ndarray, rng: np.random.Generator,
-                      resamples: int = DEFAULT_RESAMPLES, level: float = 0.95,
-                      chunk: int = 250) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def bootstrap_mean_ci(
+    samples: np.ndarray,
+    rng: np.random.Generator,
+    resamples: int = DEFAULT_RESAMPLES,
+    level: float = 0.95,
+    chunk: int = 250,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean over runs and its percentile bootstrap interval, per column.
 
     Args:
@@ -55,8 +59,13 @@ def bootstrap_mean_ci(samples: np.ndarray, rng: np.random.Generator,
     return mean, low, high
 
 
-def stratified_bootstrap_ci(groups: list[np.ndarray], statistic, rng: np.random.Generator,
-                            resamples: int = DEFAULT_RESAMPLES, level: float = 0.95):
+def stratified_bootstrap_ci(
+    groups: list[np.ndarray],
+    statistic,
+    rng: np.random.Generator,
+    resamples: int = DEFAULT_RESAMPLES,
+    level: float = 0.95,
+):
     """A statistic of several groups of runs and its stratified percentile bootstrap interval.
 
     Args:

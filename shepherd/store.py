@@ -26,13 +26,15 @@ from shepherd.checks import NAME_PATTERN, safe_name
 from shepherd.identity import config_identity
 
 #: The per-step schema of steps.parquet.
-SCHEMA = pa.schema([
-    ("step", pa.int64()),
-    ("reward", pa.float32()),
-    ("green", pa.int8()),
-    ("red", pa.int8()),
-    ("reset", pa.bool_()),
-])
+SCHEMA = pa.schema(
+    [
+        ("step", pa.int64()),
+        ("reward", pa.float32()),
+        ("green", pa.int8()),
+        ("red", pa.int8()),
+        ("reset", pa.bool_()),
+    ]
+)
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
 TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
@@ -101,20 +103,24 @@ def read_experiment(out: Path) -> dict | None:
         raise StoreError(f"{path} is damaged: {type(data).__name__}, not a JSON object")
     for key in ("config", "identity"):
         if key in data and not isinstance(data[key], dict):
-            raise StoreError(f"{path} is damaged: its {key} is {type(data[key]).__name__}, "
-                             "not a mapping")
+            raise StoreError(
+                f"{path} is damaged: its {key} is {type(data[key]).__name__}, not a mapping"
+            )
     return data
 
 
 def steps_table(reward, green, red, reset) -> pa.Table:
     """(T,) arrays of one run -> the steps table (step counts from 0)."""
-    return pa.table({
-        "step": np.arange(len(reward), dtype=np.int64),
-        "reward": np.asarray(reward, np.float32),
-        "green": np.asarray(green, np.int8),
-        "red": np.asarray(red, np.int8),
-        "reset": np.asarray(reset, bool),
-    }, schema=SCHEMA)
+    return pa.table(
+        {
+            "step": np.arange(len(reward), dtype=np.int64),
+            "reward": np.asarray(reward, np.float32),
+            "green": np.asarray(green, np.int8),
+            "red": np.asarray(red, np.int8),
+            "reset": np.asarray(reset, bool),
+        },
+        schema=SCHEMA,
+    )
 
 
 def sha256_of(path: Path) -> str:
@@ -131,9 +137,17 @@ def write_run(out: Path, agent: str, seed: int, table: pa.Table, meta: dict) -> 
     directory = run_dir(out, agent, seed)
     path = directory / "steps.parquet"
     _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
-    write_json(directory / "run.json", {**meta, "status": "done", "agent": agent, "seed": seed,
-                                        "steps_sha256": sha256_of(path),
-                                        "steps_rows": table.num_rows})
+    write_json(
+        directory / "run.json",
+        {
+            **meta,
+            "status": "done",
+            "agent": agent,
+            "seed": seed,
+            "steps_sha256": sha256_of(path),
+            "steps_rows": table.num_rows,
+        },
+    )
     return directory
 
 
@@ -147,10 +161,12 @@ def check_steps_file(path: Path) -> int:
         raise StoreError(f"{path}: not a readable Parquet file ({err})") from None
     missing = [f.name for f in SCHEMA if f.name not in schema.names]
     if missing:
-        raise StoreError(f"{path}: missing column(s) {missing}; a steps file has "
-                         f"{SCHEMA.names}")
-    wrong = [f"{f.name} is {schema.field(f.name).type}, expected {f.type}"
-             for f in SCHEMA if schema.field(f.name).type != f.type]
+        raise StoreError(f"{path}: missing column(s) {missing}; a steps file has {SCHEMA.names}")
+    wrong = [
+        f"{f.name} is {schema.field(f.name).type}, expected {f.type}"
+        for f in SCHEMA
+        if schema.field(f.name).type != f.type
+    ]
     if wrong:
         raise StoreError(f"{path}: wrong column type(s): {'; '.join(wrong)}")
     return rows
@@ -179,19 +195,25 @@ def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None)
     if meta.get("status") != "done":
         raise Unfinished(f"{meta_path}: status {meta.get('status')!r} (unfinished run)")
     if (meta.get("agent"), meta.get("seed")) != (agent, seed):
-        raise StoreError(f"{meta_path}: a run of agent={meta.get('agent')} seed="
-                         f"{meta.get('seed')} in the folder of agent={agent} seed={seed} "
-                         "(a copied folder?)")
+        raise StoreError(
+            f"{meta_path}: a run of agent={meta.get('agent')} seed="
+            f"{meta.get('seed')} in the folder of agent={agent} seed={seed} "
+            "(a copied folder?)"
+        )
     if not path.exists():
         raise StoreError(f"{path}: missing (run.json says done)")
     recorded = meta.get("steps_sha256")
     if recorded is not None and sha256_of(path) != recorded:
-        raise StoreError(f"{path}: its sha256 is not the one run.json recorded (the file "
-                         "was changed, swapped or damaged after it was written)")
+        raise StoreError(
+            f"{path}: its sha256 is not the one run.json recorded (the file "
+            "was changed, swapped or damaged after it was written)"
+        )
     rows = check_steps_file(path)
-    for want, what in ((meta.get("steps_rows"), "run.json recorded"),
-                       (meta["config"].get("steps"), "the run's config has"),
-                       (steps, "the experiment's runs have")):
+    for want, what in (
+        (meta.get("steps_rows"), "run.json recorded"),
+        (meta["config"].get("steps"), "the run's config has"),
+        (steps, "the experiment's runs have"),
+    ):
         if want is not None and rows != want:
             raise StoreError(f"{path}: {rows} rows where {what} {want} steps")
     return meta
@@ -238,7 +260,7 @@ def parse_run_folder(directory: Path) -> tuple[str, int] | None:
     agent, seed = directory.parent.name, directory.name
     if not (agent.startswith("agent=") and seed.startswith("seed=")):
         return None
-    agent, seed = agent[len("agent="):], seed[len("seed="):]
+    agent, seed = agent[len("agent=") :], seed[len("seed=") :]
     if not re.fullmatch(NAME_PATTERN, agent) or not re.fullmatch(r"0|[1-9][0-9]{0,18}", seed):
         return None
     return agent, int(seed)
@@ -261,8 +283,9 @@ def scan(out: Path, steps: int | None = None) -> Scan:
             continue
         names = parse_run_folder(directory)
         if names is None:
-            found.left_out.append((str(directory), "not a run folder: expected "
-                                   "agent=<name>/seed=<integer>"))
+            found.left_out.append(
+                (str(directory), "not a run folder: expected agent=<name>/seed=<integer>")
+            )
             found.damaged.append(found.left_out[-1])
             continue
         try:
@@ -278,7 +301,7 @@ def scan(out: Path, steps: int | None = None) -> Scan:
 
 
 def flat(data: dict, prefix: str = "") -> dict:
-    """Nested mappings as one level of dotted keys: {"agent": {"alpha": 1}} -> {"agent.alpha": 1}."""
+    """Nested mappings as one level of dotted keys: {"a": {"b": 1}} -> {"a.b": 1}."""
     out = {}
     for key, value in data.items():
         if isinstance(value, dict) and value:
@@ -331,7 +354,8 @@ def check_one_config(found: Scan, out: Path) -> None:
                 f"{out}/runs/agent={agent} holds runs of {len(groups)} configs under one name "
                 f"(seeds {seed_list(seeds_a)} vs {seed_list(seeds_b)} differ in "
                 f"{config_difference(a, b)}); rerun one config with overwrite=true, or move "
-                "the other's run folders out")
+                "the other's run folders out"
+            )
 
 
 def read_results(out: Path, columns: list[str] | None = None):
@@ -359,13 +383,18 @@ def read_results(out: Path, columns: list[str] | None = None):
         raise StoreError(f"unknown column(s) {unknown}; the steps columns are {SCHEMA.names}")
     found = scan(out, experiment_steps(out))
     if not found.runs:
-        raise StoreError(f"{out}: no finished runs" + "".join(
-            f"; {path}: {why}" for path, why in found.left_out[:5]))
+        raise StoreError(
+            f"{out}: no finished runs"
+            + "".join(f"; {path}: {why}" for path, why in found.left_out[:5])
+        )
     check_one_config(found, out)
-    dataset = ds.dataset([str(r.path) for r in found.runs],
-                         schema=pa.schema(list(SCHEMA) + list(PARTITIONS)), format="parquet",
-                         partitioning=ds.partitioning(PARTITIONS, flavor="hive"),
-                         partition_base_dir=str(out / "runs"))
+    dataset = ds.dataset(
+        [str(r.path) for r in found.runs],
+        schema=pa.schema(list(SCHEMA) + list(PARTITIONS)),
+        format="parquet",
+        partitioning=ds.partitioning(PARTITIONS, flavor="hive"),
+        partition_base_dir=str(out / "runs"),
+    )
     frame = dataset.to_table(columns=["agent", "seed"] + wanted).to_pandas()
     frame.attrs["left_out"] = found.left_out
     return frame

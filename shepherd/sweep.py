@@ -21,8 +21,15 @@ from shepherd.config import DEEP_KINDS, ConfigError, check, make_agent, make_env
 from shepherd.lock import folder_lock
 from shepherd.plan import Plan, experiment_identity, plan
 from shepherd.pool import Interrupted, Pool
-from shepherd.store import (TEMP_MARK, StoreError, run_dir, steps_table, verify_run,
-                            write_json, write_run)
+from shepherd.store import (
+    TEMP_MARK,
+    StoreError,
+    run_dir,
+    steps_table,
+    verify_run,
+    write_json,
+    write_run,
+)
 
 
 @dataclass
@@ -45,14 +52,26 @@ def environment() -> dict:
 
     commit = None
     try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                cwd=Path(__file__).parent, timeout=5).stdout.strip() or None
+        commit = (
+            subprocess.run(
+                ["git", "rev-parse", "HEAD"],
+                capture_output=True,
+                text=True,
+                cwd=Path(__file__).parent,
+                timeout=5,
+            ).stdout.strip()
+            or None
+        )
     except (OSError, subprocess.SubprocessError):
         pass
-    return {"shepherd": __version__, "python": platform.python_version(),
-            "numpy": numpy.__version__, "pyarrow": pyarrow.__version__,
-            "numba": None if kernels.numba is None else kernels.numba.__version__,
-            "git_commit": commit}
+    return {
+        "shepherd": __version__,
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "pyarrow": pyarrow.__version__,
+        "numba": None if kernels.numba is None else kernels.numba.__version__,
+        "git_commit": commit,
+    }
 
 
 def execute_batch(task: tuple, progress=None) -> dict:
@@ -90,17 +109,26 @@ def execute_batch(task: tuple, progress=None) -> dict:
             progress(len(seeds) * (batch["steps"] % 1000))
         wall = time.time() - start
         for i, (seed, digest) in enumerate(zip(seeds, batch["hashes"])):
-            table = steps_table(trace.reward[:, i], trace.green[:, i], trace.red[:, i],
-                                trace.reset[:, i])
-            meta = {"hash": digest, "config": {"env": batch["env"], "agent": spec,
-                                               "steps": batch["steps"]},
-                    "versions": versions, "kernels": kernels,
-                    "wall_seconds": round(wall, 3), "batch_seeds": seeds}
+            table = steps_table(
+                trace.reward[:, i], trace.green[:, i], trace.red[:, i], trace.reset[:, i]
+            )
+            meta = {
+                "hash": digest,
+                "config": {"env": batch["env"], "agent": spec, "steps": batch["steps"]},
+                "versions": versions,
+                "kernels": kernels,
+                "wall_seconds": round(wall, 3),
+                "batch_seeds": seeds,
+            }
             write_run(Path(out), spec["name"], seed, table, meta)
         return {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
     except Exception as err:  # reported with its runs; the sweep goes on
-        return {"ok": False, "runs": names, "error": f"{type(err).__name__}: {err}",
-                "traceback": traceback.format_exc()}
+        return {
+            "ok": False,
+            "runs": names,
+            "error": f"{type(err).__name__}: {err}",
+            "traceback": traceback.format_exc(),
+        }
 
 
 @contextmanager
@@ -128,15 +156,19 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
         removed = clean_temp(out)
         todo = plan(cfg, out)
         _apply(todo, out)
-        write_json(out / "experiment.json", {"identity": experiment_identity(cfg),
-                                              "seeds": cfg["seeds"], "config": cfg})
+        write_json(
+            out / "experiment.json",
+            {"identity": experiment_identity(cfg), "seeds": cfg["seeds"], "config": cfg},
+        )
         for path, why in todo.redo:
             echo(f"redoing {path}: {why}", file=sys.stderr)
         if removed:
             echo(f"removed {removed} temp file(s) left by a killed writer", file=sys.stderr)
         outcome = Outcome(skipped=todo.done)
-        echo(f"{len(todo.done)} run(s) already done, {len(todo.runs)} to run in "
-             f"{len(todo.batches)} batch(es) -> {out}")
+        echo(
+            f"{len(todo.done)} run(s) already done, {len(todo.runs)} to run in "
+            f"{len(todo.batches)} batch(es) -> {out}"
+        )
         start = time.time()
         if todo.batches:
             runner = _run_ray if cfg["backend"] == "ray" else _run_local
@@ -222,17 +254,25 @@ def _record(result: dict, outcome: Outcome, echo=print, bar=None) -> None:
     else:
         outcome.finished.extend(result["runs"])
     if bar is not None:
-        bar.set_postfix_str(f"runs done {len(outcome.finished)}/{bar.runs}"
-                            + (f", failed {len(outcome.failed)}" if outcome.failed else ""))
+        bar.set_postfix_str(
+            f"runs done {len(outcome.finished)}/{bar.runs}"
+            + (f", failed {len(outcome.failed)}" if outcome.failed else "")
+        )
 
 
 def _progress_bar(batches: list[dict]):
     """One bar in the parent: run-steps done, steps/s and ETA, runs done."""
     from tqdm import tqdm
 
-    bar = tqdm(total=sum(len(b["seeds"]) * b["steps"] for b in batches), unit="step",
-               unit_scale=True, dynamic_ncols=True, desc="run-steps", disable=None,
-               file=sys.stderr)
+    bar = tqdm(
+        total=sum(len(b["seeds"]) * b["steps"] for b in batches),
+        unit="step",
+        unit_scale=True,
+        dynamic_ncols=True,
+        desc="run-steps",
+        disable=None,
+        file=sys.stderr,
+    )
     bar.runs = sum(len(b["seeds"]) for b in batches)
     return bar
 
@@ -240,6 +280,7 @@ def _progress_bar(batches: list[dict]):
 def _echo(bar):
     def echo(text, file=sys.stdout):
         bar.write(text, file=file)
+
     return echo
 
 
@@ -256,13 +297,24 @@ def _run_local(cfg, batches, out, versions, outcome) -> None:
         pool = Pool(execute_batch, workers)
 
         def died(index, why):
-            _record({"ok": False, "runs": [f"agent={batches[index]['spec']['name']}/seed={s}"
-                                           for s in batches[index]["seeds"]],
-                     "error": why}, outcome, _echo(bar), bar)
+            _record(
+                {
+                    "ok": False,
+                    "runs": [
+                        f"agent={batches[index]['spec']['name']}/seed={s}"
+                        for s in batches[index]["seeds"]
+                    ],
+                    "error": why,
+                },
+                outcome,
+                _echo(bar),
+                bar,
+            )
 
         with _interruptible(pool.kill):
-            pool.run(tasks, lambda i, result: _record(result, outcome, _echo(bar), bar),
-                     bar.update, died)
+            pool.run(
+                tasks, lambda i, result: _record(result, outcome, _echo(bar), bar), bar.update, died
+            )
     finally:
         bar.close()
 
@@ -273,8 +325,12 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
     except ImportError:
         raise ConfigError("backend=ray needs Ray: python -m pip install -e '.[ray]'") from None
     if not ray.is_initialized():
-        ray.init(address=cfg["ray"]["address"], include_dashboard=False,
-                 log_to_driver=False, ignore_reinit_error=True)
+        ray.init(
+            address=cfg["ray"]["address"],
+            include_dashboard=False,
+            log_to_driver=False,
+            ignore_reinit_error=True,
+        )
     remote = ray.remote(execute_batch)
     bar = _progress_bar(batches)
     refs = {remote.remote((b, str(out.resolve()), versions)): b for b in batches}

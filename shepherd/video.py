@@ -18,6 +18,7 @@ def palette_indices(frame: np.ndarray, palette: np.ndarray) -> np.ndarray:
     """(H, W, 3) uint8 frame -> (H, W) uint8 indices into (P, 3) `palette`, exactly.
 
     Raises VideoError if a colour of the frame is not in the palette."""
+
     def pack(rgb):
         rgb = rgb.astype(np.uint32)
         return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
@@ -56,14 +57,21 @@ class GifRecorder:
         if not self._frames:
             return
         flat = np.zeros((256, 3), np.uint8)
-        flat[:len(self.palette)] = self.palette
+        flat[: len(self.palette)] = self.palette
         images = []
         for indices in self._frames:
             image = self._image.fromarray(indices, mode="P")
             image.putpalette(flat.ravel().tolist())
             images.append(image)
-        images[0].save(self.path, save_all=True, append_images=images[1:], loop=0,
-                       duration=max(10, round(1000 / self.fps)), optimize=False, disposal=1)
+        images[0].save(
+            self.path,
+            save_all=True,
+            append_images=images[1:],
+            loop=0,
+            duration=max(10, round(1000 / self.fps)),
+            optimize=False,
+            disposal=1,
+        )
         self._frames = []
 
 
@@ -75,11 +83,13 @@ class Mp4Recorder:
             import imageio.v2 as imageio
             import imageio_ffmpeg  # noqa: F401  (imageio needs it for .mp4)
         except ImportError:
-            raise VideoError(f"recording .mp4 needs imageio and imageio-ffmpeg: "
-                             f"{VIDEO_EXTRA}") from None
+            raise VideoError(
+                f"recording .mp4 needs imageio and imageio-ffmpeg: {VIDEO_EXTRA}"
+            ) from None
         self.path = Path(path)
-        self._writer = imageio.get_writer(self.path, fps=fps, codec="libx264",
-                                          macro_block_size=1, quality=8)
+        self._writer = imageio.get_writer(
+            self.path, fps=fps, codec="libx264", macro_block_size=1, quality=8
+        )
 
     def write(self, frame: np.ndarray, caption: str | None = None) -> bool:
         h, w = frame.shape[:2]
@@ -100,8 +110,9 @@ def open_recorder(path, fps: float, palette: np.ndarray):
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in RECORD_FORMATS:
-        raise VideoError(f"cannot record {path.name!r}: the file must end in "
-                         f"{' or '.join(RECORD_FORMATS)}")
+        raise VideoError(
+            f"cannot record {path.name!r}: the file must end in {' or '.join(RECORD_FORMATS)}"
+        )
     check_writable(path)
     if suffix == ".gif":
         return GifRecorder(path, fps, palette)
@@ -115,8 +126,9 @@ def check_writable(path: Path) -> None:
     to append, so it is left as it is; a new one is removed again."""
     where = f"cannot record to {str(path)!r}"
     if path.is_dir():
-        raise VideoError(f"{where}: it is a folder; give a file name ending in "
-                         f"{' or '.join(RECORD_FORMATS)}")
+        raise VideoError(
+            f"{where}: it is a folder; give a file name ending in {' or '.join(RECORD_FORMATS)}"
+        )
     if not path.parent.is_dir():
         if path.parent.exists():
             raise VideoError(f"{where}: {str(path.parent)!r} is a file, not a folder")

@@ -31,8 +31,20 @@ GRID_COLOR = (255, 255, 255)
 STATE_COLOR = (230, 0, 230)  # the player's state cell: the paper marks it with a dot
 OUTLINE_COLOR = (0, 0, 0)  # a ring around sprites, so they stand out of the heat map
 GAP_COLOR = (200, 200, 200)
-FIXED_COLORS = tuple(dict.fromkeys((BACKGROUND, PLAYER_COLOR, GOOD_COLOR, BAD_COLOR,
-                                    GRID_COLOR, STATE_COLOR, OUTLINE_COLOR, GAP_COLOR)))
+FIXED_COLORS = tuple(
+    dict.fromkeys(
+        (
+            BACKGROUND,
+            PLAYER_COLOR,
+            GOOD_COLOR,
+            BAD_COLOR,
+            GRID_COLOR,
+            STATE_COLOR,
+            OUTLINE_COLOR,
+            GAP_COLOR,
+        )
+    )
+)
 HEAT_LEVELS = 256 - len(FIXED_COLORS)
 
 
@@ -136,8 +148,7 @@ class FieldView:
         combined: add the prioritized sum's panel (weighted Multi-Shepherds only).
     """
 
-    def __init__(self, agent, rules: Rules, scale: int = 6, run: int = 0,
-                 combined: bool = True):
+    def __init__(self, agent, rules: Rules, scale: int = 6, run: int = 0, combined: bool = True):
         if not isinstance(agent, (Shepherd, MultiShepherd)):
             raise ValueError(f"only Shepherds have a Q-field to show, got {type(agent).__name__}")
         if isinstance(scale, bool) or not isinstance(scale, int) or scale < 1:
@@ -161,8 +172,9 @@ class FieldView:
             self._maps[id(grid)] = entry
         return entry[1], entry[2]
 
-    def panel(self, values: np.ndarray, grids: list[Grid], obs: np.ndarray,
-              lines: bool = True) -> np.ndarray:
+    def panel(
+        self, values: np.ndarray, grids: list[Grid], obs: np.ndarray, lines: bool = True
+    ) -> np.ndarray:
         """(H s, W s) per-pixel field values -> the panel: heat, the grid lines, the
         sprites, then each grid's state cell outlined on top (an N23 cell is smaller than
         the player). obs: (obs,) the shown run's observation."""
@@ -174,8 +186,9 @@ class FieldView:
         ring = 1.0 if s >= 3 else 0.0
         draw_disc(image, obs[:2] * s, radius, PLAYER_COLOR, ring)  # centred: game coordinates
         for is_good, x, y in obs[4:].reshape(-1, 3):
-            draw_disc(image, (x * s, y * s), radius, GOOD_COLOR if is_good > 0.5 else BAD_COLOR,
-                      ring)
+            draw_disc(
+                image, (x * s, y * s), radius, GOOD_COLOR if is_good > 0.5 else BAD_COLOR, ring
+            )
         for grid in grids:
             cells = self.maps(grid)[0]
             state = grid.cells(obs[None, :2])[0]

@@ -14,7 +14,6 @@ import types
 
 import numpy as np
 import pygame
-
 from ple_mimic import MimicWaterWorld
 
 KEYS = [119, 97, 100, 115, None]  # K_w, K_a, K_d, K_s, NOOP
@@ -79,8 +78,9 @@ class WaterWorld:
         s = self.sim
         size = 2 * s.r
         if not hasattr(self, "_sprites"):  # made once a display mode is set (convert)
-            self._sprites = [_sprite(s.r, color) for color in
-                             ((60, 60, 140), (40, 140, 40), (150, 95, 95))]
+            self._sprites = [
+                _sprite(s.r, color) for color in ((60, 60, 140), (40, 140, 40), (150, 95, 95))
+            ]
         player, good, bad = self._sprites
         self.screen.fill((255, 255, 255))
         rect = pygame.Rect(0, 0, size, size)
@@ -93,14 +93,21 @@ class WaterWorld:
 
 
 class PLE:
-    def __init__(self, game, fps=30, force_fps=True, display_screen=False, rng=24,
-                 reward_values=None):
+    def __init__(
+        self, game, fps=30, force_fps=True, display_screen=False, rng=24, reward_values=None
+    ):
         values = reward_values or {}
         pygame.display.init()
         pygame.display.set_mode((1, 1), pygame.NOFRAME)
         game._setup()
-        game.sim = MimicWaterWorld(**game.config, fps=fps, seed=rng, rule=RECT_RULE,
-                                   tick=values.get("tick", 0.0), win=values.get("win", 5.0))
+        game.sim = MimicWaterWorld(
+            **game.config,
+            fps=fps,
+            seed=rng,
+            rule=RECT_RULE,
+            tick=values.get("tick", 0.0),
+            win=values.get("win", 5.0),
+        )
         self.game = game
 
     def getActionSet(self):
@@ -122,8 +129,12 @@ class PLE:
 
     def getGameState(self):
         s = self.game.sim
-        return {"player_x": s.px, "player_y": s.py, "player_velocity_x": s.vx,
-                "player_velocity_y": s.vy}
+        return {
+            "player_x": s.px,
+            "player_y": s.py,
+            "player_velocity_x": s.vx,
+            "player_velocity_y": s.vy,
+        }
 
     def getScreenRGB(self):  # PyGameWrapper.getScreenRGB: the display, whoever drew it
         return pygame.surfarray.array3d(pygame.display.get_surface()).astype(np.uint8)

@@ -49,7 +49,7 @@ class Creep:
             self.dy = -1 * self.dy * (1 + 0.5 * self.jitter)
         else:
             self.y = self.y + dy
-        norm = math.sqrt(self.dx ** 2 + self.dy ** 2)
+        norm = math.sqrt(self.dx**2 + self.dy**2)
         self.dx /= norm
         self.dy /= norm
 
@@ -57,8 +57,18 @@ class Creep:
 class MimicWaterWorld:
     """PLE(WaterWorld(width, height, num_creeps), fps, rng=seed), transcribed."""
 
-    def __init__(self, width=48, height=48, num_creeps=3, fps=30, seed=24, rule="round",
-                 tick=0.0, win=5.0, use_pygame_rects=False):
+    def __init__(
+        self,
+        width=48,
+        height=48,
+        num_creeps=3,
+        fps=30,
+        seed=24,
+        rule="round",
+        tick=0.0,
+        win=5.0,
+        use_pygame_rects=False,
+    ):
         self.W, self.H, self.N = width, height, num_creeps
         self.r = int(np.round(0.047 * width))
         self.speed = 0.25 * width
@@ -97,6 +107,7 @@ class MimicWaterWorld:
     def _hits(self):
         if self.use_pygame_rects:
             import pygame
+
             size = 2 * self.r
             player = pygame.Rect(0, 0, size, size)
             player.center = (self.px, self.py)
@@ -108,8 +119,11 @@ class MimicWaterWorld:
                     hits.append(c)
             return hits
         R = lambda v: _rect_int(v, self.rule)  # noqa: E731
-        return [c for c in self.creeps
-                if abs(R(self.px) - R(c.x)) < 2 * self.r and abs(R(self.py) - R(c.y)) < 2 * self.r]
+        return [
+            c
+            for c in self.creeps
+            if abs(R(self.px) - R(c.x)) < 2 * self.r and abs(R(self.py) - R(c.y)) < 2 * self.r
+        ]
 
     def act(self, action: int) -> float:
         if self.game_over():

@@ -25,8 +25,9 @@ def test_greedy_agent_is_the_reference_policy():
     obs, _ = env.reset(seed=0)
     agent = GreedyVelocityAgent(RULES, 3)
     b = env.boards
-    np.testing.assert_array_equal(agent.act(obs),
-                                  greedy_velocity(b.pos, b.vel, b.good, b.cpos, RULES.speed))
+    np.testing.assert_array_equal(
+        agent.act(obs), greedy_velocity(b.pos, b.vel, b.good, b.cpos, RULES.speed)
+    )
 
 
 def test_monolithic_state_is_hand_computable():
@@ -49,9 +50,14 @@ def test_monolithic_q_learns_from_the_game_reward():
     assert agent.q[0, s[0], 1] == pytest.approx(0.2) and agent.q[1, s[1], 1] == 0.0
 
 
-@pytest.mark.parametrize("make", [
-    lambda: RandomAgent(2, rng=0), lambda: GreedyVelocityAgent(RULES, 2),
-    lambda: MonolithicQ(RULES, 2, rng=0)])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: RandomAgent(2, rng=0),
+        lambda: GreedyVelocityAgent(RULES, 2),
+        lambda: MonolithicQ(RULES, 2, rng=0),
+    ],
+)
 def test_baselines_run_in_the_runner(make):
     env = WaterWorldVectorEnv(2, num_creeps=8, continuous=True)
     trace = run_batch(make(), env, [0, 1], 500)

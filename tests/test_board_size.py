@@ -51,13 +51,17 @@ def _rules(width, height, dims, depth, **kw):
     return Rules(width=width, height=height, dims=dims, depth=depth, **kw)
 
 
-@pytest.mark.parametrize("refused,name,plays", EDGES, ids=lambda v: "x".join(map(str, v))
-                         if isinstance(v, tuple) else v)
+@pytest.mark.parametrize(
+    "refused,name,plays", EDGES, ids=lambda v: "x".join(map(str, v)) if isinstance(v, tuple) else v
+)
 def test_the_largest_refused_board_is_refused_by_name(refused, name, plays):
     width, height, dims, depth = refused
     given = dict(zip(("width", "height", "depth"), refused[:2] + refused[3:]))[name]
-    with pytest.raises(ValueError, match=rf"^{name}: board .*{name}={given}.* too small: "
-                                         rf".*; {name} must be .*(at least \d+)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"^{name}: board .*{name}={given}.* too small: "
+        rf".*; {name} must be .*(at least \d+)",
+    ):
         _rules(*refused)
     assert board_fault(*plays[:2], plays[2], plays[3]) is None
 
@@ -68,6 +72,7 @@ class _Hang(Exception):
 
 def _play(rules, seeds, steps):
     """Deal and step both engines, continuous, failing (not hanging) on a stuck draw."""
+
     def stuck(*_):
         raise _Hang(f"a creep draw did not end on {rules}")
 
@@ -86,7 +91,10 @@ def _play(rules, seeds, steps):
             result = boards.step(actions)
             for b, board in enumerate(singles):
                 assert board.step(int(actions[b]))[:3] == (
-                    result.reward[b], result.green[b], result.red[b])
+                    result.reward[b],
+                    result.green[b],
+                    result.red[b],
+                )
             caught += int(result.green.sum() + result.red.sum())
         return caught
     finally:
@@ -94,8 +102,9 @@ def _play(rules, seeds, steps):
         signal.signal(signal.SIGALRM, old)
 
 
-@pytest.mark.parametrize("plays", sorted({p for _, _, p in EDGES}),
-                         ids=lambda v: "x".join(map(str, v)))
+@pytest.mark.parametrize(
+    "plays", sorted({p for _, _, p in EDGES}), ids=lambda v: "x".join(map(str, v))
+)
 def test_the_smallest_allowed_boards_deal_and_play(plays):
     rules = _rules(*plays, num_creeps=8)
     caught = _play(rules, list(range(6)), 400)
@@ -103,8 +112,11 @@ def test_the_smallest_allowed_boards_deal_and_play(plays):
     assert (caught > 0) == (rules.radius >= 1)
 
 
-@pytest.mark.parametrize("refused", [e[0] for e in EDGES if board_fault(*e[0][:2], *e[0][2:])
-                                     == "spawn"], ids=lambda v: "x".join(map(str, v)))
+@pytest.mark.parametrize(
+    "refused",
+    [e[0] for e in EDGES if board_fault(*e[0][:2], *e[0][2:]) == "spawn"],
+    ids=lambda v: "x".join(map(str, v)),
+)
 def test_at_the_stall_position_no_drawn_centre_is_far_enough(refused):
     # the refusal is real: from the position the rule names, thousands of PLE draws of a
     # centre (decoded from a RandomState's words, as the engines draw them) are all under
@@ -115,7 +127,7 @@ def test_at_the_stall_position_no_drawn_centre_is_far_enough(refused):
     hi = (height if dims >= 2 else width) - 1.5 * radius_of(width)
     words = np.random.RandomState(0)._bit_generator.random_raw(5000 * (3 * dims + 5))
     rows = decode_creeps(words.reshape(5000, -1), lo, hi - lo, 1.0, dims)
-    centres = np.array([row[1:1 + dims] for row in rows])
+    centres = np.array([row[1 : 1 + dims] for row in rows])
     assert centres.min() >= _spawn_box(width, height, dims)[0] - 1e-12
     assert (np.sqrt(((centres - player) ** 2).sum(1)) < 1.5).all()
 
@@ -125,8 +137,10 @@ def test_the_rule_allows_every_size_past_its_bounds():
     for width in range(1, 200, 3):
         r = radius_of(width)
         for dims in (2, 3):
-            assert all(board_fault(width, h, dims, 3 * r + 60) is None
-                       for h in range(3 * r + 4, 3 * r + 60))
+            assert all(
+                board_fault(width, h, dims, 3 * r + 60) is None
+                for h in range(3 * r + 4, 3 * r + 60)
+            )
             for height in (1, 2 * r + 1, 3 * r, 3 * r + 2):
                 far = max(height // 2 + 2 * r + 2, 4)
                 assert len({board_fault(width, height, 3, d) for d in range(far, far + 40)}) == 1
@@ -151,9 +165,14 @@ def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(root)}
     out = tmp_path / "x"
     for args in (["env.width=2", "env.height=2"], ["env.dims=1", "env.width=3"]):
-        result = subprocess.run([sys.executable, "-m", "cli.run", *args, "seeds=1", "steps=10",
-                                 f"out={out}"], cwd=tmp_path, env=env, capture_output=True,
-                                text=True, timeout=120)
+        result = subprocess.run(
+            [sys.executable, "-m", "cli.run", *args, "seeds=1", "steps=10", f"out={out}"],
+            cwd=tmp_path,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert result.returncode == 2, result.stderr
         assert "Traceback" not in result.stderr
         message = [line for line in result.stderr.splitlines() if line.strip()]

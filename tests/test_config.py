@@ -16,9 +16,15 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 import cli.run  # noqa: F401  (registers the schemas)
-from shepherd.checks import safe_name
-from shepherd.config import (DEEP_KINDS, FLOAT_KEYS, MAX_SEED, NAME_PATTERN, ConfigError, check,
-                             compositions)
+from shepherd.checks import NAME_PATTERN, safe_name
+from shepherd.config import (
+    DEEP_KINDS,
+    FLOAT_KEYS,
+    MAX_SEED,
+    ConfigError,
+    check,
+    compositions,
+)
 from shepherd.identity import run_hash
 from shepherd.sweep import run_sweep
 
@@ -33,7 +39,7 @@ def composed(*overrides) -> dict:
     return copy.deepcopy(_composed(overrides))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _composed(overrides: tuple) -> dict:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides))
@@ -47,8 +53,9 @@ def run_hashes() -> dict:
     Configs are checked first (so a check that altered cfg would show here), except those
     with a deep kind when the deep extra is missing: their specs need no sb3 to build."""
     runs = [[f"experiment={p.stem}"] for p in sorted((CONF / "experiment").glob("*.yaml"))]
-    runs += [["experiment=single", f"agent={p.stem}"]
-             for p in sorted((CONF / "agent").glob("*.yaml"))]
+    runs += [
+        ["experiment=single", f"agent={p.stem}"] for p in sorted((CONF / "agent").glob("*.yaml"))
+    ]
     hashes = {}
     for overrides in runs:
         cfg = composed(*overrides)
@@ -58,7 +65,9 @@ def run_hashes() -> dict:
         seeds = range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"])
         hashes[" ".join(overrides)] = {
             f"agent={spec['name']}/seed={seed}": run_hash(cfg["env"], spec, cfg["steps"], seed)
-            for spec in compositions(cfg) for seed in seeds}
+            for spec in compositions(cfg)
+            for seed in seeds
+        }
     return hashes
 
 
@@ -70,8 +79,11 @@ def dead_first_deals() -> set[tuple[str, str]]:
     for experiment, runs in json.loads(HASHES.read_text()).items():
         env = composed(*experiment.split())["env"]
         rules = Rules(**{k: v for k, v in env.items() if k != "name"})
-        dead |= {(experiment, run) for run in runs
-                 if first_deal_is_dead(rules, int(run.rsplit("seed=", 1)[1]))}
+        dead |= {
+            (experiment, run)
+            for run in runs
+            if first_deal_is_dead(rules, int(run.rsplit("seed=", 1)[1]))
+        }
     return dead
 
 
@@ -89,62 +101,101 @@ def test_every_shipped_config_keeps_its_run_hashes():
 
 def _cli(*args, cwd):
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "cli.run", "seeds=1", "steps=50", *args],
-                          cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "cli.run", "seeds=1", "steps=50", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> would write
 
 
-@pytest.mark.parametrize("args,message", [
-    # a composition is typed as `agent` is (raw tracebacks before)
-    (["experiment.compositions=[{kind: shepherd, alpha: abc}]"],
-     "experiment.compositions[0]: alpha must be of type float (as agent.alpha), got 'abc'"),
-    (["experiment.compositions=[{kind: shepherd, resolutions: 7}]"],
-     "experiment.compositions[0]: resolutions must be of type list[int]"),
-    (["experiment.compositions=[{name: s, kind: shepherd, shared: 'yes'}]"],
-     "experiment.compositions[0] (s): shared must be of type bool"),
-    # no resolution to derive a name from (an IndexError before)
-    (["experiment=single", "agent.resolutions=[]"],
-     "agent.resolutions must list at least one resolution for kind shepherd, got []"),
-    (["experiment.compositions=[{kind: multi, resolutions: []}]"],
-     "experiment.compositions[0]: agent.resolutions must list at least one resolution"),
-    # a negative near-tie width: the Multi-Shepherd acted at random
-    (["experiment=single", "agent=multi_3_7_23", "agent.tolerance=-1"],
-     "agent.tolerance (composition multi_3_7_23) must be a finite number >= 0"),
-    # inf and NaN: the agents refused them only in the workers, after experiment.json
-    (["agent.q_init=inf"], "agent.q_init (composition N7) must be a finite number, got inf"),
-    (["agent.green_weight=nan"], "agent.green_weight (composition N7) must be a finite number"),
-    (["agent.red_weight=-inf"], "agent.red_weight (composition N7) must be a finite number"),
-    (["experiment=single", "agent=multi_3_7_23", "agent.red_weights=[0,0,-inf]"],
-     "agent.red_weights (composition multi_3_7_23) must be a list of finite numbers"),
-    (["experiment=single", "agent=multi_3_7_23", "agent.priorities=[0.25,nan,1]"],
-     "agent.priorities (composition multi_3_7_23) must be a list of finite numbers"),
-    (["experiment=single", "agent=greedy", "agent.gain=inf"],
-     "agent.gain (composition greedy) must be a finite number"),
-    (["agent.velocity_scale=inf"], "agent.velocity_scale (composition N7) must be a finite"),
-    (["agent.velocity_edges=[-12,inf]", "agent.velocity_bins=3"],
-     "agent.velocity_edges (composition N7) must be a list of finite numbers"),
-    (["experiment=single", "agent=dqn", "agent.learning_rate=inf"],
-     "agent.learning_rate (composition dqn) must be a finite number"),
-    # (the game's were refused up front already: pinned here with the others)
-    (["env.tick_reward=nan"], "env.tick_reward must be a finite number"),
-    (["env.win_reward=inf"], "env.win_reward must be a finite number"),
-    # the game's RandomState takes seeds up to 2**32 - 1
-    ([f"first_seed={MAX_SEED + 1}"],
-     f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}"),
-    # names become folders
-    (["experiment=single", "agent.name=../../../x"], "agent.name must match"),
-    (["experiment=single", "agent.name=a/b"], "agent.name must match"),
-    ([f"experiment.name=../../{ESCAPED}"], "experiment.name must match"),
-    (["experiment.compositions=[{name: 'a=b', kind: random}]"],
-     "experiment.compositions[0].name must match"),
-    # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
-    (["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
-     "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes"),
-    (["experiment=single", "agent=ppo", "+agent.sb3_kwargs.device=cuda"],
-     "agent.sb3_kwargs.device (composition ppo) cannot be set"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        # a composition is typed as `agent` is (raw tracebacks before)
+        (
+            ["experiment.compositions=[{kind: shepherd, alpha: abc}]"],
+            "experiment.compositions[0]: alpha must be of type float (as agent.alpha), got 'abc'",
+        ),
+        (
+            ["experiment.compositions=[{kind: shepherd, resolutions: 7}]"],
+            "experiment.compositions[0]: resolutions must be of type list[int]",
+        ),
+        (
+            ["experiment.compositions=[{name: s, kind: shepherd, shared: 'yes'}]"],
+            "experiment.compositions[0] (s): shared must be of type bool",
+        ),
+        # no resolution to derive a name from (an IndexError before)
+        (
+            ["experiment=single", "agent.resolutions=[]"],
+            "agent.resolutions must list at least one resolution for kind shepherd, got []",
+        ),
+        (
+            ["experiment.compositions=[{kind: multi, resolutions: []}]"],
+            "experiment.compositions[0]: agent.resolutions must list at least one resolution",
+        ),
+        # a negative near-tie width: the Multi-Shepherd acted at random
+        (
+            ["experiment=single", "agent=multi_3_7_23", "agent.tolerance=-1"],
+            "agent.tolerance (composition multi_3_7_23) must be a finite number >= 0",
+        ),
+        # inf and NaN: the agents refused them only in the workers, after experiment.json
+        (["agent.q_init=inf"], "agent.q_init (composition N7) must be a finite number, got inf"),
+        (["agent.green_weight=nan"], "agent.green_weight (composition N7) must be a finite number"),
+        (["agent.red_weight=-inf"], "agent.red_weight (composition N7) must be a finite number"),
+        (
+            ["experiment=single", "agent=multi_3_7_23", "agent.red_weights=[0,0,-inf]"],
+            "agent.red_weights (composition multi_3_7_23) must be a list of finite numbers",
+        ),
+        (
+            ["experiment=single", "agent=multi_3_7_23", "agent.priorities=[0.25,nan,1]"],
+            "agent.priorities (composition multi_3_7_23) must be a list of finite numbers",
+        ),
+        (
+            ["experiment=single", "agent=greedy", "agent.gain=inf"],
+            "agent.gain (composition greedy) must be a finite number",
+        ),
+        (["agent.velocity_scale=inf"], "agent.velocity_scale (composition N7) must be a finite"),
+        (
+            ["agent.velocity_edges=[-12,inf]", "agent.velocity_bins=3"],
+            "agent.velocity_edges (composition N7) must be a list of finite numbers",
+        ),
+        (
+            ["experiment=single", "agent=dqn", "agent.learning_rate=inf"],
+            "agent.learning_rate (composition dqn) must be a finite number",
+        ),
+        # (the game's were refused up front already: pinned here with the others)
+        (["env.tick_reward=nan"], "env.tick_reward must be a finite number"),
+        (["env.win_reward=inf"], "env.win_reward must be a finite number"),
+        # the game's RandomState takes seeds up to 2**32 - 1
+        (
+            [f"first_seed={MAX_SEED + 1}"],
+            f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}",
+        ),
+        # names become folders
+        (["experiment=single", "agent.name=../../../x"], "agent.name must match"),
+        (["experiment=single", "agent.name=a/b"], "agent.name must match"),
+        ([f"experiment.name=../../{ESCAPED}"], "experiment.name must match"),
+        (
+            ["experiment.compositions=[{name: 'a=b', kind: random}]"],
+            "experiment.compositions[0].name must match",
+        ),
+        # sb3 arguments that write outside out= or leave the CPU (named with or without sb3)
+        (
+            ["experiment=single", "agent=dqn", "+agent.sb3_kwargs.tensorboard_log=tb"],
+            "agent.sb3_kwargs.tensorboard_log (composition dqn) cannot be set: it writes",
+        ),
+        (
+            ["experiment=single", "agent=ppo", "+agent.sb3_kwargs.device=cuda"],
+            "agent.sb3_kwargs.device (composition ppo) cannot be set",
+        ),
+    ],
+)
 def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path):
     result = _cli(*args, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
@@ -164,8 +215,12 @@ def single(**agent) -> dict:
 
 
 MULTI = dict(kind="multi", resolutions=[3, 7])
-FLOAT_KEY_KINDS = {"priorities": MULTI, "red_weights": MULTI,
-                   "learning_rate": dict(kind="dqn"), "gain": dict(kind="greedy")}
+FLOAT_KEY_KINDS = {
+    "priorities": MULTI,
+    "red_weights": MULTI,
+    "learning_rate": dict(kind="dqn"),
+    "gain": dict(kind="greedy"),
+}
 
 
 @pytest.mark.parametrize("key", FLOAT_KEYS)
@@ -180,15 +235,31 @@ def test_every_float_key_must_be_finite(key, bad):
     check(single(**base, **extra, **{key: [1.0, 2.0] if many else 0.5}))  # finite: fine
 
 
-@pytest.mark.parametrize("key,value", [
-    ("alpha", "abc"), ("alpha", "0.3"), ("alpha", True), ("alpha", None), ("resolutions", 7),
-    ("resolutions", ["a"]), ("resolutions", [7.0]), ("priorities", 3), ("shared", 1),
-    ("shared", "yes"), ("sb3_kwargs", 3), ("name", 7), ("velocity_edges", "x"),
-])
+@pytest.mark.parametrize(
+    "key,value",
+    [
+        ("alpha", "abc"),
+        ("alpha", "0.3"),
+        ("alpha", True),
+        ("alpha", None),
+        ("resolutions", 7),
+        ("resolutions", ["a"]),
+        ("resolutions", [7.0]),
+        ("priorities", 3),
+        ("shared", 1),
+        ("shared", "yes"),
+        ("sb3_kwargs", 3),
+        ("name", 7),
+        ("velocity_edges", "x"),
+    ],
+)
 def test_a_composition_value_of_another_type_is_refused(key, value):
     cfg = single(**dict(kind="shepherd", **{key: value}))
-    with pytest.raises(ConfigError, match=rf"^experiment\.compositions\[0\]: {key} must be "
-                                          rf"of type .*got {re.escape(repr(value))}$"):
+    with pytest.raises(
+        ConfigError,
+        match=rf"^experiment\.compositions\[0\]: {key} must be "
+        rf"of type .*got {re.escape(repr(value))}$",
+    ):
         check(cfg)
 
 
@@ -219,15 +290,35 @@ def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
         check(composed(f"first_seed={MAX_SEED}", "seeds=2"))
     with pytest.raises(ValueError):  # the bound is the game's: one past it does not seed
         CreepSource(MAX_SEED + 1, 0.0, 40.0, 1.0)
-    cfg = check(composed(f"first_seed={MAX_SEED}", "seeds=1", "steps=30", "workers=1",
-                         "experiment.compositions=[{kind: shepherd, resolutions: [3]}]"))
+    cfg = check(
+        composed(
+            f"first_seed={MAX_SEED}",
+            "seeds=1",
+            "steps=30",
+            "workers=1",
+            "experiment.compositions=[{kind: shepherd, resolutions: [3]}]",
+        )
+    )
     outcome = run_sweep(cfg, tmp_path, echo=lambda *a, **k: None)  # and the last one runs
     assert outcome.finished == [f"agent=N3/seed={MAX_SEED}"] and not outcome.failed
 
 
 GOOD_NAMES = ["N7", "multi_3_7_23", "a.b+c-d", "_x", "+x", "1", "x" * 100]
-BAD_NAMES = ["", ".", "..", ".hidden", "-x", "a/b", "../x", "a=b", "a b", "x" * 101, "é",
-             "a\\b", "a\n"]
+BAD_NAMES = [
+    "",
+    ".",
+    "..",
+    ".hidden",
+    "-x",
+    "a/b",
+    "../x",
+    "a=b",
+    "a b",
+    "x" * 101,
+    "é",
+    "a\\b",
+    "a\n",
+]
 
 
 @pytest.mark.parametrize("name", GOOD_NAMES)
@@ -256,8 +347,11 @@ def test_unsafe_names_are_refused_naming_the_pattern(name):
 
 
 def test_every_derived_name_is_safe():
-    names = {s["name"] for overrides in json.loads(HASHES.read_text())
-             for s in compositions(composed(*overrides.split()))}
+    names = {
+        s["name"]
+        for overrides in json.loads(HASHES.read_text())
+        for s in compositions(composed(*overrides.split()))
+    }
     assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)
 
 
@@ -265,16 +359,23 @@ def _without_sb3(monkeypatch):
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import now raises
 
 
-@pytest.mark.parametrize("kwargs,message", [
-    ({"tensorboard_log": "runs/tb"}, r"sb3_kwargs\.tensorboard_log .* outside out="),
-    ({"device": "cuda"}, r"sb3_kwargs\.device .* on the CPU"),
-    ({"replay_buffer_kwargs": {"device": "cuda"}},
-     r"sb3_kwargs\.replay_buffer_kwargs\.device .* on the CPU"),
-    ({"replay_buffer_class": "DictReplayBuffer"}, r"replay_buffer_class .* Python class"),
-    ({"ent_coef": float("nan")}, r"sb3_kwargs\.ent_coef .* finite number, got nan"),
-    ({"replay_buffer_kwargs": {"gamma": [0.5, float("inf")]}},
-     r"sb3_kwargs\.replay_buffer_kwargs\.gamma\[1\] .* finite"),
-])
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"tensorboard_log": "runs/tb"}, r"sb3_kwargs\.tensorboard_log .* outside out="),
+        ({"device": "cuda"}, r"sb3_kwargs\.device .* on the CPU"),
+        (
+            {"replay_buffer_kwargs": {"device": "cuda"}},
+            r"sb3_kwargs\.replay_buffer_kwargs\.device .* on the CPU",
+        ),
+        ({"replay_buffer_class": "DictReplayBuffer"}, r"replay_buffer_class .* Python class"),
+        ({"ent_coef": float("nan")}, r"sb3_kwargs\.ent_coef .* finite number, got nan"),
+        (
+            {"replay_buffer_kwargs": {"gamma": [0.5, float("inf")]}},
+            r"sb3_kwargs\.replay_buffer_kwargs\.gamma\[1\] .* finite",
+        ),
+    ],
+)
 def test_sb3_kwargs_that_leave_the_run_are_refused_even_without_sb3(kwargs, message, monkeypatch):
     _without_sb3(monkeypatch)
     with pytest.raises(ConfigError, match=message):

@@ -1,10 +1,10 @@
 """A dead first deal (no green creep) in continuous play: every engine re-deals it on the
 first step, as PLE does through the adapter, and only the runs it moves get a new hash."""
 
+import fake_ple
 import numpy as np
 import pytest
 
-import fake_ple
 from shepherd.env import Boards, Rules, WaterWorld, WaterWorldVectorEnv, first_deal_is_dead
 from shepherd.env.ple_adapter import PLEVectorEnv, PLEWaterWorld
 from shepherd.env.single_nd import make_board
@@ -39,8 +39,9 @@ def test_the_dead_seeds_are_dead_and_first_deal_is_dead_says_so():
 
 
 def _step_info(info):
-    return tuple(np.asarray(info[k]).tolist() for k in ("green", "red", "game_over",
-                                                           "redealt", "score"))
+    return tuple(
+        np.asarray(info[k]).tolist() for k in ("green", "red", "game_over", "redealt", "score")
+    )
 
 
 @pytest.mark.parametrize("creeps,seeds", [(8, DEAD_8), (3, DEAD_3 + [0, 1])])
@@ -112,8 +113,13 @@ def test_single_and_batched_engines_redeal_a_dead_first_deal(dims, creeps):
         result = batched.step(actions)
         for b, (board, ref) in enumerate(zip(singles, refs)):
             got = board.step(int(actions[b]))
-            assert got == (result.reward[b], result.green[b], result.red[b],
-                           result.game_over[b], result.redealt[b]), (t, b)
+            assert got == (
+                result.reward[b],
+                result.green[b],
+                result.red[b],
+                result.game_over[b],
+                result.redealt[b],
+            ), (t, b)
             if t == 0 and b != 1:  # the dead deal pays 0 and is re-dealt, action unused
                 assert got == (0.0, 0, 0, True, True)
             else:
@@ -123,7 +129,8 @@ def test_single_and_batched_engines_redeal_a_dead_first_deal(dims, creeps):
             order = batched.group_order()[b]
             creeps_b = np.column_stack([batched.good[b][order], batched.cpos[b][order]])
             np.testing.assert_array_equal(
-                np.r_[batched.pos[b], batched.vel[b], creeps_b.ravel()], want)
+                np.r_[batched.pos[b], batched.vel[b], creeps_b.ravel()], want
+            )
         assert not batched.over.any()
 
 
@@ -168,20 +175,31 @@ def test_without_continuous_a_dead_first_deal_stays_terminated(dims):
 
 
 def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path, monkeypatch):
-    from shepherd.store import read_results
-    from shepherd.sweep import run_sweep
     from test_harness import config, quiet
 
+    from shepherd.store import read_results
+    from shepherd.sweep import run_sweep
+
     fake_ple.install(monkeypatch)
-    args = ("experiment=quick", "first_seed=16", "seeds=2", "steps=400", "workers=1",
-            f"env.collision={fake_ple.RECT_RULE}")  # the rule PLE plays here
+    args = (
+        "experiment=quick",
+        "first_seed=16",
+        "seeds=2",
+        "steps=400",
+        "workers=1",
+        f"env.collision={fake_ple.RECT_RULE}",
+    )  # the rule PLE plays here
     theirs = run_sweep(config(*args, "env=ple"), tmp_path / "ple", echo=quiet)
     ours = run_sweep(config(*args), tmp_path / "ours", echo=quiet)
     assert not theirs.failed and not ours.failed
     assert sorted(theirs.finished) == sorted(ours.finished) and len(ours.finished) == 8
     columns = ["agent", "seed", "step", "reward", "green", "red", "reset"]
-    frames = [read_results(tmp_path / name).sort_values(["agent", "seed", "step"])[columns]
-              .reset_index(drop=True) for name in ("ple", "ours")]
+    frames = [
+        read_results(tmp_path / name)
+        .sort_values(["agent", "seed", "step"])[columns]
+        .reset_index(drop=True)
+        for name in ("ple", "ours")
+    ]
     assert frames[0].equals(frames[1])
     first = frames[1][frames[1].step == frames[1].step.min()]
     assert first.set_index(["agent", "seed"]).reset.xs(17, level="seed").all()  # re-dealt
@@ -189,9 +207,10 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
 
 
 def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
+    from test_harness import config
+
     from shepherd.config import compositions
     from shepherd.identity import run_hash
-    from test_harness import config
 
     # hashes computed before dead first deals were re-dealt (quick's N7, dims3's N3)
     cfg = config("experiment=quick")

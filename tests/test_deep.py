@@ -7,27 +7,48 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_harness import config, files_of, quiet
 
 from shepherd.config import DEEP_KEYS, ConfigError, compositions
 from shepherd.deep import DEEP_SPEC_KEYS
 from shepherd.identity import run_hash
-from test_harness import config, files_of, quiet
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = dict(name="waterworld", width=48, height=48, num_creeps=8, fps=30, collision="round",
-           tick_reward=0.0, win_reward=5.0)
+ENV = dict(
+    name="waterworld",
+    width=48,
+    height=48,
+    num_creeps=8,
+    fps=30,
+    collision="round",
+    tick_reward=0.0,
+    win_reward=5.0,
+)
 
 
 def test_each_family_of_kinds_hashes_only_its_own_keys():
     # deep-only keys stay out of tabular specs and tabular keys out of deep ones: tuning one
     # family must not make every stored run of the other look like another config
     plain = compositions(config("experiment=quick"))
-    tweaked = compositions(config("experiment=quick", "agent.learning_rate=0.5",
-                                  "agent.net_arch=[3]", "+agent.sb3_kwargs.n_steps=64"))
+    tweaked = compositions(
+        config(
+            "experiment=quick",
+            "agent.learning_rate=0.5",
+            "agent.net_arch=[3]",
+            "+agent.sb3_kwargs.n_steps=64",
+        )
+    )
     assert plain == tweaked and not any(set(DEEP_KEYS) & set(s) for s in plain)
     (dqn,) = compositions(config("agent=dqn", "experiment=single"))
-    (again,) = compositions(config("agent=dqn", "experiment=single", "agent.alpha=0.9",
-                                   "agent.velocity_bins=5", "agent.red_weight=-3"))
+    (again,) = compositions(
+        config(
+            "agent=dqn",
+            "experiment=single",
+            "agent.alpha=0.9",
+            "agent.velocity_bins=5",
+            "agent.red_weight=-3",
+        )
+    )
     assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS)
     env = config()["env"]
     assert run_hash(env, plain[0], 100, 3) == run_hash(env, tweaked[0], 100, 3)
@@ -45,12 +66,19 @@ def test_a_missing_extra_is_a_config_error_naming_the_install(monkeypatch):
 
 
 def test_cli_without_the_extra_exits_2_before_running(tmp_path):
-    code = ("import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
-            "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
-            "from cli.run import main; main()")
-    result = subprocess.run([sys.executable, "-c", code, str(tmp_path / "o")], cwd=ROOT,
-                            capture_output=True, text=True, timeout=120,
-                            env={**os.environ, "SDL_VIDEODRIVER": "dummy"})
+    code = (
+        "import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
+        "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
+        "from cli.run import main; main()"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "o")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
+    )
     assert result.returncode == 2, result.stderr
     assert "pip install '.[deep]'" in result.stderr and "Traceback" not in result.stderr
     assert not (tmp_path / "o").exists()
@@ -66,11 +94,13 @@ from shepherd.sweep import run_sweep  # noqa: E402
 
 def test_experiment_and_agent_groups_compose():
     cfg = config("experiment=paper_vs_deep")
-    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "multi_tuned", "dqn",
-                                                      "ppo"]
+    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "multi_tuned", "dqn", "ppo"]
     assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
-    assert cfg["experiment"]["reach"] == {"reference": "multi_3_7_23", "step": 50000,
-                                          "window": 10000}
+    assert cfg["experiment"]["reach"] == {
+        "reference": "multi_3_7_23",
+        "step": 50000,
+        "window": 10000,
+    }
     keys = ("gamma", "red_weight", "velocity_bins", "shared")
     plain = compositions(cfg)[0]
     default = compositions(config("agent=plain"))[0]
@@ -78,20 +108,24 @@ def test_experiment_and_agent_groups_compose():
     # the tuned Multi-Shepherd, spelled out, is conf/agent/multi_3_7_23.yaml's
     (default,) = compositions(config("agent=multi_3_7_23", "experiment=single"))
     tuned = compositions(cfg)[1]
-    assert {k: tuned.get(k) for k in set(default) - {"name"}} == \
-        {k: v for k, v in default.items() if k != "name"}
+    assert {k: tuned.get(k) for k in set(default) - {"name"}} == {
+        k: v for k, v in default.items() if k != "name"
+    }
     for kind in ("dqn", "ppo"):
         (spec,) = compositions(config(f"agent={kind}", "experiment=single"))
         assert spec["kind"] == kind and spec["gamma"] == 0.99 and spec["net_arch"] == [64, 64]
 
 
-@pytest.mark.parametrize("override,match", [
-    ("agent.learning_rate=-1", "agent.learning_rate .* positive"),
-    ("agent.net_arch=[64,0]", "agent.net_arch .* positive layer widths"),
-    ("+agent.sb3_kwargs.nosuch=1", r"\['nosuch'\] are not DQN arguments.*buffer_size"),
-    ("+agent.sb3_kwargs.seed=1", r"\['seed'\] are not DQN arguments"),  # shepherd owns seeds
-    ("env=ple", "runs on env.name=waterworld only"),
-])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("agent.learning_rate=-1", "agent.learning_rate .* positive"),
+        ("agent.net_arch=[64,0]", "agent.net_arch .* positive layer widths"),
+        ("+agent.sb3_kwargs.nosuch=1", r"\['nosuch'\] are not DQN arguments.*buffer_size"),
+        ("+agent.sb3_kwargs.seed=1", r"\['seed'\] are not DQN arguments"),  # shepherd owns seeds
+        ("env=ple", "runs on env.name=waterworld only"),
+    ],
+)
 def test_bad_deep_values_are_refused_by_name(override, match):
     with pytest.raises(ConfigError, match=match):
         config("agent=dqn", "experiment=single", override)
@@ -108,8 +142,9 @@ def test_recorder_deals_the_game_seed_whatever_sb3_asks():
 
 @pytest.mark.parametrize("kind", ["dqn", "ppo"])
 def test_a_run_records_exactly_its_steps_and_their_catches(kind):
-    spec = dict(kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99,
-                epsilon=0.05)
+    spec = dict(
+        kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99, epsilon=0.05
+    )
     run = run_one(spec, ENV, seed=3, steps=1500)  # PPO would roll out 2,048 steps unstopped
     assert run.t == 1500
     # every reward is the step's catches plus the win bonus on a re-deal (8 creeps, 0 tick)
@@ -124,8 +159,9 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
     # sb3's default logger makes $SB3_LOGDIR or $TMPDIR/SB3-<time> at every learn()
     monkeypatch.delenv("SB3_LOGDIR", raising=False)
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    spec = dict(kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99,
-                epsilon=0.05)
+    spec = dict(
+        kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99, epsilon=0.05
+    )
     assert run_one(spec, ENV, seed=0, steps=200).t == 200
     assert not list(tmp_path.iterdir())
 
@@ -133,8 +169,9 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
 def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
     outs = []
     for name in ("a", "b"):
-        cfg = config("experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1",
-                     "agent.net_arch=[16]")
+        cfg = config(
+            "experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1", "agent.net_arch=[16]"
+        )
         outcome = run_sweep(cfg, tmp_path / name, echo=quiet)
         assert not outcome.failed and len(outcome.finished) == 8
         outs.append(files_of(tmp_path / name))

@@ -18,8 +18,9 @@ from shepherd.shepherd import MultiShepherd, Placement, Shepherd
 
 def scalar_state(board) -> np.ndarray:
     d = board.rules.dims
-    return np.array(board.pos + board.vel
-                    + [v for c in board.creeps for v in (float(c[0]), *c[1:1 + d])])
+    return np.array(
+        board.pos + board.vel + [v for c in board.creeps for v in (float(c[0]), *c[1 : 1 + d])]
+    )
 
 
 def batched_state(boards: Boards, b: int) -> np.ndarray:
@@ -100,8 +101,11 @@ def test_3d_directions_are_the_eight_normalised_diagonals():
 
 
 # ---------------------------------------------------------------------------- engines
-CONFIGS = [dict(num_creeps=8), dict(width=64, height=40, depth=56, num_creeps=5),
-           dict(width=40, height=64, depth=32, num_creeps=3, fps=60)]
+CONFIGS = [
+    dict(num_creeps=8),
+    dict(width=64, height=40, depth=56, num_creeps=5),
+    dict(width=40, height=64, depth=32, num_creeps=3, fps=60),
+]
 
 
 @pytest.mark.parametrize("config", CONFIGS[:2], ids=["48", "64x40"])
@@ -140,8 +144,12 @@ def test_batched_equals_scalar_in_1d_and_3d(dims, config, rule, continuous):
         result = boards.step(actions)
         for b, board in enumerate(singles):
             assert board.step(int(actions[b])) == (
-                result.reward[b], result.green[b], result.red[b], result.game_over[b],
-                result.redealt[b]), (t, b)
+                result.reward[b],
+                result.green[b],
+                result.red[b],
+                result.game_over[b],
+                result.redealt[b],
+            ), (t, b)
             np.testing.assert_array_equal(batched_state(boards, b), scalar_state(board))
         caught += result.green.sum() + result.red.sum()
         if not continuous and boards.over.any():
@@ -185,8 +193,10 @@ def test_3d_collision_is_a_box():
 @pytest.mark.parametrize("dims", [1, 3])
 def test_gymnasium_checker_passes(dims):
     check_env(WaterWorld(num_creeps=5, dims=dims), skip_render_check=True)
-    check_env(WaterWorld(width=64, height=40, depth=56, num_creeps=3, dims=dims,
-                         continuous=True), skip_render_check=True)
+    check_env(
+        WaterWorld(width=64, height=40, depth=56, num_creeps=3, dims=dims, continuous=True),
+        skip_render_check=True,
+    )
 
 
 @pytest.mark.parametrize("dims", [1, 3])
@@ -302,9 +312,14 @@ def _config(*overrides) -> dict:
     return check(OmegaConf.to_container(cfg, resolve=True))
 
 
-@pytest.mark.parametrize("override,match", [
-    ("env.dims=4", r"env.dims must be one of \(1, 2, 3\)"), ("env.dims=0", "env.dims"),
-    ("env.depth=0", "env.depth")])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("env.dims=4", r"env.dims must be one of \(1, 2, 3\)"),
+        ("env.dims=0", "env.dims"),
+        ("env.depth=0", "env.depth"),
+    ],
+)
 def test_bad_dims_in_a_config_are_refused_by_name(override, match):
     from shepherd.config import ConfigError
 
@@ -319,17 +334,23 @@ def test_the_real_ple_refuses_other_dims():
         _config("env=ple", "env.dims=3")
 
 
-@pytest.mark.parametrize("experiment,dims,names", [
-    ("dims3", 3, ["N3", "N5", "N7", "multi_3_5", "random", "greedy"]),
-    ("dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"])])
+@pytest.mark.parametrize(
+    "experiment,dims,names",
+    [
+        ("dims3", 3, ["N3", "N5", "N7", "multi_3_5", "random", "greedy"]),
+        ("dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"]),
+    ],
+)
 def test_dims_experiments_compose_and_build(experiment, dims, names):
     from shepherd.config import compositions, make_agent, make_env
 
     cfg = _config(f"experiment={experiment}")
     assert cfg["env"]["dims"] == dims and [c["name"] for c in compositions(cfg)] == names
     # the documented results are the paper's plain reading (agent=plain)
-    assert all(c["velocity_bins"] == 1 and not c["shared"] and c["red_weight"] == -1.0
-               for c in compositions(cfg))
+    assert all(
+        c["velocity_bins"] == 1 and not c["shared"] and c["red_weight"] == -1.0
+        for c in compositions(cfg)
+    )
     env = make_env(cfg["env"], 2)
     rules = env.rules
     obs, _ = env.reset(seed=[0, 1])
@@ -340,12 +361,12 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
 def test_d2_runs_keep_their_hashes():
     """`dims` and `depth` at their D = 2 values leave a run's identity as it was before."""
-    from shepherd.identity import fingerprint
-    from shepherd.identity import run_hash
+    from shepherd.identity import fingerprint, run_hash
 
     cfg = _config()
     old_env = {k: v for k, v in cfg["env"].items() if k not in ("dims", "depth")}
     spec = {"kind": "shepherd"}
     assert run_hash(cfg["env"], spec, 100, 0) == fingerprint(
-        {"env": old_env, "agent": spec, "steps": 100, "seed": 0})
+        {"env": old_env, "agent": spec, "steps": 100, "seed": 0}
+    )
     assert run_hash({**cfg["env"], "dims": 3}, spec, 100, 0) != run_hash(cfg["env"], spec, 100, 0)

@@ -4,9 +4,9 @@ on other seeds, board sizes (non-square too), both Rect rules and long runs thro
 import numpy as np
 import pygame
 import pytest
+from ple_mimic import MimicWaterWorld
 
 from shepherd.env import Board, Boards, Rules
-from ple_mimic import MimicWaterWorld
 
 CONFIGS = [
     dict(width=48, height=48, num_creeps=8),
@@ -24,8 +24,10 @@ def batched_state(boards: Boards, b: int) -> np.ndarray:
 
 
 def single_state(board: Board) -> np.ndarray:
-    return np.array([board.x, board.y, board.vx, board.vy]
-                    + [v for c in board.creeps for v in (float(c[0]), c[1], c[2])])
+    return np.array(
+        [board.x, board.y, board.vx, board.vy]
+        + [v for c in board.creeps for v in (float(c[0]), c[1], c[2])]
+    )
 
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda c: "x".join(map(str, c.values())))
@@ -46,8 +48,10 @@ def test_single_matches_literal_ple_through_resets(config, rule):
             np.testing.assert_array_equal(single_state(board), mimic.state(), err_msg=f"{t}")
 
 
-@pytest.mark.skipif(tuple(map(int, pygame.version.ver.split(".")[:2])) < (2, 3),
-                    reason="pygame < 2.3 truncates Rect coordinates")
+@pytest.mark.skipif(
+    tuple(map(int, pygame.version.ver.split(".")[:2])) < (2, 3),
+    reason="pygame < 2.3 truncates Rect coordinates",
+)
 def test_collisions_agree_with_real_pygame_rects():
     rules = Rules(num_creeps=8)
     board = Board(rules)
@@ -83,7 +87,11 @@ def test_batched_board_b_is_bit_identical_to_single(config, rule, continuous):
             reward, green, red, game_over, redealt = board.step(int(actions[b]))
             assert reward == result.reward[b], (t, b)  # exact, tick rounding included
             assert (green, red, game_over, redealt) == (
-                result.green[b], result.red[b], result.game_over[b], result.redealt[b])
+                result.green[b],
+                result.red[b],
+                result.game_over[b],
+                result.redealt[b],
+            )
             np.testing.assert_array_equal(batched_state(boards, b), single_state(board))
         if not continuous and boards.over.any():
             finished = np.flatnonzero(boards.over)

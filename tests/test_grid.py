@@ -27,9 +27,9 @@ def test_any_dimension_matches_a_loop(dims):
             index = index * 4 + min(max(b, 0), 3)
         want.append(index)
     np.testing.assert_array_equal(grid.cells(points), want)
-    assert grid.num_cells == 4 ** dims
-    assert grid.centres().shape == (4 ** dims, dims)
-    np.testing.assert_array_equal(grid.cells(grid.centres()), np.arange(4 ** dims))
+    assert grid.num_cells == 4**dims
+    assert grid.centres().shape == (4**dims, dims)
+    np.testing.assert_array_equal(grid.cells(grid.centres()), np.arange(4**dims))
 
 
 def test_stack_equals_separate_grids():
@@ -53,6 +53,7 @@ def test_empty_box_is_refused():
 
 def test_edge_grid_hand_computed():
     from shepherd.grid import EdgeGrid
+
     grid = EdgeGrid([-12, 12], dims=2)  # per axis: v < -12 | -12 <= v < 12 | v >= 12
     points = np.array([[-20.0, -12.0], [0.0, 11.99], [12.0, 300.0], [-12.01, 12.0]])
     np.testing.assert_array_equal(grid.cells(points), [0 * 3 + 1, 1 * 3 + 1, 2 * 3 + 2, 0 + 2])

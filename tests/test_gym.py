@@ -13,13 +13,15 @@ def test_registered_and_passes_env_checker():
     env = gymnasium.make(shepherd.ENV_ID, num_creeps=8)
     assert isinstance(env.unwrapped, WaterWorld)
     check_env(env.unwrapped, skip_render_check=True)
-    check_env(WaterWorld(width=64, height=40, num_creeps=5, continuous=True),
-              skip_render_check=True)
+    check_env(
+        WaterWorld(width=64, height=40, num_creeps=5, continuous=True), skip_render_check=True
+    )
 
 
 def test_make_vec_uses_the_batched_game():
-    env = gymnasium.make_vec(shepherd.ENV_ID, num_envs=5, vectorization_mode="vector_entry_point",
-                             num_creeps=8)
+    env = gymnasium.make_vec(
+        shepherd.ENV_ID, num_envs=5, vectorization_mode="vector_entry_point", num_creeps=8
+    )
     assert isinstance(env, WaterWorldVectorEnv)
     obs, info = env.reset(seed=10)
     assert obs.shape == (5, 4 + 3 * 8) and info["creeps"].shape == (5, 8, 3)
@@ -84,9 +86,19 @@ def test_info_after_reset_and_step():
     assert info["creeps"].shape == (8, 3) and info["player"].shape == (4,)
 
 
-@pytest.mark.parametrize("name,value", [
-    ("width", 0), ("width", -3), ("width", 48.5), ("height", "48"), ("num_creeps", 0),
-    ("num_creeps", True), ("fps", 0), ("fps", 29.5)])
+@pytest.mark.parametrize(
+    "name,value",
+    [
+        ("width", 0),
+        ("width", -3),
+        ("width", 48.5),
+        ("height", "48"),
+        ("num_creeps", 0),
+        ("num_creeps", True),
+        ("fps", 0),
+        ("fps", 29.5),
+    ],
+)
 def test_bad_sizes_name_the_argument(name, value):
     with pytest.raises(ValueError, match=f"{name} must be a positive integer"):
         WaterWorld(**{name: value})

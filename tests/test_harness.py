@@ -38,29 +38,39 @@ def quiet(*args, **kwargs):
 
 
 def files_of(out: Path) -> dict:
-    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))}
+    return {
+        str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))
+    }
 
 
-@pytest.mark.parametrize("experiment,names,seeds,steps", [
-    ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 50000),
-    ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
-    ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
-    ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
-    ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
-    ("paper_fig3_plain", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
-    ("tuning_velocity", ["tuned", "edges5", "edges7"], 4, 150000),
-    ("tuning_edges", ["e5", "e5_red05", "e5_g85", "e5_n46", "e5_eps02", "e5_a3", "e5b", "e5c"],
-     4, 50000),
-    ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
-])
+@pytest.mark.parametrize(
+    "experiment,names,seeds,steps",
+    [
+        ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 50000),
+        ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
+        ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+        ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
+        ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+        ("paper_fig3_plain", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
+        ("tuning_velocity", ["tuned", "edges5", "edges7"], 4, 150000),
+        (
+            "tuning_edges",
+            ["e5", "e5_red05", "e5_g85", "e5_n46", "e5_eps02", "e5_a3", "e5b", "e5c"],
+            4,
+            50000,
+        ),
+        ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
+    ],
+)
 def test_every_experiment_composes(experiment, names, seeds, steps):
     cfg = config(f"experiment={experiment}")
     assert [c["name"] for c in compositions(cfg)] == names
     assert (cfg["seeds"], cfg["steps"], cfg["env"]["num_creeps"]) == (seeds, steps, 8)
 
 
-@pytest.mark.parametrize("agent", ["shepherd", "plain", "multi_3_7_23", "random", "greedy",
-                                   "monolithic"])
+@pytest.mark.parametrize(
+    "agent", ["shepherd", "plain", "multi_3_7_23", "random", "greedy", "monolithic"]
+)
 def test_every_agent_group_composes(agent):
     cfg = config(f"agent={agent}", "experiment=single")
     assert len(compositions(cfg)) == 1
@@ -72,9 +82,16 @@ def test_overrides_reach_every_composition():
     assert all(c["epsilon"] == 0.1 for c in compositions(cfg)) and cfg["seeds"] == 10
 
 
-@pytest.mark.parametrize("override,match", [("seeds=0", "seeds"), ("steps=-5", "steps"),
-                                            ("backend=mpi", "backend"), ("env.name=atari", "env.name"),
-                                            ("agent.kind=sarsa", "agent.kind")])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("seeds=0", "seeds"),
+        ("steps=-5", "steps"),
+        ("backend=mpi", "backend"),
+        ("env.name=atari", "env.name"),
+        ("agent.kind=sarsa", "agent.kind"),
+    ],
+)
 def test_bad_values_are_refused_by_name(override, match):
     with pytest.raises(ConfigError, match=match):
         config(override)
@@ -82,8 +99,9 @@ def test_bad_values_are_refused_by_name(override, match):
 
 def test_same_seed_same_bytes_whatever_workers_or_batch(tmp_path):
     outs = []
-    for i, extra in enumerate([("workers=1", "batch_size=3"), ("workers=2", "batch_size=1"),
-                               ("workers=2",)]):
+    for i, extra in enumerate(
+        [("workers=1", "batch_size=3"), ("workers=2", "batch_size=1"), ("workers=2",)]
+    ):
         out = tmp_path / f"run{i}"
         outcome = run_sweep(small(*extra), out, echo=quiet)
         assert not outcome.failed and len(outcome.finished) == 12
@@ -115,12 +133,17 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
 
 def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     run_sweep(small("workers=1"), tmp_path, echo=quiet)
-    with pytest.raises(ConfigError, match=r"agent=N7 holds 3 run\(s\) of another config "
-                                          r"\(seeds 0-2; agent.epsilon: 0.05 vs 0.1.*"
-                                          "overwrite=true"):
+    with pytest.raises(
+        ConfigError,
+        match=r"agent=N7 holds 3 run\(s\) of another config "
+        r"\(seeds 0-2; agent.epsilon: 0.05 vs 0.1.*"
+        "overwrite=true",
+    ):
         run_sweep(small("workers=1", "agent.epsilon=0.1"), tmp_path, echo=quiet)
     assert len(files_of(tmp_path)) == 12  # nothing lost
-    done = run_sweep(small("workers=1", "agent.epsilon=0.1", "overwrite=true"), tmp_path, echo=quiet)
+    done = run_sweep(
+        small("workers=1", "agent.epsilon=0.1", "overwrite=true"), tmp_path, echo=quiet
+    )
     assert len(done.finished) == 12
 
 
@@ -133,8 +156,11 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
     assert len(added.finished) == 3 and len(added.skipped) == 3
     assert {k: v for k, v in files_of(tmp_path).items() if k in before} == before
     changed = ("experiment.compositions=[{kind: random},{kind: greedy, gain: 3.0}]",)
-    with pytest.raises(ConfigError, match=r"agent=greedy holds 3 run\(s\) of another config "
-                                          r"\(seeds 0-2; agent.gain: 5.0 vs 3.0"):
+    with pytest.raises(
+        ConfigError,
+        match=r"agent=greedy holds 3 run\(s\) of another config "
+        r"\(seeds 0-2; agent.gain: 5.0 vs 3.0",
+    ):
         run_sweep(small("workers=1", *changed), tmp_path, echo=quiet)
     with pytest.raises(ConfigError, match="different experiment"):  # another budget
         run_sweep(config("steps=1300", "seeds=3", "workers=1", *two), tmp_path, echo=quiet)
@@ -157,24 +183,40 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
 
     monkeypatch.setattr(shepherd.sweep, "make_agent", broken)
     outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)
-    assert outcome.failed == {f"agent=random/seed={s}": "RuntimeError: disk on fire"
-                              for s in range(3)}
+    assert outcome.failed == {
+        f"agent=random/seed={s}": "RuntimeError: disk on fire" for s in range(3)
+    }
     assert len(outcome.finished) == 9
     assert not list(tmp_path.glob("runs/agent=random/*/run.json"))
 
 
-@pytest.mark.parametrize("override,match", [
-    ("agent.offset_resolution=0", "offset_resolution"), ("agent.gamma=1.5", "gamma"),
-    ("agent.target=soft", "target"), ("agent.mode=vote", "mode"), ("env.width=0", "width"),
-    ("env.collision=floor", "collision"), ("agent.velocity_bins=0", "velocity_bins"),
-    ("agent.velocity_scale=-1", "velocity_scale"),
-    ("agent.velocity_edges=[12,-12]", "velocity_edges"),
-    ("agent.velocity_edges=[-12,0,12]", "velocity_bins=4"),
-    ("experiment.compositions=[] agent=multi_3_7_23 agent.resolutions=[7] agent.priorities=null agent.red_weights=[0,0]", r"one finite number per resolution \[7\]"),
-    ("experiment.compositions=[] agent=multi_3_7_23 agent.red_weights=[0,-0.25]", r"resolution \[3, 7, 23\]"),
-    ("experiment.compositions=[] agent=multi_3_7_23 agent.priorities=[1,2,inf]", "priorities"),
-    ("agent=shepherd agent.red_weights=[0]", "is for kind=multi"),
-    ("agent.red_scale=greens", "agent.red_scale .* one of fixed, green_share")])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("agent.offset_resolution=0", "offset_resolution"),
+        ("agent.gamma=1.5", "gamma"),
+        ("agent.target=soft", "target"),
+        ("agent.mode=vote", "mode"),
+        ("env.width=0", "width"),
+        ("env.collision=floor", "collision"),
+        ("agent.velocity_bins=0", "velocity_bins"),
+        ("agent.velocity_scale=-1", "velocity_scale"),
+        ("agent.velocity_edges=[12,-12]", "velocity_edges"),
+        ("agent.velocity_edges=[-12,0,12]", "velocity_bins=4"),
+        (
+            "experiment.compositions=[] agent=multi_3_7_23 agent.resolutions=[7] "
+            "agent.priorities=null agent.red_weights=[0,0]",
+            r"one finite number per resolution \[7\]",
+        ),
+        (
+            "experiment.compositions=[] agent=multi_3_7_23 agent.red_weights=[0,-0.25]",
+            r"resolution \[3, 7, 23\]",
+        ),
+        ("experiment.compositions=[] agent=multi_3_7_23 agent.priorities=[1,2,inf]", "priorities"),
+        ("agent=shepherd agent.red_weights=[0]", "is for kind=multi"),
+        ("agent.red_scale=greens", "agent.red_scale .* one of fixed, green_share"),
+    ],
+)
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(*override.split())
@@ -183,37 +225,51 @@ def test_bad_agent_and_env_values_are_refused_before_running(override, match):
 def test_velocity_edges_join_a_spec_only_when_set():
     # absent from every spec that does not set them, so earlier runs keep their hashes
     assert all("velocity_edges" not in c for c in compositions(config("experiment=paper_fig3")))
-    spec, = compositions(config("agent.velocity_edges=[-12,12]", "agent.velocity_bins=3",
-                                "experiment.compositions=[]"))
+    (spec,) = compositions(
+        config(
+            "agent.velocity_edges=[-12,12]", "agent.velocity_bins=3", "experiment.compositions=[]"
+        )
+    )
     assert spec["velocity_edges"] == [-12, 12]
 
 
 def test_red_weights_join_a_spec_only_when_set():
     assert all("red_weights" not in c for c in compositions(config("experiment=paper_fig3")))
-    spec, = compositions(config("agent=multi_3_7_23", "agent.red_weights=[0,0,-0.25]",
-                                "experiment.compositions=[]"))
+    (spec,) = compositions(
+        config("agent=multi_3_7_23", "agent.red_weights=[0,0,-0.25]", "experiment.compositions=[]")
+    )
     assert spec["red_weights"] == [0, 0, -0.25]
     assert all("red_scale" not in c for c in compositions(config("experiment=paper_fig3")))
-    spec, = compositions(config("agent.red_scale=green_share", "experiment.compositions=[]"))
+    (spec,) = compositions(config("agent.red_scale=green_share", "experiment.compositions=[]"))
     assert spec["red_scale"] == "green_share"
 
 
 def _cli(*args, cwd, **kwargs):
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
-    return subprocess.run([sys.executable, "-m", "cli.run", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", "cli.run", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kwargs,
+    )
 
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("args,rc,message", [
-    (["nosuchkey=1"], 1, "nosuchkey"),
-    (["agent=nosuch"], 1, "agent/nosuch"),
-    (["agent.alpha=fast"], 1, "alpha"),
-    (["steps=0"], 2, "steps must be a positive integer"),
-    (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
-])
+@pytest.mark.parametrize(
+    "args,rc,message",
+    [
+        (["nosuchkey=1"], 1, "nosuchkey"),
+        (["agent=nosuch"], 1, "agent/nosuch"),
+        (["agent.alpha=fast"], 1, "alpha"),
+        (["steps=0"], 2, "steps must be a positive integer"),
+        (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
+    ],
+)
 def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, tmp_path):
     result = _cli("seeds=1", "steps=50", *args, cwd=tmp_path)
     assert result.returncode == rc, result.stderr
@@ -223,13 +279,33 @@ def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, 
 
 def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    one = subprocess.run([sys.executable, "-m", "cli.run", "seeds=2", "steps=300", "workers=2"],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    one = subprocess.run(
+        [sys.executable, "-m", "cli.run", "seeds=2", "steps=300", "workers=2"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert one.returncode == 0, one.stderr
     assert len(list((tmp_path / "outputs/quick/runs").glob("*/*/steps.parquet"))) == 8
-    multi = subprocess.run([sys.executable, "-m", "cli.run", "-m", "seeds=1,2", "steps=200",
-                            "experiment=single", "workers=1"], cwd=tmp_path, env=env,
-                           capture_output=True, text=True, timeout=300)
+    multi = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cli.run",
+            "-m",
+            "seeds=1,2",
+            "steps=200",
+            "experiment=single",
+            "workers=1",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert multi.returncode == 0, multi.stderr
     jobs = sorted((tmp_path / "outputs/multirun").glob("*/[0-9]*"))
     assert [len(list(j.glob("runs/*/*/steps.parquet"))) for j in jobs] == [1, 2]
@@ -238,10 +314,20 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
 def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that the kill lands with runs left to do
-    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=5", f"steps={steps}",
-            "batch_size=1", "workers=1", f"out={tmp_path}"]
-    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    args = [
+        sys.executable,
+        "-m",
+        "cli.run",
+        "experiment=single",
+        "seeds=5",
+        f"steps={steps}",
+        "batch_size=1",
+        "workers=1",
+        f"out={tmp_path}",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     deadline = time.time() + 120
     while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 2:
         time.sleep(0.05)
@@ -251,8 +337,7 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     assert 2 <= len(done) < 5 and all(d["status"] == "done" for d in done)
     frame = read_results(tmp_path, ["step"])
     assert len(frame) == len(done) * steps
-    rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True,
-                           timeout=300)
+    rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     assert len(read_results(tmp_path, ["step"])) == 5 * steps
 
@@ -273,13 +358,29 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
 def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that Ctrl-C lands with runs left to do
-    args = [sys.executable, "-m", "cli.run", "experiment=single", "seeds=6", f"steps={steps}",
-            "batch_size=1", "workers=1", f"out={tmp_path}"]
+    args = [
+        sys.executable,
+        "-m",
+        "cli.run",
+        "experiment=single",
+        "seeds=6",
+        f"steps={steps}",
+        "batch_size=1",
+        "workers=1",
+        f"out={tmp_path}",
+    ]
     # a shell starts background jobs with SIGINT ignored, and children inherit that: the
     # sweep gets Ctrl-C's default disposition back, as in a terminal, however pytest ran
-    proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        args,
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 120
     while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 1:
         time.sleep(0.05)
@@ -296,8 +397,7 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     import fake_ple
 
     fake_ple.install(monkeypatch)
-    outcome = run_sweep(small("workers=1", "env=ple", "seeds=2", "steps=300"), tmp_path,
-                        echo=quiet)
+    outcome = run_sweep(small("workers=1", "env=ple", "seeds=2", "steps=300"), tmp_path, echo=quiet)
     assert not outcome.failed and len(outcome.finished) == 8
     ours = run_sweep(small("workers=1", "seeds=2", "steps=300"), tmp_path / "ours", echo=quiet)
     assert len(ours.finished) == 8
@@ -307,8 +407,9 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
 
 
 def test_first_seed_shifts_the_seeds(tmp_path):
-    outcome = run_sweep(small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"),
-                        tmp_path, echo=quiet)
+    outcome = run_sweep(
+        small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"), tmp_path, echo=quiet
+    )
     assert outcome.finished == ["agent=N7/seed=1000", "agent=N7/seed=1001"]
     with pytest.raises(ConfigError, match="first_seed"):
         config("first_seed=-1")
@@ -325,16 +426,24 @@ def test_tuning_experiment_composes_on_disjoint_seeds():
 def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
     tuned = {c["name"]: c for c in compositions(config("experiment=paper_fig4"))}
     plain = {c["name"]: c for c in compositions(config("experiment=paper_fig4_plain"))}
-    assert (tuned["N7"]["velocity_bins"], tuned["N7"]["red_weight"], tuned["N7"]["shared"]) \
-        == (3, -0.25, True) and tuned["N7"]["gamma"] == 0.8
-    assert (plain["N7"]["velocity_bins"], plain["N7"]["red_weight"], plain["N7"]["shared"]) \
-        == (1, -1.0, False)
+    assert (tuned["N7"]["velocity_bins"], tuned["N7"]["red_weight"], tuned["N7"]["shared"]) == (
+        3,
+        -0.25,
+        True,
+    ) and tuned["N7"]["gamma"] == 0.8
+    assert (plain["N7"]["velocity_bins"], plain["N7"]["red_weight"], plain["N7"]["shared"]) == (
+        1,
+        -1.0,
+        False,
+    )
     assert tuned["multi_3_7_23"]["priorities"] == [0.25, 0.5, 1.0]
     assert plain["multi_3_7_23"]["priorities"] is None
 
 
-@pytest.mark.parametrize("experiment,name", [
-    ("quick", "multi_3_7_23"), ("paper_fig4", "multi_3_7_23"), ("paper_150k", "multi_3_7_23")])
+@pytest.mark.parametrize(
+    "experiment,name",
+    [("quick", "multi_3_7_23"), ("paper_fig4", "multi_3_7_23"), ("paper_150k", "multi_3_7_23")],
+)
 def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
     # the experiments spell the tuned Multi-Shepherd out; it must stay conf/agent's
     # (paper_vs_deep's, which needs the deep extra to compose: tests/test_deep.py)
@@ -347,10 +456,15 @@ def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
 def test_a_composition_too_big_for_memory_is_refused_before_any_run():
     from shepherd.plan import check_run_fits, q_bytes_per_run
 
-    n90 = {"kind": "shepherd", "name": "N90", "resolutions": [90], "velocity_bins": 3,
-           "shared": False}
+    n90 = {
+        "kind": "shepherd",
+        "name": "N90",
+        "resolutions": [90],
+        "velocity_bins": 3,
+        "shared": False,
+    }
     assert q_bytes_per_run(n90) == 8100 * 9 * 5 * 8100 * 4  # 11.0 GiB
-    assert q_bytes_per_run({**n90, "shared": True}) == 9 * 9 * 5 * 179 ** 2 * 4
+    assert q_bytes_per_run({**n90, "shared": True}) == 9 * 9 * 5 * 179**2 * 4
     with pytest.raises(ConfigError, match=r"N90: one run's Q-values need 11.0 GiB, more than"):
         check_run_fits(n90, 2, 1000, memory=8 * 2**30)
     check_run_fits({**n90, "shared": True}, 2, 1000, memory=8 * 2**30)  # 52 MB: fine
@@ -359,29 +473,41 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
 
 
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
-def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory,
-                                                               fits):
+def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
     import shepherd.plan
 
     cfg = small("workers=2", "batch_size=1")
-    n23 = {"kind": "shepherd", "name": "N23", "resolutions": [23], "velocity_bins": 1,
-           "shared": False}
+    n23 = {
+        "kind": "shepherd",
+        "name": "N23",
+        "resolutions": [23],
+        "velocity_bins": 1,
+        "shared": False,
+    }
     one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])  # 23^4 * 5 * 4 bytes + the log
     monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: int(runs_in_memory * one))
     todo = [(n23, [(0, "a"), (1, "b"), (2, "c")])]
     if fits:
         assert len(shepherd.plan.batches_of(cfg, todo)) == 3
     else:
-        with pytest.raises(ConfigError, match=r"the 2 batches that run at once \(workers=2\) "
-                                              r"need .*composition N23 .*use workers=1"):
+        with pytest.raises(
+            ConfigError,
+            match=r"the 2 batches that run at once \(workers=2\) "
+            r"need .*composition N23 .*use workers=1",
+        ):
             shepherd.plan.batches_of(cfg, todo)
 
 
 def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
     import shepherd.plan
 
-    n23 = {"kind": "shepherd", "name": "N23", "resolutions": [23], "velocity_bins": 1,
-           "shared": False}
+    n23 = {
+        "kind": "shepherd",
+        "name": "N23",
+        "resolutions": [23],
+        "velocity_bins": 1,
+        "shared": False,
+    }
     cfg = small("workers=2")
     one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])
     monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: 4 * one)

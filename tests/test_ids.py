@@ -31,8 +31,17 @@ def test_hand_computed_mean_and_combined_targets():
     # q[s'=1] = [[0.6, 0.7, 0.8], [0.9, 1.0, 1.1]] -> mean [0.75, 0.85, 0.95]; alpha 1
     np.testing.assert_allclose(q[0, 0, 0], [0.375, 1.0, 0.475])
     q = tiny_q()
-    td_update(q, np.array([0]), np.array([0]), np.array([1]), np.array([1]), 1.0, 0.5,
-              "combined", a_star=np.array([0]))
+    td_update(
+        q,
+        np.array([0]),
+        np.array([0]),
+        np.array([1]),
+        np.array([1]),
+        1.0,
+        0.5,
+        "combined",
+        a_star=np.array([0]),
+    )
     np.testing.assert_allclose(q[0, 0, 0], [0.3, 1.0, 0.4])
 
 
@@ -55,8 +64,17 @@ def test_batched_equals_loop_of_single_updates(target):
         a_star = rng.integers(0, a, e)
         td_update(q, s_tm1, a_tm1, s_t, s_t, 0.3, 0.8, target, a_star)
         for run in range(e):
-            td_update_run(looped[run], int(s_tm1[run]), int(a_tm1[run]), int(s_t[run]),
-                          int(s_t[run]), 0.3, 0.8, target, int(a_star[run]))
+            td_update_run(
+                looped[run],
+                int(s_tm1[run]),
+                int(a_tm1[run]),
+                int(s_t[run]),
+                int(s_t[run]),
+                0.3,
+                0.8,
+                target,
+                int(a_star[run]),
+            )
         np.testing.assert_allclose(q, looped, rtol=0, atol=1e-12)
 
 
@@ -64,13 +82,29 @@ def test_subset_of_runs_leaves_the_others():
     rng = np.random.default_rng(1)
     q = rng.normal(size=(4, 3, 2, 3))
     before = q.copy()
-    td_update(q, np.array([0, 2]), np.array([1, 0]), np.array([2, 2]), np.array([2, 2]),
-              0.5, 0.9, runs=np.array([1, 3]))
+    td_update(
+        q,
+        np.array([0, 2]),
+        np.array([1, 0]),
+        np.array([2, 2]),
+        np.array([2, 2]),
+        0.5,
+        0.9,
+        runs=np.array([1, 3]),
+    )
     np.testing.assert_array_equal(q[[0, 2]], before[[0, 2]])
     assert not np.array_equal(q[1], before[1]) and not np.array_equal(q[3], before[3])
 
 
 def test_unknown_target_is_refused():
     with pytest.raises(ValueError, match=r"target must be one of \('max', 'mean', 'combined'\)"):
-        td_update(tiny_q(), np.array([0]), np.array([0]), np.array([1]), np.array([1]),
-                  0.1, 0.9, "softmax")
+        td_update(
+            tiny_q(),
+            np.array([0]),
+            np.array([0]),
+            np.array([1]),
+            np.array([1]),
+            0.1,
+            0.9,
+            "softmax",
+        )

@@ -13,33 +13,88 @@ from shepherd.shepherd import MultiShepherd, Placement, Shepherd, weighted_sum
 
 pytest.importorskip("numba")
 
-TUNED = dict(priorities=[0.25, 0.5, 1.0], gamma=0.8, red_weight=-0.25, velocity_bins=5,
-             velocity_edges=[-36, -12, 12, 36], shared=True)
+TUNED = dict(
+    priorities=[0.25, 0.5, 1.0],
+    gamma=0.8,
+    red_weight=-0.25,
+    velocity_bins=5,
+    velocity_edges=[-36, -12, 12, 36],
+    shared=True,
+)
 AGENTS = {  # name: (dims, creeps, make(rules, runs, kernels))
     "paper multi": (2, 8, lambda r, e, k: MultiShepherd.of([3, 7, 23], r, e, 5, kernels=k)),
-    "tuned multi": (2, 8, lambda r, e, k: MultiShepherd.of([3, 7, 23], r, e, 5, kernels=k,
-                                                           **TUNED)),
-    "fine reds by green share, lexicographic": (2, 8, lambda r, e, k: MultiShepherd.of(
-        [3, 7, 23], r, e, 5, kernels=k, mode="lexicographic", tolerance=0.01,
-        red_weights=[0.0, -0.3, -1.0], red_scale="green_share", **TUNED)),
+    "tuned multi": (
+        2,
+        8,
+        lambda r, e, k: MultiShepherd.of([3, 7, 23], r, e, 5, kernels=k, **TUNED),
+    ),
+    "fine reds by green share, lexicographic": (
+        2,
+        8,
+        lambda r, e, k: MultiShepherd.of(
+            [3, 7, 23],
+            r,
+            e,
+            5,
+            kernels=k,
+            mode="lexicographic",
+            tolerance=0.01,
+            red_weights=[0.0, -0.3, -1.0],
+            red_scale="green_share",
+            **TUNED,
+        ),
+    ),
     # weights that are not powers of 2, so the field's sums round (above, float32 values
     # scaled by powers of 2 add up exactly in float64 in any order)
-    "odd weights multi": (2, 8, lambda r, e, k: MultiShepherd.of(
-        [3, 7, 23], r, e, 5, priorities=[0.3, 0.7, 1.1], green_weight=0.9, red_weight=-0.35,
-        velocity_bins=3, kernels=k)),
-    "dense, uniform velocity": (2, 4, lambda r, e, k: Shepherd(
-        5, r, e, 5, velocity_bins=3, kernels=k)),
-    "shared, mean, float64": (2, 4, lambda r, e, k: Shepherd(
-        4, r, e, 5, velocity_bins=3, shared=True, target="mean", dtype="float64",
-        kernels=k)),
-    "combined, lexicographic": (2, 6, lambda r, e, k: MultiShepherd.of(
-        [2, 5], r, e, 5, mode="lexicographic", tolerance=1e-3, target="combined",
-        kernels=k)),
-    "one axis, shared": (1, 3, lambda r, e, k: MultiShepherd.of(
-        [3, 9], r, e, 5, shared=True, velocity_bins=5, velocity_edges=[-36, -12, 12, 36],
-        kernels=k)),
-    "three axes, dense": (3, 4, lambda r, e, k: Shepherd(3, r, e, 5, velocity_bins=2,
-                                                          kernels=k)),
+    "odd weights multi": (
+        2,
+        8,
+        lambda r, e, k: MultiShepherd.of(
+            [3, 7, 23],
+            r,
+            e,
+            5,
+            priorities=[0.3, 0.7, 1.1],
+            green_weight=0.9,
+            red_weight=-0.35,
+            velocity_bins=3,
+            kernels=k,
+        ),
+    ),
+    "dense, uniform velocity": (
+        2,
+        4,
+        lambda r, e, k: Shepherd(5, r, e, 5, velocity_bins=3, kernels=k),
+    ),
+    "shared, mean, float64": (
+        2,
+        4,
+        lambda r, e, k: Shepherd(
+            4, r, e, 5, velocity_bins=3, shared=True, target="mean", dtype="float64", kernels=k
+        ),
+    ),
+    "combined, lexicographic": (
+        2,
+        6,
+        lambda r, e, k: MultiShepherd.of(
+            [2, 5], r, e, 5, mode="lexicographic", tolerance=1e-3, target="combined", kernels=k
+        ),
+    ),
+    "one axis, shared": (
+        1,
+        3,
+        lambda r, e, k: MultiShepherd.of(
+            [3, 9],
+            r,
+            e,
+            5,
+            shared=True,
+            velocity_bins=5,
+            velocity_edges=[-36, -12, 12, 36],
+            kernels=k,
+        ),
+    ),
+    "three axes, dense": (3, 4, lambda r, e, k: Shepherd(3, r, e, 5, velocity_bins=2, kernels=k)),
 }
 
 
@@ -118,8 +173,7 @@ def test_td_update_kernel_equals_numpy(target, dtype):
         s, a, s2 = (rng.integers(0, n, len(which)) for n in (states, 5, states))
         s[0] = s2[0]  # s == s': the bootstrap is read before the write
         goal, a_star = rng.integers(0, ids, len(which)), rng.integers(0, 5, len(which))
-        args = (s, a, s2, goal, 0.3, 0.8, target, a_star if target == "combined" else None,
-                which)
+        args = (s, a, s2, goal, 0.3, 0.8, target, a_star if target == "combined" else None, which)
         td_update(q, *args)
         td_update(fast, *args, kernels="numba")
         assert np.array_equal(q, fast)
@@ -134,12 +188,22 @@ def test_shared_td_update_kernel_equals_numpy(target):
     fast = q.copy()
     for which in (np.arange(runs), np.array([3])):
         cell, next_cell = rng.integers(0, 16, len(which)), rng.integers(0, 16, len(which))
-        vel, next_vel = rng.integers(0, contexts, len(which)), rng.integers(0, contexts,
-                                                                            len(which))
+        vel, next_vel = rng.integers(0, contexts, len(which)), rng.integers(0, contexts, len(which))
         next_vel[0], next_cell[0] = vel[0], cell[0]  # the same row: reads before writes
         a, a_star = rng.integers(0, 5, len(which)), rng.integers(0, 5, len(which))
-        args = (index, cell, vel, a, next_cell, next_vel, 0.2, 0.9, target,
-                a_star if target == "combined" else None, which)
+        args = (
+            index,
+            cell,
+            vel,
+            a,
+            next_cell,
+            next_vel,
+            0.2,
+            0.9,
+            target,
+            a_star if target == "combined" else None,
+            which,
+        )
         shared_td_update(q, *args)
         shared_td_update(fast, *args, kernels="numba")
         assert np.array_equal(q, fast)
@@ -149,9 +213,13 @@ def test_grid_stack_kernel_places_points_like_the_grids():
     grids = [Grid(n, [0, 0], [44, 44]) for n in (3, 7, 23)]
     rng = np.random.default_rng(3)
     edges = np.array([k * 44 / n for n in (3, 7, 23) for k in range(n + 1)])
-    points = np.concatenate([rng.uniform(-5, 50, (200, 2)),
-                             np.stack([edges, edges[::-1]], axis=1),
-                             np.nextafter(np.stack([edges, edges], axis=1), -np.inf)])
+    points = np.concatenate(
+        [
+            rng.uniform(-5, 50, (200, 2)),
+            np.stack([edges, edges[::-1]], axis=1),
+            np.nextafter(np.stack([edges, edges], axis=1), -np.inf),
+        ]
+    )
     points = points.reshape(-1, 4, 2)
     want = [g.cells(points) for g in grids]
     for kernel in ("numpy", "numba"):

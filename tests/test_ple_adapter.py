@@ -3,10 +3,10 @@
 import importlib.util
 import sys
 
+import fake_ple
 import numpy as np
 import pytest
 
-import fake_ple
 from shepherd.env import WaterWorld
 from shepherd.env.ple_adapter import PLEWaterWorld
 
@@ -39,8 +39,12 @@ def test_missing_ple_says_how_to_install(monkeypatch):
 @pytest.mark.parametrize("continuous", [False, True])
 def test_adapter_plumbing_on_a_stand_in_ple(monkeypatch, continuous):
     fake_ple.install(monkeypatch)
-    _run_both(PLEWaterWorld(num_creeps=3, continuous=continuous),
-              WaterWorld(num_creeps=3, continuous=continuous), 3000, 2)
+    _run_both(
+        PLEWaterWorld(num_creeps=3, continuous=continuous),
+        WaterWorld(num_creeps=3, continuous=continuous),
+        3000,
+        2,
+    )
 
 
 @pytest.mark.skipif(not HAVE_PLE, reason="ple is not installed")
@@ -49,9 +53,12 @@ def test_real_ple_matches_our_game():
 
     rule = "round" if tuple(map(int, pygame.version.ver.split(".")[:2])) >= (2, 3) else "trunc"
     for creeps in (3, 8):
-        _run_both(PLEWaterWorld(num_creeps=creeps, collision=rule),
-                  WaterWorld(num_creeps=creeps, collision=rule),
-                  3000, 24)
+        _run_both(
+            PLEWaterWorld(num_creeps=creeps, collision=rule),
+            WaterWorld(num_creeps=creeps, collision=rule),
+            3000,
+            24,
+        )
 
 
 def test_two_adapter_games_render_their_own_screens(monkeypatch):
@@ -90,8 +97,11 @@ def test_a_collision_rule_the_installed_pygame_does_not_play_is_refused(monkeypa
     fake_ple.install(monkeypatch)
     rule = installed_collision()
     other = {"round": "trunc", "trunc": "round"}[rule]
-    with pytest.raises(ValueError, match=rf"collision='{other}' .*pygame .* by '{rule}'.*"
-                                         rf"use collision='{rule}'"):
+    with pytest.raises(
+        ValueError,
+        match=rf"collision='{other}' .*pygame .* by '{rule}'.*"
+        rf"use collision='{rule}'",
+    ):
         PLEWaterWorld(collision=other)
     assert PLEWaterWorld(collision=rule).rules.collision == rule
 
@@ -104,12 +114,29 @@ def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tm
     from shepherd.env.ple_adapter import installed_collision
 
     other = {"round": "trunc", "trunc": "round"}[installed_collision()]
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy",
-           "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    env = {
+        **os.environ,
+        "SDL_VIDEODRIVER": "dummy",
+        "PYTHONPATH": str(Path(__file__).resolve().parents[1]),
+    }
     out = tmp_path / "x"
-    result = subprocess.run([sys.executable, "-m", "cli.run", "env=ple",
-                             f"env.collision={other}", "seeds=1", "steps=10", f"out={out}"],
-                            cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cli.run",
+            "env=ple",
+            f"env.collision={other}",
+            "seeds=1",
+            "steps=10",
+            f"out={out}",
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and f"env.collision='{other}'" in lines[0], result.stderr

@@ -4,10 +4,10 @@ import json
 
 import numpy as np
 import pytest
+from conftest import DATA
 
 from shepherd.env import Boards, Rules
 from shepherd.env.policies import greedy_velocity, play
-from conftest import DATA
 
 STATS = json.loads((DATA / "ple-reference-stats.json").read_text())["summary"]
 PYGAME = {"round": "pygame-2.6.1", "trunc": "pygame-2.1.3"}
@@ -42,8 +42,12 @@ def test_greedy_velocity_matches_ple_with_8_creeps(rule):
 @pytest.mark.slow
 def test_random_policy_lies_within_ple_spread_over_150k_steps():
     ref = _reference("round", "ww48_c8_paper", "random")
-    totals = play(_boards("round", 8), "random", ref["steps_per_seed"],
-                  action_seeds=[10000 + s for s in SEEDS])
+    totals = play(
+        _boards("round", 8),
+        "random",
+        ref["steps_per_seed"],
+        action_seeds=[10000 + s for s in SEEDS],
+    )
     spread = 2 * ref["total_reward_std"]
     assert abs(totals.reward.mean() - ref["total_reward_mean"]) <= spread
     assert totals.reward.mean() == pytest.approx(ref["total_reward_mean"], abs=1e-9)

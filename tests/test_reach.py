@@ -15,7 +15,7 @@ from shepherd.store import StoreError, steps_table, write_json, write_run
 def catches(t: int, start: int, every: int) -> np.ndarray:
     """(t,) rewards: +1 at steps start + every - 1, start + 2 every - 1, ... (0-based)."""
     reward = np.zeros(t, np.float32)
-    reward[start + every - 1::every] = 1.0
+    reward[start + every - 1 :: every] = 1.0
     return reward
 
 
@@ -47,20 +47,38 @@ def test_first_reach_is_the_first_full_window_at_the_rate():
 def folder(tmp_path):
     write_json(tmp_path / "experiment.json", {"config": {"steps": 2000}})
     for seed in range(3):
-        write_run(tmp_path, "ref", seed, steps_table(catches(2000, 0, 10), *[np.zeros(2000)] * 3),
-                  {"config": {"agent": {"kind": "multi", "resolutions": [3]}}, "hash": "x",
-                   "wall_seconds": 1.0})
+        write_run(
+            tmp_path,
+            "ref",
+            seed,
+            steps_table(catches(2000, 0, 10), *[np.zeros(2000)] * 3),
+            {
+                "config": {"agent": {"kind": "multi", "resolutions": [3]}},
+                "hash": "x",
+                "wall_seconds": 1.0,
+            },
+        )
     # seed 0 reaches at step 400, seed 1 at 600; seed 2 plays at half the rate: never
     slow = [catches(2000, 300, 10), catches(2000, 500, 10), catches(2000, 0, 20)]
     for seed, reward in enumerate(slow):
-        write_run(tmp_path, "slow", seed, steps_table(reward, *[np.zeros(2000)] * 3),
-                  {"config": {"agent": {"kind": "dqn"}}, "hash": "x", "wall_seconds": 1.0})
+        write_run(
+            tmp_path,
+            "slow",
+            seed,
+            steps_table(reward, *[np.zeros(2000)] * 3),
+            {"config": {"agent": {"kind": "dqn"}}, "hash": "x", "wall_seconds": 1.0},
+        )
     return tmp_path
 
 
 def test_report_tables_steps_to_reach_by_hand(folder):
-    out = write_report(folder, window=100, points=50, resamples=300,
-                       reach={"reference": "ref", "step": 1000, "window": 100})
+    out = write_report(
+        folder,
+        window=100,
+        points=50,
+        resamples=300,
+        reach={"reference": "ref", "step": 1000, "window": 100},
+    )
     table = pd.read_csv(out / "reach.csv").set_index("composition")
     assert table.loc["slow", ["seeds", "reached"]].tolist() == [3, 2]
     assert table.loc["slow", "steps_mean"] == 500.0
@@ -75,8 +93,15 @@ def test_report_tables_steps_to_reach_by_hand(folder):
 
 
 def test_the_experiments_reach_options_are_used_and_can_be_overridden(folder):
-    write_json(folder / "experiment.json", {"config": {"steps": 2000, "experiment": {
-        "reach": {"reference": "ref", "step": 1000, "window": 100}}}})
+    write_json(
+        folder / "experiment.json",
+        {
+            "config": {
+                "steps": 2000,
+                "experiment": {"reach": {"reference": "ref", "step": 1000, "window": 100}},
+            }
+        },
+    )
     out = write_report(folder, window=100, points=50, resamples=100)
     assert pd.read_csv(out / "reach.csv").set_index("composition").loc["slow", "reached"] == 2
     # a 200-step window: seed 0 first holds 20 catches in 200 steps at step 500
@@ -93,32 +118,55 @@ def test_no_reference_no_table_and_bad_references_are_named(folder):
     out = write_report(folder, window=100, points=50, resamples=100)
     assert not (out / "reach.csv").exists()
     assert "Steps to reach" not in (out / "report.md").read_text()
-    with pytest.raises(StoreError,
-                       match="'nosuch' has no valid runs.*compositions: \\['ref', 'slow'\\]"):
+    with pytest.raises(
+        StoreError, match="'nosuch' has no valid runs.*compositions: \\['ref', 'slow'\\]"
+    ):
         write_report(folder, resamples=100, reach={"reference": "nosuch"})
     with pytest.raises(StoreError, match="reach: the reference step 5000"):
         write_report(folder, resamples=100, reach={"reference": "ref", "step": 5000, "window": 100})
 
 
 def test_cli_reach_options(folder):
-    args = [sys.executable, "-m", "cli.report", str(folder), "--resamples", "100", "--window",
-            "100", "--reach-reference", "ref", "--reach-step", "1000", "--reach-window", "100"]
+    args = [
+        sys.executable,
+        "-m",
+        "cli.report",
+        str(folder),
+        "--resamples",
+        "100",
+        "--window",
+        "100",
+        "--reach-reference",
+        "ref",
+        "--reach-step",
+        "1000",
+        "--reach-window",
+        "100",
+    ]
     result = subprocess.run(args, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    assert pd.read_csv(folder / "report" / "reach.csv").set_index("composition").loc[
-        "slow", "steps_mean"] == 500.0
+    assert (
+        pd.read_csv(folder / "report" / "reach.csv")
+        .set_index("composition")
+        .loc["slow", "steps_mean"]
+        == 500.0
+    )
     bad = subprocess.run(args[:-1] + ["0"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--reach-window must be a positive integer" in bad.stderr
 
 
-@pytest.mark.parametrize("override,match", [
-    ("experiment.reach.window=0", "experiment.reach.window must be a positive integer"),
-    ("experiment.reach.step=-1", "experiment.reach.step must be a positive integer"),
-    ("experiment.reach.window=60000", r"window \(60000\) must be at most .*step \(50000\)"),
-])
+@pytest.mark.parametrize(
+    "override,match",
+    [
+        ("experiment.reach.window=0", "experiment.reach.window must be a positive integer"),
+        ("experiment.reach.step=-1", "experiment.reach.step must be a positive integer"),
+        ("experiment.reach.window=60000", r"window \(60000\) must be at most .*step \(50000\)"),
+    ],
+)
 def test_bad_reach_options_are_refused_by_name(override, match):
-    from shepherd.config import ConfigError
     from test_harness import config
+
+    from shepherd.config import ConfigError
 
     with pytest.raises(ConfigError, match=match):
         config(override)

@@ -29,7 +29,9 @@ def test_rgb_frame_shows_board_player_and_creeps():
         want = GOOD_COLOR if is_good else BAD_COLOR
         seen = _color_at(frame, int(np.floor(x + 0.5)), int(np.floor(y + 0.5)))
         assert seen in (want, GOOD_COLOR, BAD_COLOR)  # creeps drawn on top may overlap
-    counts = {c: int((frame.reshape(-1, 3) == c).all(axis=1).sum()) for c in (GOOD_COLOR, BAD_COLOR)}
+    counts = {
+        c: int((frame.reshape(-1, 3) == c).all(axis=1).sum()) for c in (GOOD_COLOR, BAD_COLOR)
+    }
     goods = int(info["creeps"][:, 0].sum())
     assert (counts[GOOD_COLOR] > 0) == (goods > 0)
     assert (counts[BAD_COLOR] > 0) == (goods < 5)
@@ -65,10 +67,15 @@ def test_vector_env_renders_every_board():
 @pytest.mark.parametrize("scale", [0, -2, 1.5, True, "2"])
 @pytest.mark.parametrize("mode", [None, "rgb_array", "human"])
 def test_a_bad_render_scale_is_refused_at_construction(scale, mode):
-    for make in (lambda: WaterWorld(render_mode=mode, render_scale=scale),
-                 lambda: WaterWorldVectorEnv(2, render_mode=mode, render_scale=scale)):
-        with pytest.raises(ValueError, match=r"render_scale must be a positive integer or "
-                                             rf"None.*got {re.escape(repr(scale))}"):
+    for make in (
+        lambda: WaterWorld(render_mode=mode, render_scale=scale),
+        lambda: WaterWorldVectorEnv(2, render_mode=mode, render_scale=scale),
+    ):
+        with pytest.raises(
+            ValueError,
+            match=r"render_scale must be a positive integer or "
+            rf"None.*got {re.escape(repr(scale))}",
+        ):
             make()
 
 

@@ -22,24 +22,40 @@ def fake_run(out, agent, seed, reward, config, resets=()):
     reset[list(resets)] = True
     green = (np.asarray(reward) > 0).astype(np.int8)
     red = (np.asarray(reward) < 0).astype(np.int8)
-    write_run(out, agent, seed, steps_table(reward, green, red, reset),
-              {"config": config, "wall_seconds": 1.5, "hash": "x"})
+    write_run(
+        out,
+        agent,
+        seed,
+        steps_table(reward, green, red, reset),
+        {"config": config, "wall_seconds": 1.5, "hash": "x"},
+    )
 
 
 @pytest.fixture
 def folder(tmp_path):
     write_json(tmp_path / "experiment.json", {"config": {"steps": 2000}})
     every = {"N3": 100, "N7": 50, "N23": 40, "multi_3_7_23": 10, "random": 0}  # 20, 40, 50, 200
-    kinds = {"N3": ("shepherd", [3]), "N7": ("shepherd", [7]), "N23": ("shepherd", [23]),
-             "multi_3_7_23": ("multi", [3, 7, 23]), "random": ("random", [])}
+    kinds = {
+        "N3": ("shepherd", [3]),
+        "N7": ("shepherd", [7]),
+        "N23": ("shepherd", [23]),
+        "multi_3_7_23": ("multi", [3, 7, 23]),
+        "random": ("random", []),
+    }
     for name, step in every.items():
         for seed in range(3):
             reward = np.zeros(2000, np.float32)
             if step:
-                reward[step - 1::step] = 1.0  # one catch every `step` steps
+                reward[step - 1 :: step] = 1.0  # one catch every `step` steps
             reward[seed] += -1.0 * (seed == 2)
-            fake_run(tmp_path, name, seed, reward, agent_config(*kinds[name]),
-                     resets=[500 + seed] if name == "multi_3_7_23" else [])
+            fake_run(
+                tmp_path,
+                name,
+                seed,
+                reward,
+                agent_config(*kinds[name]),
+                resets=[500 + seed] if name == "multi_3_7_23" else [],
+            )
     return tmp_path
 
 
@@ -66,7 +82,7 @@ def test_multishepherd_is_compared_with_the_sum_of_its_components(folder):
     out = write_report(folder, window=100, points=50, resamples=300)
     md = (out / "report.md").read_text()
     # multi: 200, 200, 199; components per seed 20 + 40 + 50 = 110 (107 for seed 2)
-    line = next(l for l in md.splitlines() if l.startswith("- multi_3_7_23 vs"))
+    line = next(x for x in md.splitlines() if x.startswith("- multi_3_7_23 vs"))
     assert "N3 + N7 + N23" in line
     multi = (200 + 200 + 199) / 3
     parts = (50 + 50 + 49) / 3 + (40 + 40 + 39) / 3 + (20 + 20 + 19) / 3
@@ -98,8 +114,10 @@ def test_bad_files_are_left_out_with_their_reason(folder):
         as_written_before_checksums(folder, agent, 0)
     (run_dir(folder, "N3", 0) / "steps.parquet").write_bytes(b"not parquet at all")
     pq.write_table(pa.table({"step": np.arange(2000)}), run_dir(folder, "N7", 0) / "steps.parquet")
-    pq.write_table(steps_table(*np.zeros((3, 1500)), np.zeros(1500, bool)),
-                   run_dir(folder, "N23", 0) / "steps.parquet")
+    pq.write_table(
+        steps_table(*np.zeros((3, 1500)), np.zeros(1500, bool)),
+        run_dir(folder, "N23", 0) / "steps.parquet",
+    )
     (run_dir(folder, "random", 1) / "run.json").unlink()
     loaded = load(folder, 100, 50)
     reasons = {p.split("runs/")[1]: why for p, why in loaded.left_out}
@@ -122,14 +140,20 @@ def test_a_changed_or_swapped_steps_file_fails_its_checksum(folder):
 def test_a_folder_without_runs_is_an_error(tmp_path):
     with pytest.raises(StoreError, match="no runs"):
         load(tmp_path)
-    result = subprocess.run([sys.executable, "-m", "cli.report", str(tmp_path)],
-                            capture_output=True, text=True)
-    assert result.returncode == 2 and "no runs" in result.stderr and "Traceback" not in result.stderr
+    result = subprocess.run(
+        [sys.executable, "-m", "cli.report", str(tmp_path)], capture_output=True, text=True
+    )
+    assert (
+        result.returncode == 2 and "no runs" in result.stderr and "Traceback" not in result.stderr
+    )
 
 
 def test_cli_writes_the_report(folder):
-    result = subprocess.run([sys.executable, "-m", "cli.report", str(folder), "--resamples",
-                             "100"], capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "cli.report", str(folder), "--resamples", "100"],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     assert (folder / "report" / "report.html").exists()
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.baselines import RandomAgent
+from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.runner import run_batch
 from shepherd.shepherd import MultiShepherd, Shepherd
 
@@ -18,8 +18,9 @@ def test_same_seed_same_trace_and_learning_beats_chance():
         agent = Shepherd(7, rules, 8, rng=[np.random.default_rng(s) for s in seeds])
         traces.append(run_batch(agent, env, seeds, 12000))
     np.testing.assert_array_equal(traces[0].reward, traces[1].reward)
-    chance = run_batch(RandomAgent(8, rng=0), WaterWorldVectorEnv(8, num_creeps=8, continuous=True),
-                       seeds, 12000)
+    chance = run_batch(
+        RandomAgent(8, rng=0), WaterWorldVectorEnv(8, num_creeps=8, continuous=True), seeds, 12000
+    )
     net = lambda trace: int(trace.green.sum()) - int(trace.red.sum())  # noqa: E731
     # over these 96,000 run-steps random nets 73 (sd about 50), a Shepherd N7 268
     assert net(traces[0]) > net(chance) + 120

@@ -22,21 +22,24 @@ def test_offsets_of_a_3x3_grid_by_hand():
     index = OffsetIndex(Grid(3, [0, 0], [1, 1]))  # offsets on a 5 x 5 grid, zero at 12
     assert index.num_offsets == 25 and index.centre == 12
     # from cell 4 (the middle) the goals are the middle 3 x 3 of the offsets
-    np.testing.assert_array_equal(index.all_goals(np.array([4]))[0],
-                                  [6, 7, 8, 11, 12, 13, 16, 17, 18])
+    np.testing.assert_array_equal(
+        index.all_goals(np.array([4]))[0], [6, 7, 8, 11, 12, 13, 16, 17, 18]
+    )
     # from the corner cell 0 goal 8 (the opposite corner) is offset (+2, +2) = 24
     assert index.offsets(np.array([[8, 0]]), np.array([0])).tolist() == [[24, 12]]
-    np.testing.assert_array_equal(index.wall_context.reshape(3, 3),
-                                  [[0, 1, 2], [3, 4, 5], [6, 7, 8]])
+    np.testing.assert_array_equal(
+        index.wall_context.reshape(3, 3), [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
+    )
 
 
 @pytest.mark.parametrize("n, dims", [(3, 2), (4, 2), (3, 1), (2, 3)])
 def test_the_window_view_is_the_gather(n, dims):
     index = OffsetIndex(Grid(n, [0] * dims, [1] * dims))
     table = np.arange(index.num_offsets).reshape((index.width,) * dims)
-    for cell in range(n ** dims):
-        np.testing.assert_array_equal(table[index.window(cell)].ravel(),
-                                      index.all_goals(np.array([cell]))[0])
+    for cell in range(n**dims):
+        np.testing.assert_array_equal(
+            table[index.window(cell)].ravel(), index.all_goals(np.array([cell]))[0]
+        )
 
 
 def expand(shared, index, num_vel):
@@ -46,7 +49,7 @@ def expand(shared, index, num_vel):
     out = np.zeros((e, k * num_vel, a, k))
     for s in range(k):
         goals = index.all_goals(np.array([s]))[0]
-        out[:, s * num_vel:(s + 1) * num_vel] = shared[..., goals]
+        out[:, s * num_vel : (s + 1) * num_vel] = shared[..., goals]
     return out
 
 
@@ -63,9 +66,11 @@ def test_shared_update_is_the_absolute_update_of_the_tied_ids(target):
     shared_td_update(shared, index, cell, vel, act, nxt, nvel, 0.3, 0.9, target, a_star)
     td_update(absolute, cell * v + vel, act, nxt * v + nvel, nxt, 0.3, 0.9, target, a_star)
     for run in range(e):  # the one row every Id updated, seen through the offsets
-        goals = index.all_goals(cell[run:run + 1])[0]
-        np.testing.assert_allclose(shared[run, vel[run], act[run], goals],
-                                   absolute[run, cell[run] * v + vel[run], act[run]])
+        goals = index.all_goals(cell[run : run + 1])[0]
+        np.testing.assert_allclose(
+            shared[run, vel[run], act[run], goals],
+            absolute[run, cell[run] * v + vel[run], act[run]],
+        )
 
 
 def test_shared_update_by_hand_on_a_2x2_grid():
@@ -73,8 +78,17 @@ def test_shared_update_by_hand_on_a_2x2_grid():
     q = np.zeros((1, 1, 5, 9))
     q[0, 0, :, 3] = [0.5, 0.2, 0, 0, 0]  # offset (0, -1): goal one cell left along axis 1
     # from cell 0 = (0, 0), action 2, to cell 1 = (0, 1): goal 0 is now at offset (0, -1)
-    shared_td_update(q, index, np.array([0]), np.array([0]), np.array([2]), np.array([1]),
-                     np.array([0]), 0.5, 0.9)
+    shared_td_update(
+        q,
+        index,
+        np.array([0]),
+        np.array([0]),
+        np.array([2]),
+        np.array([1]),
+        np.array([0]),
+        0.5,
+        0.9,
+    )
     row = q[0, 0, 2]
     # goals 0..3 seen from cell 0 are offsets 4, 5, 7, 8
     assert row[4] == pytest.approx(0.5 * 0.9 * 0.5)  # goal 0: gamma max Q(offset 3) = 0.45
@@ -91,8 +105,9 @@ def test_batched_shared_update_equals_one_run_at_a_time():
     args = [rng.integers(0, n, 4) for n in (25, 3, 5, 25, 3)]
     shared_td_update(q, index, *args, 0.2, 0.9)
     for run in range(4):
-        shared_td_update(looped, index, *[a[run:run + 1] for a in args], 0.2, 0.9,
-                         runs=np.array([run]))
+        shared_td_update(
+            looped, index, *[a[run : run + 1] for a in args], 0.2, 0.9, runs=np.array([run])
+        )
     np.testing.assert_array_equal(q, looped)
 
 
@@ -113,9 +128,14 @@ def test_shared_shepherds_batched_equal_alone_and_work_in_a_multishepherd():
     seeds = [3, 4]
 
     def run(seed_list):
-        agent = MultiShepherd.of([3, 7], rules, len(seed_list),
-                                 [np.random.default_rng(s) for s in seed_list],
-                                 shared=True, velocity_bins=3)
+        agent = MultiShepherd.of(
+            [3, 7],
+            rules,
+            len(seed_list),
+            [np.random.default_rng(s) for s in seed_list],
+            shared=True,
+            velocity_bins=3,
+        )
         env = WaterWorldVectorEnv(len(seed_list), num_creeps=8, continuous=True)
         return run_batch(agent, env, seed_list, 600).reward
 
@@ -125,9 +145,21 @@ def test_shared_shepherds_batched_equal_alone_and_work_in_a_multishepherd():
 
 
 def test_the_config_key_reaches_the_shepherd_and_bad_values_are_refused():
-    spec = dict(kind="shepherd", name="N5s", resolutions=[5], alpha=0.2, gamma=0.9,
-                epsilon=0.05, q_init=0.0, target="max", green_weight=1.0, red_weight=-1.0,
-                velocity_bins=1, velocity_scale=None, shared=True)
+    spec = dict(
+        kind="shepherd",
+        name="N5s",
+        resolutions=[5],
+        alpha=0.2,
+        gamma=0.9,
+        epsilon=0.05,
+        q_init=0.0,
+        target="max",
+        green_weight=1.0,
+        red_weight=-1.0,
+        velocity_bins=1,
+        velocity_scale=None,
+        shared=True,
+    )
     agent = make_agent(spec, RULES, [0])
     assert agent.offsets is not None and agent.q.shape == (1, 9, 5, 81)
     with pytest.raises(ConfigError, match="shared must be true or false"):

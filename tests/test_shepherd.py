@@ -68,8 +68,16 @@ def test_multishepherd_of_3_7_23_has_587_ids_and_sums_by_priority():
 
 
 def test_lexicographic_lets_the_first_decide_and_the_next_break_near_ties():
-    multi = MultiShepherd.of([2, 2], RULES, rng=0, priorities=[2.0, 1.0], mode="lexicographic",
-                             tolerance=0.1, epsilon=0.0, dtype="float64")
+    multi = MultiShepherd.of(
+        [2, 2],
+        RULES,
+        rng=0,
+        priorities=[2.0, 1.0],
+        mode="lexicographic",
+        tolerance=0.1,
+        epsilon=0.0,
+        dtype="float64",
+    )
     obs = obs_of((5, 5), [(1, 40, 40)] * 3)
     high, low = multi.shepherds
     high.q[0, 0, :, 3] = [0.50, 0.48, 0.10, 0.0, 0.0]  # x 3 creeps: 0 and 1 within 0.1
@@ -118,19 +126,24 @@ def test_a_shepherd_added_at_step_t_learns_from_t_on_and_the_others_keep_theirs(
 def test_changing_attention_mid_run_changes_the_field_not_the_learning():
     rules = Rules(num_creeps=8)
     a, b = (Shepherd(5, rules, rng=3, epsilon=0.0) for _ in range(2))
+
     def mute(step):
         if step == 100:
             b.attention = np.zeros(25, np.float32)  # b stops listening: field 0, ties
+
     acts_a = drive(a, 200, [9])
     acts_b = drive(b, 200, [9], hook=mute)
     np.testing.assert_array_equal(acts_a[:100], acts_b[:100])
     assert not np.array_equal(acts_a[100:], acts_b[100:])
 
 
-@pytest.mark.parametrize("make", [
-    lambda rngs, e: Shepherd(7, Rules(num_creeps=8), e, rngs),
-    lambda rngs, e: MultiShepherd.of([3, 7], Rules(num_creeps=8), e, rngs),
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda rngs, e: Shepherd(7, Rules(num_creeps=8), e, rngs),
+        lambda rngs, e: MultiShepherd.of([3, 7], Rules(num_creeps=8), e, rngs),
+    ],
+)
 def test_a_run_does_not_depend_on_its_batch(make):
     seeds = [11, 12, 13]
     batched = make([np.random.default_rng(s) for s in seeds], 3)
@@ -140,14 +153,17 @@ def test_a_run_does_not_depend_on_its_batch(make):
         np.testing.assert_array_equal(drive(alone, 400, [seed])[:, 0], together[:, b])
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(resolution=0), "resolution must be a positive integer"),
-    (dict(resolution=2.5), "resolution must be a positive integer"),
-    (dict(target="soft"), "target must be one of"),
-    (dict(green_weight="big"), "green_weight must be a finite number"),
-    (dict(red_weight=None), "red_weight must be a finite number"),
-    (dict(alpha=1.5), r"alpha must be in \[0, 1\]"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(resolution=0), "resolution must be a positive integer"),
+        (dict(resolution=2.5), "resolution must be a positive integer"),
+        (dict(target="soft"), "target must be one of"),
+        (dict(green_weight="big"), "green_weight must be a finite number"),
+        (dict(red_weight=None), "red_weight must be a finite number"),
+        (dict(alpha=1.5), r"alpha must be in \[0, 1\]"),
+    ],
+)
 def test_bad_shepherd_arguments(kwargs, match):
     args = dict(resolution=3, rules=RULES)
     args.update(kwargs)
@@ -173,9 +189,11 @@ def test_green_share_scales_red_weights_by_the_greens_on_the_board():
     obs[0, 4::3] = [1, 0, 0, 0]  # run 0: one green of four creeps
     obs[1, 4::3] = [1, 1, 1, 0]  # run 1: three
     placement = Placement(obs)
-    assert np.array_equal(placement.weights(1.0, -0.5, "green_share"),
-                          [[1.0, -0.125, -0.125, -0.125], [1.0, 1.0, 1.0, -0.375]])
-    assert np.array_equal(placement.weights(1.0, -0.5), [[1, -.5, -.5, -.5], [1, 1, 1, -.5]])
+    assert np.array_equal(
+        placement.weights(1.0, -0.5, "green_share"),
+        [[1.0, -0.125, -0.125, -0.125], [1.0, 1.0, 1.0, -0.375]],
+    )
+    assert np.array_equal(placement.weights(1.0, -0.5), [[1, -0.5, -0.5, -0.5], [1, 1, 1, -0.5]])
     shepherd = Shepherd(3, RULES, 2, red_weight=-0.5, red_scale="green_share")
     shepherd.q[:] = 0.5
     assert np.array_equal(shepherd.field(obs)[:, 0], [0.5 * (1 - 0.375), 0.5 * (3 - 0.375)])
@@ -186,8 +204,10 @@ def test_green_share_scales_red_weights_by_the_greens_on_the_board():
 def test_red_weights_give_each_shepherd_its_own_push():
     multi = MultiShepherd.of([3, 7, 23], RULES, red_weights=[0, -0.1, -0.25], red_weight=-9)
     assert [s.red_weight for s in multi.shepherds] == [0, -0.1, -0.25]
-    assert [s.red_weight for s in MultiShepherd.of([3, 7], RULES, red_weight=-0.5).shepherds] \
-        == [-0.5, -0.5]
+    assert [s.red_weight for s in MultiShepherd.of([3, 7], RULES, red_weight=-0.5).shepherds] == [
+        -0.5,
+        -0.5,
+    ]
     # a red creep beside the player, no green: only the Shepherd that weighs reds feels it
     obs = np.zeros((1, 4 + 3 * 2))
     obs[0, :2] = 20.0
@@ -204,18 +224,17 @@ def test_red_weights_give_each_shepherd_its_own_push():
 @pytest.mark.parametrize("runs", [1, 4])
 def test_fused_multishepherd_learning_equals_each_shepherd_alone(target, runs):
     rules = Rules(num_creeps=8)
-    multi = MultiShepherd.of([3, 7, 23], rules, runs, rng=0, target=target,
-                             alpha=0.3, gamma=0.8)
-    alone = [Shepherd(n, rules, runs, rng=0, target=target, alpha=0.3, gamma=0.8)
-             for n in (3, 7, 23)]
+    multi = MultiShepherd.of([3, 7, 23], rules, runs, rng=0, target=target, alpha=0.3, gamma=0.8)
+    alone = [
+        Shepherd(n, rules, runs, rng=0, target=target, alpha=0.3, gamma=0.8) for n in (3, 7, 23)
+    ]
     env = WaterWorldVectorEnv(runs, num_creeps=8, continuous=True)
     obs, _ = env.reset(seed=list(range(runs)))
     for t in range(300):
         a = multi.act(obs)
         next_obs, r, _, _, info = env.step(a)
         valid = np.ones(runs, bool) if runs == 1 else np.arange(runs) != t % runs
-        a_star = (multi._choose(next_obs, np.ones((runs, 7)), 0.0)
-                  if target == "combined" else None)
+        a_star = multi._choose(next_obs, np.ones((runs, 7)), 0.0) if target == "combined" else None
         multi.learn(obs, a, r, next_obs, valid)
         for sh in alone:
             sh.learn(obs, a, r, next_obs, valid, a_star)
@@ -226,8 +245,9 @@ def test_fused_multishepherd_learning_equals_each_shepherd_alone(target, runs):
 
 
 def test_velocity_bins_extend_the_state_but_not_the_goals():
-    sh = Shepherd(2, RULES, rng=0, velocity_bins=3, velocity_scale=30.0, alpha=1.0, gamma=0.5,
-                  dtype="float64")
+    sh = Shepherd(
+        2, RULES, rng=0, velocity_bins=3, velocity_scale=30.0, alpha=1.0, gamma=0.5, dtype="float64"
+    )
     assert sh.q.shape == (1, 4 * 9, 5, 4)  # S = K x V^2 states, still K = 4 Ids
     obs = np.array([[5, 30, -25.0, 0.0] + [1, 40, 40] * 3])  # cell (0, 1) = 1; v bins (0, 1)
     assert sh.states(obs)[0] == 1 * 9 + 0 * 3 + 1
@@ -244,8 +264,7 @@ def test_velocity_edges_bin_the_velocity_unevenly():
     assert sh.q.shape == (1, 4 * 16, 5, 4)
     obs = np.array([[5, 30, -31.0, 29.0] + [1, 40, 40] * 3])  # cell 1; v bins (0, 2)
     assert sh.states(obs)[0] == 1 * 16 + 0 * 4 + 2
-    shared = Shepherd(2, RULES, rng=0, velocity_bins=4, velocity_edges=[-30, 0, 30],
-                      shared=True)
+    shared = Shepherd(2, RULES, rng=0, velocity_bins=4, velocity_edges=[-30, 0, 30], shared=True)
     assert shared.q.shape == (1, 9 * 16, 5, 9)
     with pytest.raises(ValueError, match="velocity_bins must match"):
         Shepherd(2, RULES, velocity_bins=3, velocity_edges=[-30, 0, 30])
@@ -274,11 +293,12 @@ def test_one_run_choice_equals_the_batched_choice():
     # choose() takes a plain-Python path for one run; it must pick what the batched path
     # picks for that row, ties (broken by the draws) and exploration included
     from shepherd.agent import argmax_random, choose, epsilon_greedy
+
     rng = np.random.default_rng(5)
     values = rng.integers(0, 3, size=(4000, 5)).astype(float)  # many ties
     u = rng.random((4000, 7))
     u[::97, :5] = 0.0  # draws of exactly 0 on tied actions: argmax's first-index rule
     batched = epsilon_greedy(argmax_random(values, u[:, :5]), 0.3, u[:, 5:], 5)
-    one = [choose(values[i:i + 1], 0.3, u[i:i + 1])[0] for i in range(len(values))]
+    one = [choose(values[i : i + 1], 0.3, u[i : i + 1])[0] for i in range(len(values))]
     np.testing.assert_array_equal(one, batched)
     assert choose(values[:1], 0.3, u[:1]).dtype == batched.dtype

@@ -76,9 +76,9 @@ def test_draw_one_keeps_the_stream_through_redraws_and_other_draws(dims):
     for t in range(300):
         player = far
         if t % 5 == 0:  # stand on the creep about to land: PLE redraws its centre
-            player = tuple(copy.deepcopy(reference).draw_at(1, far)[0][1:1 + dims])
+            player = tuple(copy.deepcopy(reference).draw_at(1, far)[0][1 : 1 + dims])
         got = source.draw_at(2, player) if t % 37 == 0 else [source.draw_one(player)]
         want = reference.draw_at(len(got), player)
         assert got == want, t
-        redrawn += player != far and got[0][1:1 + dims] != player
+        redrawn += player != far and got[0][1 : 1 + dims] != player
     assert redrawn == 60

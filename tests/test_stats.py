@@ -3,13 +3,19 @@
 import numpy as np
 import pytest
 
-from shepherd.stats import (bootstrap_mean_ci, difference_of_sums, moving_average,
-                            probability_of_improvement, stratified_bootstrap_ci)
+from shepherd.stats import (
+    bootstrap_mean_ci,
+    difference_of_sums,
+    moving_average,
+    probability_of_improvement,
+    stratified_bootstrap_ci,
+)
 
 
 def test_moving_average_by_hand():
-    np.testing.assert_allclose(moving_average(np.array([1.0, 2, 3, 4, 5]), 2),
-                               [1.0, 1.5, 2.5, 3.5, 4.5])
+    np.testing.assert_allclose(
+        moving_average(np.array([1.0, 2, 3, 4, 5]), 2), [1.0, 1.5, 2.5, 3.5, 4.5]
+    )
     np.testing.assert_allclose(moving_average(np.array([[0.0, 3, 6]]), 5), [[0.0, 1.5, 3.0]])
 
 
@@ -44,14 +50,21 @@ def test_bootstrap_interval_of_two_values_is_their_range():
 
 def test_stratified_bootstrap_of_constant_groups_is_exact():
     groups = [np.full(4, 10.0), np.full(3, 2.0), np.full(5, 3.0)]
-    assert stratified_bootstrap_ci(groups, difference_of_sums, np.random.default_rng(0),
-                                   100) == (5.0, 5.0, 5.0)
+    assert stratified_bootstrap_ci(groups, difference_of_sums, np.random.default_rng(0), 100) == (
+        5.0,
+        5.0,
+        5.0,
+    )
 
 
 def test_stratified_bootstrap_resamples_within_groups():
     # group 0 is {0, 2}; group 1 is constant 1: the difference ranges over -1, 0, 1
-    point, low, high = stratified_bootstrap_ci([np.array([0.0, 2.0]), np.array([1.0, 1.0])],
-                                               difference_of_sums, np.random.default_rng(3), 4000)
+    point, low, high = stratified_bootstrap_ci(
+        [np.array([0.0, 2.0]), np.array([1.0, 1.0])],
+        difference_of_sums,
+        np.random.default_rng(3),
+        4000,
+    )
     assert (point, low, high) == (0.0, -1.0, 1.0)
 
 

@@ -23,17 +23,30 @@ LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")
 
 def shepherd(command, *args, cwd, **kwargs):
     module = {"run": "cli.run", "report": "cli.report"}[command]
-    return subprocess.run([sys.executable, "-m", module, *map(str, args)], cwd=cwd, env=ENV,
-                          capture_output=True, text=True, timeout=600, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", module, *map(str, args)],
+        cwd=cwd,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        **kwargs,
+    )
 
 
 def start(*args, cwd):
     """A sweep in its own process group with Ctrl-C's default disposition (a shell starts
     background jobs with SIGINT ignored, and children inherit that)."""
-    return subprocess.Popen([sys.executable, "-m", "cli.run", *args], cwd=cwd, env=ENV,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    return subprocess.Popen(
+        [sys.executable, "-m", "cli.run", *args],
+        cwd=cwd,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def wait_for(condition, timeout=180.0):
@@ -89,24 +102,30 @@ def folder(finished, tmp_path) -> Path:
 
 
 def stored_alphas(out: Path) -> dict[int, float]:
-    return {int(p.parent.name[5:]): json.loads(p.read_text())["config"]["agent"]["alpha"]
-            for p in out.glob("runs/agent=N7/*/run.json")}
+    return {
+        int(p.parent.name[5:]): json.loads(p.read_text())["config"]["agent"]["alpha"]
+        for p in out.glob("runs/agent=N7/*/run.json")
+    }
 
 
 # ------------------------------------------------------------ one config per name
 def test_a_second_config_under_one_name_is_refused_and_nothing_moves(folder, tmp_path):
     before = {p: p.read_bytes() for p in folder.glob("runs/*/*/*")}
-    other = shepherd("run", *SMALL, "seeds=3", "first_seed=4", "agent.alpha=0.9",
-                     f"out={folder}", cwd=tmp_path)
+    other = shepherd(
+        "run", *SMALL, "seeds=3", "first_seed=4", "agent.alpha=0.9", f"out={folder}", cwd=tmp_path
+    )
     assert other.returncode == 2 and "Traceback" not in other.stderr
-    assert "agent=N7 holds 4 run(s) of another config (seeds 0-3; agent.alpha: 0.2 vs 0.9" \
+    assert (
+        "agent=N7 holds 4 run(s) of another config (seeds 0-3; agent.alpha: 0.2 vs 0.9"
         in other.stderr
+    )
     assert {p: p.read_bytes() for p in folder.glob("runs/*/*/*")} == before
 
 
 def test_overwrite_removes_every_run_of_the_old_config_under_that_name(folder, tmp_path):
-    result = shepherd("run", *SMALL, "seeds=3", "agent.alpha=0.9", "overwrite=true",
-                      f"out={folder}", cwd=tmp_path)
+    result = shepherd(
+        "run", *SMALL, "seeds=3", "agent.alpha=0.9", "overwrite=true", f"out={folder}", cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     assert stored_alphas(folder) == {0: 0.9, 1: 0.9, 2: 0.9}  # seed 3 of 0.2 is gone
     assert "N7         3" in result.stdout  # the summary: 3 seeds, one config
@@ -117,8 +136,11 @@ def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
     data = json.loads(meta.read_text())
     data["config"]["agent"]["alpha"] = 0.9
     meta.write_text(json.dumps(data))
-    with pytest.raises(StoreError, match=r"agent=N7 holds runs of 2 configs under one name "
-                                         r"\(seeds 0-1, 3 vs 2 differ in agent.alpha: 0.2 vs 0.9"):
+    with pytest.raises(
+        StoreError,
+        match=r"agent=N7 holds runs of 2 configs under one name "
+        r"\(seeds 0-1, 3 vs 2 differ in agent.alpha: 0.2 vs 0.9",
+    ):
         read_results(folder)
     report = shepherd("report", folder, cwd=tmp_path)
     assert report.returncode == 2 and "agent.alpha: 0.2 vs 0.9" in report.stderr
@@ -176,20 +198,25 @@ def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path
     rerun = shepherd("run", *SMALL, "seeds=4", f"out={out}", cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert "3 run(s) finished, 1 already done" in rerun.stdout
-    for seed, why in [(0, "sha256 is not the one"), (1, "sha256 is not the one"),
-                      (3, "run.json: not a JSON file")]:
+    for seed, why in [
+        (0, "sha256 is not the one"),
+        (1, "sha256 is not the one"),
+        (3, "run.json: not a JSON file"),
+    ]:
         assert f"redoing {run_dir(out, 'N7', seed)}: " in rerun.stderr
         assert why in rerun.stderr.split(f"seed={seed}: ", 1)[1].splitlines()[0]
     assert "removed 1 temp file(s) left by a killed writer" in rerun.stderr
     for seed in range(4):
-        assert (run_dir(out, "N7", seed) / "steps.parquet").read_bytes() == \
-            (run_dir(finished, "N7", seed) / "steps.parquet").read_bytes()
+        assert (run_dir(out, "N7", seed) / "steps.parquet").read_bytes() == (
+            run_dir(finished, "N7", seed) / "steps.parquet"
+        ).read_bytes()
     assert not list(out.glob("runs/*/*/.*tmp*"))
     frame = read_results(out, ["step"])
     assert sorted(frame.seed.unique()) == [0, 1, 2, 3]
     assert "agent=N7/seed=5" in frame.attrs["left_out"][0][0]
-    assert "a run of agent=N7 seed=2 in the folder of agent=N7 seed=5" in \
-        frame.attrs["left_out"][0][1]
+    assert (
+        "a run of agent=N7 seed=2 in the folder of agent=N7 seed=5" in frame.attrs["left_out"][0][1]
+    )
 
 
 @pytest.mark.parametrize("content", ['{"config": [1, 2], "identity": {}}', "[]", "{broken"])
@@ -197,8 +224,10 @@ def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path
     out = folder
     (out / "experiment.json").write_text(content)
     runs = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
-    for result in (shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path),
-                   shepherd("report", out, cwd=tmp_path)):
+    for result in (
+        shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path),
+        shepherd("report", out, cwd=tmp_path),
+    ):
         assert result.returncode == 2 and "Traceback" not in result.stderr
         assert f"{out}/experiment.json is damaged" in result.stderr
     assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == runs
@@ -238,8 +267,10 @@ def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path,
     assert not list(out.glob("**/.*tmp*"))  # what the terminated workers were writing
     if how == "ctrl-c":
         resumed = shepherd("run", *LONG, "workers=2", f"out={out}", cwd=tmp_path)
-        assert resumed.returncode == 0 and f"{8 - kept} run(s) finished, {kept} already" in \
-            resumed.stdout
+        assert (
+            resumed.returncode == 0
+            and f"{8 - kept} run(s) finished, {kept} already" in resumed.stdout
+        )
 
 
 def test_workers_die_with_a_killed_sweep(tmp_path):
@@ -283,8 +314,11 @@ def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(folde
 
     full = shepherd("report", folder, "--resamples", 50, cwd=tmp_path, preexec_fn=small_files)
     assert full.returncode == 2, full.stderr
-    assert f"shepherd-report: error: cannot write the report to {folder}/report: File too " \
-        "large" in full.stderr and "Traceback" not in full.stderr
+    assert (
+        f"shepherd-report: error: cannot write the report to {folder}/report: File too large"
+        in full.stderr
+        and "Traceback" not in full.stderr
+    )
     assert {p.name: p.read_bytes() for p in (folder / "report").iterdir()} == before
     assert not list(folder.glob(".*tmp*"))
 
@@ -308,12 +342,19 @@ def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
     assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
 
 
-@pytest.mark.parametrize("args,message", [
-    (["steps=1000000000000"], "one run's step log of steps=1,000,000,000,000 needs 6519.3 GiB"),
-    (["env.width=2", "env.height=2"], "env.height: board width=2, height=2 (dims=2) is too small"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["steps=1000000000000"], "one run's step log of steps=1,000,000,000,000 needs 6519.3 GiB"),
+        (
+            ["env.width=2", "env.height=2"],
+            "env.height: board width=2, height=2 (dims=2) is too small",
+        ),
+    ],
+)
 def test_what_cannot_run_is_refused_before_anything_is_written(tmp_path, args, message):
-    result = shepherd("run", "experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}",
-                      cwd=tmp_path)
+    result = shepherd(
+        "run", "experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}", cwd=tmp_path
+    )
     assert result.returncode == 2 and message in result.stderr, result.stderr
     assert "Traceback" not in result.stderr and list(tmp_path.iterdir()) == []

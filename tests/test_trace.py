@@ -4,14 +4,18 @@ import json
 
 import numpy as np
 import pytest
+from conftest import DATA
 
 from shepherd.env import Board, Boards, Rules
-from conftest import DATA
 
 TRACE = json.loads((DATA / "ple-trace-seed24.json").read_text())
 RULE = {"pygame-2.6.1": "round", "pygame-2.1.3": "trunc"}
-CASES = [(version, config) for version in RULE for config in TRACE[version]
-         if isinstance(TRACE[version][config], dict)]
+CASES = [
+    (version, config)
+    for version in RULE
+    for config in TRACE[version]
+    if isinstance(TRACE[version][config], dict)
+]
 
 
 def _creeps(rows):
@@ -20,13 +24,15 @@ def _creeps(rows):
 
 def _batched_state(boards: Boards):
     order = boards.group_order()[0]
-    return (np.r_[boards.pos[0], boards.vel[0]], list(boards.good[0][order]),
-            boards.cpos[0][order])
+    return (np.r_[boards.pos[0], boards.vel[0]], list(boards.good[0][order]), boards.cpos[0][order])
 
 
 def _single_state(board: Board):
-    return (np.array([board.x, board.y, board.vx, board.vy]), [c[0] for c in board.creeps],
-            np.array([c[1:3] for c in board.creeps]))
+    return (
+        np.array([board.x, board.y, board.vx, board.vy]),
+        [c[0] for c in board.creeps],
+        np.array([c[1:3] for c in board.creeps]),
+    )
 
 
 @pytest.mark.parametrize("version,config", CASES)

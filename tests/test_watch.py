@@ -11,8 +11,15 @@ from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
 from shepherd.runner import run_batch
 from shepherd.shepherd import MultiShepherd, Shepherd
 from shepherd.video import GifRecorder, VideoError, Window, check_writable, open_recorder
-from shepherd.watch import (GRID_COLOR, HEAT_LEVELS, HEAT_LUT, PALETTE, STATE_COLOR, FieldView,
-                            watch_run)
+from shepherd.watch import (
+    GRID_COLOR,
+    HEAT_LEVELS,
+    HEAT_LUT,
+    PALETTE,
+    STATE_COLOR,
+    FieldView,
+    watch_run,
+)
 
 RULES = Rules(num_creeps=2)  # 48 x 48, r = 2, the player's box [0, 44]^2
 BOX = 44.0
@@ -72,8 +79,12 @@ def test_the_brightest_cell_is_the_field_max_of_a_hand_set_q():
     sh.q[0, 5, 3, 8] = 0.25
     view = FieldView(sh, RULES, scale=scale)
     panel = view.frame(obs)[:, view.panel_columns(1)]
-    levels = np.array([[level_of(panel[cell_centre_pixel(bx, by, n, scale)]) for by in range(n)]
-                       for bx in range(n)]).ravel()  # in cell order, bx * N + by
+    levels = np.array(
+        [
+            [level_of(panel[cell_centre_pixel(bx, by, n, scale)]) for by in range(n)]
+            for bx in range(n)
+        ]
+    ).ravel()  # in cell order, bx * N + by
     top, mid = HEAT_LEVELS - 1, round(0.5 * (HEAT_LEVELS - 1))
     assert levels.argmax() == 4 and levels[4] == top
     assert levels[6] == round(0.25 * (HEAT_LEVELS - 1))  # field max -0.5 of a scale of 1
@@ -121,8 +132,14 @@ def test_watching_does_not_change_the_run():
     seen = []
     agent = Shepherd(5, rules, rng=[np.random.default_rng(3)])
     view = FieldView(agent, rules, scale=1)
-    totals = watch_run(agent, WaterWorldVectorEnv(1, num_creeps=8, continuous=True), 3, 300,
-                       7, lambda obs, t, tot: seen.append(view.frame(obs)) or True)
+    totals = watch_run(
+        agent,
+        WaterWorldVectorEnv(1, num_creeps=8, continuous=True),
+        3,
+        300,
+        7,
+        lambda obs, t, tot: seen.append(view.frame(obs)) or True,
+    )
     plain = Shepherd(5, rules, rng=[np.random.default_rng(3)])
     trace = run_batch(plain, WaterWorldVectorEnv(1, num_creeps=8, continuous=True), [3], 300)
     np.testing.assert_array_equal(agent.q, plain.q)
@@ -192,8 +209,9 @@ def test_the_window_stops_when_closed():
         pygame.event.post(pygame.event.Event(pygame.QUIT))  # the user closes it
         return shown
 
-    totals = watch_run(agent, WaterWorldVectorEnv(1, num_creeps=2, continuous=True), 0, 100, 10,
-                       show)
+    totals = watch_run(
+        agent, WaterWorldVectorEnv(1, num_creeps=2, continuous=True), 0, 100, 10, show
+    )
     window.close()
     assert totals["frames"] == 1 and totals["steps"] == 10
 
@@ -208,60 +226,109 @@ def test_not_a_shepherd_or_a_bad_scale():
 
 
 def _watch(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "cli.watch", *args], capture_output=True,
-                          text=True, cwd=cwd, env={"SDL_VIDEODRIVER": "dummy",
-                                                  "SDL_AUDIODRIVER": "dummy", "PATH": ""},
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "cli.watch", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env={"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "PATH": ""},
+        timeout=120,
+    )
 
 
 def test_cli_records_a_gif(tmp_path):
     from PIL import Image
 
     out = tmp_path / "run.gif"
-    done = _watch("--resolutions", "3", "7", "--steps", "30", "--every", "10", "--scale", "2",
-                  "--record", str(out), "--set", "mode=weighted", cwd=tmp_path)
+    done = _watch(
+        "--resolutions",
+        "3",
+        "7",
+        "--steps",
+        "30",
+        "--every",
+        "10",
+        "--scale",
+        "2",
+        "--record",
+        str(out),
+        "--set",
+        "mode=weighted",
+        cwd=tmp_path,
+    )
     assert done.returncode == 0, done.stderr
     assert "30 steps, 3 frames" in done.stdout
     with Image.open(out) as gif:  # board, N3, N7, combined: 4 panels of 96 and 3 gaps of 2
         assert gif.n_frames == 3 and gif.size == (4 * 96 + 3 * 2, 96)
     # lexicographic (the default) has no one combined field: board, N3, N7
-    done = _watch("--resolutions", "3", "7", "--steps", "10", "--every", "10", "--scale", "2",
-                  "--record", str(out), cwd=tmp_path)
+    done = _watch(
+        "--resolutions",
+        "3",
+        "7",
+        "--steps",
+        "10",
+        "--every",
+        "10",
+        "--scale",
+        "2",
+        "--record",
+        str(out),
+        cwd=tmp_path,
+    )
     assert done.returncode == 0, done.stderr
     with Image.open(out) as gif:
         assert gif.size == (3 * 96 + 2 * 2, 96)
 
 
-@pytest.mark.parametrize("record, message", [
-    ("missing/out.gif", "folder 'missing' does not exist"),
-    ("/etc/hostname/out.gif", "'/etc/hostname' is a file, not a folder"),
-    # read-only for root too (permission bits do not stop root)
-    ("/proc/shepherd-cannot-write.gif", "cannot record to '/proc/shepherd-cannot-write.gif'"),
-    ("/proc/shepherd-cannot-write.mp4", "cannot record to '/proc/shepherd-cannot-write.mp4'"),
-    ("folder.gif", "'folder.gif': it is a folder"),
-    ("out.avi", "must end in .gif or .mp4"),
-])
+@pytest.mark.parametrize(
+    "record, message",
+    [
+        ("missing/out.gif", "folder 'missing' does not exist"),
+        ("/etc/hostname/out.gif", "'/etc/hostname' is a file, not a folder"),
+        # read-only for root too (permission bits do not stop root)
+        ("/proc/shepherd-cannot-write.gif", "cannot record to '/proc/shepherd-cannot-write.gif'"),
+        ("/proc/shepherd-cannot-write.mp4", "cannot record to '/proc/shepherd-cannot-write.mp4'"),
+        ("folder.gif", "'folder.gif': it is a folder"),
+        ("out.avi", "must end in .gif or .mp4"),
+    ],
+)
 def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, message):
     (tmp_path / "folder.gif").mkdir()
-    done = _watch("--resolutions", "3", "--steps", "30", "--every", "10", "--scale", "1",
-                  "--record", record, cwd=tmp_path)
+    done = _watch(
+        "--resolutions",
+        "3",
+        "--steps",
+        "30",
+        "--every",
+        "10",
+        "--scale",
+        "1",
+        "--record",
+        record,
+        cwd=tmp_path,
+    )
     assert done.returncode == 2, done.stderr
     assert message in done.stderr and "Traceback" not in done.stderr
     assert "a frame every" not in done.stdout  # printed just before the first step
     assert sorted(p.name for p in tmp_path.iterdir()) == ["folder.gif"]
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--agent", "greedy"], "only Shepherds have Q-fields"),
-    (["--agent", "nope"], "--agent must be one of"),
-    (["--set", "gamma=7"], "agent.gamma"),
-    (["--set", "nokey=1"], "nokey"),
-    (["--every", "0"], "--every: must be a positive number"),
-    (["--seed", str(2**32)], "--seed: must be an integer from 0 to 4294967295"),
-    (["--set", "tolerance=-1"], "agent.tolerance (composition multi_3_7_23) must be a finite "
-                                "number >= 0"),
-    (["--set", "q_init=nan"], "agent.q_init (composition multi_3_7_23) must be a finite"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--agent", "greedy"], "only Shepherds have Q-fields"),
+        (["--agent", "nope"], "--agent must be one of"),
+        (["--set", "gamma=7"], "agent.gamma"),
+        (["--set", "nokey=1"], "nokey"),
+        (["--every", "0"], "--every: must be a positive number"),
+        (["--seed", str(2**32)], "--seed: must be an integer from 0 to 4294967295"),
+        (
+            ["--set", "tolerance=-1"],
+            "agent.tolerance (composition multi_3_7_23) must be a finite number >= 0",
+        ),
+        (["--set", "q_init=nan"], "agent.q_init (composition multi_3_7_23) must be a finite"),
+    ],
+)
 def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     done = _watch(*args, "--steps", "5", cwd=tmp_path)
     assert done.returncode == 2

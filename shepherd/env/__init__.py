@@ -6,5 +6,14 @@ from shepherd.env.single import Board
 from shepherd.env.single_nd import first_deal_is_dead
 from shepherd.env.waterworld import WaterWorld, WaterWorldVectorEnv
 
-__all__ = ["ACTION_NAMES", "NUM_ACTIONS", "Board", "Boards", "Rules", "StepResult",
-           "WaterWorld", "WaterWorldVectorEnv", "first_deal_is_dead"]
+__all__ = [
+    "ACTION_NAMES",
+    "NUM_ACTIONS",
+    "Board",
+    "Boards",
+    "Rules",
+    "StepResult",
+    "WaterWorld",
+    "WaterWorldVectorEnv",
+    "first_deal_is_dead",
+]

@@ -82,8 +82,8 @@ class Boards:
         # (D), speed (D), bounce (D), jitter; bounce = -(1 + jitter/2) is a bounce's
         # direction factor; speed and bounce repeat to match the D position planes.
         self._creeps = np.zeros((4 * d + 1, c, e))
-        self._cpos, self._cdir = self._creeps[0:d], self._creeps[d:2 * d]
-        self._cspeed, self._bounce = self._creeps[2 * d:3 * d], self._creeps[3 * d:4 * d]
+        self._cpos, self._cdir = self._creeps[0:d], self._creeps[d : 2 * d]
+        self._cspeed, self._bounce = self._creeps[2 * d : 3 * d], self._creeps[3 * d : 4 * d]
         # views made once (the planes are only ever written in place): (C * E,) flat
         # position planes for gathers, (C, E) direction planes for the renormalisation
         self._cpos_flat = tuple(plane.reshape(-1) for plane in self._cpos)
@@ -191,8 +191,9 @@ class Boards:
         d, speed, jitter = self.dims, row[-2], row[-1]
         bounce = -(1 + 0.5 * jitter)
         # the slot's 4D + 1 table planes: centre, direction, speed x D, bounce x D, jitter
-        self._table_flat[slot * self.num_boards + board::self._plane] = (
-            row[1:-2] + (speed,) * d + (bounce,) * d + (jitter,))
+        self._table_flat[slot * self.num_boards + board :: self._plane] = (
+            row[1:-2] + (speed,) * d + (bounce,) * d + (jitter,)
+        )
         at = board * self._num_creeps + slot
         self._good_flat[at] = is_good = row[0]
         self._key_flat[at] = self._next_key[board]
@@ -248,8 +249,9 @@ class Boards:
         while self.over[b]:  # an all-red deal is over at once: deal again
             self._deal(b)
 
-    def _redeal_dead(self, dead: list[int], reward: np.ndarray,
-                     game_over: np.ndarray) -> np.ndarray:
+    def _redeal_dead(
+        self, dead: list[int], reward: np.ndarray, game_over: np.ndarray
+    ) -> np.ndarray:
         """Re-deal the boards that began the step all red, as the PLE adapter does: PLE's
         `act` returned 0 and changed nothing, then `reset_game` deals until a green.
 
@@ -332,8 +334,17 @@ class Boards:
             if two_axes:  # _place, inlined for PLE's game: the call costs 2% of a step
                 jitter = row[6]
                 bounce = -(1 + 0.5 * jitter)
-                table[slot * e + board::plane] = (row[1], row[2], row[3], row[4], row[5],
-                                                  row[5], bounce, bounce, jitter)
+                table[slot * e + board :: plane] = (
+                    row[1],
+                    row[2],
+                    row[3],
+                    row[4],
+                    row[5],
+                    row[5],
+                    bounce,
+                    bounce,
+                    jitter,
+                )
                 at = board * c + slot
                 goods[at] = is_good = row[0]
                 keys[at] = next_key[board]

@@ -56,7 +56,8 @@ def check_collision(collision: str) -> None:
             f"collision={collision!r} cannot be played by the real PLE here: the installed "
             f"pygame {pygame.version.ver} converts Rect coordinates by {rule!r}, and PLE's "
             f"collisions follow it; use collision={rule!r} (or the game without PLE, "
-            f"env=waterworld / shepherd.env.WaterWorld, which plays both)")
+            f"env=waterworld / shepherd.env.WaterWorld, which plays both)"
+        )
 
 
 class PLEWaterWorld(gymnasium.Env):
@@ -64,7 +65,8 @@ class PLEWaterWorld(gymnasium.Env):
 
     Arguments are those of `WaterWorld`; `collision` must be the installed pygame's Rect
     rule (`installed_collision()`): it decides PLE's collisions whatever is asked, so another
-    value is refused rather than recorded beside results it did not make. `render_mode="rgb_array"` returns the frame PLE's game drew as (H, W, 3): black before
+    value is refused rather than recorded beside results it did not make.
+    `render_mode="rgb_array"` returns the frame PLE's game drew as (H, W, 3): black before
     the first step, and, as in PLE, the frame of the last step played (a deal is not drawn
     until the next step).
 
@@ -76,9 +78,18 @@ class PLEWaterWorld(gymnasium.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, width: int = 48, height: int = 48, num_creeps: int = 3, fps: int = 30,
-                 collision: str = "round", tick_reward: float = 0.0, win_reward: float = 5.0,
-                 continuous: bool = False, render_mode: str | None = None):
+    def __init__(
+        self,
+        width: int = 48,
+        height: int = 48,
+        num_creeps: int = 3,
+        fps: int = 30,
+        collision: str = "round",
+        tick_reward: float = 0.0,
+        win_reward: float = 5.0,
+        continuous: bool = False,
+        render_mode: str | None = None,
+    ):
         self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward)
         check_collision(collision)
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -94,8 +105,14 @@ class PLEWaterWorld(gymnasium.Env):
     def _make(self, seed: int) -> None:
         r = self.rules
         game = self._Game(width=r.width, height=r.height, num_creeps=r.num_creeps)
-        self._ple = self._PLE(game, fps=r.fps, force_fps=True, display_screen=False, rng=seed,
-                              reward_values={"tick": r.tick_reward, "win": r.win_reward})
+        self._ple = self._PLE(
+            game,
+            fps=r.fps,
+            force_fps=True,
+            display_screen=False,
+            rng=seed,
+            reward_values={"tick": r.tick_reward, "win": r.win_reward},
+        )
         game.screen = _own_screen(r.width, r.height)  # PLE set the shared display
         self._game = game
         self._keys = list(self._ple.getActionSet())  # [K_w, K_a, K_d, K_s, None]
@@ -129,21 +146,36 @@ class PLEWaterWorld(gymnasium.Env):
             redealt = True
         obs = self._observe()
         terminated = over and not self.continuous
-        return obs, reward, terminated, False, self._info(obs, green, len(caught) - green,
-                                                          over, redealt)
+        return (
+            obs,
+            reward,
+            terminated,
+            False,
+            self._info(obs, green, len(caught) - green, over, redealt),
+        )
 
     def _observe(self) -> np.ndarray:
         state = self._ple.getGameState()
-        values = [state["player_x"], state["player_y"], state["player_velocity_x"],
-                  state["player_velocity_y"]]
+        values = [
+            state["player_x"],
+            state["player_y"],
+            state["player_velocity_x"],
+            state["player_velocity_y"],
+        ]
         for creep in self._game.creeps.sprites():
             values += (1.0 if creep.TYPE == "GOOD" else 0.0, creep.pos.x, creep.pos.y)
         return np.array(values, np.float64)
 
     def _info(self, obs, green, red, game_over, redealt) -> dict:
-        return {"player": obs[:4], "creeps": obs[4:].reshape(-1, 3), "green": green, "red": red,
-                "game_over": bool(game_over or self._ple.game_over()), "redealt": redealt,
-                "score": float(self._game.getScore())}
+        return {
+            "player": obs[:4],
+            "creeps": obs[4:].reshape(-1, 3),
+            "green": green,
+            "red": red,
+            "game_over": bool(game_over or self._ple.game_over()),
+            "redealt": redealt,
+            "score": float(self._game.getScore()),
+        }
 
     def render(self):
         """(H, W, 3) uint8: this game's own screen (None without render_mode="rgb_array")."""
@@ -179,8 +211,13 @@ class PLEVectorEnv:
     def step(self, actions):
         results = [env.step(int(a)) for env, a in zip(self.envs, actions)]
         obs, reward, terminated, truncated, infos = zip(*results)
-        return (np.stack(obs), np.array(reward), np.array(terminated), np.array(truncated),
-                _stack_info(infos))
+        return (
+            np.stack(obs),
+            np.array(reward),
+            np.array(terminated),
+            np.array(truncated),
+            _stack_info(infos),
+        )
 
 
 def _stack_info(infos) -> dict:

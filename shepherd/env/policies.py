@@ -10,8 +10,11 @@ from shepherd.env.board import Boards
 from shepherd.env.rules import NUM_ACTIONS, THRUST
 
 
-def random_actions(rng: np.random.Generator | np.random.RandomState, num_boards: int,
-                   num_actions: int = NUM_ACTIONS) -> np.ndarray:
+def random_actions(
+    rng: np.random.Generator | np.random.RandomState,
+    num_boards: int,
+    num_actions: int = NUM_ACTIONS,
+) -> np.ndarray:
     """(E,) uniform actions in 0..A-1 (PLE's 0..4 by default) drawn from `rng` (a Generator
     or a RandomState)."""
     if isinstance(rng, np.random.RandomState):
@@ -20,8 +23,13 @@ def random_actions(rng: np.random.Generator | np.random.RandomState, num_boards:
 
 
 def greedy_velocity(
-    pos: np.ndarray, vel: np.ndarray, good: np.ndarray, cpos: np.ndarray,
-    speed: float, gain: float = 5.0, thrust: np.ndarray = THRUST,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    good: np.ndarray,
+    cpos: np.ndarray,
+    speed: float,
+    gain: float = 5.0,
+    thrust: np.ndarray = THRUST,
 ) -> np.ndarray:
     """Chase the nearest green creep: the thrust whose next velocity is closest to gain x offset.
 
@@ -79,8 +87,10 @@ def play(boards: Boards, policy: str, steps: int, action_seeds=None) -> Totals:
     totals = Totals(*(np.zeros(e) for _ in range(4)))
     if policy == "random":
         seeds = range(e) if action_seeds is None else action_seeds
-        actions = np.stack([np.random.RandomState(s).randint(0, rules.num_actions, size=steps)
-                            for s in seeds], axis=1)  # (T, E)
+        actions = np.stack(
+            [np.random.RandomState(s).randint(0, rules.num_actions, size=steps) for s in seeds],
+            axis=1,
+        )  # (T, E)
     elif policy != "greedy_velocity":
         raise ValueError(f"policy must be 'random' or 'greedy_velocity', got {policy!r}")
     speed, thrust = rules.speed, rules.thrust
@@ -88,8 +98,9 @@ def play(boards: Boards, policy: str, steps: int, action_seeds=None) -> Totals:
         if policy == "random":
             a = actions[t]
         else:
-            a = greedy_velocity(boards.pos, boards.vel, boards.good, boards.cpos, speed,
-                                thrust=thrust)
+            a = greedy_velocity(
+                boards.pos, boards.vel, boards.good, boards.cpos, speed, thrust=thrust
+            )
         result = boards.step(a)
         totals.reward += result.reward
         totals.green += result.green

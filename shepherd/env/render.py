@@ -22,8 +22,9 @@ def check_render_scale(scale) -> int | None:
     if scale is None:
         return None
     if isinstance(scale, bool) or not isinstance(scale, numbers.Integral) or scale < 1:
-        raise ValueError(f"render_scale must be a positive integer or None (the default "
-                         f"zoom), got {scale!r}")
+        raise ValueError(
+            f"render_scale must be a positive integer or None (the default zoom), got {scale!r}"
+        )
     return int(scale)
 
 
@@ -53,8 +54,10 @@ class Renderer:
 
     def __init__(self, rules: Rules, mode: str, scale: int | None = None, fps: int = 30):
         if rules.dims != 2:
-            raise ValueError(f"rendering draws PLE's two-axis board; dims={rules.dims} has no "
-                             f"renderer (use render_mode=None)")
+            raise ValueError(
+                f"rendering draws PLE's two-axis board; dims={rules.dims} has no "
+                f"renderer (use render_mode=None)"
+            )
         if mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {mode!r}")
         self.rules, self.mode, self.fps = rules, mode, fps

@@ -28,8 +28,14 @@ DIMS = (1, 2, 3)
 _THRUSTS = {
     1: (("left", 0, -1), ("right", 0, 1)),
     2: (("up", 1, -1), ("left", 0, -1), ("right", 0, 1), ("down", 1, 1)),
-    3: (("up", 1, -1), ("left", 0, -1), ("right", 0, 1), ("down", 1, 1),
-        ("in", 2, -1), ("out", 2, 1)),
+    3: (
+        ("up", 1, -1),
+        ("left", 0, -1),
+        ("right", 0, 1),
+        ("down", 1, 1),
+        ("in", 2, -1),
+        ("out", 2, 1),
+    ),
 }
 
 
@@ -95,9 +101,7 @@ class Rules:
         if self.dims not in DIMS:
             raise ValueError(f"dims must be one of {DIMS} (axes of the board), got {self.dims!r}")
         if self.collision not in COLLISION_RULES:
-            raise ValueError(
-                f"collision must be one of {COLLISION_RULES}, got {self.collision!r}"
-            )
+            raise ValueError(f"collision must be one of {COLLISION_RULES}, got {self.collision!r}")
         object.__setattr__(self, "tick_reward", finite_number("tick_reward", self.tick_reward))
         object.__setattr__(self, "win_reward", finite_number("win_reward", self.win_reward))
         # PLE: percent_round_int(width, 0.047), numpy's round-half-even; width only.
@@ -111,7 +115,7 @@ class Rules:
     @property
     def size(self) -> tuple[int, ...]:
         """(D,) the board's size per axis: (W,), (W, H) or (W, H, depth)."""
-        return (self.width, self.height, self.depth)[:self.dims]
+        return (self.width, self.height, self.depth)[: self.dims]
 
     @property
     def num_actions(self) -> int:
@@ -209,7 +213,7 @@ def _stall_position(width: int, height: int, dims: int, depth: int) -> list | No
     if r >= 1:
         centre = (a + b) / 2
         positions.append([min(max(centre, 0.0), n - 2 * r) for n in sizes])
-    limit = MIN_PLAYER_DISTANCE ** 2
+    limit = MIN_PLAYER_DISTANCE**2
     for p in positions:
         far = _farthest_squared(p, a, b)
         if (far < limit) if a == b else (far <= limit):
@@ -238,18 +242,16 @@ def _working_values(name: str, width: int, height: int, dims: int, depth: int) -
     counts, and a depth over 3 puts every z far enough from it).
     """
     r = radius_of(width)
-    bound = {"width": 8, "height": 3 * r + 4,
-             "depth": max(height // 2 + 2 * r + 2, 4)}[name]
+    bound = {"width": 8, "height": 3 * r + 4, "depth": max(height // 2 + 2 * r + 2, 4)}[name]
     sizes = {"width": width, "height": height, "depth": depth}
-    good = [v for v in range(1, bound + 1)
-            if board_fault(**{**sizes, name: v}, dims=dims) is None]
+    good = [v for v in range(1, bound + 1) if board_fault(**{**sizes, name: v}, dims=dims) is None]
     if not good or good[-1] != bound:
         return ""
     tail = bound
     while tail - 1 in good:
         tail -= 1
     runs: list[list[int]] = []
-    for v in good[:good.index(tail)]:
+    for v in good[: good.index(tail)]:
         if runs and v == runs[-1][1] + 1:
             runs[-1][1] = v
         else:
@@ -268,21 +270,27 @@ def check_board(width: int, height: int, dims: int = 2, depth: int = 48) -> None
     sizes = dict(zip(("width", "height", "depth")[:dims], (width, height, depth)))
     if fault == "fit":
         name = _unfit_axis(width, height, dims, depth)
-        why = (f"the player and the creeps are {2 * r} px boxes (2r, r = round(0.047 * "
-               f"width) = {r}) and {name}={sizes[name]} cannot hold one")
+        why = (
+            f"the player and the creeps are {2 * r} px boxes (2r, r = round(0.047 * "
+            f"width) = {r}) and {name}={sizes[name]} cannot hold one"
+        )
     else:
         name = "width" if dims == 1 else "height"
         a, b = _spawn_box(width, height, dims)
         where = ", ".join(f"{p:g}" for p in _stall_position(width, height, dims, depth))
-        why = (f"a creep could never be placed: its centre is drawn in [{a:g}, {b:g}] on "
-               f"every axis, again while under {MIN_PLAYER_DISTANCE:g} px from the player, "
-               f"and with the player at ({where}) every such point is that close")
+        why = (
+            f"a creep could never be placed: its centre is drawn in [{a:g}, {b:g}] on "
+            f"every axis, again while under {MIN_PLAYER_DISTANCE:g} px from the player, "
+            f"and with the player at ({where}) every such point is that close"
+        )
     given = ", ".join(f"{k}={v}" for k, v in sizes.items())
     fixed = ", ".join(f"{k}={v}" for k, v in sizes.items() if k != name)
     values = _working_values(name, width, height, dims, depth)
     fix = f"{name} must be {values}" if values else f"no {name} works"
-    raise ValueError(f"{name}: board {given} (dims={dims}) is too small: {why}; {fix}"
-                     + (f" with {fixed}" if fixed else ""))
+    raise ValueError(
+        f"{name}: board {given} (dims={dims}) is too small: {why}; {fix}"
+        + (f" with {fixed}" if fixed else "")
+    )
 
 
 def check_actions(actions: np.ndarray, dims: int = 2) -> np.ndarray:

@@ -36,8 +36,10 @@ class Board:
 
     def __init__(self, rules: Rules, continuous: bool = False):
         if rules.dims != self.dims:
-            raise ValueError(f"{type(self).__name__} plays {self.dims} axes, the rules have "
-                             f"dims={rules.dims}; use shepherd.env.single_nd.make_board")
+            raise ValueError(
+                f"{type(self).__name__} plays {self.dims} axes, the rules have "
+                f"dims={rules.dims}; use shepherd.env.single_nd.make_board"
+            )
         self.rules = rules
         self.continuous = continuous
         self.source = CreepSource.for_rules(0, rules)
@@ -160,8 +162,11 @@ class Board:
     def _collisions(self) -> list[list]:
         to_int, reach = self._to_int, 2 * self.rules.radius
         px, py = to_int(self.x), to_int(self.y)
-        return [c for c in self.creeps
-                if abs(to_int(c[1]) - px) < reach and abs(to_int(c[2]) - py) < reach]
+        return [
+            c
+            for c in self.creeps
+            if abs(to_int(c[1]) - px) < reach and abs(to_int(c[2]) - py) < reach
+        ]
 
     def _move_creeps(self) -> None:
         lo = float(self.rules.radius)

@@ -64,8 +64,11 @@ class BoardND(Board):
     def _collisions(self) -> list[list]:
         to_int, reach = self._to_int, 2 * self.rules.radius
         player = [to_int(p) for p in self._pos]
-        return [c for c in self.creeps
-                if all(abs(to_int(c[1 + d]) - p) < reach for d, p in enumerate(player))]
+        return [
+            c
+            for c in self.creeps
+            if all(abs(to_int(c[1 + d]) - p) < reach for d, p in enumerate(player))
+        ]
 
     def _move_creeps(self) -> None:
         lo, dt, n = float(self.rules.radius), self.rules.dt, self.dims

@@ -54,11 +54,11 @@ def split_observation(obs: np.ndarray, dims: int = 2) -> tuple[np.ndarray, np.nd
     """(E, 2D + (1 + D)C) observations -> player (E, 2D) [pos, vel] and creeps (E, C, 1 + D)
     [is_good, centre] (views); for D = 2, (E, 4) [x, y, vx, vy] and (E, C, 3)."""
     player = obs[..., : 2 * dims]
-    creeps = obs[..., 2 * dims:].reshape(*obs.shape[:-1], -1, 1 + dims)
+    creeps = obs[..., 2 * dims :].reshape(*obs.shape[:-1], -1, 1 + dims)
     return player, creeps
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def point_columns(width: int, dims: int = 2) -> tuple[np.ndarray, np.ndarray]:
     """Columns of an observation `width` wide: the points' coordinates ((1 + C) D,), the
     player's position then each creep's centre, and the creeps' is_good flags (C,).

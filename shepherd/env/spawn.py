@@ -73,14 +73,15 @@ class CreepSource:
         self._ahead_at = 0
 
     @classmethod
-    def for_rules(cls, seed: int, rules) -> "CreepSource":
+    def for_rules(cls, seed: int, rules) -> CreepSource:
         """The stream of a board with `rules` (`shepherd.env.Rules`)."""
         return cls(seed, *rules.spawn_range, rules.speed, rules.dims)
 
     def _ensure(self, n: int) -> None:
         if self._at + n > len(self._block):
             self._block = np.concatenate(
-                (self._block[self._at:], self._bitgen.random_raw(max(n, _BUFFER))))
+                (self._block[self._at :], self._bitgen.random_raw(max(n, _BUFFER)))
+            )
             self._at = 0
 
     def draw_at(self, count: int, player) -> list[CreepRow]:
@@ -111,11 +112,13 @@ class CreepSource:
             px, py = player
             dx = px - row[1]
             # PLE's Euclidean test, only where the cheap box test leaves it possible
-            near = -MIN_PLAYER_DISTANCE < dx < MIN_PLAYER_DISTANCE and math.sqrt(
-                dx ** 2 + (py - row[2]) ** 2) < MIN_PLAYER_DISTANCE
+            near = (
+                -MIN_PLAYER_DISTANCE < dx < MIN_PLAYER_DISTANCE
+                and math.sqrt(dx**2 + (py - row[2]) ** 2) < MIN_PLAYER_DISTANCE
+            )
         else:
             square = 0.0
-            for p, c in zip(player, row[1:1 + self.dims]):  # in axis order, as PLE's
+            for p, c in zip(player, row[1 : 1 + self.dims]):  # in axis order, as PLE's
                 square += (p - c) ** 2
             near = math.sqrt(square) < MIN_PLAYER_DISTANCE
         if near:  # PLE redraws the centre: read word by word
@@ -128,7 +131,7 @@ class CreepSource:
         """Decode the next AHEAD creeps from the words at `_at`, as if none were redrawn."""
         per = self._per_creep
         self._ensure(AHEAD * per)
-        words = self._block[self._at:self._at + AHEAD * per].reshape(AHEAD, per)
+        words = self._block[self._at : self._at + AHEAD * per].reshape(AHEAD, per)
         self._ahead = decode_creeps(words, self._lo, self._span, self._top_speed, self.dims)
         self._ahead_at = 0
 
@@ -140,8 +143,9 @@ class CreepSource:
             rows (is_good, x, y, dir_x, dir_y, speed, jitter), in draw order.
         """
         if self.dims != 2:
-            raise ValueError(f"draw() is the two-axis draw; this source has dims="
-                             f"{self.dims}: use draw_at")
+            raise ValueError(
+                f"draw() is the two-axis draw; this source has dims={self.dims}: use draw_at"
+            )
         rows = []
         self._ahead = []
         lo, span, top = self._lo, self._span, self._top_speed
@@ -150,7 +154,8 @@ class CreepSource:
             self._ensure(WORDS_PER_CREEP)
             at = self._at
             t, x1, x2, y1, y2, sx, sy, v1, v2, j1, j2 = self._block[
-                at:at + WORDS_PER_CREEP].tolist()
+                at : at + WORDS_PER_CREEP
+            ].tolist()
             # _double inlined: this runs for every creep caught
             x = lo + span * (((x1 >> 5) * 67108864.0 + (x2 >> 6)) / 9007199254740992.0)
             y = lo + span * (((y1 >> 5) * 67108864.0 + (y2 >> 6)) / 9007199254740992.0)
@@ -158,10 +163,17 @@ class CreepSource:
                 rows.append(self._draw_redrawing(px, py))
                 continue
             self._at = at + WORDS_PER_CREEP
-            rows.append(((t & 1) == 0, x, y,  # type index 0 is GOOD
-                         DIAGONAL if sx & 1 else -DIAGONAL, DIAGONAL if sy & 1 else -DIAGONAL,
-                         ((v1 >> 5) * 67108864.0 + (v2 >> 6)) / 9007199254740992.0 * top,
-                         ((j1 >> 5) * 67108864.0 + (j2 >> 6)) / 9007199254740992.0))
+            rows.append(
+                (
+                    (t & 1) == 0,
+                    x,
+                    y,  # type index 0 is GOOD
+                    DIAGONAL if sx & 1 else -DIAGONAL,
+                    DIAGONAL if sy & 1 else -DIAGONAL,
+                    ((v1 >> 5) * 67108864.0 + (v2 >> 6)) / 9007199254740992.0 * top,
+                    ((j1 >> 5) * 67108864.0 + (j2 >> 6)) / 9007199254740992.0,
+                )
+            )
         return rows
 
     def _take(self) -> int:
@@ -203,11 +215,12 @@ class CreepSource:
 
 #: per D, the columns of the D + 2 doubles' first words in a creep's words: centre, speed,
 #: jitter
-_DOUBLE_WORDS = {d: np.r_[1:1 + 2 * d:2, 1 + 3 * d, 3 + 3 * d] for d in (1, 2, 3)}
+_DOUBLE_WORDS = {d: np.r_[1 : 1 + 2 * d : 2, 1 + 3 * d, 3 + 3 * d] for d in (1, 2, 3)}
 
 
-def decode_creeps(words: np.ndarray, lo: float, span: float, top_speed: float,
-                  dims: int = 2) -> list[CreepRow]:
+def decode_creeps(
+    words: np.ndarray, lo: float, span: float, top_speed: float, dims: int = 2
+) -> list[CreepRow]:
     """Creeps from rows of raw words, as `CreepSource` reads them when no centre is
     redrawn: PLE's draw in numpy, bit for bit.
 
@@ -233,7 +246,7 @@ def decode_creeps(words: np.ndarray, lo: float, span: float, top_speed: float,
     doubles *= 1 / 9007199254740992.0  # a power of two: the same bits as dividing
     unit = 1.0 / math.sqrt(d)
     odd = words & 1
-    signs = odd[:, 1 + 2 * d:1 + 3 * d] * (2 * unit) - unit  # exactly +-unit
+    signs = odd[:, 1 + 2 * d : 1 + 3 * d] * (2 * unit) - unit  # exactly +-unit
     columns = [(odd[:, 0] == 0).tolist()]  # type index 0 is GOOD
     columns += (lo + span * doubles[:, :d]).T.tolist()
     columns += signs.T.tolist()

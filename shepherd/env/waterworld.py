@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import numpy as np
 import gymnasium
+import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -38,12 +38,12 @@ class WaterWorld(gymnasium.Env):
     ## Observation space
     A float64 `Box` of shape (4 + 3C,), raw pixels and px/s as PLE reports them:
 
-    | index        | value                                                | range                  |
-    |--------------|------------------------------------------------------|------------------------|
-    | 0, 1         | player x, y (its collision-rect centre)              | [0, W - 2r], [0, H - 2r] |
-    | 2, 3         | player vx, vy after friction                         | (-9.75 W, 9.75 W)      |
-    | 4 + 3k       | creep k is green (1.0) or red (0.0)                  | {0, 1}                 |
-    | 5 + 3k, 6 + 3k | creep k centre x, y                                | [r, W - r], [r, H - r] |
+    | index          | value                                   | range                    |
+    |----------------|-----------------------------------------|--------------------------|
+    | 0, 1           | player x, y (its collision-rect centre) | [0, W - 2r], [0, H - 2r] |
+    | 2, 3           | player vx, vy after friction            | (-9.75 W, 9.75 W)        |
+    | 4 + 3k         | creep k is green (1.0) or red (0.0)     | {0, 1}                   |
+    | 5 + 3k, 6 + 3k | creep k centre x, y                     | [r, W - r], [r, H - r]   |
 
     r = round(0.047 W). Creeps are in PLE's sprite-group order: a caught creep's
     replacement goes to the end. A creep just dealt may sit up to H - 1.5r on either axis
@@ -92,12 +92,24 @@ class WaterWorld(gymnasium.Env):
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}
 
-    def __init__(self, width: int = 48, height: int = 48, num_creeps: int = 3, fps: int = 30,
-                 collision: str = "round", tick_reward: float = 0.0, win_reward: float = 5.0,
-                 continuous: bool = False, render_mode: str | None = None,
-                 render_scale: int | None = None, dims: int = 2, depth: int = 48):
-        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
-                           dims, depth)
+    def __init__(
+        self,
+        width: int = 48,
+        height: int = 48,
+        num_creeps: int = 3,
+        fps: int = 30,
+        collision: str = "round",
+        tick_reward: float = 0.0,
+        win_reward: float = 5.0,
+        continuous: bool = False,
+        render_mode: str | None = None,
+        render_scale: int | None = None,
+        dims: int = 2,
+        depth: int = 48,
+    ):
+        self.rules = Rules(
+            width, height, num_creeps, fps, collision, tick_reward, win_reward, dims, depth
+        )
         render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": fps}
@@ -105,8 +117,9 @@ class WaterWorld(gymnasium.Env):
         self._dims, self._num_actions = self.rules.dims, self.rules.num_actions
         self.observation_space = observation_space(self.rules)
         self.action_space = action_space(self.rules.num_actions)
-        self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
-                                                                    render_scale, fps)
+        self._renderer = (
+            None if render_mode is None else Renderer(self.rules, render_mode, render_scale, fps)
+        )
         self._dealt = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -139,14 +152,22 @@ class WaterWorld(gymnasium.Env):
 
     def _info(self, obs, green, red, game_over, redealt) -> dict:
         d = self._dims
-        return {"player": obs[:2 * d], "creeps": obs[2 * d:].reshape(-1, 1 + d), "green": green,
-                "red": red, "game_over": bool(game_over or self.board.over),
-                "redealt": bool(redealt), "score": self.board.score}
+        return {
+            "player": obs[: 2 * d],
+            "creeps": obs[2 * d :].reshape(-1, 1 + d),
+            "green": green,
+            "red": red,
+            "game_over": bool(game_over or self.board.over),
+            "redealt": bool(redealt),
+            "score": self.board.score,
+        }
 
     def render(self):
         if self._renderer is None:
-            gymnasium.logger.warn("render() called without a render_mode; pass "
-                                  "render_mode='rgb_array' or 'human' to WaterWorld")
+            gymnasium.logger.warn(
+                "render() called without a render_mode; pass "
+                "render_mode='rgb_array' or 'human' to WaterWorld"
+            )
             return None
         b = self.board
         good = np.array([c[0] for c in b.creeps], bool)
@@ -171,16 +192,31 @@ class WaterWorldVectorEnv(VectorEnv):
     NEXT_STEP autoreset: that step ignores its action, pays 0 and returns the new deal).
     """
 
-    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30,
-                "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {
+        "render_modes": list(RENDER_MODES),
+        "render_fps": 30,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
 
-    def __init__(self, num_envs: int = 1, width: int = 48, height: int = 48,
-                 num_creeps: int = 3, fps: int = 30, collision: str = "round",
-                 tick_reward: float = 0.0, win_reward: float = 5.0, continuous: bool = False,
-                 render_mode: str | None = None, render_scale: int | None = None,
-                 dims: int = 2, depth: int = 48):
-        self.rules = Rules(width, height, num_creeps, fps, collision, tick_reward, win_reward,
-                           dims, depth)
+    def __init__(
+        self,
+        num_envs: int = 1,
+        width: int = 48,
+        height: int = 48,
+        num_creeps: int = 3,
+        fps: int = 30,
+        collision: str = "round",
+        tick_reward: float = 0.0,
+        win_reward: float = 5.0,
+        continuous: bool = False,
+        render_mode: str | None = None,
+        render_scale: int | None = None,
+        dims: int = 2,
+        depth: int = 48,
+    ):
+        self.rules = Rules(
+            width, height, num_creeps, fps, collision, tick_reward, win_reward, dims, depth
+        )
         positive_int("num_envs", num_envs)
         render_scale = check_render_scale(render_scale)  # refused even without a render_mode
         self.num_envs = int(num_envs)
@@ -190,8 +226,9 @@ class WaterWorldVectorEnv(VectorEnv):
         self.single_action_space = action_space(self.rules.num_actions)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._renderer = None if render_mode is None else Renderer(self.rules, render_mode,
-                                                                    render_scale, fps)
+        self._renderer = (
+            None if render_mode is None else Renderer(self.rules, render_mode, render_scale, fps)
+        )
         self._dealt = False
         self._pending = np.zeros(self.num_envs, bool)  # finished last step: deal on this one
         d = self.rules.dims
@@ -252,7 +289,7 @@ class WaterWorldVectorEnv(VectorEnv):
         b, d = self.boards, self.rules.dims
         obs = np.empty((self.num_envs, self._obs_size))
         obs[:, 0:d] = b.pos
-        obs[:, d:2 * d] = b.vel
+        obs[:, d : 2 * d] = b.vel
         for column, values in zip(self._creep_columns, b.creeps_in_group_order()):
             obs[:, column] = values  # is_good, then the creeps' axes
         return obs
@@ -261,10 +298,15 @@ class WaterWorldVectorEnv(VectorEnv):
         """`WaterWorld`'s info keys with a leading E axis; `game_over` (E,) is, as there, the
         step's game over (kept when continuous play re-dealt) or a board over now."""
         d = self.rules.dims
-        return {"player": obs[:, :2 * d],
-                "creeps": obs[:, 2 * d:].reshape(self.num_envs, -1, 1 + d),
-                "green": green, "red": red, "game_over": game_over | self.boards.over,
-                "redealt": redealt, "score": self.boards.score.copy()}
+        return {
+            "player": obs[:, : 2 * d],
+            "creeps": obs[:, 2 * d :].reshape(self.num_envs, -1, 1 + d),
+            "green": green,
+            "red": red,
+            "game_over": game_over | self.boards.over,
+            "redealt": redealt,
+            "score": self.boards.score.copy(),
+        }
 
     def render(self):
         if self._renderer is None:
