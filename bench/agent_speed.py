@@ -4,7 +4,7 @@ Run: python bench/agent_speed.py [--steps 2000]. Observations are recorded first
 batched game (8 creeps, random actions), so only the agent is timed. Prints run-steps/s at
 E = 1 and E = 100, single-stream latency percentiles, Q memory, and the ratio to a naive
 reference measured here: one Python object and table per Id, as HRA's tabular code has it.
-Each agent runs on both kernels (`shepherd.kernels`: numpy, and numba when installed);
+Each agent runs on both kernels (`shepherd.agents.fast.kernels`: numpy, and numba when installed);
 "Multi tuned" is conf/agent/multi_3_7_23.yaml (shared Ids, five velocity bins, per-Shepherd
 red weights, lexicographic).
 """
@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
+from shepherd.conf import CONF_DIR
 
-from shepherd import kernels
+from shepherd.agents.fast import kernels
+from shepherd.agents.grid import Grid
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.spaces import split_observation
-from shepherd.grid import Grid
-from shepherd.shepherd import MultiShepherd, Shepherd
 
 AGENTS = {
     "N3": [3],
@@ -31,7 +31,7 @@ AGENTS = {
     "Multi(3,7,23)": [3, 7, 23],
     "Multi tuned": [3, 7, 23],
 }
-TUNED_CONFIG = Path(__file__).resolve().parents[1] / "conf" / "agent" / "multi_3_7_23.yaml"
+TUNED_CONFIG = CONF_DIR / "agent" / "multi_3_7_23.yaml"
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 

@@ -15,16 +15,17 @@ import tempfile
 import time
 from pathlib import Path
 
+import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from shepherd.conf import CONF_DIR
 
-import cli.run  # noqa: F401  (registers the schemas)
-from shepherd.config import check, compositions, make_agent, make_env
 from shepherd.env.rules import Rules
-from shepherd.runner import run_batch
-from shepherd.sweep import run_sweep
+from shepherd.harness.config import check, compositions, make_agent, make_env
+from shepherd.harness.runner import run_batch
+from shepherd.harness.sweep import run_sweep
 
-CONF = str(Path(__file__).resolve().parents[1] / "conf")
+CONF = str(CONF_DIR)
 
 
 def config(*overrides) -> dict:
@@ -77,7 +78,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "cli.run", f"out={out}"], check=True, capture_output=True
+            [sys.executable, "-m", "shepherd.cli.run", f"out={out}"],
+            check=True,
+            capture_output=True,
         )
         print(
             f"quick experiment (shepherd-run, defaults): {time.perf_counter() - start:.1f} s wall"

@@ -25,8 +25,8 @@ import time
 
 import numpy as np
 
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorld
-from shepherd.shepherd import MultiShepherd, Shepherd
 
 AGENTS = {"Multi(3,7,23)": [3, 7, 23], "N90": [90]}
 SPIN_NS = 100_000  # busy-wait the last 100 us: sleep's overshoot is about that

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shepherd.store import steps_table, write_json, write_run
+from shepherd.harness.store import steps_table, write_json, write_run
 
 
 def make_folder(out: Path, runs: int, steps: int) -> None:
@@ -65,7 +65,7 @@ def main() -> None:
         )
         start = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "cli.report", str(out)], check=True, capture_output=True
+            [sys.executable, "-m", "shepherd.cli.report", str(out)], check=True, capture_output=True
         )
         wall = time.perf_counter() - start
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 2**20  # KiB -> GiB

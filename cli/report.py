@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from shepherd.store import StoreError
+from shepherd.harness.store import StoreError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(
                 f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
             )
-    from shepherd.lock import LOCK_NAME, folder_lock
+    from shepherd.harness.lock import LOCK_NAME, folder_lock
     from shepherd.report import write_report
 
     try:

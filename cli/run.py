@@ -10,12 +10,11 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+from shepherd.conf import CONF_DIR
 
-from shepherd.config import ConfigError, check, register
-from shepherd.store import StoreError, read_results
-from shepherd.sweep import run_sweep, sweep_lock
-
-CONF = Path(__file__).resolve().parents[1] / "conf"
+from shepherd.harness.config import ConfigError, check, register
+from shepherd.harness.store import StoreError, read_results
+from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
 
@@ -48,7 +47,7 @@ def _out(cfg: dict) -> Path:
     return Path("outputs") / cfg["experiment"]["name"]
 
 
-@hydra.main(version_base="1.3", config_path=str(CONF), config_name="config")
+@hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
 def app(cfg: DictConfig) -> None:
     data = OmegaConf.to_container(cfg, resolve=True)
     try:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
-from shepherd.config import (
+from shepherd.conf import CONF_DIR
+
+from shepherd.harness.config import (
     MAX_SEED,
     AgentConfig,
     ConfigError,
@@ -17,9 +18,8 @@ from shepherd.config import (
     make_agent,
     make_env,
 )
-from shepherd.video import RECORD_FORMATS, VideoError
+from shepherd.viz.video import RECORD_FORMATS, VideoError
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
 WATCHABLE = ("shepherd", "multi")
 
 
@@ -38,13 +38,13 @@ def _positive(kind, least=1e-300, what="a positive number"):
 
 def _seed(text: str) -> int:
     value = _positive(int, 0, f"an integer from 0 to {MAX_SEED}")(text)
-    if value > MAX_SEED:  # the game's RandomState takes no more (shepherd.config.MAX_SEED)
+    if value > MAX_SEED:  # the game's RandomState takes no more (shepherd.harness.config.MAX_SEED)
         raise argparse.ArgumentTypeError(f"must be an integer from 0 to {MAX_SEED}, got {text!r}")
     return value
 
 
 def _parser() -> argparse.ArgumentParser:
-    agents = sorted(p.stem for p in (CONF / "agent").glob("*.yaml"))
+    agents = sorted(p.stem for p in (CONF_DIR / "agent").glob("*.yaml"))
     parser = argparse.ArgumentParser(
         prog="shepherd-watch",
         description="Watch a Shepherd or Multi-Shepherd learn WaterWorld: the board, then each "
@@ -105,7 +105,7 @@ def agent_spec(name: str, resolutions, overrides: list[str]) -> dict:
     from omegaconf import OmegaConf
     from omegaconf.errors import OmegaConfBaseException
 
-    path = CONF / "agent" / f"{name}.yaml"
+    path = CONF_DIR / "agent" / f"{name}.yaml"
     if not path.is_file():
         known = ", ".join(sorted(p.stem for p in path.parent.glob("*.yaml")))
         raise ConfigError(f"--agent must be one of {known}; got {name!r}")
@@ -142,10 +142,10 @@ def agent_spec(name: str, resolutions, overrides: list[str]) -> dict:
 
 def _sink(args, palette):
     if args.record is None:
-        from shepherd.video import Window
+        from shepherd.viz.video import Window
 
         return Window(args.fps)
-    from shepherd.video import open_recorder
+    from shepherd.viz.video import open_recorder
 
     return open_recorder(args.record, args.fps, palette)
 
@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
         spec = agent_spec(args.agent, args.resolutions, args.set)
         env_cfg = {**vars(EnvConfig()), "num_creeps": args.creeps}
         env = make_env(env_cfg, 1)
-        from shepherd.watch import PALETTE, FieldView, watch_run
+        from shepherd.viz.watch import PALETTE, FieldView, watch_run
 
         sink = _sink(args, PALETTE)  # before the agent: a bad path fails fast
         agent = make_agent(spec, env.rules, [args.seed])

@@ -1,4 +1,4 @@
-# shepherd-run's config: `schema` is the structured config (shepherd/config.py) that checks
+# shepherd-run's config: `schema` is the structured config (shepherd/harness/config.py) that checks
 # every key; the groups below fill it. Override anything on the command line.
 defaults:
   - schema

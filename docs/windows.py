@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shepherd.stats import bootstrap_mean_ci
-from shepherd.store import StoreError, read_results
+from shepherd.harness.store import StoreError, read_results
+from shepherd.report.stats import bootstrap_mean_ci
 
 
 def window_rewards(results, agent: str, window: int) -> dict[int, np.ndarray]:

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from shepherd.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
+from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.policies import greedy_velocity
-from shepherd.runner import run_batch
+from shepherd.harness.runner import run_batch
 
 RULES = Rules(num_creeps=8)
 

@@ -166,7 +166,7 @@ def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
     out = tmp_path / "x"
     for args in (["env.width=2", "env.height=2"], ["env.dims=1", "env.width=3"]):
         result = subprocess.run(
-            [sys.executable, "-m", "cli.run", *args, "seeds=1", "steps=10", f"out={out}"],
+            [sys.executable, "-m", "shepherd.cli.run", *args, "seeds=1", "steps=10", f"out={out}"],
             cwd=tmp_path,
             env=env,
             capture_output=True,

@@ -1,4 +1,4 @@
-"""shepherd/config.py: bad values are refused up front, by name; valid configs keep their
+"""shepherd/harness/config.py: bad values are refused up front, by name; valid configs keep their
 run hashes."""
 
 import copy
@@ -12,12 +12,13 @@ import sys
 from pathlib import Path
 
 import pytest
+import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from shepherd.conf import CONF_DIR
 
-import cli.run  # noqa: F401  (registers the schemas)
 from shepherd.checks import NAME_PATTERN, safe_name
-from shepherd.config import (
+from shepherd.harness.config import (
     DEEP_KINDS,
     FLOAT_KEYS,
     MAX_SEED,
@@ -25,11 +26,11 @@ from shepherd.config import (
     check,
     compositions,
 )
-from shepherd.identity import run_hash
-from shepherd.sweep import run_sweep
+from shepherd.harness.identity import run_hash
+from shepherd.harness.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-CONF = ROOT / "conf"
+CONF = CONF_DIR
 HASHES = Path(__file__).parent / "data" / "run-hashes.json"
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
@@ -102,7 +103,7 @@ def test_every_shipped_config_keeps_its_run_hashes():
 def _cli(*args, cwd):
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
     return subprocess.run(
-        [sys.executable, "-m", "cli.run", "seeds=1", "steps=50", *args],
+        [sys.executable, "-m", "shepherd.cli.run", "seeds=1", "steps=50", *args],
         cwd=cwd,
         env=env,
         capture_output=True,

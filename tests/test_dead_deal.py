@@ -177,8 +177,8 @@ def test_without_continuous_a_dead_first_deal_stays_terminated(dims):
 def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path, monkeypatch):
     from test_harness import config, quiet
 
-    from shepherd.store import read_results
-    from shepherd.sweep import run_sweep
+    from shepherd.harness.store import read_results
+    from shepherd.harness.sweep import run_sweep
 
     fake_ple.install(monkeypatch)
     args = (
@@ -209,8 +209,8 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
 def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
     from test_harness import config
 
-    from shepherd.config import compositions
-    from shepherd.identity import run_hash
+    from shepherd.harness.config import compositions
+    from shepherd.harness.identity import run_hash
 
     # hashes computed before dead first deals were re-dealt (quick's N7, dims3's N3)
     cfg = config("experiment=quick")

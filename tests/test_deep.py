@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from test_harness import config, files_of, quiet
 
-from shepherd.config import DEEP_KEYS, ConfigError, compositions
-from shepherd.deep import DEEP_SPEC_KEYS
-from shepherd.identity import run_hash
+from shepherd.agents.deep import DEEP_SPEC_KEYS
+from shepherd.harness.config import DEEP_KEYS, ConfigError, compositions
+from shepherd.harness.identity import run_hash
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(
@@ -69,7 +69,7 @@ def test_cli_without_the_extra_exits_2_before_running(tmp_path):
     code = (
         "import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
         "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
-        "from cli.run import main; main()"
+        "from shepherd.cli.run import main; main()"
     )
     result = subprocess.run(
         [sys.executable, "-c", code, str(tmp_path / "o")],
@@ -86,10 +86,10 @@ def test_cli_without_the_extra_exits_2_before_running(tmp_path):
 
 sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra
 
-from shepherd.deep import Recorder, learner_seed, run_one  # noqa: E402
+from shepherd.agents.deep import Recorder, learner_seed, run_one  # noqa: E402
 from shepherd.env.waterworld import WaterWorld  # noqa: E402
-from shepherd.store import read_results  # noqa: E402
-from shepherd.sweep import run_sweep  # noqa: E402
+from shepherd.harness.store import read_results  # noqa: E402
+from shepherd.harness.sweep import run_sweep  # noqa: E402
 
 
 def test_experiment_and_agent_groups_compose():

@@ -6,14 +6,15 @@ import math
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from shepherd.conf import CONF_DIR
 
-from shepherd.baselines import RandomAgent
+from shepherd.agents.baselines import RandomAgent
+from shepherd.agents.ids import td_update_run
+from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd
 from shepherd.env import Board, Boards, Rules, WaterWorld, WaterWorldVectorEnv
 from shepherd.env.rules import ACTION_NAMES, THRUST
 from shepherd.env.single_nd import BoardND, make_board
 from shepherd.env.spawn import CreepSource, words_per_creep
-from shepherd.ids import td_update_run
-from shepherd.shepherd import MultiShepherd, Placement, Shepherd
 
 
 def scalar_state(board) -> np.ndarray:
@@ -298,15 +299,14 @@ def test_1d_shepherd_learns_to_catch():
 
 # ---------------------------------------------------------------------------- configs
 def _config(*overrides) -> dict:
-    from pathlib import Path
 
+    import shepherd.cli.run  # noqa: F401  (registers the schemas)
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    import cli.run  # noqa: F401  (registers the schemas)
-    from shepherd.config import check
+    from shepherd.harness.config import check
 
-    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    conf = str(CONF_DIR)
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides))
     return check(OmegaConf.to_container(cfg, resolve=True))
@@ -321,14 +321,14 @@ def _config(*overrides) -> dict:
     ],
 )
 def test_bad_dims_in_a_config_are_refused_by_name(override, match):
-    from shepherd.config import ConfigError
+    from shepherd.harness.config import ConfigError
 
     with pytest.raises(ConfigError, match=match):
         _config(override)
 
 
 def test_the_real_ple_refuses_other_dims():
-    from shepherd.config import ConfigError
+    from shepherd.harness.config import ConfigError
 
     with pytest.raises(ConfigError, match="two axes"):
         _config("env=ple", "env.dims=3")
@@ -342,7 +342,7 @@ def test_the_real_ple_refuses_other_dims():
     ],
 )
 def test_dims_experiments_compose_and_build(experiment, dims, names):
-    from shepherd.config import compositions, make_agent, make_env
+    from shepherd.harness.config import compositions, make_agent, make_env
 
     cfg = _config(f"experiment={experiment}")
     assert cfg["env"]["dims"] == dims and [c["name"] for c in compositions(cfg)] == names
@@ -361,7 +361,7 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
 def test_d2_runs_keep_their_hashes():
     """`dims` and `depth` at their D = 2 values leave a run's identity as it was before."""
-    from shepherd.identity import fingerprint, run_hash
+    from shepherd.harness.identity import fingerprint, run_hash
 
     cfg = _config()
     old_env = {k: v for k, v in cfg["env"].items() if k not in ("dims", "depth")}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shepherd.grid import Grid, GridStack
+from shepherd.agents.grid import Grid, GridStack
 
 
 def test_cells_hand_computed_2d():
@@ -52,7 +52,7 @@ def test_empty_box_is_refused():
 
 
 def test_edge_grid_hand_computed():
-    from shepherd.grid import EdgeGrid
+    from shepherd.agents.grid import EdgeGrid
 
     grid = EdgeGrid([-12, 12], dims=2)  # per axis: v < -12 | -12 <= v < 12 | v >= 12
     points = np.array([[-20.0, -12.0], [0.0, 11.99], [12.0, 300.0], [-12.01, 12.0]])

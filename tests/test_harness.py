@@ -10,16 +10,17 @@ import time
 from pathlib import Path
 
 import pytest
+import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from shepherd.conf import CONF_DIR
 
-import cli.run  # noqa: F401  (registers the schemas)
-from shepherd import kernels
-from shepherd.config import ConfigError, check, compositions
-from shepherd.store import read_results, run_dir
-from shepherd.sweep import run_sweep
+from shepherd.agents.fast import kernels
+from shepherd.harness.config import ConfigError, check, compositions
+from shepherd.harness.store import read_results, run_dir
+from shepherd.harness.sweep import run_sweep
 
-CONF = str(Path(__file__).resolve().parents[1] / "conf")
+CONF = str(CONF_DIR)
 HAVE_RAY = importlib.util.find_spec("ray") is not None
 
 
@@ -172,16 +173,16 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
 
 
 def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch):
-    import shepherd.sweep
+    import shepherd.harness.sweep
 
-    real = shepherd.sweep.make_agent
+    real = shepherd.harness.sweep.make_agent
 
     def broken(spec, rules, seeds):
         if spec["kind"] == "random":
             raise RuntimeError("disk on fire")
         return real(spec, rules, seeds)
 
-    monkeypatch.setattr(shepherd.sweep, "make_agent", broken)
+    monkeypatch.setattr(shepherd.harness.sweep, "make_agent", broken)
     outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)
     assert outcome.failed == {
         f"agent=random/seed={s}": "RuntimeError: disk on fire" for s in range(3)
@@ -247,7 +248,7 @@ def test_red_weights_join_a_spec_only_when_set():
 def _cli(*args, cwd, **kwargs):
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
     return subprocess.run(
-        [sys.executable, "-m", "cli.run", *args],
+        [sys.executable, "-m", "shepherd.cli.run", *args],
         cwd=cwd,
         env=env,
         capture_output=True,
@@ -280,7 +281,7 @@ def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, 
 def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     one = subprocess.run(
-        [sys.executable, "-m", "cli.run", "seeds=2", "steps=300", "workers=2"],
+        [sys.executable, "-m", "shepherd.cli.run", "seeds=2", "steps=300", "workers=2"],
         cwd=tmp_path,
         env=env,
         capture_output=True,
@@ -293,7 +294,7 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
         [
             sys.executable,
             "-m",
-            "cli.run",
+            "shepherd.cli.run",
             "-m",
             "seeds=1,2",
             "steps=200",
@@ -317,7 +318,7 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     args = [
         sys.executable,
         "-m",
-        "cli.run",
+        "shepherd.cli.run",
         "experiment=single",
         "seeds=5",
         f"steps={steps}",
@@ -361,7 +362,7 @@ def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
     args = [
         sys.executable,
         "-m",
-        "cli.run",
+        "shepherd.cli.run",
         "experiment=single",
         "seeds=6",
         f"steps={steps}",
@@ -454,7 +455,7 @@ def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
 
 
 def test_a_composition_too_big_for_memory_is_refused_before_any_run():
-    from shepherd.plan import check_run_fits, q_bytes_per_run
+    from shepherd.harness.plan import check_run_fits, q_bytes_per_run
 
     n90 = {
         "kind": "shepherd",
@@ -474,7 +475,7 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
 
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
 def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
-    import shepherd.plan
+    import shepherd.harness.plan
 
     cfg = small("workers=2", "batch_size=1")
     n23 = {
@@ -484,22 +485,22 @@ def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs
         "velocity_bins": 1,
         "shared": False,
     }
-    one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])  # 23^4 * 5 * 4 bytes + the log
-    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: int(runs_in_memory * one))
+    one = shepherd.harness.plan.run_bytes(n23, 2, cfg["steps"])  # 23^4 * 5 * 4 bytes + the log
+    monkeypatch.setattr(shepherd.harness.plan, "machine_memory", lambda: int(runs_in_memory * one))
     todo = [(n23, [(0, "a"), (1, "b"), (2, "c")])]
     if fits:
-        assert len(shepherd.plan.batches_of(cfg, todo)) == 3
+        assert len(shepherd.harness.plan.batches_of(cfg, todo)) == 3
     else:
         with pytest.raises(
             ConfigError,
             match=r"the 2 batches that run at once \(workers=2\) "
             r"need .*composition N23 .*use workers=1",
         ):
-            shepherd.plan.batches_of(cfg, todo)
+            shepherd.harness.plan.batches_of(cfg, todo)
 
 
 def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
-    import shepherd.plan
+    import shepherd.harness.plan
 
     n23 = {
         "kind": "shepherd",
@@ -509,16 +510,16 @@ def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
         "shared": False,
     }
     cfg = small("workers=2")
-    one = shepherd.plan.run_bytes(n23, 2, cfg["steps"])
-    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: 4 * one)
-    batches = shepherd.plan.batches_of(cfg, [(n23, [(s, str(s)) for s in range(6)])])
+    one = shepherd.harness.plan.run_bytes(n23, 2, cfg["steps"])
+    monkeypatch.setattr(shepherd.harness.plan, "machine_memory", lambda: 4 * one)
+    batches = shepherd.harness.plan.batches_of(cfg, [(n23, [(s, str(s)) for s in range(6)])])
     assert [len(b["seeds"]) for b in batches] == [2, 2, 2]  # 3 each would need 6 at once
 
 
 def test_a_refused_sweep_leaves_no_folder(tmp_path, monkeypatch):
-    import shepherd.plan
+    import shepherd.harness.plan
 
-    monkeypatch.setattr(shepherd.plan, "machine_memory", lambda: 1)  # nothing fits
+    monkeypatch.setattr(shepherd.harness.plan, "machine_memory", lambda: 1)  # nothing fits
     with pytest.raises(ConfigError, match="one run's Q-values need"):
         run_sweep(small("workers=1"), tmp_path / "out", echo=quiet)
     assert not (tmp_path / "out").exists()

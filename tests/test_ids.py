@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shepherd.ids import TARGETS, init_q, td_update, td_update_run
+from shepherd.agents.ids import TARGETS, init_q, td_update, td_update_run
 
 
 def tiny_q():

@@ -4,12 +4,12 @@ tables, bit for bit, so a run's results do not depend on whether numba is instal
 import numpy as np
 import pytest
 
-from shepherd import kernels
+from shepherd.agents.fast import kernels
+from shepherd.agents.grid import Grid, GridStack
+from shepherd.agents.ids import TARGETS, td_update
+from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
+from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd, weighted_sum
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.grid import Grid, GridStack
-from shepherd.ids import TARGETS, td_update
-from shepherd.shared_ids import OffsetIndex, shared_td_update
-from shepherd.shepherd import MultiShepherd, Placement, Shepherd, weighted_sum
 
 pytest.importorskip("numba")
 

@@ -124,7 +124,7 @@ def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tm
         [
             sys.executable,
             "-m",
-            "cli.run",
+            "shepherd.cli.run",
             "env=ple",
             f"env.collision={other}",
             "seeds=1",

@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shepherd.reach import first_reach, reference_rate, window_sums
+from shepherd.harness.store import StoreError, steps_table, write_json, write_run
 from shepherd.report import write_report
-from shepherd.store import StoreError, steps_table, write_json, write_run
+from shepherd.report.reach import first_reach, reference_rate, window_sums
 
 
 def catches(t: int, start: int, every: int) -> np.ndarray:
@@ -130,7 +130,7 @@ def test_cli_reach_options(folder):
     args = [
         sys.executable,
         "-m",
-        "cli.report",
+        "shepherd.cli.report",
         str(folder),
         "--resamples",
         "100",
@@ -166,7 +166,7 @@ def test_cli_reach_options(folder):
 def test_bad_reach_options_are_refused_by_name(override, match):
     from test_harness import config
 
-    from shepherd.config import ConfigError
+    from shepherd.harness.config import ConfigError
 
     with pytest.raises(ConfigError, match=match):
         config(override)

@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from shepherd.harness.store import StoreError, run_dir, steps_table, write_json, write_run
 from shepherd.report import load, write_report
-from shepherd.store import StoreError, run_dir, steps_table, write_json, write_run
 
 
 def agent_config(kind, resolutions=None):
@@ -141,7 +141,7 @@ def test_a_folder_without_runs_is_an_error(tmp_path):
     with pytest.raises(StoreError, match="no runs"):
         load(tmp_path)
     result = subprocess.run(
-        [sys.executable, "-m", "cli.report", str(tmp_path)], capture_output=True, text=True
+        [sys.executable, "-m", "shepherd.cli.report", str(tmp_path)], capture_output=True, text=True
     )
     assert (
         result.returncode == 2 and "no runs" in result.stderr and "Traceback" not in result.stderr
@@ -150,7 +150,7 @@ def test_a_folder_without_runs_is_an_error(tmp_path):
 
 def test_cli_writes_the_report(folder):
     result = subprocess.run(
-        [sys.executable, "-m", "cli.report", str(folder), "--resamples", "100"],
+        [sys.executable, "-m", "shepherd.cli.report", str(folder), "--resamples", "100"],
         capture_output=True,
         text=True,
     )

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from shepherd.baselines import RandomAgent
+from shepherd.agents.baselines import RandomAgent
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.runner import run_batch
-from shepherd.shepherd import MultiShepherd, Shepherd
+from shepherd.harness.runner import run_batch
 
 
 def test_same_seed_same_trace_and_learning_beats_chance():

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from shepherd.config import ConfigError, make_agent
+from shepherd.agents.grid import Grid
+from shepherd.agents.ids import td_update
+from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.grid import Grid
-from shepherd.ids import td_update
-from shepherd.runner import run_batch
-from shepherd.shared_ids import OffsetIndex, shared_td_update
-from shepherd.shepherd import MultiShepherd, Shepherd
+from shepherd.harness.config import ConfigError, make_agent
+from shepherd.harness.runner import run_batch
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from shepherd.agents.ids import td_update_run
+from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.ids import td_update_run
-from shepherd.shepherd import MultiShepherd, Placement, Shepherd
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 
@@ -292,7 +292,7 @@ def test_field_map_row_k_is_the_field_with_the_player_in_cell_k(velocity_bins):
 def test_one_run_choice_equals_the_batched_choice():
     # choose() takes a plain-Python path for one run; it must pick what the batched path
     # picks for that row, ties (broken by the draws) and exploration included
-    from shepherd.agent import argmax_random, choose, epsilon_greedy
+    from shepherd.agents.base import argmax_random, choose, epsilon_greedy
 
     rng = np.random.default_rng(5)
     values = rng.integers(0, 3, size=(4000, 5)).astype(float)  # many ties

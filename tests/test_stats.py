@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shepherd.stats import (
+from shepherd.report.stats import (
     bootstrap_mean_ci,
     difference_of_sums,
     moving_average,

@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from shepherd.lock import FolderBusy, folder_lock
-from shepherd.store import (
+from shepherd.harness.lock import FolderBusy, folder_lock
+from shepherd.harness.store import (
     StoreError,
     Unfinished,
     parse_run_folder,
@@ -98,7 +98,7 @@ def test_seed_list():
 
 def test_the_lock_is_exclusive_across_processes_and_reentrant_within_one(tmp_path):
     holder = (
-        "import sys, time; from shepherd.lock import folder_lock\n"
+        "import sys, time; from shepherd.harness.lock import folder_lock\n"
         "with folder_lock(sys.argv[1], 'test-holder'):\n"
         "    print('held', flush=True); time.sleep(60)"
     )

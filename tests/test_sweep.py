@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from shepherd.store import StoreError, read_results, run_dir
+from shepherd.harness.store import StoreError, read_results, run_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
@@ -22,7 +22,7 @@ LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")
 
 
 def shepherd(command, *args, cwd, **kwargs):
-    module = {"run": "cli.run", "report": "cli.report"}[command]
+    module = {"run": "shepherd.cli.run", "report": "shepherd.cli.report"}[command]
     return subprocess.run(
         [sys.executable, "-m", module, *map(str, args)],
         cwd=cwd,
@@ -38,7 +38,7 @@ def start(*args, cwd):
     """A sweep in its own process group with Ctrl-C's default disposition (a shell starts
     background jobs with SIGINT ignored, and children inherit that)."""
     return subprocess.Popen(
-        [sys.executable, "-m", "cli.run", *args],
+        [sys.executable, "-m", "shepherd.cli.run", *args],
         cwd=cwd,
         env=ENV,
         stdout=subprocess.PIPE,

@@ -6,12 +6,12 @@ import sys
 import numpy as np
 import pytest
 
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
-from shepherd.runner import run_batch
-from shepherd.shepherd import MultiShepherd, Shepherd
-from shepherd.video import GifRecorder, VideoError, Window, check_writable, open_recorder
-from shepherd.watch import (
+from shepherd.harness.runner import run_batch
+from shepherd.viz.video import GifRecorder, VideoError, Window, check_writable, open_recorder
+from shepherd.viz.watch import (
     GRID_COLOR,
     HEAT_LEVELS,
     HEAT_LUT,
@@ -217,7 +217,7 @@ def test_the_window_stops_when_closed():
 
 
 def test_not_a_shepherd_or_a_bad_scale():
-    from shepherd.baselines import RandomAgent
+    from shepherd.agents.baselines import RandomAgent
 
     with pytest.raises(ValueError, match="only Shepherds"):
         FieldView(RandomAgent(1, 0), RULES)
@@ -227,7 +227,7 @@ def test_not_a_shepherd_or_a_bad_scale():
 
 def _watch(*args, cwd):
     return subprocess.run(
-        [sys.executable, "-m", "cli.watch", *args],
+        [sys.executable, "-m", "shepherd.cli.watch", *args],
         capture_output=True,
         text=True,
         cwd=cwd,
@@ -337,7 +337,7 @@ def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
 
 
 def test_watch_drops_per_resolution_keys_made_for_other_resolutions():
-    from cli.watch import agent_spec
+    from shepherd.cli.watch import agent_spec
 
     spec = agent_spec("multi_3_7_23", [3, 7], [])
     assert spec["kind"] == "multi" and spec["priorities"] is None and spec["red_weights"] is None

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shepherd.agent import Agent
+from shepherd.agents.base import Agent
 from shepherd.env.waterworld import WaterWorldVectorEnv
 
 
@@ -60,3 +60,25 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         if progress is not None and (t + 1) % 1000 == 0:
             progress(t + 1)
     return trace
+
+
+def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
+    """Train E dqn/ppo runs one after the other (sb3 owns its loop); the (T, E) Trace that
+    `run_batch` gives the lockstep agents.
+
+    Args:
+        spec: a composition of kind dqn or ppo.
+        env: the env config (name waterworld).
+        seeds: E game seeds; each run's learner seed is `learner_seed(seed)`.
+        steps: T.
+        progress: optional callable(steps_done_now), called every 1,000 steps of a run.
+    """
+    from shepherd.agents.deep import run_one
+
+    runs = [run_one(spec, env, s, steps, progress) for s in seeds]
+    return Trace(
+        *(
+            np.stack([getattr(r, k) for r in runs], axis=1)
+            for k in ("reward", "green", "red", "redealt")
+        )
+    )

@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
-from shepherd.stats import bootstrap_mean_ci
-from shepherd.store import StoreError, run_dir
+from shepherd.harness.store import StoreError, run_dir
+from shepherd.report.stats import bootstrap_mean_ci
 
 
 @dataclass
@@ -138,7 +138,7 @@ def options(folder: Path, given: dict | None) -> dict | None:
     """The reach options: `given` ({reference, step, window}, missing keys from the
     experiment's or the defaults), else the experiment.json's `experiment.reach`; None if no
     reference is named."""
-    from shepherd.store import read_experiment
+    from shepherd.harness.store import read_experiment
 
     stored = (((read_experiment(folder) or {}).get("config") or {}).get("experiment") or {}).get(
         "reach"
@@ -155,7 +155,7 @@ def options(folder: Path, given: dict | None) -> dict | None:
 
 def section(reach: Reach, frame: pd.DataFrame) -> list[str]:
     """The report's markdown lines for the steps-to-reach table."""
-    from shepherd.report import frame_markdown
+    from shepherd.report.tables import frame_markdown
 
     return [
         f"## Steps to reach {reach.reference}'s rate at step {reach.step:,}",

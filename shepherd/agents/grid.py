@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from shepherd import kernels as compiled
+from shepherd.agents.fast import kernels as compiled
 from shepherd.checks import positive_int
 
 
@@ -108,7 +108,7 @@ class GridStack:
 
     `cells(points)` equals `[grid.cells(points) for grid in grids]`, computed with the same
     products, in a dozen numpy calls whatever R is, or one compiled call (kernels "numba",
-    `shepherd.kernels`).
+    `shepherd.agents.fast.kernels`).
     """
 
     def __init__(self, grids: list[Grid], kernels: str = "numpy"):

@@ -6,15 +6,15 @@ import functools
 
 import numpy as np
 
-from shepherd import kernels as compiled
-from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
+from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
+from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.fast.fused import FusedStack
+from shepherd.agents.grid import EdgeGrid, Grid, GridStack
+from shepherd.agents.ids import check_target, init_q, td_update
+from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import Rules
 from shepherd.env.spaces import point_columns
-from shepherd.fused import FusedStack
-from shepherd.grid import EdgeGrid, Grid, GridStack
-from shepherd.ids import check_target, init_q, td_update
-from shepherd.shared_ids import OffsetIndex, shared_td_update
 
 COMBINATION_MODES = ("weighted", "lexicographic")
 #: how a red creep's weight is set: `red_weight` as it is, or times the share of green
@@ -25,7 +25,7 @@ RED_SCALES = ("fixed", "green_share")
 def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     """w (E, C) and q_s (E, C, A) -> (E, A) float64 sum over c of w_c q_c, added left to
     right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
-    order): the sum `shepherd.kernels.add_field` computes, bit for bit."""
+    order): the sum `shepherd.agents.fast.kernels.add_field` computes, bit for bit."""
     return (w[:, :, None] * q_s).sum(axis=1)
 
 
@@ -44,7 +44,7 @@ class Placement:
         self._weights: dict[tuple, np.ndarray] = {}
         self.memo: dict[tuple, np.ndarray] = {}  # what a Shepherd derives, by (what, id)
 
-    # computed on first use: the compiled path (`shepherd.fused`) reads obs directly
+    # computed on first use: the compiled path (`shepherd.agents.fast.fused`) reads obs directly
     @functools.cached_property
     def points(self) -> np.ndarray:
         """(E, 1 + C, D) the player's position and the creeps' centres."""
@@ -114,7 +114,7 @@ class Shepherd(Agent):
     that Id's `attention` (None: all 1; assign a (K,) array to change which Ids are
     listened to, at any step). The Q-field is Q(s, .) = sum_k W_k Q_k(s, .), and the action
     is its argmax (uniform tie-break) with epsilon-greedy exploration. Every Id learns from
-    every transition, off-policy (see `shepherd.ids`). On a game of D axes
+    every transition, off-policy (see `shepherd.agents.ids`). On a game of D axes
     (`rules.dims`, docs/dimensions.md) the grid is N^D cells over [0, size - 2r] per axis:
     K = N^D Ids and A = 2D + 1 actions.
 
@@ -122,7 +122,7 @@ class Shepherd(Agent):
         resolution: N >= 1; the paper uses 3 to 90.
         rules: the game's constants (`shepherd.env.Rules`).
         num_runs: E independent runs stepped together.
-        rng: the runs' generators (see `shepherd.agent.run_generators`).
+        rng: the runs' generators (see `shepherd.agents.base.run_generators`).
         alpha, gamma: learning rate and discount (0.2, 0.9: the plain reading of the
             paper, `calibration.md`).
         epsilon: exploration rate (0.05).
@@ -143,11 +143,11 @@ class Shepherd(Agent):
             coarse at speed); velocity_bins must then be len(velocity_edges) + 1.
         shared: the Ids share one table by the goal's offset from the player's cell and
             the walls that cell touches, Q_k(s, v, a) = Q(k - s, walls(s), v, a)
-            (`shepherd.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)
+            (`shepherd.agents.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)
             (3^D V^D and (2N-1)^D on D axes).
             Not in the paper (False, the default); docs/tuning.md has how it fared.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
-        kernels: "numpy" or "numba" (`shepherd.kernels`: the same arithmetic compiled,
+        kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
     """
 
@@ -309,7 +309,7 @@ class Shepherd(Agent):
         """(E, obs) -> (K, A) run `run`'s Q-field with the player put in each cell k in
         turn, the creeps, attention and (with `velocity_bins`) velocity cell as they are:
         row k is what `field` would give were the player in cell k. For viewers
-        (`shepherd.watch`); it reads only the creeps' Ids, so N90 costs a (K, C, A) gather."""
+        (`shepherd.viz.watch`); it reads only the creeps' Ids, so N90 costs a (K, C, A) gather."""
         placement = Placement(obs, self.rules.dims)  # not the cache: a viewer must not
         # evict the learner's
         creeps = placement.cells(self.grid)[:, 1:]

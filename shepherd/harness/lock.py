@@ -17,7 +17,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from shepherd.store import StoreError
+from shepherd.harness.store import StoreError
 
 LOCK_NAME = ".lock"
 _HELD: dict[str, list] = {}  # realpath -> [fd, depth]: this process's locks, re-entrant

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd.agent import Agent, RunDraws, choose, draws_per_step, run_generators
+from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
+from shepherd.agents.grid import Grid
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.policies import greedy_velocity
 from shepherd.env.rules import NUM_ACTIONS, Rules
 from shepherd.env.spaces import split_observation
-from shepherd.grid import Grid
 
 
 class RandomAgent(Agent):
@@ -66,7 +66,7 @@ class MonolithicQ(Agent):
         resolution: N for the player's own cell (default 7).
         offset_resolution: M per axis for each creep offset (default 5).
         alpha, gamma, epsilon, q_init: as for the Shepherds.
-        rng: the runs' generators (see `shepherd.agent.run_generators`).
+        rng: the runs' generators (see `shepherd.agents.base.run_generators`).
     """
 
     def __init__(

@@ -13,13 +13,9 @@ or built, so the core install stays light (`pip install '.[deep]'` adds them).
 from __future__ import annotations
 
 import inspect
-from typing import TYPE_CHECKING
 
 import gymnasium
 import numpy as np
-
-if TYPE_CHECKING:  # only an annotation here: the runner imports lazily
-    from shepherd.runner import Trace
 
 DEEP_KINDS = ("dqn", "ppo")
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
@@ -129,7 +125,7 @@ def check_deep(spec: dict, where: str) -> None:
 def learner_seed(seed: int) -> int:
     """The sb3 `seed=` of run `seed`: the agent stream's first word (the game uses the seed
     itself, as for every agent), so learner and board never share a stream."""
-    from shepherd.config import agent_seed_sequence
+    from shepherd.agents.base import agent_seed_sequence
 
     return int(agent_seed_sequence(seed).generate_state(1)[0])
 
@@ -241,24 +237,3 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Reco
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
     return recorder
-
-
-def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
-    """Run E seeds one after the other; the (T, E) Trace of `run_batch`.
-
-    Args:
-        spec: a composition of kind dqn or ppo.
-        env: the env config (name waterworld).
-        seeds: E game seeds; each run's learner seed is `learner_seed(seed)`.
-        steps: T.
-        progress: optional callable(steps_done_now), called every 1,000 steps of a run.
-    """
-    from shepherd.runner import Trace
-
-    runs = [run_one(spec, env, s, steps, progress) for s in seeds]
-    return Trace(
-        *(
-            np.stack([getattr(r, k) for r in runs], axis=1)
-            for k in ("reward", "green", "red", "redealt")
-        )
-    )

@@ -3,9 +3,9 @@
 A step of a Multi-Shepherd is a few thousand multiply-adds, but in numpy it takes about
 60 calls of ~2 us each: too slow for a 10 kHz control loop, whatever the arithmetic.
 These kernels (numba, the `fast` extra) place the points on the grids, gather and sum
-the field, and run the TD updates, each in one call (`shepherd.fused` strings them into
-a step). They run the same float operations in the same order as the numpy code in
-`shepherd.grid`, `shepherd.ids`, `shepherd.shared_ids` and `shepherd.shepherd`:
+the field, and run the TD updates, each in one call (`shepherd.agents.fast.fused` strings
+them into a step). They run the same float operations in the same order as the numpy code
+in `shepherd.agents`' grid, ids, shared_ids and shepherd modules:
 - the TD update in Q's dtype: y = gamma * boot (1 for the Id at its goal), then
   q += (y - q) * alpha, every bootstrap read before any write of the run;
 - the field in float64, a left-to-right sum over the creeps of (w_c * priority) * Q_c,
@@ -65,7 +65,7 @@ def _jit(function):
 @_jit
 def _bootstrap(block, starts, width, base, target, a_star, out, spare):
     """out[j W + i] = the bootstrap over actions of block[:, starts[j] + base + i] (see
-    `shepherd.ids.bootstrap`), in numpy's order: from action 0 up. block: (A, O);
+    `shepherd.agents.ids.bootstrap`), in numpy's order: from action 0 up. block: (A, O);
     spare: scratch of out's size."""
     if len(starts) == 1:  # one long window (dense Ids): slices, so the loops vectorize
         _bootstrap_window(block, starts[0] + base, target, a_star, out, spare)
@@ -156,8 +156,8 @@ def td_update(
     goal is reached) else gamma * boot(q[e, rows_t[b], :, its column from cells_t[b]]);
     all of a run's y are read before its writes.
 
-    Dense Ids (`shepherd.ids`): rows are states, one run of W = K columns from 0,
-    padded all 0 and centre 0. Shared Ids (`shepherd.shared_ids`): rows are velocity
+    Dense Ids (`shepherd.agents.ids`): rows are states, one run of W = K columns from 0,
+    padded all 0 and centre 0. Shared Ids (`shepherd.agents.shared_ids`): rows are velocity
     contexts, starts the padded index of each grid row's first cell (W = N cells each),
     padded and centre the OffsetIndex's. target: a TARGET_CODES value; a_star: (B,)
     actions for target "combined".
@@ -211,7 +211,7 @@ def _bin(value, low, scale, top):
 
 @_jit
 def grid_cells(points, low, scales, bins, out):
-    """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.grid.Grid.cells`'
+    """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.agents.grid.Grid.cells`'
     arithmetic: per axis floor((p - low) * scale) clipped to 0..N - 1, row-major.
     low: (D,); scales: (R, D); bins: (R,) floats; out: (R, M) intp."""
     for r in range(out.shape[0]):
@@ -223,7 +223,7 @@ def grid_cells(points, low, scales, bins, out):
             out[r, m] = np.intp(index)
 
 
-# Fused kernels for a stack of R Shepherds over one box (`shepherd.fused`). Their
+# Fused kernels for a stack of R Shepherds over one box (`shepherd.agents.fast.fused`). Their
 # parameters come packed per Shepherd (FUSED_* below name the columns), so that a step
 # is three calls whatever R is: numba's dispatch costs ~0.15 us an argument.
 F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vscale x D
@@ -365,7 +365,7 @@ def td_updates(
 ):
     """`td_update` for every Shepherd r of a stack, on the listed runs: rows_* and
     cells_* are (R, E) (`place_stack`), actions and a_star (E,); starts and padded
-    packed as `shepherd.fused` describes (dense Ids: one start 0, padded all 0)."""
+    packed as `shepherd.agents.fast.fused` describes (dense Ids: one start 0, padded all 0)."""
     for r in range(len(qs)):
         table = iparams[r, I_TABLE]
         n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]

@@ -3,7 +3,7 @@
 A Shepherd's K Ids differ only in where their goal cell lies. Away from the walls the
 game is the same everywhere, so the value of reaching cell k from cell s depends on the
 offset k - s (and the velocity), not on k and s themselves. Tying the Ids' tables by
-that offset keeps every Id and every update of `shepherd.ids` (each Id still learns
+that offset keeps every Id and every update of `shepherd.agents.ids` (each Id still learns
 from every transition, cumulant 1 where s' reaches its goal) but stores them in one
 (V, A, O) table with O = (2N - 1)^D offsets: each entry is then learned from every
 position the player passes through, not only from one cell, which is what makes fine
@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd import kernels as compiled
-from shepherd.grid import Grid
-from shepherd.ids import bootstrap, zeros_for
+from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.grid import Grid
+from shepherd.agents.ids import bootstrap, zeros_for
 
 
 class OffsetIndex:
@@ -98,7 +98,7 @@ def shared_td_update(
     runs: np.ndarray | None = None,
     kernels: str = "numpy",
 ) -> None:
-    """`shepherd.ids.td_update` for K Ids stored by offset, in place.
+    """`shepherd.agents.ids.td_update` for K Ids stored by offset, in place.
 
     For goal k of run e (o = offset of k from the cell of s, o' = from the cell of s'):
         y_k = 1 if k is the cell of s' else gamma * boot(q[e, v', :, o']),
@@ -111,7 +111,7 @@ def shared_td_update(
             cell at s, the action, the same at s'.
         runs: (B,) the runs of q these transitions belong to (default: all, in order).
         kernels: "numpy" (this code, the reference) or "numba" (the same arithmetic
-            compiled, `shepherd.kernels`).
+            compiled, `shepherd.agents.fast.kernels`).
     """
     if runs is None:
         runs = np.arange(q.shape[0])

@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd.agents.grid import Grid
+from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR, Renderer
 from shepherd.env.rules import Rules
-from shepherd.grid import Grid
-from shepherd.shepherd import MultiShepherd, Shepherd
 
 GRID_COLOR = (255, 255, 255)
 STATE_COLOR = (230, 0, 230)  # the player's state cell: the paper marks it with a dot
@@ -231,7 +231,7 @@ class FieldView:
 
 
 def watch_run(agent, env, seed: int, steps: int, every: int, show) -> dict:
-    """Play and learn as `shepherd.runner.run_batch` does (one board, seed `seed`), calling
+    """Play and learn as `shepherd.harness.runner.run_batch` does (one board, seed `seed`), calling
     `show` before every `every`-th step; stop early when `show` returns False.
 
     Drawing only reads the agent, so the run is the one run_batch would give.

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd import kernels as compiled
+from shepherd.agents.fast import kernels as compiled
 
 #: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
 #: average over actions), `combined` (the action the combined agent would take at s':
@@ -87,7 +87,7 @@ def td_update(
         alpha, gamma: learning rate and discount.
         target: bootstrap, one of TARGETS; a_star: (B,) actions for "combined".
         runs: (B,) which runs of q the transitions belong to (default: all E, in order).
-        kernels: "numpy" (this code, the reference) or "numba" (`shepherd.kernels`, the
+        kernels: "numpy" (this code, the reference) or "numba" (`shepherd.agents.fast.kernels`, the
             same arithmetic compiled).
     """
     if runs is None:

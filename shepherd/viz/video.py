@@ -36,7 +36,7 @@ def palette_indices(frame: np.ndarray, palette: np.ndarray) -> np.ndarray:
 class GifRecorder:
     """Collects frames and writes one looping GIF on `close` (GIF cannot be appended to).
 
-    With a `palette` holding every colour of the frames (`shepherd.watch.PALETTE`) the
+    With a `palette` holding every colour of the frames (`shepherd.viz.watch.PALETTE`) the
     GIF is lossless; frames are kept as (H, W) uint8 indices, a third of their RGB size.
     Frame times are whole centiseconds in GIF, so the rate is 100 / round(100 / fps).
     """

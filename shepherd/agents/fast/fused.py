@@ -6,10 +6,10 @@ thousand multiply-adds. `FusedStack` packs what the Shepherds of one box need (g
 velocity bins, tables, weights) into a few arrays once, so that a step is:
 `place_stack` (every Shepherd's state row, cell and creep columns, once per observation),
 `add_fields` (the prioritized field) and `td_updates` (every Id of every Shepherd).
-The arithmetic is the numpy path's (`shepherd.kernels` says how), and the tests check
+The arithmetic is the numpy path's (`shepherd.agents.fast.kernels` says how), and the tests check
 the two paths give the same actions and the same tables.
 
-Packed per Shepherd r (`shepherd.kernels` names the columns): fparams (R, 4 + 3D)
+Packed per Shepherd r (`shepherd.agents.fast.kernels` names the columns): fparams (R, 4 + 3D)
 floats [bins, velocity bins, green, red, scale (D), velocity low (D), velocity scale
 (D)]; iparams (R, 11) ints [velocity kind, velocity cells, shared, centre, edges from,
 edges to, table from, width, starts from, starts to, red scale]. Tables (wall contexts, padded
@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd import kernels as compiled
+from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.grid import EdgeGrid
 from shepherd.env.spaces import point_columns
-from shepherd.grid import EdgeGrid
 
 
 class FusedStack:

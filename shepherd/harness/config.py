@@ -5,20 +5,21 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field, fields
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
+from shepherd.agents.base import agent_seed_sequence
+from shepherd.agents.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
 from shepherd.checks import finite_number, positive_int, safe_name
-from shepherd.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
-from shepherd.identity import fingerprint, game_identity  # noqa: F401 (their old home)
+from shepherd.harness.identity import fingerprint, game_identity  # noqa: F401 (their old home)
 
 AGENT_KINDS = ("shepherd", "multi", "random", "greedy", "monolithic") + DEEP_KINDS
 ENV_NAMES = ("waterworld", "ple")
 BACKENDS = ("local", "ray")
 #: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
 #: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
-#: (`agent_seed_sequence`) and sb3's seed (`shepherd.deep.learner_seed`) take any of them.
+#: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
 MAX_SEED = 2**32 - 1
 
 
@@ -52,7 +53,7 @@ class AgentConfig:
     match NAME_PATTERN: letters, digits, `_ . + -`, not starting with `.` or `-`, 1-100
     characters (no `/` or `=`). Float keys must be finite; `tolerance` >= 0.
 
-    Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/deep.py) read
+    Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/agents/deep.py) read
     `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
     specs hold only these, and the other kinds' specs none of the three, so that tuning one
     family changes no run hash of the other:
@@ -66,9 +67,9 @@ class AgentConfig:
     """
 
     kind: str = "shepherd"
-    name: Optional[str] = None
+    name: str | None = None
     resolutions: list[int] = field(default_factory=lambda: [7])
-    priorities: Optional[list[float]] = None
+    priorities: list[float] | None = None
     mode: str = "weighted"
     tolerance: float = 1e-6
     alpha: float = 0.2
@@ -78,16 +79,16 @@ class AgentConfig:
     q_init: float = 0.0
     green_weight: float = 1.0
     red_weight: float = -1.0
-    red_weights: Optional[list[float]] = None  # multi: one per resolution, over red_weight
+    red_weights: list[float] | None = None  # multi: one per resolution, over red_weight
     red_scale: str = "fixed"  # or "green_share": red weights x the board's share of greens
     offset_resolution: int = 5
     gain: float = 5.0
     velocity_bins: int = 1
-    velocity_scale: Optional[float] = None
-    velocity_edges: Optional[list[float]] = None  # non-uniform velocity bins (Shepherd)
+    velocity_scale: float | None = None
+    velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
-    learning_rate: Optional[float] = None
-    net_arch: Optional[list[int]] = None
+    learning_rate: float | None = None
+    net_arch: list[int] | None = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
@@ -97,12 +98,12 @@ FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
 
 @dataclass
 class ReachConfig:
-    """The report's "steps to reach" table (shepherd/reach.py): for each composition, the
+    """The report's "steps to reach" table (shepherd/report/reach.py): for each composition, the
     first step at which a run's reward rate over the last `window` steps reaches the mean
     rate of composition `reference` over its `window` steps up to `step`. Off while
     `reference` is null."""
 
-    reference: Optional[str] = None
+    reference: str | None = None
     step: int = 50000
     window: int = 10000
 
@@ -122,7 +123,7 @@ class ExperimentConfig:
 
 @dataclass
 class RayConfig:
-    address: Optional[str] = None  # "auto" joins a running cluster; None starts a local one
+    address: str | None = None  # "auto" joins a running cluster; None starts a local one
 
 
 @dataclass
@@ -136,9 +137,9 @@ class Config:
     seeds: int = 4
     first_seed: int = 0
     steps: int = 5000
-    workers: Optional[int] = None  # default: the machine's cores
-    batch_size: Optional[int] = None  # seeds stepped together; default: spread over workers
-    out: Optional[str] = None  # default: outputs/<experiment name>
+    workers: int | None = None  # default: the machine's cores
+    batch_size: int | None = None  # seeds stepped together; default: spread over workers
+    out: str | None = None  # default: outputs/<experiment name>
     overwrite: bool = False
     backend: str = "local"
     ray: RayConfig = field(default_factory=RayConfig)
@@ -323,8 +324,8 @@ def _unchanged(raw, typed) -> bool:
 
 def check_agent(spec: dict) -> None:
     """Check one composition's agent values without building it (N90 is 1.3 GB)."""
-    from shepherd.ids import TARGETS
-    from shepherd.shepherd import COMBINATION_MODES, RED_SCALES
+    from shepherd.agents.ids import TARGETS
+    from shepherd.agents.shepherd import COMBINATION_MODES, RED_SCALES
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
@@ -409,7 +410,7 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
     edges = spec.get("velocity_edges")
     if edges is None:
         return
-    from shepherd.grid import EdgeGrid
+    from shepherd.agents.grid import EdgeGrid
 
     try:  # EdgeGrid's own check, on numbers only (numpy would take True as 1.0)
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in edges):
@@ -429,7 +430,7 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
 
 
 def _check_deep(spec: dict, where: str) -> None:
-    from shepherd.deep import check_deep
+    from shepherd.agents.deep import check_deep
 
     for key in ("gamma", "epsilon"):
         if not 0.0 <= spec[key] <= 1.0:
@@ -498,15 +499,10 @@ def compositions(cfg: dict) -> list[dict]:
     return specs
 
 
-def agent_seed_sequence(seed: int) -> np.random.SeedSequence:
-    """The agent's stream of run `seed` (the game uses the seed itself, as PLE's rng=)."""
-    return np.random.SeedSequence(seed).spawn(1)[0]
-
-
 def make_agent(spec: dict, rules, seeds: list[int]):
     """The agent of one composition for runs `seeds`, each run with its own generator."""
-    from shepherd.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
-    from shepherd.shepherd import MultiShepherd, Shepherd
+    from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
+    from shepherd.agents.shepherd import MultiShepherd, Shepherd
 
     e = len(seeds)
     rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
@@ -527,7 +523,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
     kind = spec["kind"]
     if kind in DEEP_KINDS:
         raise ConfigError(
-            f"agent.kind {kind} trains through shepherd.deep.run_deep, not as a lockstep Agent"
+            f"agent.kind {kind} trains through shepherd.harness.runner.run_deep, not as a "
+            "lockstep Agent"
         )
     try:
         if kind == "shepherd":

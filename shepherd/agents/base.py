@@ -36,6 +36,11 @@ class Agent:
         """Learn from one transition per run (a no-op for fixed policies)."""
 
 
+def agent_seed_sequence(seed: int) -> np.random.SeedSequence:
+    """The agent's stream of run `seed` (the game uses the seed itself, as PLE's rng=)."""
+    return np.random.SeedSequence(seed).spawn(1)[0]
+
+
 def run_generators(rng, num_runs: int) -> list[np.random.Generator]:
     """One generator per run from: a list of E generators, one generator (E children are
     spawned from it), an int seed or a SeedSequence (likewise), or None (fresh entropy)."""

@@ -12,9 +12,16 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shepherd.config import DEEP_KINDS, ConfigError, compositions
-from shepherd.identity import config_identity, fingerprint, game_identity, run_hash
-from shepherd.store import Scan, StoreError, config_difference, read_experiment, scan, seed_list
+from shepherd.harness.config import DEEP_KINDS, ConfigError, compositions
+from shepherd.harness.identity import config_identity, fingerprint, game_identity, run_hash
+from shepherd.harness.store import (
+    Scan,
+    StoreError,
+    config_difference,
+    read_experiment,
+    scan,
+    seed_list,
+)
 
 Q_BYTES_PER_BATCH = 4 * 2**30  # cap a batch's Q-values at this many bytes
 TRACE_BYTES_PER_STEP = 7  # a run's step log in memory: reward f32, green, red i8, reset

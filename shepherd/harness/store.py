@@ -23,7 +23,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from shepherd.checks import NAME_PATTERN, safe_name
-from shepherd.identity import config_identity
+from shepherd.harness.identity import config_identity
 
 #: The per-step schema of steps.parquet.
 SCHEMA = pa.schema(
@@ -238,7 +238,7 @@ class StoredRun:
 
     @property
     def identity(self) -> dict:
-        """What the run computes, seed aside (`shepherd.identity.config_identity`)."""
+        """What the run computes, seed aside (`shepherd.harness.identity.config_identity`)."""
         return config_identity(self.config)
 
 

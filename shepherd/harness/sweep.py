@@ -17,11 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.config import DEEP_KINDS, ConfigError, check, make_agent, make_env
-from shepherd.lock import folder_lock
-from shepherd.plan import Plan, experiment_identity, plan
-from shepherd.pool import Interrupted, Pool
-from shepherd.store import (
+from shepherd.harness.config import DEEP_KINDS, ConfigError, check, make_agent, make_env
+from shepherd.harness.lock import folder_lock
+from shepherd.harness.plan import Plan, experiment_identity, plan
+from shepherd.harness.pool import Interrupted, Pool
+from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
     run_dir,
@@ -48,7 +48,7 @@ def environment() -> dict:
     import numpy
     import pyarrow
 
-    from shepherd import kernels
+    from shepherd.agents.fast import kernels
 
     commit = None
     try:
@@ -86,17 +86,15 @@ def execute_batch(task: tuple, progress=None) -> dict:
     error never escapes, so one failing batch does not stop the others.
     """
     from shepherd.env.rules import Rules
-    from shepherd.runner import run_batch
+    from shepherd.harness.runner import run_batch, run_deep
 
     batch, out, versions = task
     spec, seeds = batch["spec"], batch["seeds"]
     names = [f"agent={spec['name']}/seed={s}" for s in seeds]
     start = time.time()
     try:
-        kernels = None  # which of shepherd.kernels ran (the same bytes either way)
+        kernels = None  # which of shepherd.agents.fast.kernels ran (the same bytes either way)
         if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
-            from shepherd.deep import run_deep
-
             trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress)
         else:
             env = make_env(batch["env"], len(seeds))

@@ -1,0 +1,1 @@
+"""The agents: grid coding, Id tables, Shepherds and Multi-Shepherds, baselines."""

@@ -1,0 +1,1 @@
+"""Compiled (numba) kernels and the fused stack of Shepherds; numpy's arithmetic, bit for bit."""

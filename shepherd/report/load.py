@@ -1,0 +1,106 @@
+"""A results folder's finished runs, each reduced at once to a few numbers and two curves.
+
+Runs are read one at a time, only the needed columns, and reduced to totals and curves
+sampled at `points` steps, so 400 runs x 150,000 steps fit in little memory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from shepherd.harness.store import (
+    StoredRun,
+    StoreError,
+    check_one_config,
+    experiment_steps,
+    scan,
+)
+from shepherd.report.stats import (
+    moving_average,
+)
+
+
+@dataclass
+class Run:
+    """One run reduced: totals and curves sampled at the report's points."""
+
+    agent: str
+    seed: int
+    config: dict
+    steps: int
+    total: float
+    green: int
+    red: int
+    resets: int
+    first_reset: float  # steps to the first board reset (NaN if none)
+    late_rate: float  # reward per 1,000 steps over the last 10% of the run
+    wall: float
+    cumulative: np.ndarray = field(repr=False)  # (P,) cumulative reward at the points
+    rate: np.ndarray = field(repr=False)  # (P,) smoothed per-step reward at the points
+
+
+@dataclass
+class Loaded:
+    runs: list[Run]
+    left_out: list[tuple[str, str]]  # (path, why)
+    points: np.ndarray  # (P,) step numbers the curves are sampled at (1-based counts)
+
+
+def _reduce(stored: StoredRun, window: int, points: int) -> Run:
+    table = pq.read_table(stored.path, columns=["reward", "green", "red", "reset"])
+    reward = table["reward"].to_numpy().astype(np.float64)
+    reset = table["reset"].to_numpy()
+    t = len(reward)
+    at = np.unique(np.linspace(0, t - 1, min(points, t)).round().astype(int))
+    resets = np.flatnonzero(reset)
+    tail = reward[t - max(1, t // 10) :]
+    return Run(
+        agent=stored.agent,
+        seed=stored.seed,
+        config=stored.config,
+        steps=t,
+        total=float(reward.sum()),
+        green=int(table["green"].to_numpy().sum()),
+        red=int(table["red"].to_numpy().sum()),
+        resets=len(resets),
+        first_reset=float(resets[0] + 1) if len(resets) else np.nan,
+        late_rate=1000.0 * float(tail.mean()),
+        wall=float(stored.meta.get("wall_seconds", np.nan)),
+        cumulative=np.cumsum(reward)[at],
+        rate=_full_windows(reward, window, at),
+    )
+
+
+def _full_windows(reward: np.ndarray, window: int, at: np.ndarray) -> np.ndarray:
+    """The smoothed reward at the points; NaN until the first full window (a mean over a
+    handful of early steps would draw a meaningless spike)."""
+    rate = moving_average(reward, window)[at]
+    rate[at < window - 1] = np.nan
+    return rate
+
+
+def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
+    """Reduce every finished run of a results folder (`shepherd.harness.store.scan`, the same
+    runs `read_results` reads); list what was left out and why."""
+    folder = Path(folder)
+    if not (folder / "runs").is_dir():
+        raise StoreError(f"{folder}: no runs here (expected runs/agent=<name>/seed=<s>/)")
+    found = scan(folder, experiment_steps(folder))
+    if not found.runs:
+        raise StoreError(
+            f"{folder}: no valid runs"
+            + (
+                "; left out: " + "; ".join(f"{p} ({why})" for p, why in found.left_out)
+                if found.left_out
+                else ""
+            )
+        )
+    check_one_config(found, folder)
+    kept = [_reduce(stored, window, points) for stored in found.runs]
+    steps = max(r.steps for r in kept)
+    at = np.unique(np.linspace(0, steps - 1, min(points, steps)).round().astype(int))
+    return Loaded(kept, found.left_out, at + 1)

@@ -1,0 +1,104 @@
+"""The package's folders are its layers: no module imports a higher layer, and no two modules
+import each other, however lazily (function-level imports count)."""
+
+import ast
+from pathlib import Path
+
+import pytest
+import shepherd.cli
+import shepherd.conf
+
+import shepherd
+
+#: Layer of each top-level part of the package; a module may import its own layer or lower.
+LAYERS = {
+    "shepherd": 0,  # the root package: version and the gymnasium registration only
+    "shepherd.checks": 0,
+    "shepherd.conf": 0,
+    "shepherd.env": 1,
+    "shepherd.agents": 2,
+    "shepherd.harness": 3,
+    "shepherd.report": 4,
+    "shepherd.viz": 4,
+    "shepherd.cli": 5,
+}
+
+
+def modules() -> dict[str, Path]:
+    """Every module of the package, the shipped cli/ and conf/ included, by dotted name."""
+    roots = {
+        "shepherd": Path(shepherd.__file__).parent,
+        "shepherd.cli": Path(shepherd.cli.__file__).parent,
+        "shepherd.conf": Path(shepherd.conf.__file__).parent,
+    }
+    found = {}
+    for prefix, root in roots.items():
+        for path in root.rglob("*.py"):
+            parts = path.relative_to(root).with_suffix("").parts
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            found[".".join((prefix, *parts))] = path
+    return found
+
+
+def imports(path: Path, known: set[str]) -> set[str]:
+    """The package modules `path` imports, anywhere in it."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            # `from a.b import c` imports module a.b.c when there is one, else a name of a.b
+            subs = [f"{node.module}.{a.name}" for a in node.names]
+            names = [n if n in known else node.module for n in subs]
+        else:
+            continue
+        found |= {n for n in names if n in known}
+    return found
+
+
+def part(module: str) -> str:
+    """The LAYERS key a module belongs to (its longest matching prefix)."""
+    return max((k for k in LAYERS if module == k or module.startswith(k + ".")), key=len)
+
+
+GRAPH = {m: imports(p, set(modules())) - {m} for m, p in modules().items()}
+
+
+@pytest.mark.parametrize("module", sorted(GRAPH))
+def test_no_module_imports_a_higher_layer(module):
+    mine = part(module)
+    upward = [
+        m
+        for m in GRAPH[module]
+        if m != "shepherd"
+        and (
+            LAYERS[part(m)] > LAYERS[mine]
+            or (LAYERS[part(m)] == LAYERS[mine] != 0 and part(m) != mine)
+        )
+    ]
+    assert not upward, f"{module} (layer {mine}) imports {upward}"
+
+
+def test_no_import_cycles():
+    def visit(module, path):
+        for m in sorted(GRAPH[module]):
+            if m in path:
+                cycle = path[path.index(m) :] + [m]
+                raise AssertionError("import cycle: " + " -> ".join(cycle))
+            if m not in done:
+                visit(m, path + [m])
+        done.add(module)
+
+    done: set[str] = set()
+    for module in sorted(GRAPH):
+        if module not in done:
+            visit(module, [module])
+
+
+def test_the_graph_is_read():  # the checks above would pass on an empty graph
+    assert {"shepherd.harness.store", "shepherd.checks"} <= GRAPH["shepherd.harness.plan"] | set(
+        GRAPH["shepherd.harness.store"]
+    )
+    assert "shepherd.agents.shepherd" in GRAPH["shepherd.viz.watch"]
+    assert len(GRAPH) > 40
