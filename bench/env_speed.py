@@ -3,7 +3,7 @@ PLE's two axes unless the line says otherwise).
 
 Run: python bench/env_speed.py [--seconds 2]. Prints one line per configuration and the
 ratios to the single game and to the real PLE (41,348 steps/s with 8 creeps on this kind of
-2-core machine, FACTS.md section 13).
+2-core machine, docs/waterworld.md).
 """
 
 from __future__ import annotations

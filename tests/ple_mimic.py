@@ -1,9 +1,9 @@
 """A slow, literal transcription of PLE's WaterWorld, used only as a test oracle.
 
-It follows FACTS.md with PLE's own structure: creep objects, `RandomState` method calls
-(`choice`, `uniform`, `rand`) in PLE's order, vec2d-style normalisation, and real
-`pygame.Rect`s and `pygame.sprite.spritecollide` for collisions when the rule is the
-installed pygame's. It shares no code with `shepherd.env`.
+It follows PLE's rules (docs/waterworld.md) with PLE's own structure: creep objects,
+`RandomState` method calls (`choice`, `uniform`, `rand`) in PLE's order, vec2d-style
+normalisation, and real `pygame.Rect`s and `pygame.sprite.spritecollide` for collisions
+when the rule is the installed pygame's. It shares no code with `shepherd.env`.
 """
 
 from __future__ import annotations

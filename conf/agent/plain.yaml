@@ -1,4 +1,4 @@
-# The plain reading of the paper (calibration.md): the state is the player's cell only,
+# The plain reading of the paper (docs/reproduction.md): the state is the player's cell only,
 # W = +1 per green and -1 per red creep, one table per Id. The paper_*_plain experiments
 # and the tuning sweeps (docs/tuning.md) start from it.
 kind: shepherd

@@ -26,7 +26,8 @@ class RandomAgent(Agent):
 
 
 class GreedyVelocityAgent(Agent):
-    """The hand-coded controller of FACTS.md section 13: steer the velocity toward gain x
+    """The hand-coded controller PLE's greedy-velocity figures were measured with
+    (docs/waterworld.md): steer the velocity toward gain x
     the offset to the nearest green creep. It reads the game state and ignores red creeps;
     on the real PLE it collects about 4,800 points per 50,000 steps with 8 creeps. It
     steers per axis, so it plays any `rules.dims`."""

@@ -202,7 +202,7 @@ class Boards:
 
     # ----------------------------------------------------------------- stepping
     def step(self, actions: np.ndarray) -> StepResult:
-        """Advance every board by one PLE step (FACTS.md section 6).
+        """Advance every board by one PLE step (docs/waterworld.md, "One step, in order").
 
         Args:
             actions: (E,) ints in 0..2D, PLE's action-set order [up, left, right, down,

@@ -33,7 +33,8 @@ def greedy_velocity(
 ) -> np.ndarray:
     """Chase the nearest green creep: the thrust whose next velocity is closest to gain x offset.
 
-    The hand-coded controller of FACTS.md section 13 (k = 5 was about best there). It reads
+    The hand-coded controller of the real-PLE measurements (docs/waterworld.md; k = 5 was
+    about best there). It reads
     the game state and never avoids red creeps. Every sum runs over the D axes, so it
     plays any number of axes given that game's thrust table.
 
@@ -78,7 +79,7 @@ def play(boards: Boards, policy: str, steps: int, action_seeds=None) -> Totals:
         steps: T.
         action_seeds: for "random", one seed per board; board b's actions are
             `RandomState(action_seeds[b]).randint(0, A)` per step (A = 5 for D = 2), the
-            protocol of the PLE measurements (FACTS.md section 13: seeds 10000 + env seed).
+            protocol of the PLE measurements (docs/waterworld.md: seeds 10000 + env seed).
 
     Returns:
         the run's totals per board.

@@ -1,4 +1,4 @@
-"""WaterWorld's constants, as PLE derives them from the board size (FACTS.md sections 1-8),
+"""WaterWorld's constants, as PLE derives them from the board size (docs/waterworld.md),
 for D = 1, 2 or 3 axes (D = 2 is PLE's game; docs/dimensions.md)."""
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ class WaterWorld(gymnasium.Env):
     green creep pays +1, a red one -1, and each caught creep is replaced at once by a new
     one of random colour. The step that leaves no green creep pays `win_reward` (+5) and
     ends the game, unless `continuous` deals a new board at once. The rules are those of
-    PLE's `waterworld.py` (FACTS.md): `reset(seed=s)` deals the board that
+    PLE's `waterworld.py` (docs/waterworld.md): `reset(seed=s)` deals the board that
     `PLE(WaterWorld(...), rng=s)` deals at construction, and the same actions then give the
     same states, to the last bit.
 

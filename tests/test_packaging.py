@@ -1,0 +1,104 @@
+"""The package as a user installs it: the wheel's contents, and a user's own config folder
+added with Hydra's --config-dir. (.ci/wheel installs the wheel into a fresh venv and runs
+the commands from an empty folder.)"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+EXPERIMENT = """\
+# @package _global_
+defaults:
+  - override /agent: fast
+experiment:
+  name: fine
+  compositions:
+    - {resolutions: [5]}
+seeds: 1
+steps: 300
+"""
+
+AGENT = """\
+defaults:
+  - shepherd
+  - _self_
+alpha: 0.5
+"""
+
+
+def _run(*args, cwd):
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    return subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.run", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
+    mine = tmp_path / "mine"
+    (mine / "experiment").mkdir(parents=True)
+    (mine / "agent").mkdir()
+    (mine / "experiment" / "fine.yaml").write_text(EXPERIMENT)
+    (mine / "agent" / "fast.yaml").write_text(AGENT)
+    result = _run("--config-dir", str(mine), "experiment=fine", "workers=1", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    run = json.loads((tmp_path / "outputs/fine/runs/agent=N5/seed=0/run.json").read_text())
+    # the user's preset over the shipped one: its own alpha, the shipped Shepherd's rest
+    agent = run["config"]["agent"]
+    assert (agent["alpha"], agent["velocity_bins"], agent["resolutions"]) == (0.5, 3, [5])
+
+
+def test_a_missing_experiment_in_a_config_dir_names_it(tmp_path):
+    (tmp_path / "mine" / "experiment").mkdir(parents=True)
+    result = _run("--config-dir", str(tmp_path / "mine"), "experiment=absent", cwd=tmp_path)
+    assert result.returncode != 0
+    assert "experiment/absent" in result.stderr + result.stdout
+    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "outputs").exists()
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> zipfile.ZipFile:
+    out = tmp_path_factory.mktemp("wheel")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q"]
+        + ["-w", str(out), str(ROOT)],
+        check=True,
+        capture_output=True,
+    )
+    (path,) = out.glob("shepherd_rl-*.whl")
+    return zipfile.ZipFile(path)
+
+
+def test_the_wheel_ships_configs_and_commands_inside_the_package(wheel):
+    names = set(wheel.namelist())
+    tops = {n.split("/")[0] for n in names}
+    assert tops == {"shepherd", next(t for t in tops if t.endswith(".dist-info"))}
+    shipped = {n.removeprefix("shepherd/conf/") for n in names if n.endswith(".yaml")}
+    in_repo = {str(p.relative_to(ROOT / "conf")) for p in (ROOT / "conf").rglob("*.yaml")}
+    assert shipped == in_repo
+    for command in ("run", "report", "watch", "demo"):
+        assert f"shepherd/cli/{command}.py" in names
+    entry_points = wheel.read(next(n for n in names if n.endswith("entry_points.txt"))).decode()
+    assert "shepherd-run = shepherd.cli.run:main" in entry_points
+
+
+def test_the_wheel_states_its_license(wheel):
+    names = wheel.namelist()
+    metadata = wheel.read(next(n for n in names if n.endswith("METADATA"))).decode()
+    assert "License-Expression: MIT" in metadata
+    license_text = wheel.read(next(n for n in names if n.endswith("licenses/LICENSE"))).decode()
+    assert license_text == (ROOT / "LICENSE").read_text()
