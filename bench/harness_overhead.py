@@ -21,7 +21,9 @@ from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
 from shepherd.env.rules import Rules
-from shepherd.harness.config import check, compositions, make_agent, make_env
+from shepherd.harness.checks import check
+from shepherd.harness.compose import compositions
+from shepherd.harness.factory import make_agent, make_env
 from shepherd.harness.runner import run_batch
 from shepherd.harness.sweep import run_sweep
 

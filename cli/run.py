@@ -12,7 +12,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from shepherd.conf import CONF_DIR
 
-from shepherd.harness.config import ConfigError, check, register
+from shepherd.harness.checks import check
+from shepherd.harness.schema import ConfigError, register
 from shepherd.harness.store import StoreError, read_results
 from shepherd.harness.sweep import run_sweep, sweep_lock
 

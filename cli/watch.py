@@ -8,16 +8,10 @@ import sys
 
 from shepherd.conf import CONF_DIR
 
-from shepherd.harness.config import (
-    MAX_SEED,
-    AgentConfig,
-    ConfigError,
-    EnvConfig,
-    check_agent,
-    composition_name,
-    make_agent,
-    make_env,
-)
+from shepherd.harness.checks import check_agent
+from shepherd.harness.compose import composition_name
+from shepherd.harness.factory import make_agent, make_env
+from shepherd.harness.schema import MAX_SEED, AgentConfig, ConfigError, EnvConfig
 from shepherd.viz.video import RECORD_FORMATS, VideoError
 
 WATCHABLE = ("shepherd", "multi")
@@ -38,7 +32,7 @@ def _positive(kind, least=1e-300, what="a positive number"):
 
 def _seed(text: str) -> int:
     value = _positive(int, 0, f"an integer from 0 to {MAX_SEED}")(text)
-    if value > MAX_SEED:  # the game's RandomState takes no more (shepherd.harness.config.MAX_SEED)
+    if value > MAX_SEED:  # the game's RandomState takes no more (shepherd.harness.schema.MAX_SEED)
         raise argparse.ArgumentTypeError(f"must be an integer from 0 to {MAX_SEED}, got {text!r}")
     return value
 

@@ -1,9 +1,20 @@
-# shepherd-run's config: `schema` is the structured config (shepherd/harness/config.py) that checks
+# shepherd-run's config: `schema` is the structured config (shepherd/harness/schema.py) that checks
 # every key; the groups below fill it. Override anything on the command line.
 defaults:
   - schema
   - env: waterworld
   - agent: shepherd
+  # the agent presets compositions may name (`preset: <name>`): every preset of conf/agent/,
+  # each kind's own among them (shepherd.harness.kinds.KINDS); the tuning stages of
+  # conf/agent/tuned/ are loaded by the experiments that start from them
+  - /agent@presets.shepherd: shepherd
+  - /agent@presets.multi_3_7_23: multi_3_7_23
+  - /agent@presets.plain: plain
+  - /agent@presets.random: random
+  - /agent@presets.greedy: greedy
+  - /agent@presets.monolithic: monolithic
+  - /agent@presets.dqn: dqn
+  - /agent@presets.ppo: ppo
   - experiment: quick
   - _self_
   - override hydra/job_logging: disabled

@@ -1,5 +1,5 @@
-"""shepherd/harness/config.py: bad values are refused up front, by name; valid configs keep their
-run hashes."""
+"""The harness config (schema, kinds, compose, checks): bad values are refused up front, by
+name; valid configs keep their run hashes."""
 
 import copy
 import functools
@@ -17,21 +17,19 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
+from shepherd.agents.deep import DEEP_KINDS
 from shepherd.checks import NAME_PATTERN, safe_name
-from shepherd.harness.config import (
-    DEEP_KINDS,
-    FLOAT_KEYS,
-    MAX_SEED,
-    ConfigError,
-    check,
-    compositions,
-)
+from shepherd.harness.checks import check
+from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
+from shepherd.harness.schema import FLOAT_KEYS, MAX_SEED, ConfigError
 from shepherd.harness.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = CONF_DIR
 HASHES = Path(__file__).parent / "data" / "run-hashes.json"
+#: The hashes, before issue 15, of the entries of HASHES that it moved (see the test).
+MOVED = Path(__file__).parent / "data" / "run-hashes-moved.json"
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
 
@@ -98,6 +96,25 @@ def test_every_shipped_config_keeps_its_run_hashes():
     moved = {(e, r) for e in now for r in now[e] if now[e][r] != recorded[e].get(r)}
     assert moved == dead and {r.rsplit("/", 1)[1] for _, r in dead} == {"seed=17"}
     assert all(now[e].keys() == recorded[e].keys() for e in now)
+
+
+def test_exactly_the_kinds_that_record_fewer_keys_moved():
+    # issue 15: random, greedy and monolithic specs dropped the keys those kinds never
+    # read (shepherd-migrate re-hashes their stored runs), and tuning_velocity's `tuned`
+    # runs on its frozen stage again (three uniform velocity bins, as its table in
+    # docs/tuning.md), not on today's multi_3_7_23 less hand pins. Every other run of every
+    # shipped config kept its hash; MOVED holds what the moved ones had before.
+    moved_kinds = ("random", "greedy", "monolithic")
+    before, now = json.loads(MOVED.read_text()), json.loads(HASHES.read_text())
+    kinds = {
+        (e, f"agent={s['name']}"): s["kind"]
+        for e in now
+        for s in compositions(composed(*e.split()))
+    }
+    expected = {(e, r) for e in now for r in now[e] if kinds[e, r.split("/")[0]] in moved_kinds}
+    expected |= {("experiment=tuning_velocity", f"agent=tuned/seed={s}") for s in range(1000, 1004)}
+    assert {(e, r) for e in before for r in before[e]} == expected
+    assert all(before[e][r] != now[e][r] for e, r in expected)
 
 
 def _cli(*args, cwd):
@@ -178,6 +195,20 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
             [f"first_seed={MAX_SEED + 1}"],
             f"first_seed + seeds - 1 = {MAX_SEED + 1} is past the largest seed {MAX_SEED}",
         ),
+        # a composition names a loaded preset, and only AgentConfig's keys
+        (
+            ["experiment.compositions=[{preset: multi_3_7_24}]"],
+            "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
+            "loaded: dqn, greedy, monolithic, multi_3_7_23, plain, ppo, random, shepherd",
+        ),
+        (
+            ["experiment.compositions=[{kind: shepherd, alpah: 0.3}]"],
+            "unknown key(s) ['alpah'] in a composition of experiment quick; allowed: ['alpha',",
+        ),
+        (
+            ["+agent@presets.bad=random", "+presets.bad.alpah=1"],
+            "unknown key(s) ['alpah'] in presets.bad; allowed: ['alpha',",
+        ),
         # names become folders
         (["experiment=single", "agent.name=../../../x"], "agent.name must match"),
         (["experiment=single", "agent.name=a/b"], "agent.name must match"),
@@ -215,7 +246,7 @@ def single(**agent) -> dict:
     return cfg
 
 
-MULTI = dict(kind="multi", resolutions=[3, 7])
+MULTI = dict(preset="plain", kind="multi", resolutions=[3, 7])  # over agent=shepherd
 FLOAT_KEY_KINDS = {
     "priorities": MULTI,
     "red_weights": MULTI,

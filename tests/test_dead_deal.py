@@ -209,7 +209,7 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
 def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
     from test_harness import config
 
-    from shepherd.harness.config import compositions
+    from shepherd.harness.compose import compositions
     from shepherd.harness.identity import run_hash
 
     # hashes computed before dead first deals were re-dealt (quick's N7, dims3's N3)

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from test_harness import config, files_of, quiet
 
-from shepherd.agents.deep import DEEP_SPEC_KEYS
-from shepherd.harness.config import DEEP_KEYS, ConfigError, compositions
+from shepherd.agents.deep import DEEP_KEYS, DEEP_SPEC_KEYS
+from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
+from shepherd.harness.schema import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(

@@ -304,7 +304,7 @@ def _config(*overrides) -> dict:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from shepherd.harness.config import check
+    from shepherd.harness.checks import check
 
     conf = str(CONF_DIR)
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
@@ -321,14 +321,14 @@ def _config(*overrides) -> dict:
     ],
 )
 def test_bad_dims_in_a_config_are_refused_by_name(override, match):
-    from shepherd.harness.config import ConfigError
+    from shepherd.harness.schema import ConfigError
 
     with pytest.raises(ConfigError, match=match):
         _config(override)
 
 
 def test_the_real_ple_refuses_other_dims():
-    from shepherd.harness.config import ConfigError
+    from shepherd.harness.schema import ConfigError
 
     with pytest.raises(ConfigError, match="two axes"):
         _config("env=ple", "env.dims=3")
@@ -342,7 +342,8 @@ def test_the_real_ple_refuses_other_dims():
     ],
 )
 def test_dims_experiments_compose_and_build(experiment, dims, names):
-    from shepherd.harness.config import compositions, make_agent, make_env
+    from shepherd.harness.compose import compositions
+    from shepherd.harness.factory import make_agent, make_env
 
     cfg = _config(f"experiment={experiment}")
     assert cfg["env"]["dims"] == dims and [c["name"] for c in compositions(cfg)] == names
@@ -350,6 +351,7 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
     assert all(
         c["velocity_bins"] == 1 and not c["shared"] and c["red_weight"] == -1.0
         for c in compositions(cfg)
+        if c["kind"] in ("shepherd", "multi")
     )
     env = make_env(cfg["env"], 2)
     rules = env.rules

@@ -16,7 +16,9 @@ from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
 from shepherd.agents.fast import kernels
-from shepherd.harness.config import ConfigError, check, compositions
+from shepherd.harness.checks import check
+from shepherd.harness.compose import compositions
+from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import read_results, run_dir
 from shepherd.harness.sweep import run_sweep
 
@@ -77,10 +79,14 @@ def test_every_agent_group_composes(agent):
     assert len(compositions(cfg)) == 1
 
 
-def test_overrides_reach_every_composition():
-    # a key no composition sets (a composition's own keys win over agent.*)
-    cfg = config("experiment=paper_fig4", "seeds=10", "agent.epsilon=0.1")
-    assert all(c["epsilon"] == 0.1 for c in compositions(cfg)) and cfg["seeds"] == 10
+def test_overrides_reach_every_composition_of_their_agent():
+    # a key no composition sets (a composition's own keys win): agent.* reaches those that
+    # start from agent, presets.<name>.* those that name the preset
+    cfg = config(
+        "experiment=paper_fig4", "seeds=10", "agent.epsilon=0.1", "presets.multi_3_7_23.epsilon=0.2"
+    )
+    assert [c["epsilon"] for c in compositions(cfg)] == [0.1, 0.1, 0.1, 0.2]
+    assert cfg["seeds"] == 10
 
 
 @pytest.mark.parametrize(
@@ -145,7 +151,8 @@ def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     done = run_sweep(
         small("workers=1", "agent.epsilon=0.1", "overwrite=true"), tmp_path, echo=quiet
     )
-    assert len(done.finished) == 12
+    # only N7 starts from agent: multi_3_7_23 names its preset, random and greedy read no epsilon
+    assert len(done.finished) == 3 and len(done.skipped) == 9
 
 
 def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):

@@ -166,7 +166,7 @@ def test_cli_reach_options(folder):
 def test_bad_reach_options_are_refused_by_name(override, match):
     from test_harness import config
 
-    from shepherd.harness.config import ConfigError
+    from shepherd.harness.schema import ConfigError
 
     with pytest.raises(ConfigError, match=match):
         config(override)

@@ -8,8 +8,9 @@ from shepherd.agents.ids import td_update
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
 from shepherd.agents.shepherd import MultiShepherd, Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.harness.config import ConfigError, make_agent
+from shepherd.harness.factory import make_agent
 from shepherd.harness.runner import run_batch
+from shepherd.harness.schema import ConfigError
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 

@@ -12,7 +12,7 @@ experiment:
     - {kind: shepherd, resolutions: [5]}
     - {kind: shepherd, resolutions: [11]}
     - {kind: shepherd, resolutions: [22]}
-    - {kind: multi, resolutions: [5, 11, 22]}
+    - {preset: plain, kind: multi, resolutions: [5, 11, 22]}
     - {kind: random}
     - {kind: greedy}
 seeds: 4

@@ -13,7 +13,7 @@ experiment:
     - {kind: shepherd, resolutions: [3]}
     - {kind: shepherd, resolutions: [5]}
     - {kind: shepherd, resolutions: [7]}
-    - {kind: multi, resolutions: [3, 5]}
+    - {preset: plain, kind: multi, resolutions: [3, 5]}
     - {kind: random}
     - {kind: greedy}
 seeds: 4

@@ -6,12 +6,11 @@
 experiment:
   name: paper_150k
   compositions:
-    - {kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
-       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
-       red_weights: [0, 0, -1], red_scale: green_share,
-       mode: lexicographic, tolerance: 0.01, alpha: 0.3}
+    - {preset: multi_3_7_23}
     - {kind: greedy}
     - {kind: random}
-    - {kind: monolithic, resolutions: [7]}
+    # gamma 0.8, as its reported runs were made: a composition of another kind took
+    # agent=shepherd's values then (monolithic.yaml has 0.9)
+    - {kind: monolithic, resolutions: [7], gamma: 0.8}
 seeds: 10
 steps: 150000

@@ -6,6 +6,8 @@ experiment:
   compositions:
     - {kind: random}
     - {kind: greedy}
-    - {kind: monolithic, resolutions: [7]}
+    # gamma 0.8, as its reported runs were made: a composition of another kind took
+    # agent=shepherd's values then (monolithic.yaml has 0.9)
+    - {kind: monolithic, resolutions: [7], gamma: 0.8}
 seeds: 100
 steps: 50000

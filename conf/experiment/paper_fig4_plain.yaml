@@ -9,6 +9,6 @@ experiment:
     - {kind: shepherd, resolutions: [3]}
     - {kind: shepherd, resolutions: [7]}
     - {kind: shepherd, resolutions: [23]}
-    - {kind: multi, resolutions: [3, 7, 23]}
+    - {preset: plain, kind: multi, resolutions: [3, 7, 23]}
 seeds: 100
 steps: 50000

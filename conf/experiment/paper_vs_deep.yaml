@@ -6,16 +6,14 @@
 experiment:
   name: paper_vs_deep
   compositions:
-    # the plain reading (agent=plain's values), pinned: what docs/reproduction.md reports
-    - {kind: multi, resolutions: [3, 7, 23], priorities: null, gamma: 0.9, red_weight: -1.0,
-       velocity_bins: 1, shared: false}
+    # the plain reading as a Multi-Shepherd: what docs/reproduction.md reports
+    - {preset: plain, kind: multi, resolutions: [3, 7, 23]}
     # the tuned defaults, beside them in the same figure and table
-    - {name: multi_tuned, kind: multi, resolutions: [3, 7, 23], priorities: [0.25, 0.5, 1.0],
-       velocity_bins: 5, velocity_edges: [-36, -12, 12, 36],
-       red_weights: [0, 0, -1], red_scale: green_share,
-       mode: lexicographic, tolerance: 0.01, alpha: 0.3}
-    - {kind: dqn, gamma: 0.99}
-    - {kind: ppo, gamma: 0.99}
+    - {name: multi_tuned, preset: multi_3_7_23}
+    # their presets (conf/agent/dqn.yaml, ppo.yaml) with null learning rate and layers, the
+    # kinds' defaults (the same values, written out there), as these runs were made
+    - {kind: dqn, learning_rate: null, net_arch: null}
+    - {kind: ppo, learning_rate: null, net_arch: null}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}
 seeds: 10
 steps: 150000

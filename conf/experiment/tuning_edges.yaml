@@ -3,15 +3,7 @@
 # steps: other edges, red weight, discount, exploration, learning rate, a fourth Shepherd
 # (docs/tuning.md).
 defaults:
-  - override /agent: multi_3_7_23
-# tuned before the lexicographic combination and per-Shepherd, scaled red weights became
-# the default: pinned to the weighted sum with one fixed red weight, as its tables were made
-agent:
-  alpha: 0.2  # the default when this ran
-  mode: weighted
-  tolerance: 1.0e-06
-  red_weights: null
-  red_scale: fixed
+  - override /agent: tuned/multi_150k
 experiment:
   name: tuning_edges
   compositions:

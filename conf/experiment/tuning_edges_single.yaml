@@ -2,7 +2,7 @@
 # Uneven velocity bins for single Shepherds (the tuned defaults otherwise), seeds
 # 1000-1003, 50,000 steps (docs/tuning.md).
 defaults:
-  - override /agent: shepherd
+  - override /agent: tuned/shepherd_150k
 experiment:
   name: tuning_edges_single
   compositions:

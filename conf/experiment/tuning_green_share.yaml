@@ -4,13 +4,7 @@
 # (docs/tuning.md). The Multi-Shepherd defaults of tuning_reds/tuning_lex otherwise; seeds
 # 1000-1003, 150,000 steps.
 defaults:
-  - override /agent: multi_3_7_23
-agent:
-  alpha: 0.2  # the default when this ran
-  mode: lexicographic
-  tolerance: 0.01
-  red_weights: [0, 0, -0.25]
-  red_scale: fixed
+  - override /agent: tuned/multi_reds
 experiment:
   name: tuning_green_share
   compositions:

@@ -3,7 +3,7 @@
 # 0.01): exploration, learning rate, discount, velocity edges; seeds 1000-1003, 150,000
 # steps (docs/tuning.md).
 defaults:
-  - override /agent: multi_3_7_23
+  - override /agent: tuned/multi_reds
 experiment:
   name: tuning_lex
   compositions:
@@ -17,12 +17,6 @@ experiment:
     - {name: lex01_g7, gamma: 0.7}
     - {name: lex006_g7, gamma: 0.7, tolerance: 0.006}
     - {name: lex01_e7, velocity_bins: 7, velocity_edges: [-100, -36, -12, 12, 36, 100]}
-agent:
-  alpha: 0.2  # the default when this ran
-  red_weights: [0, 0, -0.25]
-  red_scale: fixed
-  mode: lexicographic
-  tolerance: 0.01
 seeds: 4
 first_seed: 1000
 steps: 150000

@@ -3,15 +3,7 @@
 # N7 then N3 break its near-ties within `tolerance` (field units); seeds 1000-1003,
 # 50,000 steps (docs/tuning.md). For the long budget: steps=150000.
 defaults:
-  - override /agent: multi_3_7_23
-# tuned before the lexicographic combination and per-Shepherd, scaled red weights became
-# the default: pinned to the weighted sum with one fixed red weight, as its tables were made
-agent:
-  alpha: 0.2  # the default when this ran
-  mode: weighted
-  tolerance: 1.0e-06
-  red_weights: null
-  red_scale: fixed
+  - override /agent: tuned/multi_velocity
 experiment:
   name: tuning_lexicographic
   compositions:

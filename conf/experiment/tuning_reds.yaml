@@ -3,15 +3,7 @@
 # (3, 7, 23) with one red weight per resolution, weighted and lexicographic; seeds
 # 1000-1003, 150,000 steps (the report's first third is the 50,000-step budget).
 defaults:
-  - override /agent: multi_3_7_23
-# the red weights and the combination as they were before this sweep (one red weight,
-# weighted sum); each composition sets its own
-agent:
-  alpha: 0.2  # the default when this ran
-  mode: weighted
-  tolerance: 1.0e-06
-  red_weights: null
-  red_scale: fixed
+  - override /agent: tuned/multi_velocity
 experiment:
   name: tuning_reds
   compositions:

@@ -3,15 +3,7 @@
 # the tuning seeds 1000-1003, at 50,000 and 150,000 steps (docs/tuning.md): the tuned
 # agent's three uniform bins over +-36 px/s cannot tell 1 px/step from 15.
 defaults:
-  - override /agent: multi_3_7_23
-# tuned before the lexicographic combination and per-Shepherd, scaled red weights became
-# the default: pinned to the weighted sum with one fixed red weight, as its tables were made
-agent:
-  alpha: 0.2  # the default when this ran
-  mode: weighted
-  tolerance: 1.0e-06
-  red_weights: null
-  red_scale: fixed
+  - override /agent: tuned/multi_150k
 experiment:
   name: tuning_velocity
   compositions:

@@ -12,8 +12,10 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shepherd.harness.config import DEEP_KINDS, ConfigError, compositions
+from shepherd.agents.deep import DEEP_KINDS
+from shepherd.harness.compose import compositions
 from shepherd.harness.identity import config_identity, fingerprint, game_identity, run_hash
+from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     Scan,
     StoreError,

@@ -17,10 +17,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shepherd import __version__
-from shepherd.harness.config import DEEP_KINDS, ConfigError, check, make_agent, make_env
+from shepherd.agents.deep import DEEP_KINDS
+from shepherd.harness.checks import check
+from shepherd.harness.factory import make_agent, make_env
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
 from shepherd.harness.pool import Interrupted, Pool
+from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,

@@ -1,0 +1,320 @@
+"""The checks of a composed config: the values a schema cannot check (ranges, choices,
+finiteness, safe names) and the compositions' types, before anything is written."""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import fields
+
+from shepherd.agents.deep import DEEP_KINDS
+from shepherd.checks import finite_number, positive_int, safe_name
+from shepherd.harness.compose import compositions, preset
+from shepherd.harness.kinds import AGENT_KINDS
+from shepherd.harness.schema import (
+    BACKENDS,
+    ENV_NAMES,
+    FLOAT_KEYS,
+    MAX_SEED,
+    AgentConfig,
+    ConfigError,
+)
+
+
+def _positive(name: str, value) -> int:
+    try:
+        return positive_int(name, value)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+
+
+def _one_of(name: str, value, allowed) -> str:
+    if value not in allowed:
+        raise ConfigError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+    return value
+
+
+def check(cfg: dict) -> dict:
+    """Check the values a schema cannot (ranges, choices, finiteness, safe names) and the
+    compositions' types; return cfg unchanged. Raises ConfigError naming the key, what is
+    allowed and what was given, before anything is written."""
+    _check_counts(cfg)
+    _one_of("backend", cfg["backend"], BACKENDS)
+    _check_env(cfg["env"])
+    _check_name("experiment.name", cfg["experiment"]["name"])
+    _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
+    check_composition_types(cfg)
+    for name in cfg.get("presets") or {}:
+        _one_of(f"presets.{name}.kind", preset(cfg, name)["kind"], AGENT_KINDS)
+    for index, spec in enumerate(compositions(cfg)):
+        check_agent(spec)
+        _check_name(_name_key(cfg, index), spec["name"])
+        if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
+            raise ConfigError(
+                f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
+                f"on env.name=waterworld only, got {cfg['env']['name']!r}"
+            )
+    reach = cfg["experiment"]["reach"]
+    _positive("experiment.reach.step", reach["step"])
+    _positive("experiment.reach.window", reach["window"])
+    if reach["window"] > reach["step"]:
+        raise ConfigError(
+            f"experiment.reach.window ({reach['window']}) must be at most "
+            f"experiment.reach.step ({reach['step']})"
+        )
+    return cfg
+
+
+def _check_counts(cfg: dict) -> None:
+    """seeds, first_seed, steps, workers, batch_size; the last seed within MAX_SEED."""
+    _positive("seeds", cfg["seeds"])
+    first = cfg["first_seed"]
+    if isinstance(first, bool) or not isinstance(first, int) or first < 0:
+        raise ConfigError(f"first_seed must be an integer >= 0, got {first!r}")
+    last = first + cfg["seeds"] - 1
+    if last > MAX_SEED:
+        raise ConfigError(
+            f"first_seed + seeds - 1 = {last} is past the largest seed "
+            f"{MAX_SEED} (2**32 - 1: a run's seed seeds the game's numpy "
+            f"RandomState, as PLE's rng=); got first_seed={first}, "
+            f"seeds={cfg['seeds']}"
+        )
+    _positive("steps", cfg["steps"])
+    for key in ("workers", "batch_size"):
+        if cfg[key] is not None:
+            _positive(key, cfg[key])
+
+
+def _check_env(env: dict) -> None:
+    _one_of("env.name", env["name"], ENV_NAMES)
+    from shepherd.env.rules import Rules
+
+    try:  # Rules checks every game key, tick_reward and win_reward finite among them
+        Rules(**{k: v for k, v in env.items() if k != "name"})
+    except ValueError as err:
+        raise ConfigError(f"env.{err}") from None
+    if env["name"] == "ple" and env.get("dims", 2) != 2:
+        raise ConfigError(
+            f"env.dims: the real PLE plays two axes only, got "
+            f"dims={env['dims']} (use env=waterworld)"
+        )
+    if env["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
+        from shepherd.env.ple_adapter import check_collision
+
+        try:
+            check_collision(env["collision"])
+        except ValueError as err:
+            raise ConfigError(f"env.{err}") from None
+
+
+def _check_name(key: str, value) -> None:
+    try:
+        safe_name(key, value)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+
+
+def _name_key(cfg: dict, index: int) -> str:
+    """Which key gave composition `index` its name (for messages)."""
+    items = cfg["experiment"]["compositions"]
+    if items and items[index].get("name"):
+        return f"experiment.compositions[{index}].name"
+    if cfg["agent"].get("name"):
+        return "agent.name"
+    return (
+        f"the derived name of experiment.compositions[{index}]"
+        if items
+        else "the derived name of agent"
+    )
+
+
+def check_composition_types(cfg: dict) -> None:
+    """Check each preset's and composition's keys against AgentConfig's types, as Hydra
+    checks `agent`.
+
+    Presets and compositions are plain mappings (Config.presets and
+    ExperimentConfig.compositions hold dict[str, Any]), so Hydra lets `alpha: abc` or
+    `resolutions: 7` through. Each is merged onto the typed AgentConfig to see if OmegaConf
+    would take it, and refused if it would not or if the merge would have to convert the
+    value (a str '0.3' for a float, 1 for a bool): the spec keeps the value as written,
+    since run hashes are a fingerprint of it, so only values the merge leaves as they are
+    (an int for a float: 1 == 1.0) may pass."""
+    for name, values in (cfg.get("presets") or {}).items():
+        preset(cfg, name)  # its keys
+        _check_types(f"presets.{name}", values)
+    for index, item in enumerate(cfg["experiment"]["compositions"] or []):
+        where = f"experiment.compositions[{index}]"
+        if isinstance(item.get("name"), str):
+            where += f" ({item['name']})"
+        _check_types(where, item)
+
+
+def _check_types(where: str, item: dict) -> None:
+    from omegaconf import OmegaConf
+    from omegaconf.errors import ValidationError
+
+    types = {f.name: f.type for f in fields(AgentConfig)}
+    known = {k: v for k, v in item.items() if k in types}  # unknown: compositions()
+    try:
+        typed = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(AgentConfig), known))
+    except ValidationError as err:
+        key = re.split(r"[.\[]", err.full_key or "", maxsplit=1)[0]
+        if key not in known:
+            raise ConfigError(f"{where}: {str(err).splitlines()[0]}") from None
+        typed = {key: _NOT_TAKEN}
+    for key, value in known.items():
+        if not _unchanged(value, typed.get(key, value)):
+            raise ConfigError(
+                f"{where}: {key} must be of type {types[key]} (as agent.{key}), got {value!r}"
+            )
+
+
+_NOT_TAKEN = object()  # the typed merge refused the value
+
+
+def _unchanged(raw, typed) -> bool:
+    """Whether the typed merge kept `raw` as it is: equal, and a bool, str, list or mapping
+    where it was one (so 1 for True or '0.3' for 0.3 count as changed, 0 for 0.0 not)."""
+    if isinstance(raw, (list, tuple)) or isinstance(typed, (list, tuple)):
+        return (
+            isinstance(raw, (list, tuple))
+            and isinstance(typed, (list, tuple))
+            and len(raw) == len(typed)
+            and all(map(_unchanged, raw, typed))
+        )
+    if isinstance(raw, dict) or isinstance(typed, dict):
+        return (
+            isinstance(raw, dict)
+            and isinstance(typed, dict)
+            and raw.keys() == typed.keys()
+            and all(_unchanged(raw[k], typed[k]) for k in raw)
+        )
+    for kind in (bool, str):
+        if isinstance(raw, kind) != isinstance(typed, kind):
+            return False
+    if isinstance(raw, float) and isinstance(typed, float) and math.isnan(raw):
+        return math.isnan(typed)  # NaN is kept; the finiteness check names it
+    return raw == typed
+
+
+def check_agent(spec: dict) -> None:
+    """Check one composition's agent values without building it (N90 is 1.3 GB)."""
+    from shepherd.agents.ids import TARGETS
+    from shepherd.agents.shepherd import COMBINATION_MODES, RED_SCALES
+
+    where = f"(composition {spec['name']})"
+    _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
+    _check_numbers(spec, where)
+    if spec["kind"] in DEEP_KINDS:
+        _check_deep(spec, where)
+        return
+    if spec["kind"] in ("random", "greedy"):  # greedy's gain: _check_numbers
+        return
+    if not spec["resolutions"]:
+        raise ConfigError(f"agent.resolutions {where} must list at least one resolution")
+    for n in spec["resolutions"]:
+        _positive(f"agent.resolutions {where}", n)
+    _positive(f"agent.offset_resolution {where}", spec["offset_resolution"])
+    for key in ("alpha", "gamma", "epsilon"):
+        if not 0.0 <= spec[key] <= 1.0:
+            raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
+    if spec["kind"] == "monolithic":
+        return
+    _positive(f"agent.velocity_bins {where}", spec["velocity_bins"])
+    if spec["velocity_scale"] is not None and not spec["velocity_scale"] > 0:
+        raise ConfigError(
+            f"agent.velocity_scale {where} must be a positive number of px/s "
+            f"or null, got {spec['velocity_scale']!r}"
+        )
+    _check_velocity_edges(spec, where)
+    _one_of(f"agent.target {where}", spec["target"], TARGETS)
+    _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
+    _one_of(f"agent.red_scale {where}", spec.get("red_scale", "fixed"), RED_SCALES)
+    if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
+        raise ConfigError(
+            f"agent.resolutions {where}: a shepherd has one resolution, got "
+            f"{spec['resolutions']} (use kind=multi for several)"
+        )
+    _check_per_resolution(spec, where)
+
+
+def _check_numbers(spec: dict, where: str) -> None:
+    """Every float key the spec holds is finite, and `tolerance` >= 0.
+
+    The agents refuse an inf or NaN too, but only when they are built in the workers,
+    after experiment.json is written. Lexicographic combination keeps the actions within
+    `tolerance` of the best: below 0 none is, and the Multi-Shepherd acts at random."""
+    for key in FLOAT_KEYS:
+        value = spec.get(key)
+        if value is None:
+            continue
+        many = isinstance(value, (list, tuple))
+        try:
+            for v in value if many else [value]:
+                finite_number(key, v)
+        except ValueError:
+            what = "a list of finite numbers" if many else "a finite number"
+            raise ConfigError(f"agent.{key} {where} must be {what}, got {value!r}") from None
+    if spec.get("tolerance", 0.0) < 0:
+        raise ConfigError(
+            f"agent.tolerance {where} must be a finite number >= 0 (the near-tie "
+            f"width of mode lexicographic, in field units; below 0 no action is "
+            f"near the best and the agent acts at random), got "
+            f"{spec['tolerance']!r}"
+        )
+
+
+def _check_per_resolution(spec: dict, where: str) -> None:
+    """priorities and red_weights: one number per resolution, and red_weights multi's only."""
+    for key in ("priorities", "red_weights"):
+        values = spec.get(key)
+        if spec["kind"] != "multi" or values is None:
+            continue
+        if len(values) != len(spec["resolutions"]) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in values
+        ):
+            raise ConfigError(
+                f"agent.{key} {where} must give one finite number per "
+                f"resolution {spec['resolutions']}, or null; got {list(values)!r}"
+            )
+    if spec.get("red_weights") is not None and spec["kind"] != "multi":
+        raise ConfigError(
+            f"agent.red_weights {where} is for kind=multi (one per resolution); "
+            f"a {spec['kind']} takes agent.red_weight"
+        )
+
+
+def _check_velocity_edges(spec: dict, where: str) -> None:
+    edges = spec.get("velocity_edges")
+    if edges is None:
+        return
+    from shepherd.agents.grid import EdgeGrid
+
+    try:  # EdgeGrid's own check, on numbers only (numpy would take True as 1.0)
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in edges):
+            raise ValueError
+        EdgeGrid(edges, dims=1)
+    except ValueError:
+        raise ConfigError(
+            f"agent.velocity_edges {where} must be strictly increasing numbers "
+            f"(px/s), at least one, or null; got {list(edges)!r}"
+        ) from None
+    if spec["velocity_bins"] != len(edges) + 1:
+        raise ConfigError(
+            f"agent.velocity_edges {where} make {len(edges) + 1} bins per axis: "
+            f"set agent.velocity_bins={len(edges) + 1} (got "
+            f"{spec['velocity_bins']})"
+        )
+
+
+def _check_deep(spec: dict, where: str) -> None:
+    from shepherd.agents.deep import check_deep
+
+    for key in ("gamma", "epsilon"):
+        if not 0.0 <= spec[key] <= 1.0:
+            raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
+    try:
+        check_deep(spec, where)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None

@@ -1,0 +1,100 @@
+"""The objects a checked composition runs: its agent and its batched game."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shepherd.agents.base import agent_seed_sequence
+from shepherd.agents.deep import DEEP_KINDS
+from shepherd.harness.kinds import AGENT_KINDS
+from shepherd.harness.schema import ConfigError
+
+
+def make_agent(spec: dict, rules, seeds: list[int]):
+    """The agent of one composition for runs `seeds`, each run with its own generator."""
+    from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
+
+    kind = spec["kind"]
+    if kind in DEEP_KINDS:
+        raise ConfigError(
+            f"agent.kind {kind} trains through shepherd.harness.runner.run_deep, not as a "
+            "lockstep Agent"
+        )
+    e = len(seeds)
+    rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
+    try:
+        if kind in ("shepherd", "multi"):
+            return _shepherds(spec, rules, e, rngs)
+        if kind == "random":
+            return RandomAgent(e, rngs, rules.num_actions)
+        if kind == "greedy":
+            return GreedyVelocityAgent(rules, e, spec["gain"])
+        if kind == "monolithic":
+            return MonolithicQ(
+                rules,
+                e,
+                spec["resolutions"][0],
+                spec["offset_resolution"],
+                rng=rngs,
+                **_learner(spec),
+            )
+    except ValueError as err:
+        raise ConfigError(f"composition {spec['name']}: {err}") from None
+    raise ConfigError(f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {kind!r}")
+
+
+def _learner(spec: dict) -> dict:
+    """The tabular Q-learners' arguments."""
+    return {k: spec[k] for k in ("alpha", "gamma", "epsilon", "q_init")}
+
+
+def _shepherds(spec: dict, rules, e: int, rngs: list):
+    """A Shepherd, or a Multi-Shepherd of one per resolution."""
+    from shepherd.agents.shepherd import MultiShepherd, Shepherd
+
+    shepherd = dict(
+        _learner(spec),
+        target=spec["target"],
+        green_weight=spec["green_weight"],
+        red_weight=spec["red_weight"],
+        red_scale=spec.get("red_scale", "fixed"),
+        velocity_bins=spec["velocity_bins"],
+        velocity_scale=spec["velocity_scale"],
+        velocity_edges=spec.get("velocity_edges"),
+        shared=spec["shared"],
+    )
+    if spec["kind"] == "shepherd":
+        return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
+    shepherd.pop("epsilon")
+    return MultiShepherd.of(
+        spec["resolutions"],
+        rules,
+        e,
+        rngs,
+        spec["priorities"],
+        spec["mode"],
+        spec["tolerance"],
+        spec["epsilon"],
+        red_weights=spec.get("red_weights"),
+        **shepherd,
+    )
+
+
+def make_env(env: dict, num_runs: int):
+    """The continuous batched game for one batch (or E real PLE games for name "ple")."""
+    from shepherd.env.rules import Rules
+    from shepherd.env.waterworld import WaterWorldVectorEnv
+
+    args = {k: v for k, v in env.items() if k != "name"}
+    try:
+        Rules(**args)
+    except ValueError as err:
+        raise ConfigError(f"env: {err}") from None
+    if env["name"] == "ple":
+        from shepherd.env.ple_adapter import PLEVectorEnv
+
+        if args.pop("dims", 2) != 2:
+            raise ConfigError("env.dims: the real PLE plays two axes only (use env=waterworld)")
+        args.pop("depth", None)
+        return PLEVectorEnv(num_runs, **args, continuous=True)
+    return WaterWorldVectorEnv(num_runs, **args, continuous=True)

@@ -1,0 +1,46 @@
+"""The agent kinds: which config keys each kind's spec holds (so enter its run hashes and
+run.json), and the agent preset (conf/agent/<preset>.yaml) a composition of that kind
+starts from when the experiment's `agent` is of another kind."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from shepherd.agents.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
+from shepherd.harness.schema import AgentConfig
+
+
+@dataclass(frozen=True)
+class Kind:
+    keys: tuple[str, ...]  # the spec's keys, `kind` and `name` among them
+    preset: str  # a preset of conf/agent/, loaded as presets.<preset> by conf/config.yaml
+
+
+#: The Shepherds' keys: every key but the deep kinds'. A Shepherd reads fewer (not
+#: priorities, mode, tolerance, gain or offset_resolution) but its spec has always held
+#: them: dropping them would give every stored Shepherd run another hash.
+SHEPHERD_KEYS = tuple(f.name for f in fields(AgentConfig) if f.name not in DEEP_KEYS)
+
+KINDS = {
+    "shepherd": Kind(SHEPHERD_KEYS, "shepherd"),
+    "multi": Kind(SHEPHERD_KEYS, "multi_3_7_23"),
+    "random": Kind(("kind", "name"), "random"),
+    "greedy": Kind(("kind", "name", "gain"), "greedy"),
+    "monolithic": Kind(
+        ("kind", "name", "resolutions", "offset_resolution", "alpha", "gamma", "epsilon", "q_init"),
+        "monolithic",
+    ),
+    **{kind: Kind(DEEP_SPEC_KEYS, kind) for kind in DEEP_KINDS},
+}
+AGENT_KINDS = tuple(KINDS)
+
+#: Keys that leave no trace in a spec at their old behaviour, so the runs made before
+#: the key existed keep their hashes.
+UNSET = {"velocity_edges": None, "red_weights": None, "red_scale": "fixed"}
+
+
+def spec_of(values: dict) -> dict:
+    """A full agent config (`values["kind"]` one of KINDS) as its kind's spec: the kind's
+    keys only, those of UNSET at their old value left out."""
+    keys = KINDS[values["kind"]].keys
+    return {k: v for k, v in values.items() if k in keys and not (k in UNSET and v == UNSET[k])}

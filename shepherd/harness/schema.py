@@ -1,0 +1,154 @@
+"""The config schemas (Hydra structured configs) and their registration in Hydra's store."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+ENV_NAMES = ("waterworld", "ple")
+BACKENDS = ("local", "ray")
+#: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
+#: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
+#: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
+MAX_SEED = 2**32 - 1
+
+
+class ConfigError(ValueError):
+    """A user's config value is wrong; the message names it and what is allowed."""
+
+
+@dataclass
+class EnvConfig:
+    """The game: `shepherd.env.WaterWorld`'s arguments; name "ple" runs the real PLE.
+    `dims` is the number of axes (1, 2 or 3; PLE's game is 2) and `depth` the z size,
+    used only when dims = 3 (docs/dimensions.md)."""
+
+    name: str = "waterworld"
+    width: int = 48
+    height: int = 48
+    num_creeps: int = 8
+    fps: int = 30
+    collision: str = "round"
+    tick_reward: float = 0.0
+    win_reward: float = 5.0
+    dims: int = 2
+    depth: int = 48
+
+
+@dataclass
+class AgentConfig:
+    """One composition's agent. `kind` picks the class; the other keys are its arguments
+    (a kind's spec keeps only its own keys, `shepherd.harness.kinds.KINDS`). `name` labels
+    results (default: derived, e.g. N7 or multi_3_7_23) and names the runs' folders
+    (`runs/agent=<name>`), so it must match NAME_PATTERN: letters, digits, `_ . + -`, not
+    starting with `.` or `-`, 1-100 characters (no `/` or `=`). Float keys must be finite;
+    `tolerance` >= 0.
+
+    Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/agents/deep.py) read
+    `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
+    specs hold only these, and the other kinds' specs none of the three, so that tuning one
+    family changes no run hash of the other:
+
+    - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
+    - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
+    - sb3_kwargs: any further constructor arguments of sb3's DQN or PPO, e.g.
+      {buffer_size: 50000} or {n_steps: 1024, ent_coef: 0.01}; they override shepherd's
+      DQN defaults (buffer 100,000, learning_starts 1,000, batch 64, train_freq 4,
+      target_update_interval 1,000, exploration_fraction 0.1); PPO keeps sb3's.
+    """
+
+    kind: str = "shepherd"
+    name: str | None = None
+    resolutions: list[int] = field(default_factory=lambda: [7])
+    priorities: list[float] | None = None
+    mode: str = "weighted"
+    tolerance: float = 1e-6
+    alpha: float = 0.2
+    gamma: float = 0.9
+    epsilon: float = 0.05
+    target: str = "max"
+    q_init: float = 0.0
+    green_weight: float = 1.0
+    red_weight: float = -1.0
+    red_weights: list[float] | None = None  # multi: one per resolution, over red_weight
+    red_scale: str = "fixed"  # or "green_share": red weights x the board's share of greens
+    offset_resolution: int = 5
+    gain: float = 5.0
+    velocity_bins: int = 1
+    velocity_scale: float | None = None
+    velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
+    shared: bool = False
+    learning_rate: float | None = None
+    net_arch: list[int] | None = None
+    sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+#: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.
+FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
+
+
+@dataclass
+class ReachConfig:
+    """The report's "steps to reach" table (shepherd/report/reach.py): for each composition, the
+    first step at which a run's reward rate over the last `window` steps reaches the mean
+    rate of composition `reference` over its `window` steps up to `step`. Off while
+    `reference` is null."""
+
+    reference: str | None = None
+    step: int = 50000
+    window: int = 10000
+
+
+@dataclass
+class ExperimentConfig:
+    """A list of compositions, each a partial agent config (keys of AgentConfig's types)
+    over a starting agent: the preset `preset` names (one of the config's `presets`), else
+    `agent` if the composition keeps its kind, else its kind's own preset (`kinds.KINDS`).
+    None means `agent`. `name` names the default results folder (outputs/<name>) and, as
+    composition names, must match NAME_PATTERN (letters, digits, `_ . + -`, not starting
+    with `.` or `-`, 1-100 characters). `reach` configures the report only (it is not
+    part of the runs' identity)."""
+
+    name: str = "quick"
+    compositions: list[dict[str, Any]] = field(default_factory=list)
+    reach: ReachConfig = field(default_factory=ReachConfig)
+
+
+@dataclass
+class RayConfig:
+    address: str | None = None  # "auto" joins a running cluster; None starts a local one
+
+
+@dataclass
+class Config:
+    """`shepherd-run`'s whole config: seeds=K runs seeds first_seed..first_seed+K-1 of every
+    composition (tuning runs use seeds disjoint from the reported ones, e.g. 1000 and up)."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    # named agents for compositions (`preset: <name>`), each a conf/agent/ file that the
+    # defaults list loads with `- /agent@presets.<name>: <name>` (config.yaml, experiments);
+    # untyped, as compositions are, so values keep the types they are written with
+    # (shepherd.harness.checks.check_composition_types checks them)
+    presets: dict[str, Any] = field(default_factory=dict)
+    experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    seeds: int = 4
+    first_seed: int = 0
+    steps: int = 5000
+    workers: int | None = None  # default: the machine's cores
+    batch_size: int | None = None  # seeds stepped together; default: spread over workers
+    out: str | None = None  # default: outputs/<experiment name>
+    overwrite: bool = False
+    backend: str = "local"
+    ray: RayConfig = field(default_factory=RayConfig)
+    report: bool = True  # write <out>/report/ at the end
+
+
+def register() -> None:
+    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them)."""
+    from hydra.core.config_store import ConfigStore
+
+    store = ConfigStore.instance()
+    store.store(name="schema", node=Config)
+    store.store(group="env", name="schema", node=EnvConfig)
+    store.store(group="agent", name="schema", node=AgentConfig)

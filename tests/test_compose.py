@@ -1,0 +1,136 @@
+"""Compositions over presets and kinds (shepherd/harness/compose.py, kinds.py): every shipped
+experiment composes and passes the checks, each kind's spec holds only its keys, and a
+composition of another kind starts from that kind's preset."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import shepherd.cli.run  # noqa: F401  (registers the schemas)
+import yaml
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from shepherd.conf import CONF_DIR
+
+from shepherd.harness.checks import check
+from shepherd.harness.compose import compositions
+from shepherd.harness.identity import run_hash
+from shepherd.harness.kinds import KINDS
+from shepherd.harness.schema import AgentConfig, ConfigError
+
+EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+ROOT = Path(__file__).resolve().parents[1]
+STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
+
+
+def composed(*overrides, config_dir: Path = CONF_DIR) -> dict:
+    with initialize_config_dir(config_dir=str(config_dir), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_every_experiment_composes_and_passes_the_checks(experiment):
+    cfg = check(composed(f"experiment={experiment}"))
+    specs = compositions(cfg)
+    assert cfg["experiment"]["name"] == experiment and specs
+    for spec in specs:
+        assert set(spec) <= set(KINDS[spec["kind"]].keys)
+
+
+@pytest.mark.parametrize("stage", STAGES)
+def test_every_tuning_stage_runs_alone(stage):
+    (spec,) = compositions(check(composed("experiment=single", f"agent=tuned/{stage}")))
+    assert spec["kind"] in ("shepherd", "multi")
+
+
+def test_config_yaml_loads_every_preset_and_each_kind_has_its_own():
+    presets = composed()["presets"]
+    assert set(presets) == {p.stem for p in (CONF_DIR / "agent").glob("*.yaml")}
+    assert all(kind.preset in presets for kind in KINDS.values())
+
+
+def test_random_and_greedy_hash_no_key_they_do_not_read():
+    for kind in ("random", "greedy"):
+        hashes = set()
+        for extra in ([], ["agent.alpha=0.3"], ["agent.gamma=0.5", "agent.resolutions=[3]"]):
+            (spec,) = compositions(check(composed("experiment=single", f"agent={kind}", *extra)))
+            hashes.add(run_hash(composed()["env"], spec, 50, 0))
+        assert len(hashes) == 1
+        # over another kind's agent, the agent's values do not reach them either
+        for agent in ("shepherd", "plain", "multi_3_7_23"):
+            cfg = composed("experiment=single", f"agent={agent}", "agent.alpha=0.3")
+            cfg["experiment"]["compositions"] = [{"kind": kind}]
+            (spec,) = compositions(check(cfg))
+            assert run_hash(cfg["env"], spec, 50, 0) in hashes
+
+
+def test_a_composition_of_another_kind_starts_from_that_kinds_preset():
+    (alone,) = compositions(check(composed("experiment=single", "agent=monolithic")))
+    cfg = composed("experiment=single")  # agent=shepherd: gamma 0.8
+    cfg["experiment"]["compositions"] = [{"kind": "monolithic"}]
+    (over,) = compositions(check(cfg))
+    assert over == alone and over["gamma"] == 0.9
+    # one that keeps agent's kind takes agent's values, and a preset its own
+    cfg["experiment"]["compositions"] = [
+        {"resolutions": [3]},
+        {"preset": "plain", "name": "p"},
+        {"preset": "plain", "kind": "multi", "resolutions": [3, 7]},
+    ]
+    tuned, plain, multi = compositions(check(cfg))
+    assert tuned["gamma"] == 0.8 and tuned["resolutions"] == [3]
+    assert plain["gamma"] == 0.9 and plain["red_weight"] == -1.0
+    assert multi["kind"] == "multi" and multi["shared"] is False
+
+
+def test_a_preset_keeps_its_values_as_written():
+    # the experiments wrote the tuned Multi-Shepherd inline as red_weights: [0, 0, -1]; the
+    # preset gives the same spec, so the same run hashes, not [0.0, 0.0, -1.0]
+    cfg = composed("experiment=single")
+    cfg["experiment"]["compositions"] = [{"preset": "multi_3_7_23"}]
+    (spec,) = compositions(check(cfg))
+    raw = yaml.safe_load((CONF_DIR / "agent" / "multi_3_7_23.yaml").read_text())
+    assert spec == {**{k: v for k, v in vars(AgentConfig()).items() if k in spec}, **raw, **spec}
+    assert [type(v) for v in spec["red_weights"]] == [int, int, int]
+
+
+def test_a_bad_preset_is_refused_naming_it():
+    cfg = composed("experiment=single")
+    cfg["presets"]["bad"] = {"kind": "shepherd", "alpha": "fast"}
+    with pytest.raises(ConfigError, match=r"^presets\.bad: alpha must be of type float"):
+        check(cfg)
+    cfg["presets"]["bad"] = {"kind": "sarsa"}
+    with pytest.raises(ConfigError, match=r"^presets\.bad\.kind must be one of shepherd, multi"):
+        check(cfg)
+    del cfg["presets"]["monolithic"]
+    cfg["presets"]["bad"] = {"kind": "random"}
+    cfg["experiment"]["compositions"] = [{"kind": "monolithic"}]
+    with pytest.raises(ConfigError, match=r"kind monolithic starts from its preset, but 'mono"):
+        check(cfg)
+
+
+def test_a_users_config_dir_brings_its_own_presets(tmp_path):
+    # shepherd-run --config-dir: the user's agent/ and experiment/ beside the shipped ones
+    (tmp_path / "agent").mkdir()
+    (tmp_path / "agent" / "mine.yaml").write_text("kind: multi\nresolutions: [3, 5]\n")
+    (tmp_path / "experiment").mkdir()
+    (tmp_path / "experiment" / "mine.yaml").write_text(
+        "# @package _global_\n"
+        "defaults:\n  - /agent@presets.mine: mine\n"
+        "experiment:\n  name: mine\n  compositions:\n    - {preset: mine}\n    - {kind: random}\n"
+    )
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
+    args = ["--config-dir", str(tmp_path), "experiment=mine", "seeds=1", "steps=40"]
+    result = subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.run", *args, "report=false", "out=out"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    runs = sorted(p.parent.name for p in (tmp_path / "out" / "runs").glob("*/seed=0"))
+    assert runs == ["agent=multi_3_5", "agent=random"]
