@@ -15,6 +15,7 @@ from pathlib import Path
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import config_identity, fingerprint, game_identity, run_hash
+from shepherd.harness.migrate import stale_hint
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     Scan,
@@ -114,6 +115,7 @@ def plan(cfg: dict, out: Path) -> Plan:
                 f"{config_difference(foreign[0].identity, want)}, stored vs asked): one "
                 "name, one config. Pass overwrite=true to replace them, or give this "
                 "composition another name (agent.name=...) or out="
+                + stale_hint(foreign[0].config, out)
             )
         result.remove += [r.directory for r in foreign]
         kept = {r.seed: r for r in found.of(name) if r.identity == want}

@@ -1,0 +1,42 @@
+"""`shepherd-migrate <results folder>`: re-hash the folder's random, greedy and monolithic
+runs, whose specs now record only the keys those kinds read, so `shepherd-run` on the
+same config skips them as done (README, "Configs that compose")."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from shepherd.harness.store import StoreError
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="shepherd-migrate", description=__doc__)
+    parser.add_argument("folder", help="a shepherd-run results folder (holds runs/)")
+    args = parser.parse_args(argv)
+    from shepherd.harness.migrate import migrate
+
+    try:
+        done = migrate(Path(args.folder))
+    except StoreError as err:
+        print(f"shepherd-migrate: error: {err}", file=sys.stderr)
+        return 2
+    print(
+        f"{len(done.migrated)} run(s) re-hashed, {len(done.current)} already current "
+        f"in {args.folder}"
+    )
+    for where, why in done.refused:
+        print(f"shepherd-migrate: error: refused {where}: {why}", file=sys.stderr)
+    if done.refused:
+        print(
+            f"shepherd-migrate: {len(done.refused)} run(s) left as they are; shepherd-run "
+            "overwrite=true recomputes them",
+            file=sys.stderr,
+        )
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

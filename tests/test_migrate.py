@@ -1,0 +1,131 @@
+"""shepherd-migrate (shepherd/harness/migrate.py): a results folder written before random,
+greedy and monolithic specs dropped the keys those kinds never read is re-hashed in place,
+so a sweep of the same config finds its runs done."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from test_config import MOVED, composed
+
+from shepherd.agents.deep import DEEP_KEYS
+from shepherd.harness.checks import check
+from shepherd.harness.identity import run_hash
+from shepherd.harness.lock import folder_lock
+from shepherd.harness.migrate import MOVED_KINDS
+from shepherd.harness.schema import ConfigError
+from shepherd.harness.store import write_json
+from shepherd.harness.sweep import run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def quiet(*args, **kwargs):
+    pass
+
+
+def old_spec(cfg: dict, item: dict) -> dict:
+    """The spec b46c8e6 made of composition `item`: `agent` overridden by it, less the deep
+    keys and the unset ones (the layout shepherd-migrate reads)."""
+    spec = {**cfg["agent"], **item}
+    for key in DEEP_KEYS:
+        spec.pop(key, None)
+    for key, unset in (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed")):
+        if spec.get(key, unset) == unset:
+            spec.pop(key, None)
+    spec["name"] = spec.get("name") or spec["kind"]
+    return spec
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    ["experiment=paper_baselines", "experiment=paper_150k", "experiment=dims1", "experiment=quick"],
+)
+def test_old_spec_gives_the_hashes_b46c8e6_recorded(overrides):
+    # so the folders below are laid out as the old code wrote them
+    before, cfg = json.loads(MOVED.read_text())[overrides], composed(overrides)
+    items = [i for i in cfg["experiment"]["compositions"] if i.get("kind") in MOVED_KINDS]
+    assert items
+    for item in items:
+        spec = old_spec(cfg, item)
+        for seed in (0, 1):
+            digest = run_hash(cfg["env"], spec, cfg["steps"], seed)
+            assert digest == before[f"agent={spec['name']}/seed={seed}"]
+
+
+def _old_folder(out: Path, *overrides) -> tuple[dict, dict]:
+    """Run a small sweep, then rewrite its run.json files as b46c8e6 wrote them; the config
+    and {run.json path: the bytes the current code wrote}."""
+    cfg = check(composed(*overrides, "steps=60", "workers=1", "report=false"))
+    assert not run_sweep(cfg, out, echo=quiet).failed
+    written = {p: p.read_bytes() for p in sorted(out.glob("runs/*/*/run.json"))}
+    specs = {
+        s["name"]: s for s in (old_spec(cfg, i) for i in cfg["experiment"]["compositions"] or [{}])
+    }
+    for path in written:
+        meta = json.loads(path.read_text())
+        meta["config"]["agent"] = spec = specs[meta["agent"]]
+        meta["hash"] = run_hash(cfg["env"], spec, cfg["steps"], meta["seed"])
+        write_json(path, meta)
+    return cfg, written
+
+
+def _migrate(*args):
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
+    return subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.migrate", *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
+    out = tmp_path / "out"
+    cfg, written = _old_folder(out, "experiment=paper_baselines", "seeds=2")
+    assert len(written) == 6
+    with pytest.raises(ConfigError, match=f"of another config.*`shepherd-migrate {out}` re-hashes"):
+        run_sweep(cfg, out, echo=quiet)  # why a migration is needed, and the refusal says so
+    result = _migrate(out)
+    assert result.returncode == 0, result.stderr
+    assert f"6 run(s) re-hashed, 0 already current in {out}" in result.stdout
+    assert {p: p.read_bytes() for p in written} == written  # as the current code writes them
+    again = _migrate(out)  # idempotent
+    assert again.returncode == 0 and "0 run(s) re-hashed, 6 already current" in again.stdout
+    assert {p: p.read_bytes() for p in written} == written
+    outcome = run_sweep(cfg, out, echo=quiet)
+    assert not outcome.finished and len(outcome.skipped) == 6
+
+
+def test_a_foreign_run_is_refused_by_name_and_left_as_it_is(tmp_path):
+    out = tmp_path / "out"
+    _, written = _old_folder(
+        out, "experiment=single", "agent=random", "seeds=2", "experiment.name=r"
+    )
+    first, second = written
+    meta = json.loads(first.read_text())
+    meta["hash"] = "0" * 16  # not its config's: edited, or another version's game
+    write_json(first, meta)
+    foreign = first.read_bytes()
+    result = _migrate(out)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert f"refused {first.parent}: its hash is not the one its config gives" in result.stderr
+    assert "1 run(s) re-hashed" in result.stdout
+    assert first.read_bytes() == foreign and second.read_bytes() == written[second]
+
+
+def test_a_busy_or_foreign_folder_is_refused(tmp_path):
+    result = _migrate(tmp_path)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert (
+        result.stderr
+        == f"shepherd-migrate: error: {tmp_path}: not a shepherd results folder (no runs/)\n"
+    )
+    (tmp_path / "runs").mkdir()
+    with folder_lock(tmp_path, "a test"):
+        result = _migrate(tmp_path)
+    assert result.returncode == 2 and "is in use by a test" in result.stderr
