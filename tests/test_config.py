@@ -264,6 +264,8 @@ def test_every_float_key_must_be_finite(key, bad):
     extra = dict(velocity_bins=3) if key == "velocity_edges" else {}
     with pytest.raises(ConfigError, match=rf"^agent\.{key} \(composition \w+\) must be a"):
         check(single(**base, **extra, **{key: value}))
+    if base["kind"] == "dqn" and importlib.util.find_spec("stable_baselines3") is None:
+        return  # a finite value goes on to the deep extra's checks, which need sb3
     check(single(**base, **extra, **{key: [1.0, 2.0] if many else 0.5}))  # finite: fine
 
 
