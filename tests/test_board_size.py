@@ -105,6 +105,7 @@ def _play(rules, seeds, steps):
 @pytest.mark.parametrize(
     "plays", sorted({p for _, _, p in EDGES}), ids=lambda v: "x".join(map(str, v))
 )
+@pytest.mark.slow
 def test_the_smallest_allowed_boards_deal_and_play(plays):
     rules = _rules(*plays, num_creeps=8)
     caught = _play(rules, list(range(6)), 400)
@@ -160,6 +161,7 @@ def test_error_lists_every_working_height():
             WaterWorld(**args)
 
 
+@pytest.mark.slow
 def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
     root = Path(__file__).resolve().parents[1]
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(root)}

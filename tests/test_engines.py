@@ -32,6 +32,7 @@ def single_state(board: Board) -> np.ndarray:
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda c: "x".join(map(str, c.values())))
 @pytest.mark.parametrize("rule", ["round", "trunc"])
+@pytest.mark.slow
 def test_single_matches_literal_ple_through_resets(config, rule):
     rules = Rules(**config, collision=rule)
     actions = np.random.RandomState(7).randint(0, 5, size=3000)
@@ -70,6 +71,7 @@ def test_collisions_agree_with_real_pygame_rects():
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda c: "x".join(map(str, c.values())))
 @pytest.mark.parametrize("rule", ["round", "trunc"])
 @pytest.mark.parametrize("continuous", [False, True])
+@pytest.mark.slow
 def test_batched_board_b_is_bit_identical_to_single(config, rule, continuous):
     rules = Rules(**config, collision=rule, tick_reward=-0.01)
     seeds = [3, 0, 99, 12345, 7, 7]
@@ -102,6 +104,7 @@ def test_batched_board_b_is_bit_identical_to_single(config, rule, continuous):
     assert (dealt > 0) or continuous or config["num_creeps"] > 5
 
 
+@pytest.mark.slow
 def test_continuous_play_redeals_and_pays_win_on_that_step():
     rules = Rules(num_creeps=3)
     boards = Boards(rules, 4, continuous=True)
@@ -155,6 +158,7 @@ def _has_green(rules, seed):
     return not board.over
 
 
+@pytest.mark.slow
 def test_batched_rect_rounding_is_half_away_at_every_half_integer():
     # Boards rounds as floor(x + JUST_UNDER_HALF); check that against exact decimal
     # rounding on the 40 floats either side of every k and k + 1/2 up to 4,096 px, where

@@ -42,6 +42,7 @@ def test_reset_seed_matches_ple_construction_and_continues_stream():
 
 
 @pytest.mark.parametrize("continuous", [False, True])
+@pytest.mark.slow
 def test_vector_board_equals_single_env_with_autoreset(continuous):
     seeds = [4, 5, 6]
     venv = WaterWorldVectorEnv(num_envs=3, num_creeps=3, continuous=continuous)

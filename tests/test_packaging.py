@@ -47,6 +47,7 @@ def _run(*args, cwd):
     )
 
 
+@pytest.mark.slow
 def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     mine = tmp_path / "mine"
     (mine / "experiment").mkdir(parents=True)
@@ -61,6 +62,7 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     assert (agent["alpha"], agent["velocity_bins"], agent["resolutions"]) == (0.5, 3, [5])
 
 
+@pytest.mark.slow
 def test_a_missing_experiment_in_a_config_dir_names_it(tmp_path):
     (tmp_path / "mine" / "experiment").mkdir(parents=True)
     result = _run("--config-dir", str(tmp_path / "mine"), "experiment=absent", cwd=tmp_path)
@@ -82,6 +84,7 @@ def wheel(tmp_path_factory) -> zipfile.ZipFile:
     return zipfile.ZipFile(path)
 
 
+@pytest.mark.slow
 def test_the_wheel_ships_configs_and_commands_inside_the_package(wheel):
     names = set(wheel.namelist())
     tops = {n.split("/")[0] for n in names}

@@ -37,6 +37,7 @@ def test_missing_ple_says_how_to_install(monkeypatch):
 
 
 @pytest.mark.parametrize("continuous", [False, True])
+@pytest.mark.slow
 def test_adapter_plumbing_on_a_stand_in_ple(monkeypatch, continuous):
     fake_ple.install(monkeypatch)
     _run_both(
@@ -106,6 +107,7 @@ def test_a_collision_rule_the_installed_pygame_does_not_play_is_refused(monkeypa
     assert PLEWaterWorld(collision=rule).rules.collision == rule
 
 
+@pytest.mark.slow
 def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tmp_path):
     import os
     import subprocess

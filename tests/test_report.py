@@ -92,6 +92,7 @@ def test_multishepherd_is_compared_with_the_sum_of_its_components(folder):
     assert "last 10% of the steps +45.0 (95% CI +45.0 to +45.0)" in line
 
 
+@pytest.mark.slow
 def test_bootstrap_makes_reports_reproducible(folder):
     first = (write_report(folder, resamples=200) / "summary.csv").read_bytes()
     assert (write_report(folder, resamples=200) / "summary.csv").read_bytes() == first
@@ -148,6 +149,7 @@ def test_a_folder_without_runs_is_an_error(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_cli_writes_the_report(folder):
     result = subprocess.run(
         [sys.executable, "-m", "shepherd.cli.report", str(folder), "--resamples", "100"],

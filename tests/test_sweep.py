@@ -109,6 +109,7 @@ def stored_alphas(out: Path) -> dict[int, float]:
 
 
 # ------------------------------------------------------------ one config per name
+@pytest.mark.slow
 def test_a_second_config_under_one_name_is_refused_and_nothing_moves(folder, tmp_path):
     before = {p: p.read_bytes() for p in folder.glob("runs/*/*/*")}
     other = shepherd(
@@ -122,6 +123,7 @@ def test_a_second_config_under_one_name_is_refused_and_nothing_moves(folder, tmp
     assert {p: p.read_bytes() for p in folder.glob("runs/*/*/*")} == before
 
 
+@pytest.mark.slow
 def test_overwrite_removes_every_run_of_the_old_config_under_that_name(folder, tmp_path):
     result = shepherd(
         "run", *SMALL, "seeds=3", "agent.alpha=0.9", "overwrite=true", f"out={folder}", cwd=tmp_path
@@ -131,6 +133,7 @@ def test_overwrite_removes_every_run_of_the_old_config_under_that_name(folder, t
     assert "N7         3" in result.stdout  # the summary: 3 seeds, one config
 
 
+@pytest.mark.slow
 def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
     meta = run_dir(folder, "N7", 2) / "run.json"  # a run of alpha 0.9 pooled in by hand
     data = json.loads(meta.read_text())
@@ -150,6 +153,7 @@ def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
     assert again.returncode == 2 and "seeds 2; agent.alpha: 0.9 vs 0.2" in again.stderr
 
 
+@pytest.mark.slow
 def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
     (run_dir(folder, "N7", 1) / "steps.parquet").write_bytes(b"junk")
     frame = read_results(folder)
@@ -164,6 +168,7 @@ def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
 
 # ------------------------------------------------------------ one sweep per folder
 @pytest.mark.parametrize("second", [("agent.alpha=0.9",), ()])
+@pytest.mark.slow
 def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
     out = tmp_path / "x"
     first = start(*LONG, "workers=1", f"out={out}", cwd=tmp_path)
@@ -185,6 +190,7 @@ def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
 
 
 # ------------------------------------------------------------ finished means verified
+@pytest.mark.slow
 def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path):
     out = folder
     steps = [run_dir(out, "N7", s) / "steps.parquet" for s in range(4)]
@@ -220,6 +226,7 @@ def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path
 
 
 @pytest.mark.parametrize("content", ['{"config": [1, 2], "identity": {}}', "[]", "{broken"])
+@pytest.mark.slow
 def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path, content):
     out = folder
     (out / "experiment.json").write_text(content)
@@ -239,6 +246,7 @@ def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path
 
 # ------------------------------------------------------------ interrupts and dying processes
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm", "ctrl-c twice"])
+@pytest.mark.slow
 def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path, how):
     out = tmp_path / "x"
     proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
@@ -273,6 +281,7 @@ def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path,
         )
 
 
+@pytest.mark.slow
 def test_workers_die_with_a_killed_sweep(tmp_path):
     out = tmp_path / "x"
     proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
@@ -286,6 +295,7 @@ def test_workers_die_with_a_killed_sweep(tmp_path):
     assert sorted(out.glob("runs/**/*")) == files  # no orphan writes on
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_sweep_fails_its_batch_and_the_sweep_goes_on(tmp_path):
     out = tmp_path / "x"
     proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
@@ -303,6 +313,7 @@ def test_a_worker_killed_mid_sweep_fails_its_batch_and_the_sweep_goes_on(tmp_pat
 
 
 # ------------------------------------------------------------ the report's own writes
+@pytest.mark.slow
 def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(folder, tmp_path):
     import resource
 
@@ -323,6 +334,7 @@ def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_old_one(folde
     assert not list(folder.glob(".*tmp*"))
 
 
+@pytest.mark.slow
 def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
     out, before = folder, {p.name: p.read_bytes() for p in (folder / "report").iterdir()}
     if os.geteuid() == 0:  # root writes through permission bits: make it immutable
@@ -352,6 +364,7 @@ def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
         ),
     ],
 )
+@pytest.mark.slow
 def test_what_cannot_run_is_refused_before_anything_is_written(tmp_path, args, message):
     result = shepherd(
         "run", "experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}", cwd=tmp_path

@@ -36,6 +36,7 @@ def _single_state(board: Board):
 
 
 @pytest.mark.parametrize("version,config", CASES)
+@pytest.mark.slow
 def test_engines_replay_ple_trace(version, config):
     run = TRACE[version][config]
     rules = Rules(**run["config"], collision=RULE[version])
