@@ -370,3 +370,21 @@ def test_d2_runs_keep_their_hashes():
         {"env": old_env, "agent": spec, "steps": 100, "seed": 0}
     )
     assert run_hash({**cfg["env"], "dims": 3}, spec, 100, 0) != run_hash(cfg["env"], spec, 100, 0)
+
+
+@pytest.mark.parametrize("dims", [1, 3])
+def test_a_d_axis_board_has_no_two_axis_position_that_never_moves(dims):
+    """BoardND once inherited Board's x, y, vx, vy, set to 0.0 and never updated: a reader
+    of board.x saw the player at 0 wherever it was. Its only position is pos and vel."""
+    rules = Rules(dims=dims)
+    board = make_board(rules)
+    board.deal(0)
+    plus_x = int(np.flatnonzero(rules.thrust[:, 0] > 0)[0])
+    for _ in range(5):
+        board.step(plus_x)
+    assert board.pos[0] > rules.start[0]
+    for name in ("x", "y", "vx", "vy"):
+        assert not hasattr(board, name), name
+    two_axes = Board(Rules())  # PLE's unrolled board keeps them
+    two_axes.deal(0)
+    assert [two_axes.x, two_axes.y] == two_axes.pos == list(Rules().start)

@@ -6,6 +6,7 @@ at this size) and the plain reference that the batched `Boards` is tested agains
 
 from __future__ import annotations
 
+import abc
 import math
 
 from shepherd.env.rules import FRICTION, Rules
@@ -22,29 +23,22 @@ def _round_half_away(x: float) -> int:
 RECT_INT = {"round": _round_half_away, "trunc": math.floor}
 
 
-class Board:
-    """PLE's WaterWorld state and step for one board of PLE's two axes (`BoardND` and
-    `make_board` in `shepherd.env.single_nd` for other D).
+class BaseBoard(abc.ABC):
+    """What every scalar board shares: the deal, the order of a step's events and the
+    score. A subclass holds the player (`pos` and `vel`, its own attributes) and moves it
+    and the creeps: `Board` on PLE's two axes, `shepherd.env.single_nd.BoardND` on D.
 
     Attributes:
-        x, y, vx, vy: the player's position (its collision-rect centre) and velocity.
-        creeps: lists [is_good, x, y, dir_x, dir_y, speed, jitter] in sprite-group order.
+        creeps: lists [is_good, *centre (D), *direction (D), speed, jitter] in
+            sprite-group order.
         score: PLE's score since the last deal; over: no green creep is left.
     """
 
-    dims = 2  # the axes this class's unrolled physics handles
-
     def __init__(self, rules: Rules, continuous: bool = False):
-        if rules.dims != self.dims:
-            raise ValueError(
-                f"{type(self).__name__} plays {self.dims} axes, the rules have "
-                f"dims={rules.dims}; use shepherd.env.single_nd.make_board"
-            )
         self.rules = rules
         self.continuous = continuous
         self.source = CreepSource.for_rules(0, rules)
         self.creeps: list[list] = []
-        self.x = self.y = self.vx = self.vy = 0.0
         self.score = 0.0
         self.over = True
         self.empty_deals = 0
@@ -54,29 +48,38 @@ class Board:
         self._to_int = RECT_INT[rules.collision]
 
     @property
+    @abc.abstractmethod
     def pos(self) -> list[float]:
-        """(D,) the player's position, as a list."""
-        return [self.x, self.y]
+        """(D,) the player's position (its collision-rect centre)."""
 
     @property
+    @abc.abstractmethod
     def vel(self) -> list[float]:
-        """(D,) the player's velocity, as a list."""
-        return [self.vx, self.vy]
+        """(D,) the player's velocity."""
 
+    @abc.abstractmethod
     def observation(self) -> list[float]:
-        """The observation as a list: [x, y, vx, vy, (is_good, x, y) x C]."""
-        values = [self.x, self.y, self.vx, self.vy]
-        for creep in self.creeps:
-            values += (1.0 if creep[0] else 0.0, creep[1], creep[2])
-        return values
+        """The observation as a list: [pos (D), vel (D), (is_good, centre (D)) x C]."""
 
+    @abc.abstractmethod
     def _draw(self, count: int) -> list:
         """`count` creeps from this board's stream, drawn where the player is."""
-        return self.source.draw(count, self.x, self.y)
 
+    @abc.abstractmethod
     def _reset_player(self) -> None:
-        self.x, self.y = self.rules.start
-        self.vx = self.vy = 0.0
+        """The player at the start, at rest."""
+
+    @abc.abstractmethod
+    def _move_player(self, action: int) -> None:
+        """Thrust, move and clamp the player on the walls."""
+
+    @abc.abstractmethod
+    def _collisions(self) -> list[list]:
+        """The creeps the player touches."""
+
+    @abc.abstractmethod
+    def _move_creeps(self) -> None:
+        """Move the creeps, bouncing off the walls."""
 
     def deal(self, seed: int | None = None) -> None:
         """Deal a fresh board (PLE's `game.init()`); a seed restarts the RandomState."""
@@ -137,6 +140,53 @@ class Board:
         self.deal()
         while self.over:
             self.deal()
+
+
+class Board(BaseBoard):
+    """PLE's WaterWorld state and step for one board of PLE's two axes (`BoardND` and
+    `make_board` in `shepherd.env.single_nd` for other D).
+
+    Attributes:
+        x, y, vx, vy: the player's position (its collision-rect centre) and velocity.
+        creeps: lists [is_good, x, y, dir_x, dir_y, speed, jitter] in sprite-group order.
+        score, over: as for `BaseBoard`.
+    """
+
+    dims = 2  # the axes this class's unrolled physics handles
+
+    def __init__(self, rules: Rules, continuous: bool = False):
+        if rules.dims != self.dims:
+            raise ValueError(
+                f"{type(self).__name__} plays {self.dims} axes, the rules have "
+                f"dims={rules.dims}; use shepherd.env.single_nd.make_board"
+            )
+        super().__init__(rules, continuous)
+        self.x = self.y = self.vx = self.vy = 0.0
+
+    @property
+    def pos(self) -> list[float]:
+        """(D,) the player's position, as a list."""
+        return [self.x, self.y]
+
+    @property
+    def vel(self) -> list[float]:
+        """(D,) the player's velocity, as a list."""
+        return [self.vx, self.vy]
+
+    def observation(self) -> list[float]:
+        """The observation as a list: [x, y, vx, vy, (is_good, x, y) x C]."""
+        values = [self.x, self.y, self.vx, self.vy]
+        for creep in self.creeps:
+            values += (1.0 if creep[0] else 0.0, creep[1], creep[2])
+        return values
+
+    def _draw(self, count: int) -> list:
+        """`count` creeps from this board's stream, drawn where the player is."""
+        return self.source.draw(count, self.x, self.y)
+
+    def _reset_player(self) -> None:
+        self.x, self.y = self.rules.start
+        self.vx = self.vy = 0.0
 
     def _move_player(self, action: int) -> None:
         ix, iy = self._impulse[action]

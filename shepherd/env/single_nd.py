@@ -11,12 +11,13 @@ from __future__ import annotations
 import math
 
 from shepherd.env.rules import FRICTION, Rules
-from shepherd.env.single import Board
+from shepherd.env.single import BaseBoard, Board
 
 
-class BoardND(Board):
-    """`Board` for D axes. Creeps are lists [is_good, *centre (D), *direction (D), speed,
-    jitter]; `pos` and `vel` are the player's (D,) lists.
+class BoardND(BaseBoard):
+    """`Board`'s rules for D axes. Creeps are lists [is_good, *centre (D), *direction (D),
+    speed, jitter]; `pos` and `vel` are the player's (D,) lists, its only position: a
+    `BaseBoard`, it has none of `Board`'s two-axis x, y, vx, vy.
 
     Wall rules per axis: the player clamps on x at `>= size - 2r` (PLE's x) and on every
     other axis at `> size - 2r` (PLE's y); creeps clamp on `> size - r` and `<= r` on
@@ -24,7 +25,7 @@ class BoardND(Board):
     """
 
     def __init__(self, rules: Rules, continuous: bool = False):
-        self.dims = rules.dims  # shadows Board's class attribute: any D is accepted
+        self.dims = rules.dims  # any D is accepted
         super().__init__(rules, continuous)
         self._pos = list(rules.start)
         self._vel = [0.0] * rules.dims
@@ -91,7 +92,7 @@ class BoardND(Board):
                 c[1 + n + d] /= norm
 
 
-def make_board(rules: Rules, continuous: bool = False) -> Board:
+def make_board(rules: Rules, continuous: bool = False) -> BaseBoard:
     """The scalar engine for `rules`: PLE's unrolled `Board` for D = 2, else `BoardND`."""
     return (Board if rules.dims == 2 else BoardND)(rules, continuous)
 
