@@ -19,7 +19,8 @@ from shepherd.conf import CONF_DIR
 
 from shepherd.agents.fast import kernels
 from shepherd.agents.grid import Grid
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.spaces import split_observation
 

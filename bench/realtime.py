@@ -25,7 +25,8 @@ import time
 
 import numpy as np
 
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorld
 
 AGENTS = {"Multi(3,7,23)": [3, 7, 23], "N90": [90]}

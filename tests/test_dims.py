@@ -10,10 +10,13 @@ from shepherd.conf import CONF_DIR
 
 from shepherd.agents.baselines import RandomAgent
 from shepherd.agents.ids import td_update_run
-from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.placement import Placement
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Board, Boards, Rules, WaterWorld, WaterWorldVectorEnv
 from shepherd.env.rules import ACTION_NAMES, THRUST
 from shepherd.env.single_nd import BoardND, make_board
+from shepherd.env.spaces import waterworld_view
 from shepherd.env.spawn import CreepSource, words_per_creep
 
 
@@ -237,7 +240,7 @@ def test_3d_shepherd_has_n_cubed_ids_and_places_creeps_by_hand():
     assert sh.num_ids == 64 and sh.q.shape == (1, 64, 7, 64)
     # player (5, 30, 40) is cell (0, 2, 3); a creep at (12, 1, 23) is (1, 0, 2)
     obs = np.array([[5, 30, 40, 0, 0, 0, 1, 12, 1, 23, 0, 44, 44, 44]], float)
-    cells = Placement(obs, 3).cells(sh.grid)
+    cells = Placement(waterworld_view(obs, 3)).cells(sh.grid)
     np.testing.assert_array_equal(cells, [[0 * 16 + 2 * 4 + 3, 1 * 16 + 0 + 2, 63]])
     assert sh.states(obs)[0] == 11
     sh.q[0, 11, :, 18] = np.arange(7.0)  # green creep's Id pulls toward "out"

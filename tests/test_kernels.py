@@ -4,12 +4,16 @@ tables, bit for bit, so a run's results do not depend on whether numba is instal
 import numpy as np
 import pytest
 
+from shepherd.agents.execution import weighted_sum
 from shepherd.agents.fast import kernels
 from shepherd.agents.grid import Grid, GridStack
 from shepherd.agents.ids import TARGETS, td_update
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.placement import Placement
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
-from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd, weighted_sum
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
+from shepherd.env.spaces import waterworld_view
 
 pytest.importorskip("numba")
 
@@ -235,9 +239,9 @@ def test_the_fused_placement_equals_each_shepherds_own(name):
     obs, _ = env.reset(seed=8)
     for _ in range(30):
         obs, *_ = env.step(np.random.default_rng(0).integers(0, env.rules.num_actions, 4))
-    rows, cells, cols, weights = agent._fused.index(Placement(obs, dims))
+    rows, cells, cols, weights = agent.execution.fused.index(Placement(waterworld_view(obs, dims)))
     for r, shepherd in enumerate(agent.shepherds):
-        placement = Placement(obs, dims)
+        placement = Placement(waterworld_view(obs, dims))
         w, want_rows, want_cols = shepherd.field_index(placement)
         np.testing.assert_array_equal(rows[r], want_rows)
         np.testing.assert_array_equal(cells[r], placement.cells(shepherd.grid)[:, 0])

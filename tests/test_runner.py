@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from shepherd.agents.baselines import RandomAgent
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.harness.runner import run_batch
 

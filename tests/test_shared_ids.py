@@ -5,8 +5,9 @@ import pytest
 
 from shepherd.agents.grid import Grid
 from shepherd.agents.ids import td_update
+from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.harness.config import ConfigError, make_agent
 from shepherd.harness.runner import run_batch
@@ -161,7 +162,7 @@ def test_the_config_key_reaches_the_shepherd_and_bad_values_are_refused():
         shared=True,
     )
     agent = make_agent(spec, RULES, [0])
-    assert agent.offsets is not None and agent.q.shape == (1, 9, 5, 81)
+    assert agent.shared and agent.q.shape == (1, 9, 5, 81)
     with pytest.raises(ConfigError, match="shared must be true or false"):
         make_agent({**spec, "shared": "yes"}, RULES, [0])
 

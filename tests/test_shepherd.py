@@ -4,8 +4,11 @@ import numpy as np
 import pytest
 
 from shepherd.agents.ids import td_update_run
-from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.placement import Placement
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
+from shepherd.env.spaces import waterworld_view
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 
@@ -188,7 +191,7 @@ def test_green_share_scales_red_weights_by_the_greens_on_the_board():
     obs = np.zeros((2, 4 + 3 * 4))
     obs[0, 4::3] = [1, 0, 0, 0]  # run 0: one green of four creeps
     obs[1, 4::3] = [1, 1, 1, 0]  # run 1: three
-    placement = Placement(obs)
+    placement = Placement(waterworld_view(obs))
     assert np.array_equal(
         placement.weights(1.0, -0.5, "green_share"),
         [[1.0, -0.125, -0.125, -0.125], [1.0, 1.0, 1.0, -0.375]],

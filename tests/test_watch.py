@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
 from shepherd.harness.runner import run_batch

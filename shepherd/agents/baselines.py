@@ -6,10 +6,10 @@ import numpy as np
 
 from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.agents.grid import Grid
+from shepherd.agents.placement import as_view
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.policies import greedy_velocity
 from shepherd.env.rules import NUM_ACTIONS, Rules
-from shepherd.env.spaces import split_observation
 
 
 class RandomAgent(Agent):
@@ -37,17 +37,10 @@ class GreedyVelocityAgent(Agent):
         self.dims, self.thrust = rules.dims, rules.thrust
         self.gain = finite_number("gain", gain)
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        d = self.dims
-        player, creeps = split_observation(obs, d)
+    def act(self, obs) -> np.ndarray:
+        view = as_view(obs, self.dims)
         return greedy_velocity(
-            player[:, :d],
-            player[:, d:],
-            creeps[:, :, 0] > 0.5,
-            creeps[:, :, 1:],
-            self.speed,
-            self.gain,
-            self.thrust,
+            view.point, view.velocity, view.good, view.goals, self.speed, self.gain, self.thrust
         )
 
 
@@ -102,14 +95,13 @@ class MonolithicQ(Agent):
         )
         self._runs = np.arange(num_runs)
 
-    def states(self, obs: np.ndarray) -> np.ndarray:
+    def states(self, obs) -> np.ndarray:
         """(E, obs) -> (E,) state indices."""
-        d = self.dims
-        player, creeps = split_observation(obs, d)
-        own = self.own.cells(player[:, :d])
-        offsets = creeps[:, :, 1:] - player[:, None, :d]  # (E, C, D)
+        view = as_view(obs, self.dims)
+        own = self.own.cells(view.point)
+        offsets = view.goals - view.point[:, None]  # (E, C, D)
         dist = (offsets**2).sum(axis=2)
-        good = creeps[:, :, 0] > 0.5
+        good = view.good
         m2 = self.offset.num_cells
         parts = []
         for mask in (good, ~good):

@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.grid import Grid
+from shepherd.agents.tables import KernelLayout
 
 #: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
 #: average over actions), `combined` (the action the combined agent would take at s':
@@ -167,3 +169,57 @@ def zeros_for(length: int) -> np.ndarray:
         _ZEROS[length] = np.zeros(length, np.intp)
         _ZEROS[length].flags.writeable = False
     return _ZEROS[length]
+
+
+class DenseTable:
+    """K Ids each with its own rows: q (E, S, A, K), S = K V states (the player's cell
+    times its velocity cell), one column per goal cell (`shepherd.agents.tables.Table`).
+
+    Args:
+        grid: the Shepherd's grid of K cells (the goals and, times V, the states).
+        velocity_cells: V, 1 without velocity bins.
+        num_runs, num_actions: E and A.
+        value, dtype: the initial Q-value and Q's dtype.
+    """
+
+    def __init__(self, grid: Grid, velocity_cells, num_runs, num_actions, value, dtype):
+        k = grid.num_cells
+        self.num_rows, self.num_columns = k * velocity_cells, k
+        self.velocity_cells = velocity_cells
+        self.q = init_q(num_runs, self.num_rows, num_actions, k, value, np.dtype(dtype))
+
+    def rows(self, cells: np.ndarray, velocity_cells: np.ndarray | None) -> np.ndarray:
+        """(B,) the state: the cell, times V plus the velocity cell."""
+        if velocity_cells is None:
+            return cells
+        return cells * self.velocity_cells + velocity_cells
+
+    def columns(self, goal_cells: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """(B, C) each goal's own Id: its cell."""
+        return goal_cells
+
+    def update(
+        self,
+        rows_tm1,
+        cells_tm1,
+        actions,
+        rows_t,
+        cells_t,
+        alpha,
+        gamma,
+        target,
+        a_star,
+        runs,
+        kernels,
+    ) -> None:
+        """`td_update`: the states s, s' and the Id whose goal is s' cell."""
+        td_update(
+            self.q, rows_tm1, actions, rows_t, cells_t, alpha, gamma, target, a_star, runs, kernels
+        )
+
+    def layout(self) -> KernelLayout:
+        """One window of all K columns from column 0, no offsets."""
+        k = self.num_columns
+        return KernelLayout(
+            False, 0, k, np.zeros(k, np.intp), np.zeros(k, np.intp), np.zeros(1, np.intp)
+        )

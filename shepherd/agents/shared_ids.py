@@ -22,7 +22,8 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import Grid
-from shepherd.agents.ids import bootstrap, zeros_for
+from shepherd.agents.ids import bootstrap, init_q, zeros_for
+from shepherd.agents.tables import KernelLayout
 
 
 class OffsetIndex:
@@ -161,3 +162,72 @@ def shared_td_update(
     y *= alpha
     old += y
     win[at] = old.reshape(win[at].shape)
+
+
+class SharedTable:
+    """K Ids in one table by offset: q (E, 3^D V, A, O), the rows the player's velocity
+    cell within the wall context of its cell, the columns the goals' offsets from it
+    (`shepherd.agents.tables.Table`).
+
+    Args:
+        grid: the Shepherd's grid (its cells are the goals).
+        velocity_cells: V, 1 without velocity bins.
+        num_runs, num_actions: E and A.
+        value, dtype: the initial Q-value and Q's dtype.
+    """
+
+    def __init__(self, grid: Grid, velocity_cells, num_runs, num_actions, value, dtype):
+        self.index = OffsetIndex(grid)
+        self.context = self.index.wall_context * velocity_cells  # (K,), plus the velocity cell
+        self.num_rows = self.index.num_contexts * velocity_cells
+        self.num_columns = self.index.num_offsets
+        self.q = init_q(
+            num_runs, self.num_rows, num_actions, self.num_columns, value, np.dtype(dtype)
+        )
+
+    def rows(self, cells: np.ndarray, velocity_cells: np.ndarray | None) -> np.ndarray:
+        """(B,) the velocity cell plus the wall context of the player's cell."""
+        if velocity_cells is None:
+            return self.context[cells]
+        return velocity_cells + self.context[cells]
+
+    def columns(self, goal_cells: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """(B, C) each goal's offset from the player's cell."""
+        return self.index.offsets(goal_cells, cells)
+
+    def update(
+        self,
+        rows_tm1,
+        cells_tm1,
+        actions,
+        rows_t,
+        cells_t,
+        alpha,
+        gamma,
+        target,
+        a_star,
+        runs,
+        kernels,
+    ) -> None:
+        """`shared_td_update`: the rows are the velocity contexts of s and s'."""
+        shared_td_update(
+            self.q,
+            self.index,
+            cells_tm1,
+            rows_tm1,
+            actions,
+            cells_t,
+            rows_t,
+            alpha,
+            gamma,
+            target,
+            a_star,
+            runs,
+            kernels,
+        )
+
+    def layout(self) -> KernelLayout:
+        index = self.index
+        return KernelLayout(
+            True, index.centre, index.bins, self.context, index.padded, index.row_starts
+        )

@@ -16,7 +16,8 @@ import gymnasium
 import numpy as np
 
 from shepherd.env.rules import NUM_ACTIONS, Rules, check_actions
-from shepherd.env.spaces import action_space, observation_space
+from shepherd.env.spaces import action_space, observation_space, waterworld_view
+from shepherd.env.view import StepEvents, WorldView
 
 INSTALL_HINT = (
     "the PyGame Learning Environment (package 'ple') is not installed. It is not on PyPI: "
@@ -207,6 +208,16 @@ class PLEVectorEnv:
         seeds = [None] * self.num_envs if seed is None else list(seed)
         results = [env.reset(seed=s) for env, s in zip(self.envs, seeds)]
         return np.stack([obs for obs, _ in results]), _stack_info([i for _, i in results])
+
+    @staticmethod
+    def view(obs: np.ndarray) -> WorldView:
+        """(E, obs) observations -> the `WorldView` agents read (PLE's two axes)."""
+        return waterworld_view(obs)
+
+    @staticmethod
+    def events(info: dict) -> StepEvents:
+        """A step's info -> its catches and re-deals (`StepEvents`)."""
+        return StepEvents.from_info(info)
 
     def step(self, actions):
         results = [env.step(int(a)) for env, a in zip(self.envs, actions)]

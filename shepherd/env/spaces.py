@@ -6,12 +6,11 @@ x C]: [x, y, vx, vy, (is_good, x, y) x C] in PLE's D = 2 game.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from gymnasium import spaces
 
 from shepherd.env.rules import NUM_ACTIONS, Rules
+from shepherd.env.view import WorldView
 
 PLAYER_FIELDS = ("x", "y", "vx", "vy")  # D = 2
 CREEP_FIELDS = ("is_good", "x", "y")  # D = 2
@@ -58,13 +57,10 @@ def split_observation(obs: np.ndarray, dims: int = 2) -> tuple[np.ndarray, np.nd
     return player, creeps
 
 
-@functools.cache
-def point_columns(width: int, dims: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """Columns of an observation `width` wide: the points' coordinates ((1 + C) D,), the
-    player's position then each creep's centre, and the creeps' is_good flags (C,).
-    Made once per layout (read-only intp arrays)."""
-    flags = np.arange(2 * dims, width, 1 + dims)
-    points = np.concatenate([np.arange(dims), (flags[:, None] + np.arange(1, 1 + dims)).ravel()])
-    points, flags = points.astype(np.intp), flags.astype(np.intp)
-    points.flags.writeable = flags.flags.writeable = False
-    return points, flags
+def waterworld_view(obs: np.ndarray, dims: int = 2) -> WorldView:
+    """(E, 2D + (1 + D)C) observations, or one (2D + (1 + D)C,), -> the `WorldView` agents
+    read: the player as the point, the creeps' centres as the C goals, green ones good.
+    Its arrays are views into obs, but `good`, a comparison (one small array)."""
+    obs = obs if obs.ndim == 2 else obs[None]
+    player, creeps = split_observation(obs, dims)
+    return WorldView(player[:, :dims], player[:, dims:], creeps[:, :, 1:], creeps[:, :, 0] > 0.5)

@@ -12,7 +12,8 @@ from shepherd.env.board import Boards
 from shepherd.env.render import RENDER_MODES, Renderer, check_render_scale
 from shepherd.env.rules import Rules, check_actions
 from shepherd.env.single_nd import make_board
-from shepherd.env.spaces import action_space, observation_size, observation_space
+from shepherd.env.spaces import action_space, observation_size, observation_space, waterworld_view
+from shepherd.env.view import StepEvents, WorldView
 
 
 def _fresh_seed() -> int:
@@ -147,6 +148,11 @@ class WaterWorld(gymnasium.Env):
         terminated = self.board.over and not self.board.continuous
         return obs, reward, terminated, False, self._info(obs, green, red, game_over, redealt)
 
+    def view(self, obs: np.ndarray) -> WorldView:
+        """An observation (obs,) -> the `WorldView` agents read (E = 1): the player, and
+        the creeps as the goals, green ones good."""
+        return waterworld_view(obs, self._dims)
+
     def _observe(self) -> np.ndarray:
         return np.array(self.board.observation(), np.float64)
 
@@ -172,7 +178,7 @@ class WaterWorld(gymnasium.Env):
         b = self.board
         good = np.array([c[0] for c in b.creeps], bool)
         creeps = np.array([c[1:3] for c in b.creeps], np.float64).reshape(-1, 2)
-        return self._renderer.draw(np.array([b.x, b.y]), good, creeps)
+        return self._renderer.draw(np.array(b.pos), good, creeps)
 
     def close(self):
         if self._renderer is not None:
@@ -284,6 +290,16 @@ class WaterWorldVectorEnv(VectorEnv):
             self._pending = terminated.copy()
         info = self._info(obs, result.green, result.red, result.game_over, result.redealt)
         return obs, result.reward, terminated, np.zeros(self.num_envs, bool), info
+
+    def view(self, obs: np.ndarray) -> WorldView:
+        """(E, obs) observations -> the `WorldView` agents read: the players, and the
+        creeps as the goals, green ones good."""
+        return waterworld_view(obs, self.rules.dims)
+
+    @staticmethod
+    def events(info: dict) -> StepEvents:
+        """A step's info -> its catches and re-deals (`StepEvents`)."""
+        return StepEvents.from_info(info)
 
     def _observe(self) -> np.ndarray:
         b, d = self.boards, self.rules.dims

@@ -325,7 +325,8 @@ def _unchanged(raw, typed) -> bool:
 def check_agent(spec: dict) -> None:
     """Check one composition's agent values without building it (N90 is 1.3 GB)."""
     from shepherd.agents.ids import TARGETS
-    from shepherd.agents.shepherd import COMBINATION_MODES, RED_SCALES
+    from shepherd.agents.multi import COMBINATION_MODES
+    from shepherd.agents.shepherd import RED_SCALES
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
@@ -502,7 +503,8 @@ def compositions(cfg: dict) -> list[dict]:
 def make_agent(spec: dict, rules, seeds: list[int]):
     """The agent of one composition for runs `seeds`, each run with its own generator."""
     from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
-    from shepherd.agents.shepherd import MultiShepherd, Shepherd
+    from shepherd.agents.multi import MultiShepherd
+    from shepherd.agents.shepherd import Shepherd
 
     e = len(seeds)
     rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]

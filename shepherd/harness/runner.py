@@ -26,13 +26,15 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
 
     Args:
         agent: any `Agent` with `agent.num_runs == env.num_envs`.
-        env: a continuous `WaterWorldVectorEnv` (or anything with its reset/step and
-            `continuous`, like `PLEVectorEnv`); board b is dealt with seeds[b].
+        env: a continuous `WaterWorldVectorEnv` (or anything with its reset/step,
+            `events` and `continuous`, like `PLEVectorEnv`); board b is dealt with seeds[b].
         seeds: E ints, the game seeds.
         steps: T.
         progress: optional callable(steps_done) called now and then.
 
-    A transition on which the board was re-dealt is not learned from: the player's jump
+    The step's catches and re-deals are read through `env.events(info)`
+    (`shepherd.env.view.StepEvents`). A
+    transition on which the board was re-dealt is not learned from: the player's jump
     back to the centre is not a consequence of its action.
     """
     if not getattr(env, "continuous", False):
@@ -48,13 +50,13 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
     for t in range(steps):
         actions = agent.act(obs)
         next_obs, reward, _, _, info = env.step(actions)
-        redealt = info["redealt"]
-        agent.learn(obs, actions, reward, next_obs, ~redealt)
+        events = env.events(info)
+        agent.learn(obs, actions, reward, next_obs, ~events.reset)
         trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
             reward,
-            info["green"],
-            info["red"],
-            redealt,
+            events.good,
+            events.bad,
+            events.reset,
         )
         obs = next_obs
         if progress is not None and (t + 1) % 1000 == 0:

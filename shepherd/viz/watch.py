@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd.agents.grid import Grid
-from shepherd.agents.shepherd import MultiShepherd, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR, Renderer
 from shepherd.env.rules import Rules
 

@@ -23,7 +23,6 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import EdgeGrid
-from shepherd.env.spaces import point_columns
 
 
 class FusedStack:
@@ -85,17 +84,12 @@ class FusedStack:
                 f[compiled.F_AXES + 2 * dims :] = vgrid._scale
             i[compiled.I_TABLE], table = table, table + k
             i[compiled.I_STARTS] = sum(len(x) for x in starts)
-            if s.offsets is not None:
-                i[compiled.I_SHARED], i[compiled.I_CENTRE] = 1, s.offsets.centre
-                i[compiled.I_WIDTH] = s.offsets.bins
-                contexts.append(s._context)
-                padded.append(s.offsets.padded)
-                starts.append(s.offsets.row_starts)
-            else:  # dense: one run of K columns from 0, no offsets
-                i[compiled.I_WIDTH] = k
-                contexts.append(np.zeros(k, np.intp))
-                padded.append(np.zeros(k, np.intp))
-                starts.append(np.zeros(1, np.intp))
+            layout = s.table.layout()
+            i[compiled.I_SHARED], i[compiled.I_CENTRE] = layout.shared, layout.centre
+            i[compiled.I_WIDTH] = layout.width
+            contexts.append(layout.contexts)
+            padded.append(layout.padded)
+            starts.append(layout.starts)
             i[compiled.I_STARTS_END] = i[compiled.I_STARTS] + len(starts[-1])
             fparams.append(f)
             iparams.append(i)
@@ -135,15 +129,15 @@ class FusedStack:
         made once per observation (`place_stack`)."""
         key = ("fused", id(self), self._generation)
         if key not in placement.memo:
-            obs = placement.obs
-            points, flags = point_columns(obs.shape[1], self.dims)
-            r, e, c = len(self.shepherds), len(obs), len(flags)
+            view = placement.view
+            r, e, c = len(self.shepherds), view.num_runs, view.num_goals
             rows, cells = np.empty((r, e), np.intp), np.empty((r, e), np.intp)
             cols, weights = np.empty((r, e, c), np.intp), np.empty((r, e, c))
             compiled.place_stack(
-                obs,
-                points,
-                flags,
+                view.point,
+                view.velocity,
+                view.goals,
+                view.good,
                 self.low,
                 self.fparams,
                 self.iparams,
@@ -161,14 +155,14 @@ class FusedStack:
     def field(self, placement, priorities: np.ndarray) -> np.ndarray:
         """(E, A) sum over the Shepherds of priority x field, in the numpy path's order."""
         rows, _, cols, weights = self.index(placement)
-        out = compiled.empty_field(len(placement.obs), self.shepherds[0].rules.num_actions)
+        out = compiled.empty_field(placement.num_runs, self.shepherds[0].rules.num_actions)
         compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
         return out
 
     def fields(self, placement) -> np.ndarray:
         """(E, R, A) each Shepherd's own field (the lexicographic combination's input)."""
         rows, _, cols, weights = self.index(placement)
-        e, a = len(placement.obs), self.shepherds[0].rules.num_actions
+        e, a = placement.num_runs, self.shepherds[0].rules.num_actions
         out = np.full((e, len(self.shepherds), a), -0.0)  # -0.0: see `kernels.empty_field`
         compiled.stack_fields(out, self.qs, rows, cols, weights)
         return out

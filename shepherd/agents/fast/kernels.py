@@ -235,9 +235,10 @@ VKIND_NONE, VKIND_UNIFORM, VKIND_EDGES = 0, 1, 2
 
 @_jit
 def place_stack(
-    obs,
-    point_cols,
-    flag_cols,
+    point,
+    velocity,
+    goals,
+    good,
     low,
     fparams,
     iparams,
@@ -249,7 +250,7 @@ def place_stack(
     cols,
     weights,
 ):
-    """Every Shepherd's view of a batch of observations (E, obs), in one pass.
+    """Every Shepherd's view of a batch of `WorldView`s (`shepherd.env.view`), in one pass.
 
     For Shepherd r and run e: cells[r, e] the player's cell; rows[r, e] the table row of
     the state (dense: cell x V + velocity cell; shared: velocity cell + wall context);
@@ -257,20 +258,20 @@ def place_stack(
     weights[r, e, c] green or red by its colour (red times the run's share of green
     creeps where iparams[r, I_RED_SCALE] is set). The arithmetic is `Grid.cells`',
     `EdgeGrid.cells`' and `Shepherd.field_index`'s, so each equals the numpy path's.
-    point_cols: (P D,) the columns of the player's and the creeps' coordinates;
-    flag_cols: (C,) the is_good columns; low: (D,) the box; the rest packed as above.
+    point, velocity: (E, D) the player's; goals: (E, C, D) the creeps' centres; good:
+    (E, C) bool, green; low: (D,) the box; the rest packed as above.
     """
     dims = len(low)
     for r in range(rows.shape[0]):
         bins, vbins = fparams[r, F_BINS], fparams[r, F_VBINS]
         vkind, shared, table = iparams[r, I_VKIND], iparams[r, I_SHARED], iparams[r, I_TABLE]
-        for e in range(obs.shape[0]):
+        for e in range(point.shape[0]):
             vcell = 0
             if vkind == VKIND_UNIFORM:
                 index = 0.0
                 for d in range(dims):
                     index = index * vbins + _bin(
-                        np.float64(obs[e, dims + d]),
+                        np.float64(velocity[e, d]),
                         fparams[r, F_AXES + dims + d],
                         fparams[r, F_AXES + 2 * dims + d],
                         vbins - 1.0,
@@ -279,15 +280,16 @@ def place_stack(
             elif vkind == VKIND_EDGES:  # searchsorted(edges, v, side="right") per axis
                 count = iparams[r, I_EDGES_END] - iparams[r, I_EDGES] + 1
                 for d in range(dims):
-                    value, b = np.float64(obs[e, dims + d]), 0
+                    value, b = np.float64(velocity[e, d]), 0
                     while b < count - 1 and edges[iparams[r, I_EDGES] + b] <= value:
                         b += 1
                     vcell = vcell * count + b
             for p in range(cols.shape[2] + 1):
                 index = 0.0
                 for d in range(dims):
+                    x = point[e, d] if p == 0 else goals[e, p - 1, d]
                     index = index * bins + _bin(
-                        np.float64(obs[e, point_cols[p * dims + d]]),
+                        np.float64(x),
                         low[d],
                         fparams[r, F_AXES + d],
                         bins - 1.0,
@@ -309,11 +311,10 @@ def place_stack(
             if iparams[r, I_RED_SCALE]:  # red_scale "green_share": x greens / creeps
                 greens = 0
                 for c in range(cols.shape[2]):
-                    greens += obs[e, flag_cols[c]] > 0.5
+                    greens += good[e, c]
                 red = red * (greens / cols.shape[2])
             for c in range(cols.shape[2]):
-                good = obs[e, flag_cols[c]] > 0.5
-                weights[r, e, c] = fparams[r, F_GREEN] if good else red
+                weights[r, e, c] = fparams[r, F_GREEN] if good[e, c] else red
 
 
 @_jit

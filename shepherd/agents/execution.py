@@ -1,0 +1,146 @@
+"""Which path Shepherds compute on: numpy, numba per Shepherd, or one fused numba stack.
+
+The one place that chooses. Every path gives the same bits (`shepherd.agents.fast.kernels`
+says how), so the choice changes the speed only:
+- fused (`FusedStack`): numba, and the Shepherds fit one stack (one box and Q dtype);
+  not while any Shepherd has attention weights, which only the per-Shepherd paths apply;
+- numba per Shepherd: the field by `kernels.add_field`, the update by `kernels.td_update`;
+- numpy: the reference.
+`ShepherdExecution` serves one Shepherd; `StackExecution` a MultiShepherd's, which falls
+back on each Shepherd's own when it cannot fuse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.fast.fused import FusedStack
+from shepherd.agents.placement import Placement
+
+
+def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
+    """w (E, C) and q_s (E, C, A) -> (E, A) float64 sum over c of w_c q_c, added left to
+    right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
+    order): the sum `shepherd.agents.fast.kernels.add_field` computes, bit for bit."""
+    return (w[:, :, None] * q_s).sum(axis=1)
+
+
+def _fused_stack(shepherds: list, kernels: str) -> FusedStack | None:
+    fits = kernels == "numba" and FusedStack.fits(shepherds)
+    return FusedStack(shepherds) if fits else None
+
+
+class ShepherdExecution:
+    """One Shepherd's field and update, on the path its `kernels` pick."""
+
+    def __init__(self, shepherd):
+        self.shepherd = shepherd
+        self._fused = _fused_stack([shepherd], shepherd.kernels)
+        self._unit_priority = np.ones(1)
+
+    @property
+    def fused(self) -> FusedStack | None:
+        """The fused stack when it can run now, else None."""
+        return self._fused if self._fused is not None and self._fused.usable else None
+
+    def field(self, placement: Placement) -> np.ndarray:
+        """(E, A) the Shepherd's Q-field."""
+        fused, shepherd = self.fused, self.shepherd
+        if fused is not None:
+            return fused.field(placement, self._unit_priority)
+        if shepherd.kernels == "numba":
+            out = compiled.empty_field(shepherd.num_runs, shepherd.rules.num_actions)
+            add_field(out, shepherd, placement, 1.0)
+            return out
+        return weighted_sum(*shepherd.field_terms(placement))
+
+    def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
+        """Every Id from (s, a, s') of the runs where `valid` (None: all)."""
+        fused = self.fused
+        if fused is not None:
+            runs = None if valid is None or np.all(valid) else np.flatnonzero(valid)
+            fused.learn(before, after, actions, runs, a_star)
+            return
+        self.shepherd.update(before, after, actions, valid, a_star)
+
+
+def add_field(out: np.ndarray, shepherd, placement: Placement, priority: float) -> None:
+    """out (E, A) += priority x the Shepherd's field, compiled (`kernels.add_field`)."""
+    w, rows, cols = shepherd.field_index(placement)
+    compiled.add_field(out, shepherd.q, rows, cols, w, priority)
+
+
+class StackExecution:
+    """A MultiShepherd's Shepherds (with their priorities, fixed until the next add or
+    remove): their fields, combined or side by side, and their updates.
+
+    Args:
+        shepherds: the Shepherds; where the stack does not fuse, each computes on its own
+            path (`field_at`, `learn_at`).
+        priorities: (R,) float64.
+        kernels: how the combined field is summed when the stack does not fuse.
+    """
+
+    def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str):
+        self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
+        self._fused = _fused_stack(shepherds, kernels)
+        self._priority_rows: tuple = (None, None)
+
+    @property
+    def fused(self) -> FusedStack | None:
+        return self._fused if self._fused is not None and self._fused.usable else None
+
+    def combined(self, placement: Placement) -> np.ndarray:
+        """(E, A) the prioritized sum of the fields: one sum over every Shepherd's creeps in
+        turn, of weight x priority x Q."""
+        fused = self.fused
+        if fused is not None:
+            return fused.field(placement, self.priorities)
+        first = self.shepherds[0]
+        if self.kernels == "numba":
+            out = compiled.empty_field(first.num_runs, first.rules.num_actions)
+            for shepherd, priority in zip(self.shepherds, self.priorities.tolist()):
+                add_field(out, shepherd, placement, priority)
+            return out
+        terms = [s.field_terms(placement) for s in self.shepherds]
+        # the Shepherds' creeps side by side, weights x priority
+        w = np.concatenate([t[0] for t in terms], axis=1)
+        w *= self._priority_row(terms[0][0].shape[1])
+        return weighted_sum(w, np.concatenate([t[1] for t in terms], axis=1))
+
+    def _priority_row(self, num_creeps: int) -> np.ndarray:
+        """(R C,) each Shepherd's priority repeated over its creeps, made once per C."""
+        if self._priority_rows[0] != num_creeps:
+            self._priority_rows = (num_creeps, np.repeat(self.priorities, num_creeps))
+        return self._priority_rows[1]
+
+    def fields(self, placement: Placement) -> np.ndarray:
+        """(E, R, A) every Shepherd's own field."""
+        fused = self.fused
+        if fused is not None:
+            return fused.fields(placement)
+        return np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
+
+    def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
+        """(E, A) bool: the actions left after each Shepherd in `order` keeps those within
+        `tolerance` of its best (the lexicographic combination)."""
+        fused = self.fused
+        if fused is not None:
+            return fused.lexicographic(placement, order, tolerance)
+        fields = self.fields(placement)
+        candidates = np.ones(fields[:, 0].shape, bool)
+        for r in order:
+            f = np.where(candidates, fields[:, r], -np.inf)
+            candidates &= f >= f.max(axis=1, keepdims=True) - tolerance
+        return candidates
+
+    def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
+        """Every Id of every Shepherd from (s, a, s') of the runs where `valid` (None: all)."""
+        fused = self.fused
+        if fused is not None:
+            runs = None if valid is None else np.flatnonzero(valid)
+            fused.learn(before, after, actions, runs, a_star)
+            return
+        for shepherd in self.shepherds:
+            shepherd.learn_at(before, actions, after, valid, a_star)
