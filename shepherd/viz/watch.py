@@ -254,11 +254,12 @@ def watch_run(agent, env, seed: int, steps: int, every: int, show) -> dict:
             totals["frames"] += 1
         actions = agent.act(obs)
         next_obs, reward, _, _, info = env.step(actions)
-        agent.learn(obs, actions, reward, next_obs, ~info["redealt"])
+        events = env.events(info)
+        agent.learn(obs, actions, reward, next_obs, ~events.reset)
         totals["steps"] += 1
         totals["reward"] += float(reward[0])
-        totals["green"] += int(info["green"][0])
-        totals["red"] += int(info["red"][0])
-        totals["resets"] += int(info["redealt"][0])
+        totals["green"] += int(events.good[0])
+        totals["red"] += int(events.bad[0])
+        totals["resets"] += int(events.reset[0])
         obs = next_obs
     return totals
