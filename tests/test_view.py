@@ -130,3 +130,26 @@ def test_an_env_that_refills_its_observation_buffer_teaches_what_fresh_arrays_do
     for a, b in zip(*shepherds):
         assert a.q.any()
         np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_the_placement_cache_serves_each_observation_its_own_cells_in_any_order():
+    """Hits move to the front and a miss refills the least recently used buffer, so the
+    two Placements of one call (s, s') stay intact whatever was asked before."""
+    from shepherd.agents.grid import Grid
+    from shepherd.agents.placement import Placement, PlacementCache
+    from shepherd.env.spaces import waterworld_view
+
+    rules = Rules(num_creeps=3)
+    grid = Grid(7, np.zeros(2), rules.player_max)
+    env = WaterWorldVectorEnv(2, num_creeps=3, continuous=True)
+    frames = [env.reset(seed=0)[0]]
+    for t in range(4):
+        frames.append(env.step(np.array([t % 5, 2]))[0])
+    cache = PlacementCache()
+    for i in [0, 1, 0, 2, 1, 1, 3, 0, 4, 3, 2]:
+        buffer = frames[i].copy()  # a new array each time: found by its contents
+        want = Placement(waterworld_view(frames[i])).cells(grid)
+        placement = cache(buffer)
+        buffer[:] = -1.0  # the game reuses its buffer: the Placement holds a copy
+        np.testing.assert_array_equal(placement.cells(grid), want)
+        np.testing.assert_array_equal(placement.good, frames[i][:, 4::3] > 0.5)

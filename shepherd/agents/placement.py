@@ -85,29 +85,46 @@ class PlacementCache:
     array every step, and a match by identity then served the cells of a past step. The
     key is the observation's bytes: one memcpy and one memcmp (a few hundred ns for a
     run, ~2 us for a hundred), cheaper than numpy's element-wise comparison at one run,
-    and exact. A Placement is built from a copy of what it was given, so a refill
-    cannot change it afterwards either.
+    and exact. A Placement is built from a copy of what it was given, so a refill of the
+    game's buffer cannot change it afterwards either. WaterWorld observations are copied
+    into the buffer of the Placement evicted (least recently used, so never s or s' of
+    the call at hand), whose views are made once: a view costs ~8 numpy calls to make,
+    a refill two. A Placement from the cache is therefore valid until two others have
+    been asked for since; callers use it within one act or learn.
     """
 
     def __init__(self, stack: GridStack | None = None, dims: int = 2):
         self.stack, self.dims = stack, dims
-        self._recent: list[tuple[tuple, Placement]] = []
+        self._recent: list[tuple[bytes, tuple, Placement]] = []  # most recently used first
 
     def __call__(self, obs) -> Placement:
         """(E, obs) WaterWorld observations or a `WorldView` -> its Placement."""
-        key = _contents(obs)
-        for seen, placement in self._recent:
-            if seen == key:
+        if isinstance(obs, WorldView):
+            arrays = (obs.point, obs.velocity, obs.goals, obs.good)
+            data = b"".join(a.tobytes() for a in arrays)
+            layout = tuple((a.shape, a.dtype) for a in arrays)
+        else:
+            data, layout = obs.tobytes(), (obs.shape, obs.dtype)
+        recent = self._recent
+        for i, (seen, seen_layout, placement) in enumerate(recent):
+            if seen == data and seen_layout == layout:  # the bytes first: they differ soonest
+                if i:
+                    recent.insert(0, recent.pop(i))
                 return placement
-        view = obs.copy() if isinstance(obs, WorldView) else waterworld_view(obs.copy(), self.dims)
-        placement = Placement(view, self.stack)
-        self._recent = [(key, placement)] + self._recent[:1]
-        return placement
+        if isinstance(obs, WorldView):
+            view = obs.copy()
+        elif len(recent) == 2 and recent[1][1] == layout:
+            view = _refill(recent[1][2].view, obs, self.dims)
+        else:  # a copy that owns its (E, obs) buffer, which `_refill` reuses
+            view = waterworld_view(np.array(obs, ndmin=2), self.dims)
+        self._recent = [(data, layout, Placement(view, self.stack))] + recent[:1]
+        return self._recent[0][2]
 
 
-def _contents(obs) -> tuple:
-    """What identifies an observation's contents: its shape, dtype and bytes."""
-    if isinstance(obs, WorldView):
-        arrays = (obs.point, obs.velocity, obs.goals, obs.good)
-        return tuple((a.shape, a.dtype.str, a.tobytes()) for a in arrays)
-    return obs.shape, obs.dtype.str, obs.tobytes()
+def _refill(view: WorldView, obs: np.ndarray, dims: int) -> WorldView:
+    """`waterworld_view(obs.copy())` in the arrays of an evicted view of the same layout:
+    its point, velocity and goals are views of one (E, obs) buffer; good is its own."""
+    buffer = view.point.base  # (E, obs), the copy the view was made of
+    np.copyto(buffer, obs.reshape(buffer.shape))
+    view.good[...] = buffer[:, 2 * dims :: 1 + dims]  # nonzero is good, as waterworld_view's
+    return view

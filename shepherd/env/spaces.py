@@ -60,7 +60,12 @@ def split_observation(obs: np.ndarray, dims: int = 2) -> tuple[np.ndarray, np.nd
 def waterworld_view(obs: np.ndarray, dims: int = 2) -> WorldView:
     """(E, 2D + (1 + D)C) observations, or one (2D + (1 + D)C,), -> the `WorldView` agents
     read: the player as the point, the creeps' centres as the C goals, green ones good.
-    Its arrays are views into obs, but `good`, a comparison (one small array)."""
+    Its arrays are views into obs, but `good` (is_good nonzero: a small bool array)."""
     obs = obs if obs.ndim == 2 else obs[None]
-    player, creeps = split_observation(obs, dims)
-    return WorldView(player[:, :dims], player[:, dims:], creeps[:, :, 1:], creeps[:, :, 0] > 0.5)
+    # split_observation's views, inlined: an agent builds a view per observation, and each
+    # numpy call here costs ~0.5 us of a ~50 us step
+    creeps = obs[:, 2 * dims :].reshape(len(obs), -1, 1 + dims)
+    point, velocity = obs[:, :dims], obs[:, dims : 2 * dims]
+    # is_good is 0.0 or 1.0 (the envs write booleans), so nonzero is what > 0.5 would say,
+    # at a third of a comparison's cost
+    return WorldView(point, velocity, creeps[:, :, 1:], creeps[:, :, 0].astype(bool))

@@ -19,10 +19,25 @@ segment of K_r per Shepherd from `table from`.
 
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import EdgeGrid
+
+#: a Shepherd's settings that the packed parameters are made from (the table's own q:
+#: `Shepherd.q` is a property)
+_SETTINGS = operator.attrgetter(
+    "alpha",
+    "gamma",
+    "target",
+    "green_weight",
+    "red_weight",
+    "red_scale",
+    "table.q.shape",
+    "table.q.dtype",
+)
 
 
 class FusedStack:
@@ -40,20 +55,9 @@ class FusedStack:
         self._pack()
 
     def _settings(self) -> list[tuple]:
-        """What the packed parameters were made from, per Shepherd."""
-        return [
-            (
-                s.alpha,
-                s.gamma,
-                s.target,
-                s.green_weight,
-                s.red_weight,
-                s.red_scale,
-                s.q.shape,
-                s.q.dtype,
-            )
-            for s in self.shepherds
-        ]
+        """What the packed parameters were made from, per Shepherd (checked twice a step:
+        one C-level attrgetter per Shepherd)."""
+        return [_SETTINGS(s) for s in self.shepherds]
 
     def _pack(self) -> None:
         shepherds = self.shepherds
@@ -122,7 +126,7 @@ class FusedStack:
 
     @property
     def qs(self) -> tuple[np.ndarray, ...]:
-        return tuple(s.q for s in self.shepherds)
+        return tuple(s.table.q for s in self.shepherds)
 
     def index(self, placement) -> tuple[np.ndarray, ...]:
         """rows (R, E), cells (R, E), cols (R, E, C), weights (R, E, C) of a Placement,
@@ -155,7 +159,7 @@ class FusedStack:
     def field(self, placement, priorities: np.ndarray) -> np.ndarray:
         """(E, A) sum over the Shepherds of priority x field, in the numpy path's order."""
         rows, _, cols, weights = self.index(placement)
-        out = compiled.empty_field(placement.num_runs, self.shepherds[0].rules.num_actions)
+        out = compiled.empty_field(rows.shape[1], self.shepherds[0].rules.num_actions)
         compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
         return out
 
