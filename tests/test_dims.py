@@ -10,10 +10,13 @@ from shepherd.conf import CONF_DIR
 
 from shepherd.agents.baselines import RandomAgent
 from shepherd.agents.ids import td_update_run
-from shepherd.agents.shepherd import MultiShepherd, Placement, Shepherd
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.placement import Placement
+from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Board, Boards, Rules, WaterWorld, WaterWorldVectorEnv
 from shepherd.env.rules import ACTION_NAMES, THRUST
 from shepherd.env.single_nd import BoardND, make_board
+from shepherd.env.spaces import waterworld_view
 from shepherd.env.spawn import CreepSource, words_per_creep
 
 
@@ -237,7 +240,7 @@ def test_3d_shepherd_has_n_cubed_ids_and_places_creeps_by_hand():
     assert sh.num_ids == 64 and sh.q.shape == (1, 64, 7, 64)
     # player (5, 30, 40) is cell (0, 2, 3); a creep at (12, 1, 23) is (1, 0, 2)
     obs = np.array([[5, 30, 40, 0, 0, 0, 1, 12, 1, 23, 0, 44, 44, 44]], float)
-    cells = Placement(obs, 3).cells(sh.grid)
+    cells = Placement(waterworld_view(obs, 3)).cells(sh.grid)
     np.testing.assert_array_equal(cells, [[0 * 16 + 2 * 4 + 3, 1 * 16 + 0 + 2, 63]])
     assert sh.states(obs)[0] == 11
     sh.q[0, 11, :, 18] = np.arange(7.0)  # green creep's Id pulls toward "out"
@@ -372,3 +375,21 @@ def test_d2_runs_keep_their_hashes():
         {"env": old_env, "agent": spec, "steps": 100, "seed": 0}
     )
     assert run_hash({**cfg["env"], "dims": 3}, spec, 100, 0) != run_hash(cfg["env"], spec, 100, 0)
+
+
+@pytest.mark.parametrize("dims", [1, 3])
+def test_a_d_axis_board_has_no_two_axis_position_that_never_moves(dims):
+    """BoardND once inherited Board's x, y, vx, vy, set to 0.0 and never updated: a reader
+    of board.x saw the player at 0 wherever it was. Its only position is pos and vel."""
+    rules = Rules(dims=dims)
+    board = make_board(rules)
+    board.deal(0)
+    plus_x = int(np.flatnonzero(rules.thrust[:, 0] > 0)[0])
+    for _ in range(5):
+        board.step(plus_x)
+    assert board.pos[0] > rules.start[0]
+    for name in ("x", "y", "vx", "vy"):
+        assert not hasattr(board, name), name
+    two_axes = Board(Rules())  # PLE's unrolled board keeps them
+    two_axes.deal(0)
+    assert [two_axes.x, two_axes.y] == two_axes.pos == list(Rules().start)

@@ -200,7 +200,8 @@ def _unchanged(raw, typed) -> bool:
 def check_agent(spec: dict) -> None:
     """Check one composition's agent values without building it (N90 is 1.3 GB)."""
     from shepherd.agents.ids import TARGETS
-    from shepherd.agents.shepherd import COMBINATION_MODES, RED_SCALES
+    from shepherd.agents.multi import COMBINATION_MODES
+    from shepherd.agents.shepherd import RED_SCALES
 
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)

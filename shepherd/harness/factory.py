@@ -50,7 +50,8 @@ def _learner(spec: dict) -> dict:
 
 def _shepherds(spec: dict, rules, e: int, rngs: list):
     """A Shepherd, or a Multi-Shepherd of one per resolution."""
-    from shepherd.agents.shepherd import MultiShepherd, Shepherd
+    from shepherd.agents.multi import MultiShepherd
+    from shepherd.agents.shepherd import Shepherd
 
     shepherd = dict(
         _learner(spec),
