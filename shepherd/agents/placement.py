@@ -95,7 +95,8 @@ class PlacementCache:
 
     def __init__(self, stack: GridStack | None = None, dims: int = 2):
         self.stack, self.dims = stack, dims
-        self._recent: list[tuple[bytes, tuple, Placement]] = []  # most recently used first
+        # most recently used first: (bytes, layout, Placement, flag columns of its buffer)
+        self._recent: list[tuple] = []
 
     def __call__(self, obs) -> Placement:
         """(E, obs) WaterWorld observations or a `WorldView` -> its Placement."""
@@ -106,25 +107,24 @@ class PlacementCache:
         else:
             data, layout = obs.tobytes(), (obs.shape, obs.dtype)
         recent = self._recent
-        for i, (seen, seen_layout, placement) in enumerate(recent):
-            if seen == data and seen_layout == layout:  # the bytes first: they differ soonest
+        for i, entry in enumerate(recent):
+            if entry[0] == data and entry[1] == layout:  # the bytes first: they differ soonest
                 if i:
                     recent.insert(0, recent.pop(i))
-                return placement
+                return entry[2]
+        flags = None
         if isinstance(obs, WorldView):
             view = obs.copy()
         elif len(recent) == 2 and recent[1][1] == layout:
-            view = _refill(recent[1][2].view, obs, self.dims)
-        else:  # a copy that owns its (E, obs) buffer, which `_refill` reuses
-            view = waterworld_view(np.array(obs, ndmin=2), self.dims)
-        self._recent = [(data, layout, Placement(view, self.stack))] + recent[:1]
+            _, _, evicted, flags = recent[1]
+            view = evicted.view
+            # refill the evicted copy: two assignments (~0.5 us each at one run), where a
+            # fresh view costs ~8 numpy calls and np.copyto twice an assignment's overhead
+            view.point.base[...] = obs
+            view.good[...] = flags
+        else:  # a copy that owns its (E, obs) buffer, which the refill above reuses
+            buffer = np.array(obs, ndmin=2)
+            view = waterworld_view(buffer, self.dims)
+            flags = buffer[:, 2 * self.dims :: 1 + self.dims]  # nonzero is good
+        self._recent = [(data, layout, Placement(view, self.stack), flags)] + recent[:1]
         return self._recent[0][2]
-
-
-def _refill(view: WorldView, obs: np.ndarray, dims: int) -> WorldView:
-    """`waterworld_view(obs.copy())` in the arrays of an evicted view of the same layout:
-    its point, velocity and goals are views of one (E, obs) buffer; good is its own."""
-    buffer = view.point.base  # (E, obs), the copy the view was made of
-    np.copyto(buffer, obs.reshape(buffer.shape))
-    view.good[...] = buffer[:, 2 * dims :: 1 + dims]  # nonzero is good, as waterworld_view's
-    return view
