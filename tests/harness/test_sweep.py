@@ -14,7 +14,7 @@ import pytest
 
 from shepherd.harness.store import StoreError, read_results, run_dir
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
 SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
 STEPS = 10000  # half a second a run: signals land with runs left to do

@@ -7,14 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_harness import config, files_of, quiet
+from helpers import config, files_of, quiet
 
 from shepherd.agents.deep import DEEP_KEYS, DEEP_SPEC_KEYS
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import ConfigError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(
     name="waterworld",
     width=48,
@@ -27,6 +27,7 @@ ENV = dict(
 )
 
 
+@pytest.mark.slow
 def test_each_family_of_kinds_hashes_only_its_own_keys():
     # deep-only keys stay out of tabular specs and tabular keys out of deep ones: tuning one
     # family must not make every stored run of the other look like another config
@@ -66,6 +67,7 @@ def test_a_missing_extra_is_a_config_error_naming_the_install(monkeypatch):
     config("experiment=quick")  # the other kinds do not need it
 
 
+@pytest.mark.slow
 def test_cli_without_the_extra_exits_2_before_running(tmp_path):
     code = (
         "import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
@@ -93,6 +95,7 @@ from shepherd.harness.store import read_results  # noqa: E402
 from shepherd.harness.sweep import run_sweep  # noqa: E402
 
 
+@pytest.mark.slow
 def test_experiment_and_agent_groups_compose():
     cfg = config("experiment=paper_vs_deep")
     assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "multi_tuned", "dqn", "ppo"]
@@ -127,6 +130,7 @@ def test_experiment_and_agent_groups_compose():
         ("env=ple", "runs on env.name=waterworld only"),
     ],
 )
+@pytest.mark.slow
 def test_bad_deep_values_are_refused_by_name(override, match):
     with pytest.raises(ConfigError, match=match):
         config("agent=dqn", "experiment=single", override)
@@ -142,6 +146,7 @@ def test_recorder_deals_the_game_seed_whatever_sb3_asks():
 
 
 @pytest.mark.parametrize("kind", ["dqn", "ppo"])
+@pytest.mark.slow
 def test_a_run_records_exactly_its_steps_and_their_catches(kind):
     spec = dict(
         kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99, epsilon=0.05
@@ -164,9 +169,12 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
         kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99, epsilon=0.05
     )
     assert run_one(spec, ENV, seed=0, steps=200).t == 200
-    assert not list(tmp_path.iterdir())
+    # torch's own compile cache (torchinductor_<user>) lands in $TMPDIR when this is the
+    # first run of the process; it is torch's, shared by every torch program, not a run's
+    assert not [p for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")]
 
 
+@pytest.mark.slow
 def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
     outs = []
     for name in ("a", "b"):

@@ -10,6 +10,7 @@ from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.harness.runner import run_batch
 
 
+@pytest.mark.slow
 def test_same_seed_same_trace_and_learning_beats_chance():
     rules = Rules(num_creeps=8)
     seeds = list(range(8))

@@ -11,39 +11,15 @@ from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
-from shepherd.conf import CONF_DIR
+from helpers import config, files_of, quiet, small
 
 from shepherd.agents.fast import kernels
-from shepherd.harness.checks import check
 from shepherd.harness.compose import compositions
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import read_results, run_dir
 from shepherd.harness.sweep import run_sweep
 
-CONF = str(CONF_DIR)
 HAVE_RAY = importlib.util.find_spec("ray") is not None
-
-
-def config(*overrides) -> dict:
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    return check(OmegaConf.to_container(cfg, resolve=True))
-
-
-def small(*overrides) -> dict:
-    return config("steps=1200", "seeds=3", *overrides)
-
-
-def quiet(*args, **kwargs):
-    pass
-
-
-def files_of(out: Path) -> dict:
-    return {
-        str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))
-    }
 
 
 @pytest.mark.parametrize(
@@ -65,6 +41,7 @@ def files_of(out: Path) -> dict:
         ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
     ],
 )
+@pytest.mark.slow
 def test_every_experiment_composes(experiment, names, seeds, steps):
     cfg = config(f"experiment={experiment}")
     assert [c["name"] for c in compositions(cfg)] == names
@@ -74,6 +51,7 @@ def test_every_experiment_composes(experiment, names, seeds, steps):
 @pytest.mark.parametrize(
     "agent", ["shepherd", "plain", "multi_3_7_23", "random", "greedy", "monolithic"]
 )
+@pytest.mark.slow
 def test_every_agent_group_composes(agent):
     cfg = config(f"agent={agent}", "experiment=single")
     assert len(compositions(cfg)) == 1
@@ -99,11 +77,13 @@ def test_overrides_reach_every_composition_of_their_agent():
         ("agent.kind=sarsa", "agent.kind"),
     ],
 )
+@pytest.mark.slow
 def test_bad_values_are_refused_by_name(override, match):
     with pytest.raises(ConfigError, match=match):
         config(override)
 
 
+@pytest.mark.slow
 def test_same_seed_same_bytes_whatever_workers_or_batch(tmp_path):
     outs = []
     for i, extra in enumerate(
@@ -116,6 +96,7 @@ def test_same_seed_same_bytes_whatever_workers_or_batch(tmp_path):
     assert outs[0] == outs[1] == outs[2] and len(outs[0]) == 12
 
 
+@pytest.mark.slow
 def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
     cfg = small("workers=1")
     first = run_sweep(cfg, tmp_path, echo=quiet)
@@ -138,6 +119,7 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
     assert len(extended.finished) == 4 and len(extended.skipped) == 12
 
 
+@pytest.mark.slow
 def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     run_sweep(small("workers=1"), tmp_path, echo=quiet)
     with pytest.raises(
@@ -155,6 +137,7 @@ def test_results_of_another_config_are_refused_unless_overwrite(tmp_path):
     assert len(done.finished) == 3 and len(done.skipped) == 9
 
 
+@pytest.mark.slow
 def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
     one = ("experiment.compositions=[{kind: random}]",)
     run_sweep(small("workers=1", *one), tmp_path, echo=quiet)
@@ -179,6 +162,7 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
     assert len(run_sweep(small("workers=1", *two), tmp_path, echo=quiet).skipped) == 6
 
 
+@pytest.mark.slow
 def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch):
     import shepherd.harness.sweep
 
@@ -225,6 +209,7 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
         ("agent.red_scale=greens", "agent.red_scale .* one of fixed, green_share"),
     ],
 )
+@pytest.mark.slow
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(*override.split())
@@ -241,6 +226,7 @@ def test_velocity_edges_join_a_spec_only_when_set():
     assert spec["velocity_edges"] == [-12, 12]
 
 
+@pytest.mark.slow
 def test_red_weights_join_a_spec_only_when_set():
     assert all("red_weights" not in c for c in compositions(config("experiment=paper_fig3")))
     (spec,) = compositions(
@@ -265,7 +251,7 @@ def _cli(*args, cwd, **kwargs):
     )
 
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize(
@@ -278,6 +264,7 @@ ROOT = Path(__file__).resolve().parents[1]
         (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
     ],
 )
+@pytest.mark.slow
 def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, tmp_path):
     result = _cli("seeds=1", "steps=50", *args, cwd=tmp_path)
     assert result.returncode == rc, result.stderr
@@ -285,6 +272,7 @@ def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, 
     assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     one = subprocess.run(
@@ -319,6 +307,7 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
     assert [len(list(j.glob("runs/*/*/steps.parquet"))) for j in jobs] == [1, 2]
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that the kill lands with runs left to do
@@ -351,6 +340,7 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
 
 
 @pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
+@pytest.mark.slow
 def test_ray_backend_gives_the_local_bytes(tmp_path):
     import ray
 
@@ -363,6 +353,7 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
     assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that Ctrl-C lands with runs left to do
@@ -401,6 +392,7 @@ def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
     assert not list(tmp_path.glob("runs/*/*/.*tmp*"))
 
 
+@pytest.mark.slow
 def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     import fake_ple
 
@@ -423,6 +415,7 @@ def test_first_seed_shifts_the_seeds(tmp_path):
         config("first_seed=-1")
 
 
+@pytest.mark.slow
 def test_tuning_experiment_composes_on_disjoint_seeds():
     cfg = config("experiment=tuning")
     assert cfg["first_seed"] == 1000 and len(compositions(cfg)) == 5
@@ -481,6 +474,7 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
 
 
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
+@pytest.mark.slow
 def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
     import shepherd.harness.plan
 

@@ -237,6 +237,7 @@ def _watch(*args, cwd):
     )
 
 
+@pytest.mark.slow
 def test_cli_records_a_gif(tmp_path):
     from PIL import Image
 
@@ -293,6 +294,7 @@ def test_cli_records_a_gif(tmp_path):
         ("out.avi", "must end in .gif or .mp4"),
     ],
 )
+@pytest.mark.slow
 def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, message):
     (tmp_path / "folder.gif").mkdir()
     done = _watch(
@@ -330,6 +332,7 @@ def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, m
         (["--set", "q_init=nan"], "agent.q_init (composition multi_3_7_23) must be a finite"),
     ],
 )
+@pytest.mark.slow
 def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     done = _watch(*args, "--steps", "5", cwd=tmp_path)
     assert done.returncode == 2

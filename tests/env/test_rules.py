@@ -163,7 +163,7 @@ def test_error_lists_every_working_height():
 
 @pytest.mark.slow
 def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(root)}
     out = tmp_path / "x"
     for args in (["env.width=2", "env.height=2"], ["env.dims=1", "env.width=3"]):

@@ -20,7 +20,7 @@ from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import write_json
 from shepherd.harness.sweep import run_sweep
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def quiet(*args, **kwargs):

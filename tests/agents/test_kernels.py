@@ -135,6 +135,7 @@ def play(name: str, kernel: str, steps: int = 250, runs: int = 3):
 
 
 @pytest.mark.parametrize("name", AGENTS)
+@pytest.mark.slow
 def test_agents_act_and_learn_the_same_on_both_kernels(name):
     actions, fields, tables = play(name, "numpy")
     fast_actions, fast_fields, fast_tables = play(name, "numba")
@@ -168,6 +169,7 @@ def test_the_field_is_summed_left_to_right():
 
 @pytest.mark.parametrize("target", TARGETS)
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.slow
 def test_td_update_kernel_equals_numpy(target, dtype):
     rng = np.random.default_rng(1)
     runs, states, ids = 6, 12, 9

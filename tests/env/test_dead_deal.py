@@ -27,6 +27,7 @@ def _dead_seeds(rules, count, live=False):
     return found
 
 
+@pytest.mark.slow
 def test_the_dead_seeds_are_dead_and_first_deal_is_dead_says_so():
     assert _dead_seeds(Rules(num_creeps=8), 4) == DEAD_8
     assert _dead_seeds(Rules(num_creeps=3), 4) == DEAD_3
@@ -45,6 +46,7 @@ def _step_info(info):
 
 
 @pytest.mark.parametrize("creeps,seeds", [(8, DEAD_8), (3, DEAD_3 + [0, 1])])
+@pytest.mark.slow
 def test_single_env_matches_the_adapter_on_dead_first_deals(monkeypatch, creeps, seeds):
     fake_ple.install(monkeypatch)
     for seed in seeds:
@@ -67,6 +69,7 @@ def test_single_env_matches_the_adapter_on_dead_first_deals(monkeypatch, creeps,
 
 
 @pytest.mark.parametrize("creeps,seeds", [(8, [16, 17, 354]), (3, [7, 8, 0, 14, 1])])
+@pytest.mark.slow
 def test_vector_env_matches_the_adapter_on_dead_first_deals(monkeypatch, creeps, seeds):
     fake_ple.install(monkeypatch)
     theirs = PLEVectorEnv(len(seeds), num_creeps=creeps, continuous=True)
@@ -97,6 +100,7 @@ def _redealt_reference(rules, seed):
 
 @pytest.mark.parametrize("dims", [1, 2, 3])
 @pytest.mark.parametrize("creeps", [3, 8])
+@pytest.mark.slow
 def test_single_and_batched_engines_redeal_a_dead_first_deal(dims, creeps):
     rules = Rules(num_creeps=creeps, dims=dims, tick_reward=-0.01)
     dead = _dead_seeds(rules, 2)
@@ -174,8 +178,9 @@ def test_without_continuous_a_dead_first_deal_stays_terminated(dims):
         assert (reward, terminated, info["redealt"]) == (0.0, True, False)
 
 
+@pytest.mark.slow
 def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path, monkeypatch):
-    from test_harness import config, quiet
+    from helpers import config, quiet
 
     from shepherd.harness.store import read_results
     from shepherd.harness.sweep import run_sweep
@@ -206,8 +211,9 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
     assert not first.set_index(["agent", "seed"]).reset.xs(16, level="seed").any()
 
 
+@pytest.mark.slow
 def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
-    from test_harness import config
+    from helpers import config
 
     from shepherd.harness.compose import compositions
     from shepherd.harness.identity import run_hash

@@ -71,6 +71,7 @@ def folder(tmp_path):
     return tmp_path
 
 
+@pytest.mark.slow
 def test_report_tables_steps_to_reach_by_hand(folder):
     out = write_report(
         folder,
@@ -92,6 +93,7 @@ def test_report_tables_steps_to_reach_by_hand(folder):
     assert "Steps to reach ref" in (out / "report.html").read_text()
 
 
+@pytest.mark.slow
 def test_the_experiments_reach_options_are_used_and_can_be_overridden(folder):
     write_json(
         folder / "experiment.json",
@@ -114,6 +116,7 @@ def test_the_experiments_reach_options_are_used_and_can_be_overridden(folder):
     assert not (out / "reach.csv").exists()
 
 
+@pytest.mark.slow
 def test_no_reference_no_table_and_bad_references_are_named(folder):
     out = write_report(folder, window=100, points=50, resamples=100)
     assert not (out / "reach.csv").exists()
@@ -126,6 +129,7 @@ def test_no_reference_no_table_and_bad_references_are_named(folder):
         write_report(folder, resamples=100, reach={"reference": "ref", "step": 5000, "window": 100})
 
 
+@pytest.mark.slow
 def test_cli_reach_options(folder):
     args = [
         sys.executable,
@@ -164,7 +168,7 @@ def test_cli_reach_options(folder):
     ],
 )
 def test_bad_reach_options_are_refused_by_name(override, match):
-    from test_harness import config
+    from helpers import config
 
     from shepherd.harness.schema import ConfigError
 

@@ -114,6 +114,7 @@ CONFIGS = [
 
 @pytest.mark.parametrize("config", CONFIGS[:2], ids=["48", "64x40"])
 @pytest.mark.parametrize("rule", ["round", "trunc"])
+@pytest.mark.slow
 def test_per_axis_board_at_d2_is_ples_board_to_the_bit(config, rule):
     """BoardND's loop over the axes is PLE's unrolled x/y code when D = 2."""
     rules = Rules(**config, collision=rule)
@@ -133,6 +134,7 @@ def test_per_axis_board_at_d2_is_ples_board_to_the_bit(config, rule):
 @pytest.mark.parametrize("config", CONFIGS, ids=["48", "64x40x56", "40x64x32"])
 @pytest.mark.parametrize("rule", ["round", "trunc"])
 @pytest.mark.parametrize("continuous", [False, True])
+@pytest.mark.slow
 def test_batched_equals_scalar_in_1d_and_3d(dims, config, rule, continuous):
     rules = Rules(**config, collision=rule, dims=dims, tick_reward=-0.01)
     seeds = [3, 0, 99, 12345, 7]
@@ -204,6 +206,7 @@ def test_gymnasium_checker_passes(dims):
 
 
 @pytest.mark.parametrize("dims", [1, 3])
+@pytest.mark.slow
 def test_vector_env_equals_single_env_and_has_the_d_layout(dims):
     seeds = [4, 5]
     venv = WaterWorldVectorEnv(2, num_creeps=4, dims=dims, continuous=True)
@@ -262,6 +265,7 @@ def test_3d_velocity_bins_and_multishepherd_sizes():
     assert shared.field_map(obs).shape == (27, 7)
 
 
+@pytest.mark.slow
 def test_3d_learning_updates_every_id_from_the_transition():
     sh = Shepherd(2, RULES3, rng=0, alpha=0.5, gamma=0.9, dtype="float64")  # 22 px bins
     sh.q[:] = np.random.default_rng(2).normal(size=sh.q.shape)
@@ -274,6 +278,7 @@ def test_3d_learning_updates_every_id_from_the_transition():
     np.testing.assert_allclose(sh.q[0], want)
 
 
+@pytest.mark.slow
 def test_1d_shepherd_learns_to_catch():
     """On a line with one creep, a Shepherd (N = 11, 4 px cells) trained off-policy for
     4,000 steps catches several times what uniform actions catch on the same boards."""
@@ -344,6 +349,7 @@ def test_the_real_ple_refuses_other_dims():
         ("dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"]),
     ],
 )
+@pytest.mark.slow
 def test_dims_experiments_compose_and_build(experiment, dims, names):
     from shepherd.harness.compose import compositions
     from shepherd.harness.factory import make_agent, make_env

@@ -25,11 +25,11 @@ from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import FLOAT_KEYS, MAX_SEED, ConfigError
 from shepherd.harness.sweep import run_sweep
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CONF = CONF_DIR
-HASHES = Path(__file__).parent / "data" / "run-hashes.json"
+HASHES = Path(__file__).resolve().parents[1] / "data" / "run-hashes.json"
 #: The hashes, before issue 15, of the entries of HASHES that it moved (see the test).
-MOVED = Path(__file__).parent / "data" / "run-hashes-moved.json"
+MOVED = Path(__file__).resolve().parents[1] / "data" / "run-hashes-moved.json"
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
 
@@ -86,6 +86,7 @@ def dead_first_deals() -> set[tuple[str, str]]:
     return dead
 
 
+@pytest.mark.slow
 def test_every_shipped_config_keeps_its_run_hashes():
     # a run's hash is the fingerprint of its spec: a check that retyped or rewrote any value
     # of a valid config would make every stored run of it look like another config. The
@@ -228,6 +229,7 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         ),
     ],
 )
+@pytest.mark.slow
 def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path):
     result = _cli(*args, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
@@ -257,6 +259,7 @@ FLOAT_KEY_KINDS = {
 
 @pytest.mark.parametrize("key", FLOAT_KEYS)
 @pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
+@pytest.mark.slow
 def test_every_float_key_must_be_finite(key, bad):
     base = FLOAT_KEY_KINDS.get(key, dict(kind="shepherd"))
     many = key in ("priorities", "red_weights", "velocity_edges")
@@ -316,6 +319,7 @@ def test_tolerance_is_at_least_zero(tolerance, ok):
             check(cfg)
 
 
+@pytest.mark.slow
 def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
     from shepherd.env.spawn import CreepSource
 
@@ -356,6 +360,7 @@ BAD_NAMES = [
 
 
 @pytest.mark.parametrize("name", GOOD_NAMES)
+@pytest.mark.slow
 def test_safe_names_pass(name):
     assert safe_name("n", name) == name and re.fullmatch(NAME_PATTERN, name)
     check(single(kind="random", name=name))
@@ -380,6 +385,7 @@ def test_unsafe_names_are_refused_naming_the_pattern(name):
         check(cfg)
 
 
+@pytest.mark.slow
 def test_every_derived_name_is_safe():
     names = {
         s["name"]

@@ -119,7 +119,7 @@ def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tm
     env = {
         **os.environ,
         "SDL_VIDEODRIVER": "dummy",
-        "PYTHONPATH": str(Path(__file__).resolve().parents[1]),
+        "PYTHONPATH": str(Path(__file__).resolve().parents[2]),
     }
     out = tmp_path / "x"
     result = subprocess.run(

@@ -21,7 +21,7 @@ from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
 
 

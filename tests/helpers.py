@@ -1,0 +1,33 @@
+"""Helpers several test modules share: a composed and checked config, quiet progress,
+a results folder's step logs."""
+
+from pathlib import Path
+
+import shepherd.cli.run  # noqa: F401  (registers the schemas)
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from shepherd.conf import CONF_DIR
+
+from shepherd.harness.checks import check
+
+CONF = str(CONF_DIR)
+
+
+def config(*overrides) -> dict:
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return check(OmegaConf.to_container(cfg, resolve=True))
+
+
+def small(*overrides) -> dict:
+    return config("steps=1200", "seeds=3", *overrides)
+
+
+def quiet(*args, **kwargs):
+    pass
+
+
+def files_of(out: Path) -> dict:
+    return {
+        str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))
+    }
