@@ -45,7 +45,7 @@ class Shepherd(Agent):
         num_runs: E independent runs stepped together.
         rng: the runs' generators (see `shepherd.agents.base.run_generators`).
         alpha, gamma: learning rate and discount (0.2, 0.9: the plain reading of the
-            paper, `calibration.md`).
+            paper, docs/reproduction.md).
         epsilon: exploration rate (0.05).
         target: bootstrap, "max" (the paper's Q-learning), "mean" or "combined".
         q_init: initial Q-value (0: no prior knowledge, as in the paper).

@@ -32,7 +32,7 @@ class StepResult:
 #: The largest double below 0.5. floor(x + JUST_UNDER_HALF) is pygame >= 2.3's float ->
 #: int Rect rule (half away from zero) for 0 <= x < 2**52, in two numpy calls, where
 #: floor(x + 0.5) fails at x = JUST_UNDER_HALF itself (its sum rounds up to 1.0);
-#: tests/test_engines.py checks it around every k and k + 1/2.
+#: tests/env/test_engines.py checks it around every k and k + 1/2.
 JUST_UNDER_HALF = 0.49999999999999994
 
 

@@ -2,7 +2,7 @@
 
 PLE's game has two axes and `Board` transcribes it line by line. `BoardND` applies the same
 rules to any D of `shepherd.env.rules.DIMS` with a loop over the axes (docs/dimensions.md):
-with D = 2 it is bit-identical to `Board` (tests/test_dims.py), which is what makes it the
+with D = 2 it is bit-identical to `Board` (tests/env/test_dims.py), which is what makes it the
 plain reference for the batched `Boards` at D = 1 and D = 3.
 """
 

@@ -6,7 +6,7 @@ player), `choice([-1, 1], 2)` for the direction, then `rand()` for the speed and
 for the jitter. On the legacy MT19937 stream these take 1 word (`word & 1`), 2 x 2 words
 (a 53-bit double each), 2 words (`& 1` each) and 2 x 2 words: 11 words per creep. Decoding
 the words here gives the same values bit for bit at a fraction of the cost of the five
-method calls; `tests/test_spawn.py` checks the equivalence against the calls themselves.
+method calls; `tests/env/test_spawn.py` checks the equivalence against the calls themselves.
 
 On a board of D axes (docs/dimensions.md) the same five calls take `size=D`:
 `uniform(lo, hi, size=D)`, `choice([-1, 1], D)` (normalised: each component +-1/sqrt(D)),

@@ -424,6 +424,6 @@ def test_sb3_kwargs_that_leave_the_run_are_refused_even_without_sb3(kwargs, mess
         check(single(kind="dqn", sb3_kwargs={"buffer_size": 500}))
 
 
-if __name__ == "__main__":  # python tests/test_config.py --write: re-record the hashes
+if __name__ == "__main__":  # python tests/harness/test_config.py --write: re-record the hashes
     if sys.argv[1:] == ["--write"]:
         HASHES.write_text(json.dumps(run_hashes(), indent=0, sort_keys=True) + "\n")

@@ -447,7 +447,7 @@ def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
 )
 def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
     # the experiments spell the tuned Multi-Shepherd out; it must stay conf/agent's
-    # (paper_vs_deep's, which needs the deep extra to compose: tests/test_deep.py)
+    # (paper_vs_deep's, which needs the deep extra to compose: tests/agents/test_deep.py)
     (default,) = compositions(config("agent=multi_3_7_23", "experiment=single"))
     spec = {c["name"]: c for c in compositions(config(f"experiment={experiment}"))}[name]
     keys = set(default) - {"name"}
