@@ -17,6 +17,8 @@ import inspect
 import gymnasium
 import numpy as np
 
+from shepherd.env.view import StepEvents
+
 DEEP_KINDS = ("dqn", "ppo")
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
 DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs")
@@ -157,11 +159,12 @@ class Recorder(gymnasium.Wrapper):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if self.t < self.steps:
+            events = StepEvents.from_info(info)  # catches and re-deal, as run_batch reads them
             self.reward[self.t], self.green[self.t], self.red[self.t], self.redealt[self.t] = (
                 reward,
-                info["green"],
-                info["red"],
-                info["redealt"],
+                events.good,
+                events.bad,
+                events.reset,
             )
         self.t += 1
         return obs, reward, terminated, truncated, info
