@@ -1,6 +1,9 @@
 """Helpers several test modules share: a composed and checked config, quiet progress,
-a results folder's step logs."""
+a results folder's step logs, shepherd-run in a subprocess."""
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
@@ -31,3 +34,17 @@ def files_of(out: Path) -> dict:
     return {
         str(p.relative_to(out)): p.read_bytes() for p in sorted(out.glob("runs/*/*/steps.parquet"))
     }
+
+
+def shepherd_run(*args, cwd, **kwargs) -> subprocess.CompletedProcess:
+    """`shepherd-run *args` in a subprocess from `cwd`, headless, output captured."""
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    return subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.run", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kwargs,
+    )

@@ -5,13 +5,13 @@ the commands from an empty folder.)"""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 import pytest
+from helpers import shepherd_run
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,18 +35,6 @@ alpha: 0.5
 """
 
 
-def _run(*args, cwd):
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-
-
 @pytest.mark.slow
 def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     mine = tmp_path / "mine"
@@ -54,7 +42,7 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     (mine / "agent").mkdir()
     (mine / "experiment" / "fine.yaml").write_text(EXPERIMENT)
     (mine / "agent" / "fast.yaml").write_text(AGENT)
-    result = _run("--config-dir", str(mine), "experiment=fine", "workers=1", cwd=tmp_path)
+    result = shepherd_run("--config-dir", str(mine), "experiment=fine", "workers=1", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     run = json.loads((tmp_path / "outputs/fine/runs/agent=N5/seed=0/run.json").read_text())
     # the user's preset over the shipped one: its own alpha, the shipped Shepherd's rest
@@ -65,7 +53,7 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
 @pytest.mark.slow
 def test_a_missing_experiment_in_a_config_dir_names_it(tmp_path):
     (tmp_path / "mine" / "experiment").mkdir(parents=True)
-    result = _run("--config-dir", str(tmp_path / "mine"), "experiment=absent", cwd=tmp_path)
+    result = shepherd_run("--config-dir", str(tmp_path / "mine"), "experiment=absent", cwd=tmp_path)
     assert result.returncode != 0
     assert "experiment/absent" in result.stderr + result.stdout
     assert "Traceback" not in result.stderr

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
-from helpers import config, files_of, quiet, small
+from helpers import config, files_of, quiet, shepherd_run, small
 
 from shepherd.agents.fast import kernels
 from shepherd.harness.compose import compositions
@@ -238,19 +238,6 @@ def test_red_weights_join_a_spec_only_when_set():
     assert spec["red_scale"] == "green_share"
 
 
-def _cli(*args, cwd, **kwargs):
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        **kwargs,
-    )
-
-
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -266,7 +253,7 @@ ROOT = Path(__file__).resolve().parents[2]
 )
 @pytest.mark.slow
 def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, tmp_path):
-    result = _cli("seeds=1", "steps=50", *args, cwd=tmp_path)
+    result = shepherd_run("seeds=1", "steps=50", *args, cwd=tmp_path)
     assert result.returncode == rc, result.stderr
     assert message in result.stderr + result.stdout
     assert "Traceback" not in result.stderr
