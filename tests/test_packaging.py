@@ -86,6 +86,7 @@ def test_the_wheel_ships_configs_and_commands_inside_the_package(wheel):
     assert "shepherd-run = shepherd.cli.run:main" in entry_points
 
 
+@pytest.mark.slow
 def test_the_wheel_states_its_license(wheel):
     names = wheel.namelist()
     metadata = wheel.read(next(n for n in names if n.endswith("METADATA"))).decode()

@@ -159,6 +159,7 @@ def test_a_run_records_exactly_its_steps_and_their_catches(kind):
 
 
 @pytest.mark.parametrize("kind", ["dqn", "ppo"])
+@pytest.mark.slow
 def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
     import tempfile
 

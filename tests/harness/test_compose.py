@@ -52,6 +52,7 @@ def test_config_yaml_loads_every_preset_and_each_kind_has_its_own():
     assert all(kind.preset in presets for kind in KINDS.values())
 
 
+@pytest.mark.slow
 def test_random_and_greedy_hash_no_key_they_do_not_read():
     for kind in ("random", "greedy"):
         hashes = set()
@@ -111,6 +112,7 @@ def test_a_bad_preset_is_refused_naming_it():
         check(cfg)
 
 
+@pytest.mark.slow
 def test_a_users_config_dir_brings_its_own_presets(tmp_path):
     # shepherd-run --config-dir: the user's agent/ and experiment/ beside the shipped ones
     (tmp_path / "agent").mkdir()

@@ -99,6 +99,7 @@ def test_every_shipped_config_keeps_its_run_hashes():
     assert all(now[e].keys() == recorded[e].keys() for e in now)
 
 
+@pytest.mark.slow
 def test_exactly_the_kinds_that_record_fewer_keys_moved():
     # issue 15: random, greedy and monolithic specs dropped the keys those kinds never
     # read (shepherd-migrate re-hashes their stored runs), and tuning_velocity's `tuned`

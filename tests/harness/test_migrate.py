@@ -84,6 +84,7 @@ def _migrate(*args):
     )
 
 
+@pytest.mark.slow
 def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
     out = tmp_path / "out"
     cfg, written = _old_folder(out, "experiment=paper_baselines", "seeds=2")
@@ -101,6 +102,7 @@ def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
     assert not outcome.finished and len(outcome.skipped) == 6
 
 
+@pytest.mark.slow
 def test_a_foreign_run_is_refused_by_name_and_left_as_it_is(tmp_path):
     out = tmp_path / "out"
     _, written = _old_folder(
@@ -118,6 +120,7 @@ def test_a_foreign_run_is_refused_by_name_and_left_as_it_is(tmp_path):
     assert first.read_bytes() == foreign and second.read_bytes() == written[second]
 
 
+@pytest.mark.slow
 def test_a_busy_or_foreign_folder_is_refused(tmp_path):
     result = _migrate(tmp_path)
     assert result.returncode == 2 and "Traceback" not in result.stderr

@@ -59,6 +59,7 @@ def folder(tmp_path):
     return tmp_path
 
 
+@pytest.mark.slow
 def test_table_values_by_hand(folder):
     out = write_report(folder, window=100, points=50, resamples=300)
     table = pd.read_csv(out / "summary.csv").set_index("composition")
