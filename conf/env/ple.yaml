@@ -1,4 +1,7 @@
 # the real PyGame Learning Environment through shepherd.env.ple_adapter (needs `ple`)
+defaults:
+  - waterworld_schema
+  - _self_
 name: ple
 width: 48
 height: 48

@@ -1,4 +1,7 @@
 # shepherd's PLE-exact WaterWorld, 8 creeps as in the paper
+defaults:
+  - waterworld_schema
+  - _self_
 name: waterworld
 width: 48
 height: 48

@@ -15,7 +15,9 @@ from shepherd.harness.schema import (
     BACKENDS,
     ENV_NAMES,
     FLOAT_KEYS,
+    GOAL_ENV_NAMES,
     MAX_SEED,
+    MAZE_PROTOCOLS,
     AgentConfig,
     ConfigError,
 )
@@ -87,6 +89,9 @@ def _check_counts(cfg: dict) -> None:
 
 def _check_env(env: dict) -> None:
     _one_of("env.name", env["name"], ENV_NAMES)
+    if env["name"] in GOAL_ENV_NAMES:
+        _check_goal_env(env)
+        return
     from shepherd.env.rules import Rules
 
     try:  # Rules checks every game key, tick_reward and win_reward finite among them
@@ -105,6 +110,42 @@ def _check_env(env: dict) -> None:
             check_collision(env["collision"])
         except ValueError as err:
             raise ConfigError(f"env.{err}") from None
+
+
+def _check_goal_env(env: dict) -> None:
+    """A goal task's keys (GoalEnvConfig): the maze or map, the protocol and its flags."""
+    from shepherd.env.mazes import resolve_map
+
+    for key in ("maze", "reward_type", "protocol", "force", "continuing_task", "reset_target"):
+        if key not in env:
+            raise ConfigError(
+                f"env.{key} is missing: env.name={env['name']} needs GoalEnvConfig's keys "
+                "(start from env=pointmaze, env=pointmaze_lifelong or env=pointmass)"
+            )
+    try:
+        resolve_map(env["maze"], env.get("maze_map"))
+    except ValueError as err:
+        key = "maze_map" if env.get("maze_map") is not None else "maze"
+        raise ConfigError(f"env.{key}: {err}") from None
+    _one_of("env.reward_type", env["reward_type"], ("sparse", "dense"))
+    _one_of("env.protocol", env["protocol"], MAZE_PROTOCOLS)
+    force = env["force"]
+    if isinstance(force, bool) or not isinstance(force, (int, float)) or not 0 < force <= 1:
+        raise ConfigError(f"env.force must be in (0, 1] (a share of the full force), got {force!r}")
+    steps = env.get("episode_steps")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
+        raise ConfigError(f"env.episode_steps must be an integer >= 1 or null, got {steps!r}")
+    if env["protocol"] == "lifelong":
+        wrong = [
+            f"{k}={env[k]}".lower() for k in ("continuing_task", "reset_target") if not env[k]
+        ]
+        if wrong or steps is not None:
+            given = ", ".join(wrong + ([f"episode_steps={steps}"] if steps is not None else []))
+            raise ConfigError(
+                "env.protocol=lifelong is one life with the goal re-drawn when reached: it "
+                f"needs continuing_task=true, reset_target=true and episode_steps=null; got "
+                f"{given} (use env=pointmaze_lifelong)"
+            )
 
 
 def _check_name(key: str, value) -> None:

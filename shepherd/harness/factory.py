@@ -7,7 +7,7 @@ import numpy as np
 from shepherd.agents.base import agent_seed_sequence
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.kinds import AGENT_KINDS
-from shepherd.harness.schema import ConfigError
+from shepherd.harness.schema import GOAL_ENV_NAMES, ConfigError
 
 
 def make_agent(spec: dict, rules, seeds: list[int]):
@@ -81,8 +81,28 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
     )
 
 
+def world_of(env: dict):
+    """What the agents of an env config know of its world: WaterWorld's `Rules`, or a goal
+    task's `PointArena` (`shepherd.env.goals`)."""
+    if env["name"] in GOAL_ENV_NAMES:
+        from shepherd.env.pointmaze import arena_of
+
+        return arena_of(env)[0]
+    from shepherd.env.rules import Rules
+
+    return Rules(**{k: v for k, v in env.items() if k != "name"})
+
+
 def make_env(env: dict, num_runs: int):
-    """The continuous batched game for one batch (or E real PLE games for name "ple")."""
+    """The continuous batched game for one batch (or E real PLE games for name "ple", or E
+    goal envs in lockstep for a goal task)."""
+    if env["name"] in GOAL_ENV_NAMES:
+        from shepherd.env.pointmaze import make_goal_vector_env
+
+        try:
+            return make_goal_vector_env(env, num_runs)
+        except ImportError as err:
+            raise ConfigError(str(err)) from None
     from shepherd.env.rules import Rules
     from shepherd.env.waterworld import WaterWorldVectorEnv
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import hashlib
 import json
 
+from shepherd.harness.schema import GOAL_ENV_NAMES
+
 
 def fingerprint(data: dict) -> str:
     """A short stable hash of a JSON-able dict."""
@@ -14,8 +16,11 @@ def fingerprint(data: dict) -> str:
 
 
 def game_identity(env: dict) -> dict:
-    """The env config keys that change the game: `dims` only when not PLE's 2, `depth`
-    only when there is a z axis. So D = 2 runs keep the hashes they had before `dims`."""
+    """The env config keys that change the game: for WaterWorld `dims` only when not PLE's
+    2, `depth` only when there is a z axis, so D = 2 runs keep the hashes they had before
+    `dims`; a goal task's keys all (they came together)."""
+    if env.get("name") in GOAL_ENV_NAMES:
+        return dict(env)
     dims = env.get("dims", 2)
     return {
         k: v
@@ -43,6 +48,8 @@ def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
     from shepherd.env import Rules, first_deal_is_dead
 
     identity = {"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed}
+    if env.get("name") in GOAL_ENV_NAMES:
+        return fingerprint(identity)
     rules = Rules(**{k: v for k, v in env.items() if k != "name"})
     if env.get("name") != "ple" and first_deal_is_dead(rules, seed):
         identity["redeal_first"] = True

@@ -1,4 +1,5 @@
-"""Run one batch: E seeds of one agent on E continuous WaterWorld boards, in lockstep; no I/O."""
+"""Run one batch: E seeds of one agent on E continuous games (WaterWorld boards, or a goal
+task's envs), in lockstep; no I/O."""
 
 from __future__ import annotations
 
@@ -7,18 +8,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from shepherd.agents.base import Agent
+from shepherd.env.goals import GoalVectorEnv
 from shepherd.env.waterworld import WaterWorldVectorEnv
 
 
 @dataclass
 class Trace:
-    """Per-step records of a batch, each (T, E): reward float32, green and red int8 catches,
-    reset bool (the board was re-dealt on that step)."""
+    """Per-step records of a batch, each (T, E): reward float32, green and red int8 catches
+    (a goal task: goals reached, and 0), reset bool (the board was re-dealt, or the episode
+    restarted, on that step); a goal task's success bool (info["success"]), else None."""
 
     reward: np.ndarray
     green: np.ndarray
     red: np.ndarray
     reset: np.ndarray
+    success: np.ndarray | None = None
 
 
 def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progress=None) -> Trace:
@@ -27,15 +31,16 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
     Args:
         agent: any `Agent` with `agent.num_runs == env.num_envs`.
         env: a continuous `WaterWorldVectorEnv` (or anything with its reset/step,
-            `events` and `continuous`, like `PLEVectorEnv`); board b is dealt with seeds[b].
+            `events` and `continuous`, like `PLEVectorEnv`), or a goal task's
+            `GoalVectorEnv`; run b's game is seeded with seeds[b].
         seeds: E ints, the game seeds.
         steps: T.
         progress: optional callable(steps_done) called now and then.
 
     The step's catches and re-deals are read through `env.events(info)`
     (`shepherd.env.view.StepEvents`). A
-    transition on which the board was re-dealt is not learned from: the player's jump
-    back to the centre is not a consequence of its action.
+    transition on which the board was re-dealt (an episode restarted) is not learned
+    from: the player's jump back to the centre is not a consequence of its action.
     """
     if not getattr(env, "continuous", False):
         raise ValueError("run_batch needs a continuous env (the board is re-dealt by itself)")
@@ -46,22 +51,35 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         np.zeros((steps, e), np.int8),
         np.zeros((steps, e), bool),
     )
+    # WaterWorld's agents read its flat observations as they are (their fast path); a goal
+    # task's dict observations are read through its WorldView
+    see = env.view if isinstance(env, GoalVectorEnv) else _as_is
+    if isinstance(env, GoalVectorEnv):
+        trace.success = np.zeros((steps, e), bool)
     obs, _ = env.reset(seed=list(seeds))
+    seen = see(obs)
     for t in range(steps):
-        actions = agent.act(obs)
+        actions = agent.act(seen)
         next_obs, reward, _, _, info = env.step(actions)
         events = env.events(info)
-        agent.learn(obs, actions, reward, next_obs, ~events.reset)
+        seen_next = see(next_obs)
+        agent.learn(seen, actions, reward, seen_next, ~events.reset)
         trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
             reward,
             events.good,
             events.bad,
             events.reset,
         )
-        obs = next_obs
+        if trace.success is not None:
+            trace.success[t] = info["success"]
+        obs, seen = next_obs, seen_next
         if progress is not None and (t + 1) % 1000 == 0:
             progress(t + 1)
     return trace
+
+
+def _as_is(obs):
+    return obs
 
 
 def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, Optional
 
-ENV_NAMES = ("waterworld", "ple")
+#: WaterWorld's games (EnvConfig) and the goal tasks (GoalEnvConfig, shepherd/env/goals.py)
+WATERWORLD_ENVS = ("waterworld", "ple")
+GOAL_ENV_NAMES = ("pointmaze", "pointmass")
+ENV_NAMES = WATERWORLD_ENVS + GOAL_ENV_NAMES
+MAZE_PROTOCOLS = ("episodic", "lifelong")
 BACKENDS = ("local", "ray")
 #: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
 #: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
@@ -33,6 +37,33 @@ class EnvConfig:
     win_reward: float = 5.0
     dims: int = 2
     depth: int = 48
+
+
+@dataclass
+class GoalEnvConfig:
+    """A goal task (docs/maze.md): Gymnasium-Robotics' PointMaze (name "pointmaze", MuJoCo,
+    the `maze` extra) or its pure-numpy stand-in (name "pointmass", shepherd/env/pointmass.py).
+
+    - maze: UMaze, Open, Medium or Large (PointMaze's maps); maze_map, a user's map (rows of
+      1 wall / 0 free / "g" goal / "r" start / "c" both), replaces it.
+    - reward_type: sparse or dense; continuing_task, reset_target: PointMaze's own.
+    - protocol: episodic (episodes of episode_steps, success scored at an episode's last
+      step) or lifelong (one life: continuing_task and reset_target true, no time limit;
+      goals reached per 1,000 steps).
+    - episode_steps: null is the map's standard length (UMaze 300, Open 300, Medium 600,
+      Large 800; a user's map 300), none in the lifelong protocol.
+    - force: the magnitude of an action's push (1, the full force).
+    """
+
+    name: str = "pointmaze"
+    maze: str = "UMaze"
+    maze_map: Optional[list[Any]] = None
+    reward_type: str = "sparse"
+    continuing_task: bool = True
+    reset_target: bool = False
+    protocol: str = "episodic"
+    episode_steps: Optional[int] = None
+    force: float = 1.0
 
 
 @dataclass
@@ -124,7 +155,10 @@ class Config:
     """`shepherd-run`'s whole config: seeds=K runs seeds first_seed..first_seed+K-1 of every
     composition (tuning runs use seeds disjoint from the reported ones, e.g. 1000 and up)."""
 
-    env: EnvConfig = field(default_factory=EnvConfig)
+    # the env group's file picks its schema (conf/env/*.yaml: waterworld_schema, EnvConfig,
+    # or goal_schema, GoalEnvConfig), so each game's keys are checked and no game carries
+    # another's
+    env: Any = None
     agent: AgentConfig = field(default_factory=AgentConfig)
     # named agents for compositions (`preset: <name>`), each a conf/agent/ file that the
     # defaults list loads with `- /agent@presets.<name>: <name>` (config.yaml, experiments);
@@ -150,5 +184,7 @@ def register() -> None:
 
     store = ConfigStore.instance()
     store.store(name="schema", node=Config)
-    store.store(group="env", name="schema", node=EnvConfig)
+    store.store(group="env", name="schema", node=EnvConfig)  # what user configs may extend
+    store.store(group="env", name="waterworld_schema", node=EnvConfig)
+    store.store(group="env", name="goal_schema", node=GoalEnvConfig)
     store.store(group="agent", name="schema", node=AgentConfig)

@@ -35,6 +35,13 @@ SCHEMA = pa.schema(
         ("reset", pa.bool_()),
     ]
 )
+#: The columns a goal task's steps.parquet adds (PointMaze, `shepherd.env.goals`): success,
+#: whether the point is within the goal's radius after the step (the env's
+#: info["success"]). There `green` counts goals reached and `red` stays 0, and `reset`
+#: marks the step that ended an episode.
+GOAL_COLUMNS = pa.schema([("success", pa.bool_())])
+#: Every column a steps file may hold: WaterWorld runs have SCHEMA's, goal tasks these.
+GOAL_SCHEMA = pa.schema(list(SCHEMA) + list(GOAL_COLUMNS))
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
 TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
@@ -109,18 +116,27 @@ def read_experiment(out: Path) -> dict | None:
     return data
 
 
-def steps_table(reward, green, red, reset) -> pa.Table:
-    """(T,) arrays of one run -> the steps table (step counts from 0)."""
-    return pa.table(
-        {
-            "step": np.arange(len(reward), dtype=np.int64),
-            "reward": np.asarray(reward, np.float32),
-            "green": np.asarray(green, np.int8),
-            "red": np.asarray(red, np.int8),
-            "reset": np.asarray(reset, bool),
-        },
-        schema=SCHEMA,
-    )
+def steps_table(reward, green, red, reset, success=None) -> pa.Table:
+    """(T,) arrays of one run -> the steps table (step counts from 0): SCHEMA's columns, and
+    GOAL_SCHEMA's with `success` (a goal task's)."""
+    columns = {
+        "step": np.arange(len(reward), dtype=np.int64),
+        "reward": np.asarray(reward, np.float32),
+        "green": np.asarray(green, np.int8),
+        "red": np.asarray(red, np.int8),
+        "reset": np.asarray(reset, bool),
+    }
+    if success is None:
+        return pa.table(columns, schema=SCHEMA)
+    return pa.table({**columns, "success": np.asarray(success, bool)}, schema=GOAL_SCHEMA)
+
+
+def is_goal_task(env) -> bool:
+    """Whether an env config (a run's config["env"]) is a goal task's, whose steps files
+    have GOAL_SCHEMA's columns."""
+    from shepherd.env.goals import GOAL_ENVS
+
+    return isinstance(env, dict) and env.get("name") in GOAL_ENVS
 
 
 def sha256_of(path: Path) -> str:
@@ -164,8 +180,8 @@ def check_steps_file(path: Path) -> int:
         raise StoreError(f"{path}: missing column(s) {missing}; a steps file has {SCHEMA.names}")
     wrong = [
         f"{f.name} is {schema.field(f.name).type}, expected {f.type}"
-        for f in SCHEMA
-        if schema.field(f.name).type != f.type
+        for f in GOAL_SCHEMA  # a goal task's columns are checked where present
+        if f.name in schema.names and schema.field(f.name).type != f.type
     ]
     if wrong:
         raise StoreError(f"{path}: wrong column type(s): {'; '.join(wrong)}")
@@ -377,10 +393,6 @@ def read_results(out: Path, columns: list[str] | None = None):
     out = Path(out)
     if not (out / "runs").is_dir():
         raise StoreError(f"{out}: no runs/ folder here; is it a shepherd results folder?")
-    wanted = list(SCHEMA.names) if columns is None else list(columns)
-    unknown = [c for c in wanted if c not in SCHEMA.names]
-    if unknown:
-        raise StoreError(f"unknown column(s) {unknown}; the steps columns are {SCHEMA.names}")
     found = scan(out, experiment_steps(out))
     if not found.runs:
         raise StoreError(
@@ -388,9 +400,15 @@ def read_results(out: Path, columns: list[str] | None = None):
             + "".join(f"; {path}: {why}" for path, why in found.left_out[:5])
         )
     check_one_config(found, out)
+    # a goal task's runs all have its columns (one config per name, one env per folder)
+    schema = GOAL_SCHEMA if all(is_goal_task(r.config.get("env")) for r in found.runs) else SCHEMA
+    wanted = list(schema.names) if columns is None else list(columns)
+    unknown = [c for c in wanted if c not in schema.names]
+    if unknown:
+        raise StoreError(f"unknown column(s) {unknown}; the steps columns are {schema.names}")
     dataset = ds.dataset(
         [str(r.path) for r in found.runs],
-        schema=pa.schema(list(SCHEMA) + list(PARTITIONS)),
+        schema=pa.schema(list(schema) + list(PARTITIONS)),
         format="parquet",
         partitioning=ds.partitioning(PARTITIONS, flavor="hive"),
         partition_base_dir=str(out / "runs"),

@@ -19,7 +19,7 @@ from pathlib import Path
 from shepherd import __version__
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
-from shepherd.harness.factory import make_agent, make_env
+from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
 from shepherd.harness.pool import Interrupted, Pool
@@ -88,7 +88,6 @@ def execute_batch(task: tuple, progress=None) -> dict:
     Returns {"ok": True, "runs": [...]} or {"ok": False, "runs": [...], "error": text}; an
     error never escapes, so one failing batch does not stop the others.
     """
-    from shepherd.env.rules import Rules
     from shepherd.harness.runner import run_batch, run_deep
 
     batch, out, versions = task
@@ -101,8 +100,7 @@ def execute_batch(task: tuple, progress=None) -> dict:
             trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress)
         else:
             env = make_env(batch["env"], len(seeds))
-            rules = Rules(**{k: v for k, v in batch["env"].items() if k != "name"})
-            agent = make_agent(spec, rules, seeds)
+            agent = make_agent(spec, world_of(batch["env"]), seeds)
             kernels = getattr(agent, "kernels", None)
             report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
             trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
@@ -110,8 +108,9 @@ def execute_batch(task: tuple, progress=None) -> dict:
             progress(len(seeds) * (batch["steps"] % 1000))
         wall = time.time() - start
         for i, (seed, digest) in enumerate(zip(seeds, batch["hashes"])):
+            success = None if trace.success is None else trace.success[:, i]
             table = steps_table(
-                trace.reward[:, i], trace.green[:, i], trace.red[:, i], trace.reset[:, i]
+                trace.reward[:, i], trace.green[:, i], trace.red[:, i], trace.reset[:, i], success
             )
             meta = {
                 "hash": digest,
