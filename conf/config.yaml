@@ -12,6 +12,7 @@ defaults:
   - /agent@presets.plain: plain
   - /agent@presets.random: random
   - /agent@presets.greedy: greedy
+  - /agent@presets.scripted: scripted
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.ppo: ppo

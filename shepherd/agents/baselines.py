@@ -122,3 +122,67 @@ class MonolithicQ(Agent):
         y = np.asarray(rewards, self.q.dtype)[runs] + self.gamma * self.q[runs, s_next].max(axis=1)
         q_sa = self.q[runs, s, a]
         self.q[runs, s, a] = q_sa + self.alpha * (y - q_sa)
+
+
+#: The velocity one step of full force adds to PointMaze's ball (m/s): dt 0.01 s x 100 N
+#: / 4.19 kg; the scripted controller's model of what an action does.
+MAZE_IMPULSE = 0.01 * 100.0 / 4.19
+
+
+class PathFollowAgent(Agent):
+    """A hand-written maze controller with the map: a reference, not a learner.
+
+    It knows the walls (the learners do not): each step it finds the next cell on a
+    shortest 4-connected path from the point's cell to the goal's (breadth-first over
+    the map, tabulated once for every pair of free cells), and steers as greedy-velocity
+    does toward that cell's centre, or toward the goal itself once in the goal's cell:
+    the action whose next velocity is closest to gain x the offset. Vectorised over runs.
+
+    Args:
+        arena: a maze task's `shepherd.env.goals.PointArena` (its `maze` set).
+        num_runs: E.
+        gain: desired velocity (m/s) per metre of offset.
+    """
+
+    def __init__(self, arena, num_runs: int = 1, gain: float = 5.0):
+        if getattr(arena, "maze", None) is None:
+            raise ValueError("the scripted controller needs a maze task (env=pointmaze)")
+        self.num_runs = positive_int("num_runs", num_runs)
+        self.gain = finite_number("gain", gain)
+        self.maze, self.thrust = arena.maze, arena.thrust
+        walls = self.maze.walls
+        self._cols = walls.shape[1]
+        cells = np.argwhere(~walls)  # (F, 2) free cells
+        index = {tuple(c): i for i, c in enumerate(cells)}
+        # next_cell[g, c]: the flat index of the next cell from c toward goal cell g
+        flat = cells[:, 0] * self._cols + cells[:, 1]
+        self._next = np.zeros((walls.size, walls.size), np.intp)
+        for g, goal in enumerate(cells):
+            dist = self.maze.distances_to(goal)
+            for c, cell in enumerate(cells):
+                best = flat[c]
+                for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                    n = (cell[0] + di, cell[1] + dj)
+                    if n in index and 0 <= dist[n] < dist[tuple(cell)]:
+                        best = n[0] * self._cols + n[1]
+                        break
+                self._next[flat[g], flat[c]] = best
+        self._centres = self.maze.cell_centre(
+            np.stack(np.unravel_index(np.arange(walls.size), walls.shape), -1)
+        )  # (R C, 2), in the env's coordinates
+
+    def act(self, obs) -> np.ndarray:
+        view = as_view(obs, 2)
+        low = self.maze.low
+        point, goal = view.point + low, view.goals[:, 0] + low  # back to the env's frame
+        here, there = (self._flat(point), self._flat(goal))
+        step = self._next[there, here]
+        waypoint = np.where((here == there)[:, None], goal, self._centres[step])
+        good = np.ones((len(point), 1), bool)
+        return greedy_velocity(
+            point, view.velocity, good, waypoint[:, None], MAZE_IMPULSE, self.gain, self.thrust
+        )
+
+    def _flat(self, xy: np.ndarray) -> np.ndarray:
+        cell = self.maze.cell_of(xy)
+        return cell[:, 0] * self._cols + cell[:, 1]

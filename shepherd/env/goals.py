@@ -13,7 +13,7 @@ shows what a user writes for another env.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -42,10 +42,13 @@ class PointArena:
             included), in the env's units.
         speed: a velocity unit; a Shepherd's default velocity bins span +-3 speed
             (PointMaze: 5/3 m/s, so +-5 m/s, the ball's speed limit).
+        maze: the `shepherd.env.mazes.MazeGeometry` of a maze task, None otherwise; only
+            the scripted controller reads it (learners are not told where the walls are).
     """
 
     size: tuple[float, ...]
     speed: float
+    maze: object = field(default=None, compare=False, repr=False)
 
     @property
     def dims(self) -> int:

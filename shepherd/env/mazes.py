@@ -1,10 +1,11 @@
 """Maze maps as Gymnasium-Robotics' PointMaze reads them, and their geometry.
 
-A map is a list of rows, row 0 the top (largest y): 1 is a wall cell, 0 a free one ("g",
-"r" and "c" mark free cells that are only goals, only starts, or both; a map with none
-uses every free cell for both). Each cell is 1 m square and the map is centred on the
-origin, so a map of R rows and C columns spans x in [-C/2, C/2] and y in [-R/2, R/2],
-walls included: the box a Shepherd's grid spans.
+A map is a list of rows, row 0 the top (largest y): 1 is a wall cell, 0 a free one; "g",
+"r" and "c" mark free cells that goals, starts, or both may be drawn in. As in PointMaze:
+a map with no marks draws both from every free cell; with goals marked but no starts,
+starts from the 0 cells (and the other way round); "c" cells join both. Each cell is 1 m
+square and the map is centred on the origin, so a map of R rows and C columns spans x in
+[-C/2, C/2] and y in [-R/2, R/2], walls included: the box a Shepherd's grid spans.
 """
 
 from __future__ import annotations
@@ -82,7 +83,9 @@ def check_map(maze_map) -> list[list]:
 
 
 def _is_mark(cell) -> bool:
-    return (not isinstance(cell, bool)) and any(cell == m and type(cell) is type(m) for m in CELL_MARKS)
+    return (not isinstance(cell, bool)) and any(
+        cell == m and type(cell) is type(m) for m in CELL_MARKS
+    )
 
 
 class MazeGeometry:
@@ -100,13 +103,26 @@ class MazeGeometry:
         self.walls = np.array([[c == 1 for c in row] for row in rows])
         r, c = self.walls.shape
         self.low, self.high = np.array([-c / 2, -r / 2]), np.array([c / 2, r / 2])
-        free = [(i, j) for i in range(r) for j in range(c) if rows[i][j] != 1]
-        marked = any(rows[i][j] in ("g", "r", "c") for i, j in free)
-        goal = [(i, j) for i, j in free if not marked or rows[i][j] in ("g", "c")]
-        start = [(i, j) for i, j in free if not marked or rows[i][j] in ("r", "c")]
-        self.goal_cells, self.start_cells = np.array(goal), np.array(start)
+        # in PointMaze's order (Maze.make_maze), so that the same draws pick the same cells
+        kinds = {mark: [] for mark in ("g", "r", "c", 0)}
+        for i in range(r):
+            for j in range(c):
+                if rows[i][j] != 1:
+                    kinds[rows[i][j]].append((i, j))
+        goal, start, both, empty = kinds["g"], kinds["r"], kinds["c"], kinds[0]
+        if not goal and not start and not both:  # no marks: any free cell is either
+            both = empty
+        elif not start and not both:
+            start = empty
+        elif not goal and not both:
+            goal = empty
+        self.goal_cells, self.start_cells = np.array(goal + both), np.array(start + both)
         if not len(self.goal_cells) or not len(self.start_cells):
-            raise ValueError("maze_map marks goal or start cells but not both kinds")
+            raise ValueError("maze_map leaves no cell for a goal or for a start")
+        starts = {tuple(cell) for cell in self.start_cells.tolist()}
+        if any(starts == {tuple(cell)} for cell in self.goal_cells.tolist()):
+            # the start is drawn until it is 0.5 m from the goal: it would never be
+            raise ValueError("maze_map needs a start cell other than each goal cell")
 
     @property
     def size(self) -> tuple[float, float]:
@@ -147,7 +163,9 @@ def resolve_map(maze: str, maze_map=None) -> tuple[str, list[list]]:
     """(label, map) of a config's `maze` and `maze_map`: the user's map when given (label
     "custom"), else the standard map `maze` names (ValueError naming the allowed ones)."""
     if maze_map is not None:
-        return "custom", check_map(maze_map)
+        rows = check_map(maze_map)
+        MazeGeometry(rows)  # its goal and start cells too
+        return "custom", rows
     if maze not in MAZES:
         raise ValueError(f"maze must be one of {', '.join(MAZE_NAMES)}; got {maze!r}")
     return maze, MAZES[maze]

@@ -87,7 +87,9 @@ class PointMassMaze(gymnasium.Env):
         self.velocity = v
         self._steps += 1
         distance = self._distance()
-        reward = float(distance <= GOAL_RADIUS) if self.reward_type == "sparse" else np.exp(-distance)
+        reward = (
+            float(distance <= GOAL_RADIUS) if self.reward_type == "sparse" else np.exp(-distance)
+        )
         success = bool(distance <= GOAL_RADIUS)
         terminated = success and not self.continuing_task
         obs = self._obs()  # the goal as it was, as PointMaze's observation has it

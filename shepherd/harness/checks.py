@@ -22,6 +22,10 @@ from shepherd.harness.schema import (
     ConfigError,
 )
 
+#: Kinds whose model of the world is WaterWorld's (greedy's thrust impulse, monolithic's
+#: red and green offsets): refused on goal tasks.
+WATERWORLD_ONLY_KINDS = ("greedy", "monolithic")
+
 
 def _positive(name: str, value) -> int:
     try:
@@ -51,6 +55,18 @@ def check(cfg: dict) -> dict:
     for index, spec in enumerate(compositions(cfg)):
         check_agent(spec)
         _check_name(_name_key(cfg, index), spec["name"])
+        goal_task = cfg["env"]["name"] in GOAL_ENV_NAMES
+        if goal_task and spec["kind"] in WATERWORLD_ONLY_KINDS:
+            raise ConfigError(
+                f"agent.kind {spec['kind']} (composition {spec['name']}) plays WaterWorld "
+                f"only; on env.name={cfg['env']['name']} use one of "
+                f"{', '.join(k for k in AGENT_KINDS if k not in WATERWORLD_ONLY_KINDS)}"
+            )
+        if spec["kind"] == "scripted" and not goal_task:
+            raise ConfigError(
+                f"agent.kind scripted (composition {spec['name']}) is a maze controller: it "
+                f"needs env.name one of {', '.join(GOAL_ENV_NAMES)}, got {cfg['env']['name']!r}"
+            )
         if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
             raise ConfigError(
                 f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
@@ -136,9 +152,7 @@ def _check_goal_env(env: dict) -> None:
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
         raise ConfigError(f"env.episode_steps must be an integer >= 1 or null, got {steps!r}")
     if env["protocol"] == "lifelong":
-        wrong = [
-            f"{k}={env[k]}".lower() for k in ("continuing_task", "reset_target") if not env[k]
-        ]
+        wrong = [f"{k}={env[k]}".lower() for k in ("continuing_task", "reset_target") if not env[k]]
         if wrong or steps is not None:
             given = ", ".join(wrong + ([f"episode_steps={steps}"] if steps is not None else []))
             raise ConfigError(
@@ -247,10 +261,12 @@ def check_agent(spec: dict) -> None:
     where = f"(composition {spec['name']})"
     _one_of(f"agent.kind {where}", spec["kind"], AGENT_KINDS)
     _check_numbers(spec, where)
+    if "hold" in spec:
+        _positive(f"agent.hold {where}", spec["hold"])
     if spec["kind"] in DEEP_KINDS:
         _check_deep(spec, where)
         return
-    if spec["kind"] in ("random", "greedy"):  # greedy's gain: _check_numbers
+    if spec["kind"] in ("random", "greedy", "scripted"):  # a gain: _check_numbers
         return
     if not spec["resolutions"]:
         raise ConfigError(f"agent.resolutions {where} must list at least one resolution")

@@ -11,15 +11,32 @@ from shepherd.harness.schema import GOAL_ENV_NAMES, ConfigError
 
 
 def make_agent(spec: dict, rules, seeds: list[int]):
-    """The agent of one composition for runs `seeds`, each run with its own generator."""
-    from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
-
+    """The agent of one composition for runs `seeds`, each run with its own generator (its
+    decisions held for `spec["hold"]` steps when that is over 1)."""
     kind = spec["kind"]
     if kind in DEEP_KINDS:
         raise ConfigError(
             f"agent.kind {kind} trains through shepherd.harness.runner.run_deep, not as a "
             "lockstep Agent"
         )
+    agent = _make_agent(spec, rules, seeds)
+    hold = spec.get("hold", 1)
+    if hold == 1:
+        return agent
+    from shepherd.agents.hold import HeldActions
+
+    return HeldActions(agent, hold)
+
+
+def _make_agent(spec: dict, rules, seeds: list[int]):
+    from shepherd.agents.baselines import (
+        GreedyVelocityAgent,
+        MonolithicQ,
+        PathFollowAgent,
+        RandomAgent,
+    )
+
+    kind = spec["kind"]
     e = len(seeds)
     rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
     try:
@@ -29,6 +46,8 @@ def make_agent(spec: dict, rules, seeds: list[int]):
             return RandomAgent(e, rngs, rules.num_actions)
         if kind == "greedy":
             return GreedyVelocityAgent(rules, e, spec["gain"])
+        if kind == "scripted":
+            return PathFollowAgent(rules, e, spec["gain"])
         if kind == "monolithic":
             return MonolithicQ(
                 rules,

@@ -24,8 +24,9 @@ SHEPHERD_KEYS = tuple(f.name for f in fields(AgentConfig) if f.name not in DEEP_
 KINDS = {
     "shepherd": Kind(SHEPHERD_KEYS, "shepherd"),
     "multi": Kind(SHEPHERD_KEYS, "multi_3_7_23"),
-    "random": Kind(("kind", "name"), "random"),
+    "random": Kind(("kind", "name", "hold"), "random"),
     "greedy": Kind(("kind", "name", "gain"), "greedy"),
+    "scripted": Kind(("kind", "name", "gain"), "scripted"),
     "monolithic": Kind(
         ("kind", "name", "resolutions", "offset_resolution", "alpha", "gamma", "epsilon", "q_init"),
         "monolithic",
@@ -36,7 +37,7 @@ AGENT_KINDS = tuple(KINDS)
 
 #: Keys that leave no trace in a spec at their old behaviour, so the runs made before
 #: the key existed keep their hashes.
-UNSET = {"velocity_edges": None, "red_weights": None, "red_scale": "fixed"}
+UNSET = {"velocity_edges": None, "red_weights": None, "red_scale": "fixed", "hold": 1}
 
 
 def spec_of(values: dict) -> dict:

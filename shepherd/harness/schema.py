@@ -109,6 +109,7 @@ class AgentConfig:
     velocity_scale: float | None = None
     velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
+    hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)

@@ -1,0 +1,112 @@
+"""Goal tasks through the harness: their config, checks, run identity and stored columns
+(env=pointmass: no MuJoCo needed)."""
+
+import pyarrow.parquet as pq
+import pytest
+from hydra.errors import ConfigCompositionException
+
+from shepherd.harness.identity import run_hash
+from shepherd.harness.schema import ConfigError
+from shepherd.harness.store import GOAL_SCHEMA, SCHEMA, read_results
+from shepherd.harness.sweep import run_sweep
+from tests.helpers import config, files_of, quiet, shepherd_run
+
+SMALL = ("env=pointmass", "steps=700", "seeds=2", "report=false", "workers=1")
+COMPS = (
+    "experiment.compositions=[{kind: shepherd, resolutions: [5], shared: false}, {kind: random}]"
+)
+
+
+def test_a_goal_env_carries_its_own_keys_only():
+    env = config("env=pointmaze", "experiment=single")["env"]
+    assert env == dict(
+        name="pointmaze",
+        maze="UMaze",
+        maze_map=None,
+        reward_type="sparse",
+        continuing_task=True,
+        reset_target=False,
+        protocol="episodic",
+        episode_steps=None,
+        force=1.0,
+    )
+    lifelong = config("env=pointmaze_lifelong", "env.maze=Medium", "experiment=single")["env"]
+    assert lifelong["protocol"] == "lifelong" and lifelong["reset_target"]
+    assert "maze" not in config()["env"] and config()["env"]["num_creeps"] == 8
+    with pytest.raises(ConfigCompositionException):
+        config("env=pointmaze", "env.num_creeps=3", "experiment=single")  # WaterWorld's key
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["env.maze=Umaze"], "env.maze: maze must be one of UMaze, Open, Medium, Large"),
+        (["env.maze_map=[[1,1,1],[1,0,1],[1,1,1]]"], "env.maze_map: maze_map needs at least two"),
+        (["env.protocol=forever"], "env.protocol must be one of episodic, lifelong"),
+        (["env.protocol=lifelong"], "needs continuing_task=true, reset_target=true"),
+        (["env.force=2.0"], "env.force must be in (0, 1]"),
+        (["env.episode_steps=0"], "env.episode_steps must be an integer >= 1 or null"),
+        (["env.reward_type=shaped"], "env.reward_type must be one of sparse, dense"),
+        (["agent=greedy"], "agent.kind greedy (composition greedy) plays WaterWorld only"),
+        (["agent=monolithic"], "plays WaterWorld only; on env.name=pointmass use one of"),
+        (["agent.hold=0"], "agent.hold (composition N7) must be"),
+    ],
+)
+def test_bad_goal_task_values_are_named(overrides, message):
+    with pytest.raises(ConfigError) as err:
+        config("env=pointmass", "experiment=single", *overrides)
+    assert message in str(err.value)
+
+
+def test_the_scripted_controller_needs_a_maze():
+    with pytest.raises(ConfigError, match="scripted .* is a maze controller: it needs env.name"):
+        config("experiment=single", "agent=scripted")
+
+
+def test_goal_task_hashes_follow_the_task_and_not_its_reading():
+    spec = {"kind": "random", "name": "random"}
+    umaze = config("env=pointmass", "experiment=single")["env"]
+    medium = config("env=pointmass", "env.maze=Medium", "experiment=single")
+    assert run_hash(umaze, spec, 100, 0) != run_hash(medium["env"], spec, 100, 0)
+    assert run_hash(umaze, spec, 100, 0) == run_hash(dict(umaze), spec, 100, 0)
+    assert run_hash(umaze, spec, 100, 0) != run_hash({**umaze, "name": "pointmaze"}, spec, 100, 0)
+
+
+def test_a_goal_run_stores_success_and_repeats_byte_for_byte(tmp_path):
+    cfg = config(*SMALL, COMPS)
+    run_sweep(cfg, tmp_path / "a", echo=quiet)
+    run_sweep(config(*SMALL, COMPS, "batch_size=1"), tmp_path / "b", echo=quiet)
+    first = files_of(tmp_path / "a")
+    assert len(first) == 4 and first == files_of(tmp_path / "b")  # batched or alone
+    path = next((tmp_path / "a").glob("runs/agent=N5/seed=0/steps.parquet"))
+    table = pq.read_table(path)
+    assert table.schema == GOAL_SCHEMA and table.num_rows == 700
+    resets = table.column("reset").to_numpy()
+    assert resets.sum() == 2 and resets[299] and resets[599]  # UMaze's 300-step episodes
+    assert (table.column("red").to_numpy() == 0).all()
+    frame = read_results(tmp_path / "a")
+    assert list(frame.columns) == ["agent", "seed"] + GOAL_SCHEMA.names
+    assert set(GOAL_SCHEMA.names) - set(SCHEMA.names) == {"success"}
+
+
+def test_a_user_map_runs_from_the_command_line(tmp_path):
+    result = shepherd_run(
+        "env=pointmass",
+        "env.maze_map=[[1,1,1,1],[1,0,0,1],[1,0,'g',1],[1,1,1,1]]",
+        "env.episode_steps=50",
+        "experiment=single",
+        "agent.hold=5",
+        "seeds=1",
+        "steps=120",
+        "report=false",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    assert len(list(tmp_path.glob("outputs/single/runs/*/*/steps.parquet"))) == 1
+
+
+def test_a_wrong_env_key_is_one_line_without_traceback(tmp_path):
+    result = shepherd_run("env=pointmaze", "env.num_creeps=3", cwd=tmp_path)
+    assert result.returncode != 0 and "Traceback" not in result.stderr
+    assert "num_creeps" in result.stderr
+    assert not list(tmp_path.iterdir())
