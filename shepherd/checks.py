@@ -38,6 +38,23 @@ def probability(name: str, value) -> float:
     return value
 
 
+def share(name: str, value) -> float:
+    """`value` as a float if it is a number in (0, 1] (a share that can be reached: not 0),
+    else ValueError."""
+    value = finite_number(name, value)
+    if not 0.0 < value <= 1.0:
+        raise ValueError(f"{name} must be in (0, 1], got {value!r}")
+    return value
+
+
+def positive_number(name: str, value) -> float:
+    """`value` as a float if it is a finite number > 0, else ValueError."""
+    value = finite_number(name, value)
+    if not value > 0.0:
+        raise ValueError(f"{name} must be a number > 0, got {value!r}")
+    return value
+
+
 def safe_name(name: str, value) -> str:
     """`value` if it is a string matching NAME_PATTERN (a whole match), else ValueError."""
     if not isinstance(value, str) or re.fullmatch(NAME_PATTERN, value) is None:

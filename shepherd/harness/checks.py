@@ -8,7 +8,7 @@ import re
 from dataclasses import fields
 
 from shepherd.agents.deep import DEEP_KINDS
-from shepherd.checks import finite_number, positive_int, safe_name
+from shepherd.checks import finite_number, positive_int, positive_number, safe_name, share
 from shepherd.harness.compose import compositions, preset
 from shepherd.harness.kinds import AGENT_KINDS
 from shepherd.harness.schema import (
@@ -64,7 +64,24 @@ def check(cfg: dict) -> dict:
             f"experiment.reach.window ({reach['window']}) must be at most "
             f"experiment.reach.step ({reach['step']})"
         )
+    _check_reach_bars(reach, cfg["env"])
     return cfg
+
+
+def _check_reach_bars(reach: dict, env: dict) -> None:
+    """experiment.reach.success in (0, 1] and goals > 0, both for goal tasks only."""
+    for key, check_value in (("success", share), ("goals", positive_number)):
+        if reach.get(key) is None:
+            continue
+        try:
+            check_value(f"experiment.reach.{key}", reach[key])
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
+        if env["name"] not in GOAL_ENV_NAMES:
+            raise ConfigError(
+                f"experiment.reach.{key} scores a goal task (env.name one of "
+                f"{', '.join(GOAL_ENV_NAMES)}), got env.name={env['name']!r}"
+            )
 
 
 def _check_counts(cfg: dict) -> None:

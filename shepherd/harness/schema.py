@@ -120,14 +120,24 @@ FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
 
 @dataclass
 class ReachConfig:
-    """The report's "steps to reach" table (shepherd/report/reach.py): for each composition, the
-    first step at which a run's reward rate over the last `window` steps reaches the mean
-    rate of composition `reference` over its `window` steps up to `step`. Off while
-    `reference` is null."""
+    """The report's "steps to reach" tables (shepherd/report/reach.py, report-only: in no
+    run's identity). For each composition, the first step at which a run's trailing
+    `window`-step score reaches a bar; mean and median over the seeds that reach it, how
+    many never do.
+
+    - reference, step: the bar is the mean reward rate of composition `reference` over its
+      `window` steps up to `step` (reach.csv). Off while `reference` is null.
+    - success: a goal task's bar, a success rate in (0, 1]: the share of the episodes
+      ending in the trailing window that end at the goal (reach_success.csv). Off while null.
+    - goals: a goal task's bar in goals reached per 1,000 steps over the trailing window,
+      a number > 0; the lifelong protocol's score (reach_goals.csv). Off while null.
+    """
 
     reference: str | None = None
     step: int = 50000
     window: int = 10000
+    success: Optional[float] = None
+    goals: Optional[float] = None
 
 
 @dataclass
