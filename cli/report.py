@@ -1,4 +1,5 @@
-"""`shepherd-report <results folder>`: figures, a table with confidence intervals, left-outs."""
+"""`shepherd-report <results folder>`: figures, a table with confidence intervals, left-outs;
+for goal tasks (env=pointmaze, pointmass) success rates and goals per 1,000 steps."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from shepherd.checks import positive_number, share
 from shepherd.harness.store import StoreError
 
 
@@ -26,12 +28,33 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--reach-window", type=int, help="steps the reach rates are taken over (default 10000)"
     )
+    parser.add_argument(
+        "--reach-success",
+        type=float,
+        metavar="SHARE",
+        help="goal tasks: steps to reach this success rate, in (0, 1], over the episodes "
+        "ending in the trailing --reach-window steps (default: experiment.reach.success; "
+        "none: no table)",
+    )
+    parser.add_argument(
+        "--reach-goals",
+        type=float,
+        metavar="RATE",
+        help="goal tasks: steps to reach this many goals per 1,000 steps, > 0, over the "
+        "trailing --reach-window steps (default: experiment.reach.goals; none: no table)",
+    )
     args = parser.parse_args(argv)
     for name in ("window", "points", "resamples", "reach_step", "reach_window"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             parser.error(
                 f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
             )
+    for name, check in (("reach_success", share), ("reach_goals", positive_number)):
+        try:
+            if getattr(args, name) is not None:
+                check(f"--{name.replace('_', '-')}", getattr(args, name))
+        except ValueError as err:
+            parser.error(str(err))
     from shepherd.harness.lock import LOCK_NAME, folder_lock
     from shepherd.report import write_report
 
@@ -45,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
             "reference": args.reach_reference,
             "step": args.reach_step,
             "window": args.reach_window,
+            "success": args.reach_success,
+            "goals": args.reach_goals,
         }
         with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
             out = write_report(folder, args.window, args.points, args.resamples, args.seed, reach)

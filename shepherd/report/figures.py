@@ -13,6 +13,24 @@ from shepherd.report.stats import (
 from shepherd.report.tables import REFERENCE_KINDS, _summed_components, components_of
 
 
+def _ordered(groups) -> list[str]:
+    """The learners first, then the reference lines (random, greedy)."""
+    learners = [
+        g for g in groups if groups[g][0].config.get("agent", {}).get("kind") not in REFERENCE_KINDS
+    ]
+    return learners + [g for g in groups if g not in learners]
+
+
+def _style(runs, colour) -> dict:
+    """Reference compositions in greys, dashed; learners in their colour."""
+    kind = runs[0].config.get("agent", {}).get("kind")
+    if kind == "greedy":
+        return dict(color="0.25", ls="--", lw=1.2)
+    if kind in REFERENCE_KINDS:
+        return dict(color="0.55", ls="-.", lw=1.2)
+    return dict(color=colour, lw=1.6)
+
+
 def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, window: int):
     import matplotlib
 
@@ -21,23 +39,13 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
 
     fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    learners = [
-        g for g in groups if groups[g][0].config.get("agent", {}).get("kind") not in REFERENCE_KINDS
-    ]
-    for i, name in enumerate(learners + [g for g in groups if g not in learners]):
+    for i, name in enumerate(_ordered(groups)):
         runs = groups[name]
         reference = runs[0].config.get("agent", {}).get("kind") in REFERENCE_KINDS
         curves = np.array([getattr(r, key) for r in runs])
         x = points[: curves.shape[1]]
         mean, low, high = bootstrap_mean_ci(curves, rng, resamples)
-        kind = runs[0].config.get("agent", {}).get("kind")
-        style = (
-            dict(color="0.25", ls="--", lw=1.2)
-            if kind == "greedy"
-            else dict(color="0.55", ls="-.", lw=1.2)
-            if reference
-            else dict(color=colours[i % 10], lw=1.6)
-        )
+        style = _style(runs, colours[i % 10])
         ax.plot(
             x,
             mean,
@@ -69,6 +77,47 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
         if key == "cumulative"
         else f"Per-step reward (mean over the last {window:,} steps)"
     )
+    ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str, path: Path):
+    """Curves of a goal task per composition, mean over seeds with 95% bootstrap bands.
+
+    Args:
+        groups: composition -> its runs.
+        points: (P,) the steps the curves are sampled at.
+        series: (get, label, line style) triples: get(run) -> (P,) curve; one line each per
+            composition, in the composition's colour (e.g. success solid, touched dotted).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, name in enumerate(_ordered(groups)):
+        runs = groups[name]
+        style = _style(runs, colours[i % 10])
+        reference = " [reference]" if "ls" in style else ""
+        for get, label, ls in series:
+            curves = np.array([get(r) for r in runs])
+            x = points[: curves.shape[1]]
+            mean, low, high = bootstrap_mean_ci(curves, rng, resamples)
+            line = {**style, **({"ls": ls} if ls else {})}
+            suffix = f", {label}" if label else ""
+            ax.plot(x, mean, label=f"{name} ({len(runs)} seeds){suffix}{reference}", **line)
+            if len(runs) > 1:
+                # a fainter band for a secondary (dotted) line keeps the main one readable
+                alpha = 0.06 if ls else 0.15
+                ax.fill_between(x, low, high, color=style["color"], alpha=alpha, lw=0)
+    ax.set_xlabel("time step")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
     ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
     fig.tight_layout()
     fig.savefig(path)

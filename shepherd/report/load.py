@@ -1,4 +1,5 @@
-"""A results folder's finished runs, each reduced at once to a few numbers and two curves.
+"""A results folder's finished runs, each reduced at once to a few numbers and two curves
+(and a goal task's scores and curves, shepherd/report/goals.py).
 
 Runs are read one at a time, only the needed columns, and reduced to totals and curves
 sampled at `points` steps, so 400 runs x 150,000 steps fit in little memory.
@@ -17,8 +18,10 @@ from shepherd.harness.store import (
     StoreError,
     check_one_config,
     experiment_steps,
+    is_goal_task,
     scan,
 )
+from shepherd.report.goals import GoalRun, reduce_goal
 from shepherd.report.stats import (
     moving_average,
 )
@@ -41,6 +44,7 @@ class Run:
     wall: float
     cumulative: np.ndarray = field(repr=False)  # (P,) cumulative reward at the points
     rate: np.ndarray = field(repr=False)  # (P,) smoothed per-step reward at the points
+    goal: GoalRun | None = field(default=None, repr=False)  # a goal task's scores
 
 
 @dataclass
@@ -51,7 +55,9 @@ class Loaded:
 
 
 def _reduce(stored: StoredRun, window: int, points: int) -> Run:
-    table = pq.read_table(stored.path, columns=["reward", "green", "red", "reset"])
+    goal_task = is_goal_task(stored.config.get("env"))
+    columns = ["reward", "green", "red", "reset"] + (["success"] if goal_task else [])
+    table = pq.read_table(stored.path, columns=columns)
     reward = table["reward"].to_numpy().astype(np.float64)
     reset = table["reset"].to_numpy()
     t = len(reward)
@@ -72,6 +78,16 @@ def _reduce(stored: StoredRun, window: int, points: int) -> Run:
         wall=float(stored.meta.get("wall_seconds", np.nan)),
         cumulative=np.cumsum(reward)[at],
         rate=_full_windows(reward, window, at),
+        goal=reduce_goal(
+            reward,
+            table["green"].to_numpy(),
+            reset,
+            table["success"].to_numpy(),
+            window,
+            at,
+        )
+        if goal_task
+        else None,
     )
 
 

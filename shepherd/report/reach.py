@@ -97,31 +97,38 @@ def compute(
     return Reach(reference, step, window, rate, steps, budget)
 
 
+def row(
+    name: str, steps: np.ndarray, budget: int, rng: np.random.Generator, resamples: int
+) -> dict:
+    """One composition's row: seeds, how many reached, the mean steps over those (95%
+    bootstrap CI), the fastest and slowest seed, the budget. steps: (S,), NaN: never."""
+    hit = steps[np.isfinite(steps)]
+    mean, low, high = (
+        bootstrap_mean_ci(hit[:, None], rng, resamples)
+        if len(hit)
+        else ([np.nan], [np.nan], [np.nan])
+    )
+    return {
+        "composition": name,
+        "seeds": len(steps),
+        "reached": len(hit),
+        "steps_mean": mean[0],
+        "ci_low": low[0],
+        "ci_high": high[0],
+        "steps_min": hit.min() if len(hit) else np.nan,
+        "steps_max": hit.max() if len(hit) else np.nan,
+        "budget": budget,
+    }
+
+
 def table(reach: Reach, rng: np.random.Generator, resamples: int) -> pd.DataFrame:
-    """Per composition: seeds, how many reached, the mean steps over those (95% bootstrap
-    CI) and the fastest and slowest seed."""
-    rows = []
-    for name, steps in reach.steps.items():
-        hit = steps[np.isfinite(steps)]
-        mean, low, high = (
-            bootstrap_mean_ci(hit[:, None], rng, resamples)
-            if len(hit)
-            else ([np.nan], [np.nan], [np.nan])
-        )
-        rows.append(
-            {
-                "composition": name,
-                "seeds": len(steps),
-                "reached": len(hit),
-                "steps_mean": mean[0],
-                "ci_low": low[0],
-                "ci_high": high[0],
-                "steps_min": hit.min() if len(hit) else np.nan,
-                "steps_max": hit.max() if len(hit) else np.nan,
-                "budget": reach.budget[name],
-            }
-        )
-    return pd.DataFrame(rows)
+    """Per composition: `row`'s columns."""
+    return pd.DataFrame(
+        [
+            row(name, steps, reach.budget[name], rng, resamples)
+            for name, steps in reach.steps.items()
+        ]
+    )
 
 
 def caption(reach: Reach) -> str:
@@ -134,10 +141,11 @@ def caption(reach: Reach) -> str:
     )
 
 
-def options(folder: Path, given: dict | None) -> dict | None:
-    """The reach options: `given` ({reference, step, window}, missing keys from the
-    experiment's or the defaults), else the experiment.json's `experiment.reach`; None if no
-    reference is named."""
+def options(folder: Path, given: dict | None) -> dict:
+    """The reach options (ReachConfig's keys): `given`'s, missing keys from the
+    experiment.json's `experiment.reach` or the defaults. StoreError naming the key if a
+    goal task's bar is out of range (success in (0, 1], goals > 0)."""
+    from shepherd.checks import positive_number, share
     from shepherd.harness.store import read_experiment
 
     stored = (((read_experiment(folder) or {}).get("config") or {}).get("experiment") or {}).get(
@@ -147,10 +155,18 @@ def options(folder: Path, given: dict | None) -> dict | None:
         "reference": None,
         "step": 50000,
         "window": 10000,
+        "success": None,
+        "goals": None,
         **stored,
         **{k: v for k, v in (given or {}).items() if v is not None},
     }
-    return merged if merged["reference"] else None
+    for key, check in (("success", share), ("goals", positive_number)):
+        try:
+            if merged[key] is not None:
+                check(f"experiment.reach.{key}", merged[key])
+        except ValueError as err:
+            raise StoreError(f"reach: {err}") from None
+    return merged
 
 
 def section(reach: Reach, frame: pd.DataFrame) -> list[str]:
@@ -192,10 +208,10 @@ def sections(
     import html
 
     given = options(folder, reach)
-    if not given:
+    if not given["reference"]:
         return [], ""
     try:
-        result = compute(folder, seeds_of, **given)
+        result = compute(folder, seeds_of, given["reference"], given["step"], given["window"])
     except StoreError as err:
         if (reach or {}).get("reference"):
             raise

@@ -15,13 +15,19 @@ from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
 )
-from shepherd.report.figures import plot
+from shepherd.report import goals
+from shepherd.report.figures import plot, plot_series
 from shepherd.report.load import Loaded, load
 from shepherd.report.tables import (
     comparisons,
     frame_markdown,
     groups_of,
     summary_table,
+)
+
+SUMMARY_NOTE = (
+    "Total reward: mean over seeds with a 95% percentile bootstrap interval. Reward per "
+    "1,000 steps: over the last 10% of each run."
 )
 
 
@@ -35,7 +41,10 @@ def write_report(
 ) -> Path:
     """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv, and
     reach.csv when a reach reference is set: `reach` {reference, step, window}, else the
-    experiment's `experiment.reach`; see shepherd/report/reach.py).
+    experiment's `experiment.reach`; see shepherd/report/reach.py). A goal task's report
+    scores success rates and goals per 1,000 steps (shepherd/report/goals.py), with
+    reach_success.csv and reach_goals.csv when `reach`'s success or goals bar is set
+    (shepherd/report/reach_goals.py).
 
     The report is built in a hidden temp folder and swapped in whole, so a full disk or a
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
@@ -74,32 +83,67 @@ def _write_files(
     reach: dict | None,
 ) -> None:
     from shepherd.report import reach as reaching
+    from shepherd.report import reach_goals
 
     groups = groups_of(loaded.runs)
     rng = np.random.default_rng(seed)  # seeded: the same folder gives the same report
-    table = summary_table(groups, rng, resamples)
+    goal_task = all(r.goal is not None for r in loaded.runs)
+    if goal_task:
+        table, found = goals.summary_table(groups, rng, resamples), []
+        notes = goals.caption(groups)
+        figures = _goal_figures(groups, loaded.points, rng, resamples, out, window)
+        figure_note = f"Curves over a trailing {window:,}-step window" + (
+            " (success rates: the episodes ending in it, a window at least one episode long)."
+            if goals.episodic(groups)
+            else "."
+        )
+    else:
+        table, found = summary_table(groups, rng, resamples), comparisons(groups, rng, resamples)
+        notes, figure_note = [SUMMARY_NOTE], f"Per-step reward is smoothed over {window:,} steps."
+        figures = {
+            "cumulative_reward.png": ("cumulative", "cumulative reward (points)"),
+            "per_step_reward.png": ("rate", "reward per time step"),
+        }
+        for name, (key, ylabel) in figures.items():
+            plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
     table.to_csv(out / "summary.csv", index=False)
-    found = comparisons(groups, rng, resamples)
-    figures = {
-        "cumulative_reward.png": ("cumulative", "cumulative reward (points)"),
-        "per_step_reward.png": ("rate", "reward per time step"),
-    }
-    for name, (key, ylabel) in figures.items():
-        plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
-    extra, extra_html = reaching.sections(
-        folder,
-        {g: [r.seed for r in runs] for g, runs in groups.items()},
-        reach,
-        rng,
-        resamples,
-        out,
+    seeds_of = {g: [r.seed for r in runs] for g, runs in groups.items()}
+    extra, extra_html = reaching.sections(folder, seeds_of, reach, rng, resamples, out)
+    more, more_html = reach_goals.sections(
+        folder, seeds_of, reaching.options(folder, reach), goal_task, rng, resamples, out
     )
+    extra, extra_html = extra + more, extra_html + more_html
     (out / "report.md").write_text(
-        _markdown(folder, table, found, loaded.left_out, list(figures), window, extra)
+        _markdown(folder, table, found, loaded.left_out, list(figures), extra, notes, figure_note)
     )
     (out / "report.html").write_text(
-        _html(folder, table, found, loaded.left_out, out, figures, extra_html)
+        _html(folder, table, found, loaded.left_out, out, figures, extra_html, notes[1:])
     )
+
+
+def _goal_figures(groups, points, rng, resamples, out: Path, window: int) -> list[str]:
+    """A goal task's figures: success and touched rates (when there are episodes), goals
+    per 1,000 steps, per-step reward; returns their file names."""
+    curves = {}
+    if goals.episodic(groups):
+        curves["success_rate.png"] = (
+            [(lambda r: r.goal.success, "", None), (lambda r: r.goal.touched, "touched", ":")],
+            "share of episodes",
+            "Success rate per episode (solid; dotted: the goal touched at any step)",
+        )
+    curves["goals_per_1000.png"] = (
+        [(lambda r: r.goal.goals, "", None)],
+        "goals reached per 1,000 steps",
+        f"Goals reached per 1,000 steps (over the last {window:,} steps)",
+    )
+    curves["per_step_reward.png"] = (
+        [(lambda r: r.rate, "", None)],
+        "reward per time step",
+        f"Per-step reward (mean over the last {window:,} steps)",
+    )
+    for name, (series, ylabel, title) in curves.items():
+        plot_series(groups, points, rng, resamples, series, ylabel, title, out / name)
+    return list(curves)
 
 
 def _comparison_lines(found: list[dict]) -> list[str]:
@@ -115,13 +159,9 @@ def _comparison_lines(found: list[dict]) -> list[str]:
     ]
 
 
-def _markdown(folder, table, found, left_out, figures, window, extra=()) -> str:
+def _markdown(folder, table, found, left_out, figures, extra, notes, figure_note) -> str:
     lines = [f"# Report: {folder}", "", "## Summary", "", frame_markdown(table), ""]
-    lines += [
-        "Total reward: mean over seeds with a 95% percentile bootstrap interval. Reward per "
-        "1,000 steps: over the last 10% of each run.",
-        "",
-    ]
+    lines += [notes[0], ""] + (list(notes[1:]) + [""] if notes[1:] else [])
     if found:
         lines += ["## Multi-Shepherds against the sum of their components", ""]
         lines += _comparison_lines(found) + [
@@ -131,13 +171,14 @@ def _markdown(folder, table, found, left_out, figures, window, extra=()) -> str:
         ]
     lines += list(extra)
     lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
-    lines += [f"Per-step reward is smoothed over {window:,} steps.", ""]
+    lines += [figure_note, ""]
     if left_out:
         lines += ["## Left out", ""] + [f"- `{p}`: {why}" for p, why in left_out] + [""]
     return "\n".join(lines)
 
 
-def _html(folder, table, found, left_out, out, figures, extra: str = "") -> str:
+def _html(folder, table, found, left_out, out, figures, extra: str = "", notes=()) -> str:
+    """The page; `notes`: markdown list items ("- ...") shown under the summary table."""
     images = "".join(
         f'<figure><img alt="{n}" src="data:image/png;base64,'
         f'{base64.b64encode((out / n).read_bytes()).decode()}"></figure>'
@@ -155,6 +196,11 @@ def _html(folder, table, found, left_out, out, figures, extra: str = "") -> str:
         f"img{{max-width:100%}}</style></head><body><h1>Report: "
         f"{html.escape(str(folder))}</h1><h2>Summary</h2>"
         f"{table.round(2).to_html(index=False)}"
+        + (
+            "<ul>" + "".join(f"<li>{html.escape(n[2:])}</li>" for n in notes) + "</ul>"
+            if notes
+            else ""
+        )
         + (
             f"<h2>Multi-Shepherds against the sum of their components</h2><ul>{comps}</ul>"
             if found
