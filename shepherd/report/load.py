@@ -99,6 +99,14 @@ def _full_windows(reward: np.ndarray, window: int, at: np.ndarray) -> np.ndarray
     return rate
 
 
+def _lacks_success(stored: StoredRun) -> bool:
+    """A goal task's run without the success column (the store checks a goal task's columns
+    only where present)."""
+    return is_goal_task(stored.config.get("env")) and (
+        "success" not in pq.read_schema(stored.path).names
+    )
+
+
 def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
     """Reduce every finished run of a results folder (`shepherd.harness.store.scan`, the same
     runs `read_results` reads); list what was left out and why."""
@@ -116,7 +124,15 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
             )
         )
     check_one_config(found, folder)
-    kept = [_reduce(stored, window, points) for stored in found.runs]
+    usable = [r for r in found.runs if not _lacks_success(r)]
+    left_out = found.left_out + [
+        (str(r.directory), "steps.parquet: a goal task's run without the success column")
+        for r in found.runs
+        if _lacks_success(r)
+    ]
+    if not usable:
+        raise StoreError(f"{folder}: no valid runs; left out: {left_out}")
+    kept = [_reduce(stored, window, points) for stored in usable]
     steps = max(r.steps for r in kept)
     at = np.unique(np.linspace(0, steps - 1, min(points, steps)).round().astype(int))
-    return Loaded(kept, found.left_out, at + 1)
+    return Loaded(kept, left_out, at + 1)
