@@ -122,8 +122,8 @@ FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)
 class ReachConfig:
     """The report's "steps to reach" tables (shepherd/report/reach.py, report-only: in no
     run's identity). For each composition, the first step at which a run's trailing
-    `window`-step score reaches a bar; mean and median over the seeds that reach it, how
-    many never do.
+    `window`-step score reaches a bar; the mean over the seeds that reach it (the goal
+    bars' tables add the median and how many never do).
 
     - reference, step: the bar is the mean reward rate of composition `reference` over its
       `window` steps up to `step` (reach.csv). Off while `reference` is null.

@@ -123,6 +123,12 @@ def mean_ci(values, rng: np.random.Generator, resamples: int) -> tuple[float, fl
     return float(mean[0]), float(low[0]), float(high[0])
 
 
+def _mean(values) -> float:
+    """The mean over the seeds with a value (NaN if none has one)."""
+    values = np.asarray(values, np.float64)
+    return float(values[np.isfinite(values)].mean()) if np.isfinite(values).any() else np.nan
+
+
 def summary_table(groups: dict, rng: np.random.Generator, resamples: int) -> pd.DataFrame:
     """Per composition (groups: name -> runs with a `goal`): seeds, episodes per seed, final
     and overall success rates, touched rate, goals per 1,000 steps (overall and over the
@@ -140,8 +146,8 @@ def summary_table(groups: dict, rng: np.random.Generator, resamples: int) -> pd.
                 "final_success": final[0],
                 "final_success_ci_low": final[1],
                 "final_success_ci_high": final[2],
-                "success_rate": mean_ci([g.success_rate for g in goal], rng, resamples)[0],
-                "touched_rate": mean_ci([g.touched_rate for g in goal], rng, resamples)[0],
+                "success_rate": _mean([g.success_rate for g in goal]),
+                "touched_rate": _mean([g.touched_rate for g in goal]),
             }
         overall = mean_ci([g.goals_per_1000 for g in goal], rng, resamples)
         late = mean_ci([g.late_goals for g in goal], rng, resamples)

@@ -117,7 +117,16 @@ def _write_files(
         _markdown(folder, table, found, loaded.left_out, list(figures), extra, notes, figure_note)
     )
     (out / "report.html").write_text(
-        _html(folder, table, found, loaded.left_out, out, figures, extra_html, notes[1:])
+        _html(
+            folder,
+            table,
+            found,
+            loaded.left_out,
+            out,
+            figures,
+            extra_html,
+            notes if goal_task else (),
+        )
     )
 
 
@@ -178,7 +187,12 @@ def _markdown(folder, table, found, left_out, figures, extra, notes, figure_note
 
 
 def _html(folder, table, found, left_out, out, figures, extra: str = "", notes=()) -> str:
-    """The page; `notes`: markdown list items ("- ...") shown under the summary table."""
+    """The page; `notes` (a goal task's caption: a paragraph, then "- " items) under the
+    summary table."""
+    items = "".join(f"<li>{html.escape(n[2:])}</li>" for n in notes[1:])
+    caption = (f"<p>{html.escape(notes[0])}</p>" if notes else "") + (
+        f"<ul>{items}</ul>" if items else ""
+    )
     images = "".join(
         f'<figure><img alt="{n}" src="data:image/png;base64,'
         f'{base64.b64encode((out / n).read_bytes()).decode()}"></figure>'
@@ -196,11 +210,7 @@ def _html(folder, table, found, left_out, out, figures, extra: str = "", notes=(
         f"img{{max-width:100%}}</style></head><body><h1>Report: "
         f"{html.escape(str(folder))}</h1><h2>Summary</h2>"
         f"{table.round(2).to_html(index=False)}"
-        + (
-            "<ul>" + "".join(f"<li>{html.escape(n[2:])}</li>" for n in notes) + "</ul>"
-            if notes
-            else ""
-        )
+        + caption
         + (
             f"<h2>Multi-Shepherds against the sum of their components</h2><ul>{comps}</ul>"
             if found
