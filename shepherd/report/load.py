@@ -1,4 +1,5 @@
-"""A results folder's finished runs, each reduced at once to a few numbers and two curves.
+"""A results folder's finished runs, each reduced at once to a few numbers and two curves
+(and a goal task's scores and curves, shepherd/report/goals.py).
 
 Runs are read one at a time, only the needed columns, and reduced to totals and curves
 sampled at `points` steps, so 400 runs x 150,000 steps fit in little memory.
@@ -17,8 +18,10 @@ from shepherd.harness.store import (
     StoreError,
     check_one_config,
     experiment_steps,
+    is_goal_task,
     scan,
 )
+from shepherd.report.goals import GoalRun, reduce_goal
 from shepherd.report.stats import (
     moving_average,
 )
@@ -41,6 +44,7 @@ class Run:
     wall: float
     cumulative: np.ndarray = field(repr=False)  # (P,) cumulative reward at the points
     rate: np.ndarray = field(repr=False)  # (P,) smoothed per-step reward at the points
+    goal: GoalRun | None = field(default=None, repr=False)  # a goal task's scores
 
 
 @dataclass
@@ -51,7 +55,9 @@ class Loaded:
 
 
 def _reduce(stored: StoredRun, window: int, points: int) -> Run:
-    table = pq.read_table(stored.path, columns=["reward", "green", "red", "reset"])
+    goal_task = is_goal_task(stored.config.get("env"))
+    columns = ["reward", "green", "red", "reset"] + (["success"] if goal_task else [])
+    table = pq.read_table(stored.path, columns=columns)
     reward = table["reward"].to_numpy().astype(np.float64)
     reset = table["reset"].to_numpy()
     t = len(reward)
@@ -72,6 +78,16 @@ def _reduce(stored: StoredRun, window: int, points: int) -> Run:
         wall=float(stored.meta.get("wall_seconds", np.nan)),
         cumulative=np.cumsum(reward)[at],
         rate=_full_windows(reward, window, at),
+        goal=reduce_goal(
+            reward,
+            table["green"].to_numpy(),
+            reset,
+            table["success"].to_numpy(),
+            window,
+            at,
+        )
+        if goal_task
+        else None,
     )
 
 
@@ -81,6 +97,14 @@ def _full_windows(reward: np.ndarray, window: int, at: np.ndarray) -> np.ndarray
     rate = moving_average(reward, window)[at]
     rate[at < window - 1] = np.nan
     return rate
+
+
+def _lacks_success(stored: StoredRun) -> bool:
+    """A goal task's run without the success column (the store checks a goal task's columns
+    only where present)."""
+    return is_goal_task(stored.config.get("env")) and (
+        "success" not in pq.read_schema(stored.path).names
+    )
 
 
 def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
@@ -100,7 +124,15 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
             )
         )
     check_one_config(found, folder)
-    kept = [_reduce(stored, window, points) for stored in found.runs]
+    usable = [r for r in found.runs if not _lacks_success(r)]
+    left_out = found.left_out + [
+        (str(r.directory), "steps.parquet: a goal task's run without the success column")
+        for r in found.runs
+        if _lacks_success(r)
+    ]
+    if not usable:
+        raise StoreError(f"{folder}: no valid runs; left out: {left_out}")
+    kept = [_reduce(stored, window, points) for stored in usable]
     steps = max(r.steps for r in kept)
     at = np.unique(np.linspace(0, steps - 1, min(points, steps)).round().astype(int))
-    return Loaded(kept, found.left_out, at + 1)
+    return Loaded(kept, left_out, at + 1)
