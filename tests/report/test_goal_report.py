@@ -299,10 +299,10 @@ def test_bad_bars_are_refused_by_the_config_checks(override, match):
     from shepherd.harness.schema import ConfigError
 
     with pytest.raises(ConfigError, match=match):
-        config("env=pointmass", override)
-    assert config("env=pointmass", "experiment.reach.success=0.9")["experiment"]["reach"][
-        "success"
-    ] == pytest.approx(0.9)
+        config("env=pointmass", "experiment=single", override)
+    assert config("env=pointmass", "experiment=single", "experiment.reach.success=0.9")[
+        "experiment"
+    ]["reach"]["success"] == pytest.approx(0.9)
     with pytest.raises(ConfigError, match="experiment.reach.success scores a goal task"):
         config("experiment.reach.success=0.9")  # WaterWorld
 
