@@ -13,6 +13,8 @@ defaults:
   - /agent@presets.random: random
   - /agent@presets.greedy: greedy
   - /agent@presets.scripted: scripted
+  - /agent@presets.maze_shepherd: maze_shepherd
+  - /agent@presets.maze_multi: maze_multi
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.ppo: ppo

@@ -1,0 +1,99 @@
+"""An agent's cost per step against MuJoCo's, on PointMaze (needs the maze extra).
+
+Run: python bench/maze_speed.py [--steps 5000] [--maze UMaze]. For one run (E = 1, a
+control loop) and for E = 8 in lockstep, it times separately, over the same loop:
+PointMaze's step (through GoalVectorEnv: the env's step and the action mapping), building
+the agents' WorldView, and the agent's act + learn, for maze_shepherd (N10), maze_multi
+(N5 + N10), their numpy-kernel twins and the scripted controller. Prints microseconds per
+run-step (median of three passes) and the agent's share of an env step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from shepherd.agents.baselines import PathFollowAgent
+from shepherd.agents.hold import HeldActions
+from shepherd.agents.multi import MultiShepherd
+from shepherd.agents.shepherd import Shepherd
+from shepherd.env.pointmaze import arena_of, make_goal_vector_env
+
+SETTINGS = dict(alpha=0.3, gamma=0.98, q_init=0.5, red_weight=0.0, velocity_bins=3)
+
+
+def agents(arena, e: int, kernels: str) -> dict:
+    multi = MultiShepherd.of(
+        [5, 10], arena, e, 0, [0.5, 1.0], "lexicographic", 0.01, kernels=kernels, **SETTINGS
+    )
+    return {
+        f"N10 hold 10 ({kernels})": HeldActions(
+            Shepherd(10, arena, e, 0, kernels=kernels, **SETTINGS), 10
+        ),
+        f"N10 every step ({kernels})": Shepherd(10, arena, e, 0, kernels=kernels, **SETTINGS),
+        f"Multi(5, 10) hold 10 ({kernels})": HeldActions(multi, 10),
+    }
+
+
+def time_loop(agent, cfg: dict, e: int, steps: int) -> tuple[float, float, float]:
+    """(env, view, agent) microseconds per run-step over `steps` steps."""
+    env = make_goal_vector_env(cfg, e)
+    obs, _ = env.reset(seed=list(range(e)))
+    seen = env.view(obs)
+    t_env = t_view = t_agent = 0
+    for _ in range(steps):
+        t0 = time.perf_counter_ns()
+        actions = agent.act(seen)
+        t1 = time.perf_counter_ns()
+        next_obs, reward, _, _, info = env.step(actions)
+        t2 = time.perf_counter_ns()
+        seen_next = env.view(next_obs)
+        t3 = time.perf_counter_ns()
+        agent.learn(seen, actions, reward, seen_next, ~info["redealt"])
+        t4 = time.perf_counter_ns()
+        t_agent += (t1 - t0) + (t4 - t3)
+        t_env += t2 - t1
+        t_view += t3 - t2
+        seen = seen_next
+    scale = 1e3 * steps * e
+    return t_env / scale, t_view / scale, t_agent / scale
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--maze", default="UMaze")
+    args = parser.parse_args()
+    cfg = dict(
+        name="pointmaze",
+        maze=args.maze,
+        maze_map=None,
+        reward_type="sparse",
+        continuing_task=True,
+        reset_target=True,
+        protocol="lifelong",
+        episode_steps=None,
+        force=1.0,
+    )
+    arena, _ = arena_of(cfg)
+    print(f"PointMaze {args.maze}, {args.steps} steps, us per run-step (median of 3 passes)")
+    print(f"{'agent':34s} {'E':>3s} {'env':>7s} {'view':>6s} {'agent':>7s} {'agent/env':>9s}")
+    for e in (1, 8):
+        for kernels in ("numba", "numpy"):
+            built = agents(arena, e, kernels)
+            if kernels == "numba":
+                built["scripted"] = PathFollowAgent(arena, e)
+            for name, agent in built.items():
+                time_loop(agent, cfg, e, 200)  # compile and warm up
+                passes = np.array([time_loop(agent, cfg, e, args.steps) for _ in range(3)])
+                env_us, view_us, agent_us = np.median(passes, axis=0)
+                print(
+                    f"{name:34s} {e:3d} {env_us:7.1f} {view_us:6.1f} {agent_us:7.1f} "
+                    f"{agent_us / env_us:9.2f}"
+                )
+
+
+if __name__ == "__main__":
+    main()
