@@ -15,6 +15,8 @@ defaults:
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.ppo: ppo
+  - /agent@presets.sac_her: sac_her
+  - /agent@presets.dqn_maze: dqn_maze
   - experiment: quick
   - _self_
   - override hydra/job_logging: disabled

@@ -1,4 +1,5 @@
-"""Deep RL baselines: stable-baselines3's DQN and PPO, one continuous WaterWorld per run.
+"""Deep RL baselines: stable-baselines3's DQN and PPO, one continuous WaterWorld per run
+(and, with SAC, on goal tasks: shepherd/agents/deep_goal.py).
 
 sb3 learners own their loop (`model.learn`), so they cannot step in lockstep through the
 `Agent` interface; instead each run of a batch trains alone on its own board, and a
@@ -19,12 +20,24 @@ import numpy as np
 
 from shepherd.env.view import StepEvents
 
-DEEP_KINDS = ("dqn", "ppo")
-#: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes).
-DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs")
-#: All the keys a deep kind's spec keeps (the tabular agents' keys are dropped from it).
+DEEP_KINDS = ("dqn", "ppo", "sac")
+#: The kinds with a replay buffer, so Hindsight Experience Replay (agent.her).
+HER_KINDS = ("dqn", "sac")
+#: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes);
+#: `her` false leaves no trace (kinds.UNSET), so dqn/ppo specs made before it keep theirs.
+DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs", "her")
+#: All the keys a dqn/ppo spec keeps (the tabular agents' keys are dropped from it).
 DEEP_SPEC_KEYS = ("kind", "name", "gamma", "epsilon") + DEEP_KEYS
-DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4}
+#: A sac spec's keys: SAC explores by its entropy bonus, so it has no epsilon.
+SAC_SPEC_KEYS = ("kind", "name", "gamma") + DEEP_KEYS
+DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4, "sac": 3e-4}
+#: HER's settings unless agent.sb3_kwargs.replay_buffer_kwargs overrides them (sb3's own
+#: defaults, and those of the HER paper and RL Zoo's goal tasks).
+HER_DEFAULTS = {"n_sampled_goal": 4, "goal_selection_strategy": "future"}
+#: sb3's goal selection strategies (stable_baselines3.her.goal_selection_strategy).
+HER_STRATEGIES = ("future", "final", "episode")
+#: HerReplayBuffer arguments shepherd sets itself (sb3 passes them, or they are the env's).
+HER_OWN_KWARGS = ("buffer_size", "observation_space", "action_space", "env", "device", "n_envs")
 DEFAULT_NET_ARCH = [64, 64]
 INSTALL_HINT = "pip install torch==2.13.0 stable-baselines3 (CPU build), or pip install '.[deep]'"
 
@@ -36,7 +49,7 @@ def require_sb3():
         import stable_baselines3
         import torch  # noqa: F401
     except ImportError:
-        raise ValueError(f"agent.kind dqn and ppo need the deep extra: {INSTALL_HINT}") from None
+        raise ValueError(f"agent.kind dqn, ppo and sac need the deep extra: {INSTALL_HINT}") from None
     return stable_baselines3
 
 
@@ -91,8 +104,14 @@ def _non_finite(value, key: str):
         yield key, value
 
 
+def sb3_class(kind: str):
+    """sb3's class of a deep kind."""
+    sb3 = require_sb3()
+    return {"dqn": sb3.DQN, "ppo": sb3.PPO, "sac": sb3.SAC}[kind]
+
+
 def check_deep(spec: dict, where: str) -> None:
-    """Check a dqn/ppo composition's deep keys (and that sb3 is there) without training."""
+    """Check a dqn/ppo/sac composition's deep keys (and that sb3 is there) without training."""
     lr = spec["learning_rate"]
     if lr is not None and (isinstance(lr, bool) or not isinstance(lr, (int, float)) or lr <= 0):
         raise ValueError(
@@ -107,9 +126,13 @@ def check_deep(spec: dict, where: str) -> None:
             f"agent.net_arch {where} must list positive layer widths, "
             f"e.g. [64, 64], or be null; got {arch!r}"
         )
+    if spec.get("her") and spec["kind"] not in HER_KINDS:
+        raise ValueError(
+            f"agent.her {where} needs a replay buffer: kinds {', '.join(HER_KINDS)} take it, "
+            f"{spec['kind']} is on-policy (set agent.her=false)"
+        )
     check_sb3_kwargs(spec, where)
-    sb3 = require_sb3()  # the checks above need no sb3: they name a bad key without it
-    cls = sb3.DQN if spec["kind"] == "dqn" else sb3.PPO
+    cls = sb3_class(spec["kind"])  # the checks above need no sb3: they name a bad key without it
     allowed = (
         set(inspect.signature(cls.__init__).parameters)
         - {"self", "policy", "env"}
@@ -122,6 +145,45 @@ def check_deep(spec: dict, where: str) -> None:
             f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "
             f"arguments shepherd passes through; allowed: {sorted(allowed)}"
         )
+    if spec.get("her"):
+        _check_her_kwargs((spec["sb3_kwargs"] or {}).get("replay_buffer_kwargs") or {}, where)
+
+
+def _check_her_kwargs(kwargs: dict, where: str) -> None:
+    """agent.sb3_kwargs.replay_buffer_kwargs of a HER run: HerReplayBuffer's own arguments,
+    a known strategy and a positive n_sampled_goal."""
+    from stable_baselines3 import HerReplayBuffer
+
+    key = "agent.sb3_kwargs.replay_buffer_kwargs"
+    allowed = set(inspect.signature(HerReplayBuffer.__init__).parameters) - {"self"}
+    allowed -= set(HER_OWN_KWARGS)
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise ValueError(
+            f"{key} {where}: {unknown} are not HerReplayBuffer arguments shepherd passes "
+            f"through; allowed: {sorted(allowed)}"
+        )
+    strategy = kwargs.get("goal_selection_strategy", HER_DEFAULTS["goal_selection_strategy"])
+    if strategy not in HER_STRATEGIES:
+        raise ValueError(
+            f"{key}.goal_selection_strategy {where} must be one of "
+            f"{', '.join(HER_STRATEGIES)}; got {strategy!r}"
+        )
+    n = kwargs.get("n_sampled_goal", HER_DEFAULTS["n_sampled_goal"])
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"{key}.n_sampled_goal {where} must be an integer >= 1, got {n!r}")
+
+
+def learning_starts(spec: dict) -> int:
+    """The step after which an off-policy run first trains: sb3_kwargs', else shepherd's
+    DQN default or sb3's own."""
+    kwargs = spec["sb3_kwargs"] or {}
+    if "learning_starts" in kwargs:
+        return kwargs["learning_starts"]  # as written: the checks name a non-integer
+    if spec["kind"] == "dqn":
+        return DQN_DEFAULTS["learning_starts"]
+    default = inspect.signature(sb3_class(spec["kind"]).__init__).parameters["learning_starts"]
+    return int(default.default)
 
 
 def learner_seed(seed: int) -> int:
@@ -184,9 +246,25 @@ def _stop_callback(recorder: Recorder, progress):
     return Stop()
 
 
-def build_model(spec: dict, venv, seed: int):
-    """The sb3 model of a dqn/ppo spec on `venv` (defaults: see AgentConfig)."""
-    sb3 = require_sb3()
+#: shepherd's DQN settings under agent.sb3_kwargs: a replay buffer and target net sized
+#: for 10^5-step runs; exploration anneals to the tabular agents' epsilon over the first
+#: 10% of the run, as sb3's default
+DQN_DEFAULTS = dict(
+    buffer_size=100_000,
+    learning_starts=1000,
+    batch_size=64,
+    train_freq=4,
+    gradient_steps=1,
+    target_update_interval=1000,
+    exploration_fraction=0.1,
+)
+
+
+def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
+    """The sb3 model of a deep spec on `venv` (defaults: see AgentConfig); policy
+    "MultiInputPolicy" for the dict observations of goal tasks. With agent.her, a
+    HerReplayBuffer (HER_DEFAULTS under sb3_kwargs.replay_buffer_kwargs)."""
+    require_sb3()
     from stable_baselines3.common.logger import Logger
 
     kind = spec["kind"]
@@ -198,22 +276,15 @@ def build_model(spec: dict, venv, seed: int):
         verbose=0,
         policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)),
     )
+    kwargs = dict(spec["sb3_kwargs"] or {})
     if kind == "dqn":
-        # a replay buffer and target net sized for 10^5-step runs; exploration anneals to
-        # the tabular agents' epsilon over the first 10% of the run, as sb3's default
-        args = dict(
-            buffer_size=100_000,
-            learning_starts=1000,
-            batch_size=64,
-            train_freq=4,
-            gradient_steps=1,
-            target_update_interval=1000,
-            exploration_fraction=0.1,
-            exploration_final_eps=spec["epsilon"],
-        )
-        model = sb3.DQN("MlpPolicy", venv, **common, **{**args, **spec["sb3_kwargs"]})
-    else:
-        model = sb3.PPO("MlpPolicy", venv, **common, **spec["sb3_kwargs"])
+        kwargs = {**DQN_DEFAULTS, "exploration_final_eps": spec["epsilon"], **kwargs}
+    if spec.get("her"):
+        from stable_baselines3 import HerReplayBuffer
+
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = {**HER_DEFAULTS, **kwargs.get("replay_buffer_kwargs", {})}
+    model = sb3_class(kind)(policy, venv, **common, **kwargs)
     # a logger with no outputs: sb3's default makes an (empty) folder $TMPDIR/SB3-<time>
     # per learn(), outside out=; the run records its steps itself
     model.set_logger(Logger(folder=None, output_formats=[]))
@@ -221,7 +292,8 @@ def build_model(spec: dict, venv, seed: int):
 
 
 def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Recorder:
-    """Train one dqn/ppo run for `steps` steps on its board; the Recorder holds the steps.
+    """Train one deep run for `steps` steps on its board (or goal task:
+    `shepherd.agents.deep_goal.run_goal`); the Recorder holds the steps.
 
     Observations are normalised by sb3's VecNormalize (running mean and variance per
     feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
@@ -229,8 +301,13 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Reco
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+    from shepherd.env.goals import GOAL_ENVS
     from shepherd.env.waterworld import WaterWorld
 
+    if env["name"] in GOAL_ENVS:
+        from shepherd.agents.deep_goal import run_goal
+
+        return run_goal(spec, env, seed, steps, progress)
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
     args = {k: v for k, v in env.items() if k != "name"}
     recorder = Recorder(WaterWorld(**args, continuous=True), seed, steps)

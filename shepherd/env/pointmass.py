@@ -97,6 +97,14 @@ class PointMassMaze(gymnasium.Env):
         truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         return obs, float(reward), terminated, bool(truncated), {"success": success}
 
+    def compute_reward(self, achieved_goal, desired_goal, info=None) -> np.ndarray:
+        """(B,) rewards of (B, 2) achieved and desired goals, as PointMaze's (what Hindsight
+        Experience Replay calls to score a relabelled goal)."""
+        distance = np.linalg.norm(np.asarray(achieved_goal) - desired_goal, axis=-1)
+        if self.reward_type == "sparse":
+            return (distance <= GOAL_RADIUS).astype(np.float64)
+        return np.exp(-distance)
+
     def _draw(self, cells: np.ndarray) -> np.ndarray:
         return cells[self.np_random.integers(len(cells))]
 

@@ -51,11 +51,8 @@ def check(cfg: dict) -> dict:
     for index, spec in enumerate(compositions(cfg)):
         check_agent(spec)
         _check_name(_name_key(cfg, index), spec["name"])
-        if spec["kind"] in DEEP_KINDS and cfg["env"]["name"] != "waterworld":
-            raise ConfigError(
-                f"agent.kind {spec['kind']} (composition {spec['name']}) runs "
-                f"on env.name=waterworld only, got {cfg['env']['name']!r}"
-            )
+        if spec["kind"] in DEEP_KINDS:
+            _check_deep_env(spec, cfg["env"])
     reach = cfg["experiment"]["reach"]
     _positive("experiment.reach.step", reach["step"])
     _positive("experiment.reach.window", reach["window"])
@@ -350,11 +347,51 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
         )
 
 
+#: The envs each deep kind plays: SAC's continuous force exists on goal tasks only.
+DEEP_ENVS = {
+    "dqn": ("waterworld",) + GOAL_ENV_NAMES,
+    "ppo": ("waterworld",) + GOAL_ENV_NAMES,
+    "sac": GOAL_ENV_NAMES,
+}
+
+
+def _check_deep_env(spec: dict, env: dict) -> None:
+    """A deep kind on an env it plays; HER on a goal task, its first episode over before
+    learning starts (sb3's HerReplayBuffer samples finished episodes only)."""
+    where = f"(composition {spec['name']})"
+    allowed = DEEP_ENVS[spec["kind"]]
+    if env["name"] not in allowed:
+        names = ", ".join(allowed[:-1]) + " or " + allowed[-1]
+        raise ConfigError(
+            f"agent.kind {spec['kind']} {where} runs on env.name={names} only, "
+            f"got {env['name']!r}"
+        )
+    if not spec.get("her"):
+        return
+    if env["name"] not in GOAL_ENV_NAMES:
+        raise ConfigError(
+            f"agent.her {where} relabels goals: it needs a goal task (env.name "
+            f"{' or '.join(GOAL_ENV_NAMES)}), got {env['name']!r} (set agent.her=false)"
+        )
+    from shepherd.agents.deep import learning_starts
+    from shepherd.agents.deep_goal import virtual_length
+    from shepherd.env.pointmaze import episode_steps
+
+    episode = virtual_length(env) or episode_steps(env)
+    starts = learning_starts(spec)
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < episode:
+        raise ConfigError(
+            f"agent.sb3_kwargs.learning_starts {where} must be an integer of at least the "
+            f"episode length {episode} with agent.her (HER samples finished episodes only), "
+            f"got {starts!r}"
+        )
+
+
 def _check_deep(spec: dict, where: str) -> None:
     from shepherd.agents.deep import check_deep
 
     for key in ("gamma", "epsilon"):
-        if not 0.0 <= spec[key] <= 1.0:
+        if key in spec and not 0.0 <= spec[key] <= 1.0:
             raise ConfigError(f"agent.{key} {where} must be in [0, 1], got {spec[key]!r}")
     try:
         check_deep(spec, where)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-from shepherd.agents.deep import DEEP_KEYS, DEEP_KINDS, DEEP_SPEC_KEYS
+from shepherd.agents.deep import DEEP_KEYS, DEEP_SPEC_KEYS, SAC_SPEC_KEYS
 from shepherd.harness.schema import AgentConfig
 
 
@@ -30,13 +30,15 @@ KINDS = {
         ("kind", "name", "resolutions", "offset_resolution", "alpha", "gamma", "epsilon", "q_init"),
         "monolithic",
     ),
-    **{kind: Kind(DEEP_SPEC_KEYS, kind) for kind in DEEP_KINDS},
+    "dqn": Kind(DEEP_SPEC_KEYS, "dqn"),
+    "ppo": Kind(DEEP_SPEC_KEYS, "ppo"),
+    "sac": Kind(SAC_SPEC_KEYS, "sac_her"),  # goal tasks only (shepherd/agents/deep_goal.py)
 }
 AGENT_KINDS = tuple(KINDS)
 
 #: Keys that leave no trace in a spec at their old behaviour, so the runs made before
 #: the key existed keep their hashes.
-UNSET = {"velocity_edges": None, "red_weights": None, "red_scale": "fixed"}
+UNSET = {"velocity_edges": None, "red_weights": None, "red_scale": "fixed", "her": False}
 
 
 def spec_of(values: dict) -> dict:

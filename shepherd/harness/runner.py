@@ -83,12 +83,12 @@ def _as_is(obs):
 
 
 def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
-    """Train E dqn/ppo runs one after the other (sb3 owns its loop); the (T, E) Trace that
-    `run_batch` gives the lockstep agents.
+    """Train E dqn/ppo/sac runs one after the other (sb3 owns its loop); the (T, E) Trace
+    that `run_batch` gives the lockstep agents, with a goal task's success column.
 
     Args:
-        spec: a composition of kind dqn or ppo.
-        env: the env config (name waterworld).
+        spec: a composition of kind dqn, ppo or sac.
+        env: the env config (name waterworld, or a goal task's: pointmaze, pointmass).
         seeds: E game seeds; each run's learner seed is `learner_seed(seed)`.
         steps: T.
         progress: optional callable(steps_done_now), called every 1,000 steps of a run.
@@ -96,9 +96,12 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
     from shepherd.agents.deep import run_one
 
     runs = [run_one(spec, env, s, steps, progress) for s in seeds]
-    return Trace(
+    trace = Trace(
         *(
             np.stack([getattr(r, k) for r in runs], axis=1)
             for k in ("reward", "green", "red", "redealt")
         )
     )
+    if hasattr(runs[0], "success"):  # a goal task's GoalRecorder
+        trace.success = np.stack([r.success for r in runs], axis=1)
+    return trace

@@ -75,17 +75,21 @@ class AgentConfig:
     starting with `.` or `-`, 1-100 characters (no `/` or `=`). Float keys must be finite;
     `tolerance` >= 0.
 
-    Kinds dqn and ppo (stable-baselines3, `pip install '.[deep]'`, shepherd/agents/deep.py) read
-    `gamma`, `epsilon` (DQN's final exploration rate) and three keys of their own; their
-    specs hold only these, and the other kinds' specs none of the three, so that tuning one
-    family changes no run hash of the other:
+    Kinds dqn, ppo and sac (stable-baselines3, `pip install '.[deep]'`,
+    shepherd/agents/deep.py; sac on goal tasks only, shepherd/agents/deep_goal.py) read
+    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and four keys of their own;
+    their specs hold only these, and the other kinds' specs none of the four, so that
+    tuning one family changes no run hash of the other:
 
     - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
     - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
     - sb3_kwargs: any further constructor arguments of sb3's DQN or PPO, e.g.
       {buffer_size: 50000} or {n_steps: 1024, ent_coef: 0.01}; they override shepherd's
       DQN defaults (buffer 100,000, learning_starts 1,000, batch 64, train_freq 4,
-      target_update_interval 1,000, exploration_fraction 0.1); PPO keeps sb3's.
+      target_update_interval 1,000, exploration_fraction 0.1); PPO and SAC keep sb3's.
+    - her: Hindsight Experience Replay (sb3's HerReplayBuffer, n_sampled_goal 4, strategy
+      future; sb3_kwargs.replay_buffer_kwargs overrides them), for dqn and sac on goal
+      tasks; false leaves no trace in a spec, so specs made before the key keep their hashes.
     """
 
     kind: str = "shepherd"
@@ -112,6 +116,7 @@ class AgentConfig:
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+    her: bool = False
 
 
 #: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.
