@@ -49,7 +49,9 @@ def require_sb3():
         import stable_baselines3
         import torch  # noqa: F401
     except ImportError:
-        raise ValueError(f"agent.kind dqn, ppo and sac need the deep extra: {INSTALL_HINT}") from None
+        raise ValueError(
+            f"agent.kind dqn, ppo and sac need the deep extra: {INSTALL_HINT}"
+        ) from None
     return stable_baselines3
 
 

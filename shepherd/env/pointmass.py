@@ -87,8 +87,8 @@ class PointMassMaze(gymnasium.Env):
         self.velocity = v
         self._steps += 1
         distance = self._distance()
-        reward = float(distance <= GOAL_RADIUS) if self.reward_type == "sparse" else np.exp(-distance)
         success = bool(distance <= GOAL_RADIUS)
+        reward = float(success) if self.reward_type == "sparse" else np.exp(-distance)
         terminated = success and not self.continuing_task
         obs = self._obs()  # the goal as it was, as PointMaze's observation has it
         if success and self.continuing_task and self.reset_target:

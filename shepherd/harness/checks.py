@@ -133,9 +133,7 @@ def _check_goal_env(env: dict) -> None:
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
         raise ConfigError(f"env.episode_steps must be an integer >= 1 or null, got {steps!r}")
     if env["protocol"] == "lifelong":
-        wrong = [
-            f"{k}={env[k]}".lower() for k in ("continuing_task", "reset_target") if not env[k]
-        ]
+        wrong = [f"{k}={env[k]}".lower() for k in ("continuing_task", "reset_target") if not env[k]]
         if wrong or steps is not None:
             given = ", ".join(wrong + ([f"episode_steps={steps}"] if steps is not None else []))
             raise ConfigError(
@@ -363,8 +361,7 @@ def _check_deep_env(spec: dict, env: dict) -> None:
     if env["name"] not in allowed:
         names = ", ".join(allowed[:-1]) + " or " + allowed[-1]
         raise ConfigError(
-            f"agent.kind {spec['kind']} {where} runs on env.name={names} only, "
-            f"got {env['name']!r}"
+            f"agent.kind {spec['kind']} {where} runs on env.name={names} only, got {env['name']!r}"
         )
     if not spec.get("her"):
         return
