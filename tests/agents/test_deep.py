@@ -51,7 +51,7 @@ def test_each_family_of_kinds_hashes_only_its_own_keys():
             "agent.red_weight=-3",
         )
     )
-    assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS)
+    assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS) - {"her"}  # her=false: unset
     env = config()["env"]
     assert run_hash(env, plain[0], 100, 3) == run_hash(env, tweaked[0], 100, 3)
 
@@ -127,7 +127,7 @@ def test_experiment_and_agent_groups_compose():
         ("agent.net_arch=[64,0]", "agent.net_arch .* positive layer widths"),
         ("+agent.sb3_kwargs.nosuch=1", r"\['nosuch'\] are not DQN arguments.*buffer_size"),
         ("+agent.sb3_kwargs.seed=1", r"\['seed'\] are not DQN arguments"),  # shepherd owns seeds
-        ("env=ple", "runs on env.name=waterworld only"),
+        ("env=ple", "runs on env.name=waterworld, pointmaze or pointmass only"),
     ],
 )
 @pytest.mark.slow
