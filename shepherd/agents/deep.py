@@ -294,8 +294,8 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
 
 
 def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Recorder:
-    """Train one deep run for `steps` steps on its board (or goal task:
-    `shepherd.agents.deep_goal.run_goal`); the Recorder holds the steps.
+    """Train one dqn/ppo run for `steps` steps on its board; the Recorder holds the steps
+    (goal tasks: `shepherd.agents.deep_goal.run_goal`).
 
     Observations are normalised by sb3's VecNormalize (running mean and variance per
     feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
@@ -303,13 +303,8 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Reco
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from shepherd.env.goals import GOAL_ENVS
     from shepherd.env.waterworld import WaterWorld
 
-    if env["name"] in GOAL_ENVS:
-        from shepherd.agents.deep_goal import run_goal
-
-        return run_goal(spec, env, seed, steps, progress)
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
     args = {k: v for k, v in env.items() if k != "name"}
     recorder = Recorder(WaterWorld(**args, continuous=True), seed, steps)

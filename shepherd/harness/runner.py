@@ -94,8 +94,11 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
         progress: optional callable(steps_done_now), called every 1,000 steps of a run.
     """
     from shepherd.agents.deep import run_one
+    from shepherd.agents.deep_goal import run_goal
+    from shepherd.env.goals import GOAL_ENVS
 
-    runs = [run_one(spec, env, s, steps, progress) for s in seeds]
+    run = run_goal if env["name"] in GOAL_ENVS else run_one
+    runs = [run(spec, env, s, steps, progress) for s in seeds]
     trace = Trace(
         *(
             np.stack([getattr(r, k) for r in runs], axis=1)

@@ -137,7 +137,7 @@ def test_bad_goal_task_deep_configs_are_refused_by_name(overrides, match):
 
 pytest.importorskip("stable_baselines3")  # the rest trains
 
-from shepherd.agents.deep import run_one  # noqa: E402
+from shepherd.agents.deep_goal import run_goal  # noqa: E402
 from shepherd.harness.store import read_results  # noqa: E402
 from shepherd.harness.sweep import run_sweep  # noqa: E402
 
@@ -170,7 +170,7 @@ def test_sac_her_trains_through_one_life():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_one(spec, cfg["env"], seed=2, steps=400)
+    run = run_goal(spec, cfg["env"], seed=2, steps=400)
     assert run.t == 400 and not run.redealt.any()
 
 
@@ -187,5 +187,5 @@ def test_sac_her_runs_on_mujoco_pointmaze():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_one(spec, cfg["env"], seed=0, steps=300)
+    run = run_goal(spec, cfg["env"], seed=0, steps=300)
     assert run.t == 300 and run.redealt.sum() == 3 and len(run.success) == 300

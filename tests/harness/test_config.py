@@ -31,6 +31,8 @@ HASHES = Path(__file__).resolve().parents[1] / "data" / "run-hashes.json"
 #: The hashes, before issue 15, of the entries of HASHES that it moved (see the test).
 MOVED = Path(__file__).resolve().parents[1] / "data" / "run-hashes-moved.json"
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
+#: Agent presets for goal tasks only (sac, HER), pinned on the env they play.
+GOAL_PRESETS = {"sac_her": ["env=pointmaze"], "dqn_maze": ["env=pointmaze"]}
 
 
 def composed(*overrides) -> dict:
@@ -53,7 +55,8 @@ def run_hashes() -> dict:
     with a deep kind when the deep extra is missing: their specs need no sb3 to build."""
     runs = [[f"experiment={p.stem}"] for p in sorted((CONF / "experiment").glob("*.yaml"))]
     runs += [
-        ["experiment=single", f"agent={p.stem}"] for p in sorted((CONF / "agent").glob("*.yaml"))
+        ["experiment=single", f"agent={p.stem}"] + GOAL_PRESETS.get(p.stem, [])
+        for p in sorted((CONF / "agent").glob("*.yaml"))
     ]
     hashes = {}
     for overrides in runs:
@@ -77,6 +80,8 @@ def dead_first_deals() -> set[tuple[str, str]]:
     dead = set()
     for experiment, runs in json.loads(HASHES.read_text()).items():
         env = composed(*experiment.split())["env"]
+        if env["name"] not in ("waterworld", "ple"):
+            continue  # a goal task: no creeps are dealt
         rules = Rules(**{k: v for k, v in env.items() if k != "name"})
         dead |= {
             (experiment, run)
