@@ -80,6 +80,17 @@ def test_virtual_episodes_cut_a_life_for_her_without_resetting_it():
     assert virtual_length(LIFELONG) == 300 and virtual_length(ENV) is None
 
 
+def test_sac_pushes_with_env_force_at_most():
+    outer, _ = make_goal_recorder({"kind": "sac"}, {**ENV, "force": 0.5}, seed=3, steps=5)
+    plain = make_goal_env(ENV)
+    outer.reset()
+    plain.reset(seed=3)
+    for _ in range(5):
+        mine = outer.step(np.ones(2, np.float32))[0]
+        theirs = plain.step(np.full(2, 0.5, np.float32))[0]
+    assert np.array_equal(mine["observation"], theirs["observation"])
+
+
 def test_her_leaves_no_trace_in_old_specs_and_sac_has_no_epsilon():
     (dqn,) = compositions(config("agent=dqn", "experiment=single"))
     assert "her" not in dqn  # so every stored dqn run keeps its hash
@@ -155,6 +166,14 @@ def test_a_goal_run_is_stored_with_success_and_repeats_bit_for_bit(preset, tmp_p
     assert len(frame) == 300 and "success" in frame.columns
     assert frame.reset.sum() == 300 // 50  # every 50-step episode's last step
     assert (frame.reward == frame.success).all()  # sparse: 1 while inside the goal region
+
+
+def test_ppo_acts_with_the_discrete_pushes_on_a_goal_task():
+    (spec,) = compositions(
+        config("agent=ppo", "env=pointmass", "experiment=single", "agent.net_arch=[16]")
+    )
+    run = run_goal(spec, {**ENV, "maze": "UMaze"}, seed=1, steps=300)  # stopped mid-rollout
+    assert run.t == 300 and run.redealt.sum() == 300 // 40
 
 
 def test_sac_her_trains_through_one_life():
