@@ -4,7 +4,8 @@ and DQN+HER (conf/agent/dqn_maze.yaml) on PointMaze UMaze, one torch thread as r
 Run: python bench/deep_goal_speed.py [--steps 3000] [--env pointmaze|pointmass]. Each preset
 trains as a run does (shepherd.agents.deep_goal.run_goal's env and model); the figure is the
 wall time of the `--steps` steps after learning_starts (a train step per env step) over
-their number. Also printed: the steps before learning_starts (env, policy and buffer only),
+their number, and the process's CPU time over them (less sensitive to other programs on a
+shared machine). Also printed: the steps before learning_starts (env, policy and buffer only),
 the model's construction (a 10^6-transition buffer) and the bare env's step.
 """
 
@@ -31,7 +32,8 @@ def preset_spec(name: str) -> dict:
 
 
 def time_run(spec: dict, env: dict, steps: int) -> dict:
-    """Seconds of model construction, and ms per step before and after learning_starts."""
+    """Seconds of model construction, and ms per step before and after learning_starts
+    (wall; and CPU while training)."""
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -51,14 +53,15 @@ def time_run(spec: dict, env: dict, steps: int) -> dict:
     class Clock(BaseCallback):
         def _on_step(self) -> bool:
             if recorder.t in (1, starts + 1, total):
-                marks[recorder.t] = time.perf_counter()
+                marks[recorder.t] = time.perf_counter(), time.process_time()
             return recorder.t < total
 
     model.learn(total_timesteps=total, callback=Clock())
     return {
         "build_s": built - begin,
-        "warmup_ms": 1e3 * (marks[starts + 1] - marks[1]) / starts,
-        "train_ms": 1e3 * (marks[total] - marks[starts + 1]) / (steps - 1),
+        "warmup_ms": 1e3 * (marks[starts + 1][0] - marks[1][0]) / starts,
+        "train_ms": 1e3 * (marks[total][0] - marks[starts + 1][0]) / (steps - 1),
+        "train_cpu_ms": 1e3 * (marks[total][1] - marks[starts + 1][1]) / (steps - 1),
     }
 
 
@@ -88,9 +91,9 @@ def main() -> None:
     for name in PRESETS:
         t = time_run(preset_spec(name), env, args.steps)
         print(
-            f"{name:9s} {t['train_ms']:6.2f} ms/step training ({args.steps} steps after "
-            f"learning_starts), {t['warmup_ms']:.2f} ms/step before, model built in "
-            f"{t['build_s']:.2f} s"
+            f"{name:9s} {t['train_ms']:6.2f} ms/step training ({t['train_cpu_ms']:.2f} ms CPU; "
+            f"{args.steps} steps after learning_starts), {t['warmup_ms']:.2f} ms/step before, "
+            f"model built in {t['build_s']:.2f} s"
         )
 
 
