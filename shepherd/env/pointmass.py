@@ -87,10 +87,8 @@ class PointMassMaze(gymnasium.Env):
         self.velocity = v
         self._steps += 1
         distance = self._distance()
-        reward = (
-            float(distance <= GOAL_RADIUS) if self.reward_type == "sparse" else np.exp(-distance)
-        )
         success = bool(distance <= GOAL_RADIUS)
+        reward = float(success) if self.reward_type == "sparse" else np.exp(-distance)
         terminated = success and not self.continuing_task
         obs = self._obs()  # the goal as it was, as PointMaze's observation has it
         if success and self.continuing_task and self.reset_target:
@@ -98,6 +96,14 @@ class PointMassMaze(gymnasium.Env):
                 self.goal = self._noisy(self._draw(self.maze.goal_cells))
         truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         return obs, float(reward), terminated, bool(truncated), {"success": success}
+
+    def compute_reward(self, achieved_goal, desired_goal, info=None) -> np.ndarray:
+        """(B,) rewards of (B, 2) achieved and desired goals, as PointMaze's (what Hindsight
+        Experience Replay calls to score a relabelled goal)."""
+        distance = np.linalg.norm(np.asarray(achieved_goal) - desired_goal, axis=-1)
+        if self.reward_type == "sparse":
+            return (distance <= GOAL_RADIUS).astype(np.float64)
+        return np.exp(-distance)
 
     def _draw(self, cells: np.ndarray) -> np.ndarray:
         return cells[self.np_random.integers(len(cells))]
