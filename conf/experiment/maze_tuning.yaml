@@ -8,13 +8,13 @@ experiment:
   name: maze_tuning
   compositions:
     # the paper's plain reading on the maze: N10, a decision every step, no prior
-    - {preset: maze_shepherd, name: N10_plain, hold: 1, q_init: 0.0, gamma: 0.95}
-    - {preset: maze_shepherd, name: N10_hold10_q0, q_init: 0.0}
-    - {preset: maze_shepherd, name: N10_hold10}
-    - {preset: maze_shepherd, name: N10_hold5, hold: 5, gamma: 0.99}
-    - {preset: maze_shepherd, name: N10_shared, shared: true}
-    - {preset: maze_shepherd, name: N5, resolutions: [5]}
-    - {preset: maze_shepherd, name: N15, resolutions: [15]}
+    - {preset: maze_shepherd, name: N10_plain, hold: 1, gamma: 0.95}
+    - {preset: maze_shepherd, name: N10_hold10_q0}
+    - {preset: maze_shepherd, name: N10_hold10, q_init: 0.5}
+    - {preset: maze_shepherd, name: N10_hold5, hold: 5, gamma: 0.99, q_init: 0.5}
+    - {preset: maze_shepherd, name: N10_shared, shared: true, q_init: 0.5}
+    - {preset: maze_shepherd, name: N5, resolutions: [5], q_init: 0.5}
+    - {preset: maze_shepherd, name: N15, resolutions: [15], q_init: 0.5}
     - {preset: maze_multi, name: multi_5_10_q0, q_init: 0.0}
     - {preset: maze_multi, name: multi_5_10}
     - {preset: maze_multi, name: multi_5_10_weighted, mode: weighted}

@@ -33,7 +33,8 @@ def old_spec(cfg: dict, item: dict) -> dict:
     spec = {**cfg["agent"], **item}
     for key in DEEP_KEYS:
         spec.pop(key, None)
-    for key, unset in (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed")):
+    unset_keys = (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed"))
+    for key, unset in unset_keys + (("hold", 1),):  # hold came later, unset at 1
         if spec.get(key, unset) == unset:
             spec.pop(key, None)
     spec["name"] = spec.get("name") or spec["kind"]

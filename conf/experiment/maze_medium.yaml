@@ -1,0 +1,18 @@
+# @package _global_
+# PointMaze Medium (8 x 8 cells), the episodic protocol (docs/maze.md):
+# Shepherds at the map's resolution and twice it, their Multi-Shepherd and the
+# references, 10 seeds x 150,000 steps.
+defaults:
+  - override /env: pointmaze
+env:
+  maze: Medium
+experiment:
+  name: maze_medium
+  compositions:
+    - {preset: maze_shepherd, name: N8, resolutions: [8]}
+    - {preset: maze_shepherd, name: N16, resolutions: [16]}
+    - {preset: maze_multi, name: multi_8_16, resolutions: [8, 16]}
+    - {kind: random}
+    - {kind: scripted}
+seeds: 10
+steps: 150000

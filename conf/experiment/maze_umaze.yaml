@@ -1,0 +1,16 @@
+# @package _global_
+# PointMaze UMaze, the episodic protocol (docs/maze.md): Shepherds at
+# the map's resolution and twice it, their Multi-Shepherd, and the references, 20 seeds
+# x 100,000 steps. The deep baselines on the same task: maze_umaze_deep.
+defaults:
+  - override /env: pointmaze
+experiment:
+  name: maze_umaze
+  compositions:
+    - {preset: maze_shepherd, name: N5, resolutions: [5]}
+    - {preset: maze_shepherd, name: N10}
+    - {preset: maze_multi, name: multi_5_10}
+    - {kind: random}
+    - {kind: scripted}
+seeds: 20
+steps: 100000
