@@ -119,7 +119,11 @@ def test_exactly_the_kinds_that_record_fewer_keys_moved():
         for e in now
         for s in compositions(composed(*e.split()))
     }
-    expected = {(e, r) for e in now for r in now[e] if kinds[e, r.split("/")[0]] in moved_kinds}
+    waterworld = [e for e in now if composed(*e.split())["env"]["name"] in ("waterworld", "ple")]
+    # (the goal tasks came after issue 15: their random runs never had the old keys)
+    expected = {
+        (e, r) for e in waterworld for r in now[e] if kinds[e, r.split("/")[0]] in moved_kinds
+    }
     expected |= {("experiment=tuning_velocity", f"agent=tuned/seed={s}") for s in range(1000, 1004)}
     assert {(e, r) for e in before for r in before[e]} == expected
     assert all(before[e][r] != now[e][r] for e, r in expected)

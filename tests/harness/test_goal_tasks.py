@@ -1,6 +1,8 @@
 """Goal tasks through the harness: their config, checks, run identity and stored columns
 (env=pointmass: no MuJoCo needed)."""
 
+import importlib.util
+
 import pyarrow.parquet as pq
 import pytest
 from hydra.errors import ConfigCompositionException
@@ -11,6 +13,8 @@ from shepherd.harness.store import GOAL_SCHEMA, SCHEMA, read_results
 from shepherd.harness.sweep import run_sweep
 from tests.helpers import config, files_of, quiet, shepherd_run
 
+HAS_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
+HAS_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 SMALL = ("env=pointmass", "steps=700", "seeds=2", "report=false", "workers=1")
 COMPS = (
     "experiment.compositions=[{kind: shepherd, resolutions: [5], shared: false}, {kind: random}]"
@@ -110,3 +114,22 @@ def test_a_wrong_env_key_is_one_line_without_traceback(tmp_path):
     assert result.returncode != 0 and "Traceback" not in result.stderr
     assert "num_creeps" in result.stderr
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    not (HAS_ROBOTICS and HAS_SB3), reason="needs the maze and deep extras (MuJoCo, sb3)"
+)
+def test_maze_quick_runs_every_agent_on_mujoco(tmp_path):
+    result = shepherd_run("experiment=maze_quick", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / "outputs" / "maze_quick"
+    frame = read_results(out)
+    assert frame.groupby("agent").seed.nunique().to_dict() == {
+        name: 2 for name in ("N10", "multi_5_10", "random", "scripted", "sac_her", "dqn_her")
+    }
+    assert len(frame) == 12 * 1500 and frame.reset.sum() == 12 * 5  # 300-step episodes
+    scripted = frame[frame.agent == "scripted"]
+    assert scripted.success[scripted.reset].mean() >= 0.8  # it ends its episodes on the goal
+    report = (out / "report" / "report.md").read_text()
+    assert "success" in report and (out / "report" / "success_rate.png").exists()
