@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import asdict
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from shepherd.agents.hold import HeldActions
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env.pointmaze import arena_of, make_goal_vector_env
+from shepherd.harness.schema import GoalEnvConfig
 
 SETTINGS = dict(alpha=0.3, gamma=0.98, q_init=0.5, red_weight=0.0, velocity_bins=3)
 
@@ -66,17 +68,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--maze", default="UMaze")
     args = parser.parse_args()
-    cfg = dict(
-        name="pointmaze",
-        maze=args.maze,
-        maze_map=None,
-        reward_type="sparse",
-        continuing_task=True,
-        reset_target=True,
-        protocol="lifelong",
-        episode_steps=None,
-        force=1.0,
-    )
+    cfg = asdict(GoalEnvConfig(maze=args.maze, protocol="lifelong", reset_target=True))
     arena, _ = arena_of(cfg)
     print(f"PointMaze {args.maze}, {args.steps} steps, us per run-step (median of 3 passes)")
     print(f"{'agent':34s} {'E':>3s} {'env':>7s} {'view':>6s} {'agent':>7s} {'agent/env':>9s}")

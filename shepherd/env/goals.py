@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shepherd.env.rules import action_names, thrust
+from shepherd.env.rules import AxisActions, thrust
 from shepherd.env.view import StepEvents, WorldView
 
 #: The env names (config `env.name`) that are goal tasks: their steps files have the
@@ -30,7 +30,7 @@ GOAL_RADIUS = 0.45
 
 
 @dataclass(frozen=True)
-class PointArena:
+class PointArena(AxisActions):
     """What an agent knows of a goal task's space: the box its view's positions span.
 
     It answers what agents ask of WaterWorld's `Rules` (dims, num_actions, player_max,
@@ -53,20 +53,6 @@ class PointArena:
     @property
     def dims(self) -> int:
         return len(self.size)
-
-    @property
-    def num_actions(self) -> int:
-        """A = 2D + 1: full force each way per axis, then none."""
-        return 2 * self.dims + 1
-
-    @property
-    def action_names(self) -> tuple[str, ...]:
-        return action_names(self.dims)
-
-    @property
-    def thrust(self) -> np.ndarray:
-        """(A, D) unit force per action (`shepherd.env.rules.thrust`)."""
-        return thrust(self.dims)
 
     @property
     def player_max(self) -> np.ndarray:

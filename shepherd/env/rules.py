@@ -60,8 +60,29 @@ FRICTION = 0.975
 COLLISION_RULES = ("round", "trunc")
 
 
+class AxisActions:
+    """The action set of a world of `dims` axes (WaterWorld's `Rules`, a goal task's
+    `PointArena`): a push each way per axis, then none."""
+
+    dims: int
+
+    @property
+    def num_actions(self) -> int:
+        """A = 2D + 1: a thrust each way per axis, then noop (5 for PLE's D = 2)."""
+        return 2 * self.dims + 1
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        return action_names(self.dims)
+
+    @property
+    def thrust(self) -> np.ndarray:
+        """(A, D) unit thrust per action index."""
+        return thrust(self.dims)
+
+
 @dataclass(frozen=True)
-class Rules:
+class Rules(AxisActions):
     """A validated WaterWorld configuration and the constants PLE derives from it.
 
     PLE's game has two axes (`dims=2`, the default). With `dims=1` the board is the x axis
@@ -116,20 +137,6 @@ class Rules:
     def size(self) -> tuple[int, ...]:
         """(D,) the board's size per axis: (W,), (W, H) or (W, H, depth)."""
         return (self.width, self.height, self.depth)[: self.dims]
-
-    @property
-    def num_actions(self) -> int:
-        """A = 2D + 1: a thrust each way per axis, then noop (5 for PLE's D = 2)."""
-        return 2 * self.dims + 1
-
-    @property
-    def action_names(self) -> tuple[str, ...]:
-        return action_names(self.dims)
-
-    @property
-    def thrust(self) -> np.ndarray:
-        """(A, D) unit thrust per action index."""
-        return thrust(self.dims)
 
     @property
     def player_max(self) -> np.ndarray:

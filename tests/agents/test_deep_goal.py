@@ -1,6 +1,8 @@
 """SAC (+HER) and DQN on goal tasks: the recorded steps match GoalVectorEnv's, runs are
 stored and repeat bit for bit, bad configs are refused by name."""
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 from helpers import config, files_of, quiet
@@ -8,21 +10,11 @@ from helpers import config, files_of, quiet
 from shepherd.agents.deep_goal import VirtualEpisodes, make_goal_recorder, virtual_length
 from shepherd.env.pointmaze import make_goal_env, make_goal_vector_env
 from shepherd.harness.compose import compositions
-from shepherd.harness.schema import ConfigError
+from shepherd.harness.schema import ConfigError, GoalEnvConfig
 
 # a corridor: goal cell, start cell, and a cell that is both, so a push west reaches goals
 CORRIDOR = [[1, 1, 1, 1, 1], [1, "g", "r", "c", 1], [1, 1, 1, 1, 1]]
-ENV = dict(
-    name="pointmass",
-    maze="UMaze",
-    maze_map=CORRIDOR,
-    reward_type="sparse",
-    continuing_task=True,
-    reset_target=False,
-    protocol="episodic",
-    episode_steps=40,
-    force=1.0,
-)
+ENV = asdict(GoalEnvConfig(name="pointmass", maze_map=CORRIDOR, episode_steps=40))
 LIFELONG = {**ENV, "reset_target": True, "protocol": "lifelong", "episode_steps": None}
 TERMINATING = {**ENV, "continuing_task": False}
 # small and quick: a few hundred steps, small nets and buffers, learning after 2 episodes

@@ -1,5 +1,7 @@
 """Held decisions (agent.hold) and the maze's scripted controller."""
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from shepherd.agents.shepherd import Shepherd
 from shepherd.env.pointmaze import arena_of, make_goal_vector_env
 from shepherd.env.rules import Rules
 from shepherd.harness.runner import run_batch
+from shepherd.harness.schema import GoalEnvConfig
 
 
 class Script(Agent):
@@ -57,17 +60,8 @@ def test_hold_one_is_the_agent_itself():
 
 
 def lifelong(maze="UMaze") -> dict:
-    return dict(
-        name="pointmass",
-        maze=maze,
-        maze_map=None,
-        reward_type="sparse",
-        continuing_task=True,
-        reset_target=True,
-        protocol="lifelong",
-        episode_steps=None,
-        force=1.0,
-    )
+    cfg = GoalEnvConfig(name="pointmass", maze=maze, protocol="lifelong", reset_target=True)
+    return asdict(cfg)
 
 
 def goals_of(agent, cfg, steps=3000, seeds=(0, 1)) -> float:

@@ -2,6 +2,7 @@
 PointMaze itself (MuJoCo) where gymnasium-robotics is installed."""
 
 import importlib.util
+from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -10,23 +11,13 @@ from shepherd.env.goals import GOAL_RADIUS, GoalVectorEnv, PointArena, forces
 from shepherd.env.mazes import MAZES, MazeGeometry, resolve_map
 from shepherd.env.pointmass import BALL_RADIUS, PointMassMaze
 from shepherd.env.pointmaze import arena_of, episode_steps, make_goal_vector_env
+from shepherd.harness.schema import GoalEnvConfig
 
 HAS_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 
 
 def goal_config(name="pointmass", **changes) -> dict:
-    cfg = dict(
-        name=name,
-        maze="UMaze",
-        maze_map=None,
-        reward_type="sparse",
-        continuing_task=True,
-        reset_target=False,
-        protocol="episodic",
-        episode_steps=None,
-        force=1.0,
-    )
-    return {**cfg, **changes}
+    return asdict(GoalEnvConfig(name=name, **changes))
 
 
 def lifelong(name="pointmass", **changes) -> dict:
