@@ -97,7 +97,7 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
+    fig, ax = plt.subplots(figsize=(10, 4.8), dpi=110)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, name in enumerate(_ordered(groups)):
         runs = groups[name]
@@ -117,7 +117,8 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     ax.set_xlabel("time step")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    # beside the axes: inside, it hid the curves near 1 (a solved task's touched rate)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
     fig.tight_layout()
     fig.savefig(path)
