@@ -6,6 +6,7 @@ defaults:
   - override /env: pointmaze
 experiment:
   name: maze_umaze
+  reach: {success: 0.5, window: 5000}  # the report's steps to 50% success
   compositions:
     - {preset: maze_shepherd, name: N5, resolutions: [5]}
     - {preset: maze_shepherd, name: N10}

@@ -6,6 +6,7 @@ defaults:
   - override /env: pointmaze
 experiment:
   name: maze_umaze_deep
+  reach: {success: 0.5, window: 5000}  # as maze_umaze's
   compositions:
     - {preset: sac_her, name: sac_her}
     - {preset: dqn_maze, name: dqn_her}

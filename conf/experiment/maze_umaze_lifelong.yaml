@@ -6,6 +6,7 @@ defaults:
   - override /env: pointmaze_lifelong
 experiment:
   name: maze_umaze_lifelong
+  reach: {goals: 5, window: 5000}  # the report's steps to 5 goals per 1,000 steps
   compositions:
     - {preset: maze_shepherd, name: N5, resolutions: [5]}
     - {preset: maze_shepherd, name: N10}
