@@ -8,6 +8,7 @@ imported on first use only.
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 
 from shepherd.env.goals import GoalVectorEnv, PointArena
@@ -20,6 +21,11 @@ INSTALL_HINT = (
     "env=pointmaze needs gymnasium-robotics and mujoco: pip install 'shepherd-rl[maze]' "
     "(or, from a checkout, pip install -e '.[maze]')"
 )
+
+
+def robotics_installed() -> bool:
+    """Whether gymnasium-robotics can be imported (without importing it: it is slow)."""
+    return importlib.util.find_spec("gymnasium_robotics") is not None
 
 
 def import_robotics():

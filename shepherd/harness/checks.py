@@ -144,7 +144,11 @@ def _check_env(env: dict) -> None:
 
 def _check_goal_env(env: dict) -> None:
     """A goal task's keys (GoalEnvConfig): the maze or map, the protocol and its flags."""
+    from shepherd.env import pointmaze
     from shepherd.env.mazes import resolve_map
+
+    if env["name"] == "pointmaze" and not pointmaze.robotics_installed():
+        raise ConfigError(f"env.name: {pointmaze.INSTALL_HINT}, or use env=pointmass")
 
     for key in ("maze", "reward_type", "protocol", "force", "continuing_task", "reset_target"):
         if key not in env:

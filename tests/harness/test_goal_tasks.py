@@ -62,6 +62,15 @@ def test_bad_goal_task_values_are_named(overrides, message):
     assert message in str(err.value)
 
 
+def test_pointmaze_without_the_extra_names_the_install_command(monkeypatch):
+    from shepherd.env import pointmaze
+
+    monkeypatch.setattr(pointmaze, "robotics_installed", lambda: False)
+    with pytest.raises(ConfigError, match=r"pip install 'shepherd-rl\[maze\]'"):
+        config("env=pointmaze", "experiment=single")
+    config("env=pointmass", "experiment=single")  # the stand-in needs nothing more
+
+
 def test_the_scripted_controller_needs_a_maze():
     with pytest.raises(ConfigError, match="scripted .* is a maze controller: it needs env.name"):
         config("experiment=single", "agent=scripted")
