@@ -56,6 +56,9 @@ MAZES = {
 EPISODE_STEPS = {"UMaze": 300, "Open": 300, "Medium": 600, "Large": 800}
 MAZE_NAMES = tuple(MAZES)
 CELL_MARKS = (0, 1, "g", "r", "c")
+#: The most rows or columns a map may have (PointMaze's largest has 12): MuJoCo builds a
+#: body per wall cell, and the scripted controller tabulates every pair of cells.
+MAX_SIDE = 50
 
 
 def check_map(maze_map) -> list[list]:
@@ -67,8 +70,11 @@ def check_map(maze_map) -> list[list]:
     rows = [list(row) if isinstance(row, (list, tuple)) else None for row in maze_map]
     if any(row is None for row in rows) or len({len(row) for row in rows}) != 1:
         raise ValueError("maze_map must be a list of rows of one length (lists of cells)")
-    if len(rows) < 3 or len(rows[0]) < 3:
-        raise ValueError(f"maze_map must be at least 3 x 3, got {len(rows)} x {len(rows[0])}")
+    if not (3 <= len(rows) <= MAX_SIDE and 3 <= len(rows[0]) <= MAX_SIDE):
+        raise ValueError(
+            f"maze_map must be 3 x 3 to {MAX_SIDE} x {MAX_SIDE} cells, "
+            f"got {len(rows)} x {len(rows[0])}"
+        )
     bad = {repr(c) for row in rows for c in row if not _is_mark(c)}
     if bad:
         raise ValueError(

@@ -50,7 +50,8 @@ def test_geometry_round_trips_cells_and_finds_paths():
 @pytest.mark.parametrize(
     "bad, message",
     [
-        ([[1, 1], [1, 1]], "at least 3 x 3"),
+        ([[1, 1], [1, 1]], "3 x 3 to 50 x 50 cells, got 2 x 2"),
+        ([[1] * 51] * 3, "got 3 x 51"),
         ([[1, 1, 1], [1, 0, 1], [1, 1]], "one length"),
         ([[1, 1, 1], [1, 0, 0], [1, 1, 1]], "walls"),
         ([[1, 1, 1], [1, 0, 1], [1, 1, 1]], "two free cells"),
