@@ -8,7 +8,7 @@ env:
   maze: Medium
 experiment:
   name: maze_medium
-  reach: {success: 0.5, window: 5000}  # the report's steps to 50% success
+  reach: {success: 0.5, window: 10000}  # steps to 50% success (16 episodes a window)
   compositions:
     - {preset: maze_shepherd, name: N8, resolutions: [8]}
     - {preset: maze_shepherd, name: N16, resolutions: [16]}

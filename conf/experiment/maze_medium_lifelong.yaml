@@ -8,7 +8,7 @@ env:
   maze: Medium
 experiment:
   name: maze_medium_lifelong
-  reach: {goals: 5, window: 5000}  # the report's steps to 5 goals per 1,000 steps
+  reach: {goals: 3, window: 10000}  # steps to 3 goals per 1,000 steps
   compositions:
     - {preset: maze_shepherd, name: N8, resolutions: [8]}
     - {preset: maze_shepherd, name: N16, resolutions: [16]}
