@@ -16,10 +16,15 @@ from shepherd.harness.checks import check
 CONF = str(CONF_DIR)
 
 
-def config(*overrides) -> dict:
+def composed(*overrides) -> dict:
+    """The resolved config of `shepherd-run <overrides>`, not checked."""
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides))
-    return check(OmegaConf.to_container(cfg, resolve=True))
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+def config(*overrides) -> dict:
+    return check(composed(*overrides))
 
 
 def small(*overrides) -> dict:

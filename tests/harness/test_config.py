@@ -31,6 +31,7 @@ HASHES = Path(__file__).resolve().parents[1] / "data" / "run-hashes.json"
 #: The hashes, before issue 15, of the entries of HASHES that it moved (see the test).
 MOVED = Path(__file__).resolve().parents[1] / "data" / "run-hashes-moved.json"
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
+HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 #: Agent presets for goal tasks only (sac, HER, the scripted controller), pinned on the
 #: env they play.
 GOAL_PRESETS = {name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted")}
@@ -53,7 +54,8 @@ def run_hashes() -> dict:
     and for every conf/agent/*.yaml as experiment=single ("agent=<group>").
 
     Configs are checked first (so a check that altered cfg would show here), except those
-    with a deep kind when the deep extra is missing: their specs need no sb3 to build."""
+    with a deep kind when the deep extra is missing, or on PointMaze when the maze extra is:
+    their specs need neither to build."""
     runs = [[f"experiment={p.stem}"] for p in sorted((CONF / "experiment").glob("*.yaml"))]
     runs += [
         ["experiment=single", f"agent={p.stem}"] + GOAL_PRESETS.get(p.stem, [])
@@ -63,7 +65,8 @@ def run_hashes() -> dict:
     for overrides in runs:
         cfg = composed(*overrides)
         deep = any(s["kind"] in DEEP_KINDS for s in compositions(cfg))
-        if HAVE_SB3 or not deep:
+        maze = cfg["env"]["name"] == "pointmaze"
+        if (HAVE_SB3 or not deep) and (HAVE_ROBOTICS or not maze):
             cfg = check(cfg)
         seeds = range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"])
         hashes[" ".join(overrides)] = {

@@ -11,7 +11,7 @@ from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import GOAL_SCHEMA, SCHEMA, read_results
 from shepherd.harness.sweep import run_sweep
-from tests.helpers import config, files_of, quiet, shepherd_run
+from tests.helpers import composed, config, files_of, quiet, shepherd_run
 
 HAS_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 HAS_SB3 = importlib.util.find_spec("stable_baselines3") is not None
@@ -22,7 +22,8 @@ COMPS = (
 
 
 def test_a_goal_env_carries_its_own_keys_only():
-    env = config("env=pointmaze", "experiment=single")["env"]
+    # composed, not checked: the check of env=pointmaze needs the maze extra
+    env = composed("env=pointmaze", "experiment=single")["env"]
     assert env == dict(
         name="pointmaze",
         maze="UMaze",
@@ -34,11 +35,11 @@ def test_a_goal_env_carries_its_own_keys_only():
         episode_steps=None,
         force=1.0,
     )
-    lifelong = config("env=pointmaze_lifelong", "env.maze=Medium", "experiment=single")["env"]
+    lifelong = composed("env=pointmaze_lifelong", "env.maze=Medium", "experiment=single")["env"]
     assert lifelong["protocol"] == "lifelong" and lifelong["reset_target"]
     assert "maze" not in config()["env"] and config()["env"]["num_creeps"] == 8
     with pytest.raises(ConfigCompositionException):
-        config("env=pointmaze", "env.num_creeps=3", "experiment=single")  # WaterWorld's key
+        composed("env=pointmaze", "env.num_creeps=3", "experiment=single")  # WaterWorld's key
 
 
 @pytest.mark.parametrize(
