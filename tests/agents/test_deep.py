@@ -104,6 +104,8 @@ def test_experiment_and_agent_groups_compose():
         "reference": "multi_3_7_23",
         "step": 50000,
         "window": 10000,
+        "success": None,  # the goal tasks' bars, off
+        "goals": None,
     }
     keys = ("gamma", "red_weight", "velocity_bins", "shared")
     plain = compositions(cfg)[0]

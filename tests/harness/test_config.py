@@ -214,7 +214,8 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, greedy, monolithic, multi_3_7_23, plain, ppo, random, shepherd",
+            "loaded: dqn, dqn_maze, greedy, maze_multi, maze_shepherd, monolithic, "
+            "multi_3_7_23, plain, ppo, random, sac_her, scripted, shepherd",
         ),
         (
             ["experiment.compositions=[{kind: shepherd, alpah: 0.3}]"],
