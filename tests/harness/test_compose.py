@@ -2,6 +2,7 @@
 experiment composes and passes the checks, each kind's spec holds only its keys, and a
 composition of another kind starts from that kind's preset."""
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
+from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
@@ -21,6 +23,8 @@ from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
+HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 ROOT = Path(__file__).resolve().parents[2]
 STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
 
@@ -31,9 +35,25 @@ def composed(*overrides, config_dir: Path = CONF_DIR) -> dict:
     return OmegaConf.to_container(cfg, resolve=True)
 
 
+def missing_extra(cfg: dict) -> str | None:
+    """What the check of `cfg` must say for lack of an extra installed here (the env's is
+    checked first), None if nothing is missing."""
+    if cfg["env"]["name"] == "pointmaze" and not HAVE_ROBOTICS:
+        return r"pip install 'shepherd-rl\[maze\]'"
+    if not HAVE_SB3 and any(s["kind"] in DEEP_KINDS for s in compositions(cfg)):
+        return "need the deep extra: pip install torch==2.13.0"
+    return None
+
+
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_every_experiment_composes_and_passes_the_checks(experiment):
-    cfg = check(composed(f"experiment={experiment}"))
+    cfg = composed(f"experiment={experiment}")
+    missing = missing_extra(cfg)
+    if missing:  # without the extra it needs, refused up front with the install command
+        with pytest.raises(ConfigError, match=missing):
+            check(cfg)
+        return
+    cfg = check(cfg)
     specs = compositions(cfg)
     assert cfg["experiment"]["name"] == experiment and specs
     for spec in specs:
