@@ -163,9 +163,10 @@ def _check_goal_env(env: dict) -> None:
         raise ConfigError(f"env.{key}: {err}") from None
     _one_of("env.reward_type", env["reward_type"], ("sparse", "dense"))
     _one_of("env.protocol", env["protocol"], MAZE_PROTOCOLS)
-    force = env["force"]
-    if isinstance(force, bool) or not isinstance(force, (int, float)) or not 0 < force <= 1:
-        raise ConfigError(f"env.force must be in (0, 1] (a share of the full force), got {force!r}")
+    try:  # a share of the full force
+        share("env.force", env["force"])
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
     steps = env.get("episode_steps")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
         raise ConfigError(f"env.episode_steps must be an integer >= 1 or null, got {steps!r}")
