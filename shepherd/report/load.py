@@ -124,11 +124,12 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
             )
         )
     check_one_config(found, folder)
-    usable = [r for r in found.runs if not _lacks_success(r)]
+    lacking = [_lacks_success(r) for r in found.runs]  # one schema read per run
+    usable = [r for r, lacks in zip(found.runs, lacking) if not lacks]
     left_out = found.left_out + [
         (str(r.directory), "steps.parquet: a goal task's run without the success column")
-        for r in found.runs
-        if _lacks_success(r)
+        for r, lacks in zip(found.runs, lacking)
+        if lacks
     ]
     if not usable:
         raise StoreError(f"{folder}: no valid runs; left out: {left_out}")
