@@ -17,6 +17,7 @@ LAYERS = {
     "shepherd.conf": 0,
     "shepherd.env": 1,
     "shepherd.agents": 2,
+    "shepherd.lifelong": 3,  # events change the game (env) and the agents mid-run
     "shepherd.harness": 3,
     "shepherd.report": 4,
     "shepherd.viz": 4,

@@ -18,6 +18,7 @@ import inspect
 import gymnasium
 import numpy as np
 
+from shepherd.env.rules import game_args
 from shepherd.env.view import StepEvents
 
 DEEP_KINDS = ("dqn", "ppo", "sac")
@@ -306,7 +307,7 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Reco
     from shepherd.env.waterworld import WaterWorld
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    args = {k: v for k, v in env.items() if k != "name"}
+    args = game_args(env)
     recorder = Recorder(WaterWorld(**args, continuous=True), seed, steps)
     venv = VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
     model = build_model(spec, venv, seed)

@@ -313,3 +313,9 @@ def check_actions(actions: np.ndarray, dims: int = 2) -> np.ndarray:
     if arr.size and (arr.min() < 0 or arr.max() > last):
         raise ValueError(f"action must be in 0..{last} {action_names(dims)}, got {actions!r}")
     return arr
+
+
+def game_args(env: dict) -> dict:
+    """A WaterWorld env config's game arguments (`Rules`', WaterWorld's): every key but
+    `name` and the run's task `events` (shepherd/lifelong)."""
+    return {k: v for k, v in env.items() if k not in ("name", "events")}

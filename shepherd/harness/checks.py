@@ -122,10 +122,10 @@ def _check_env(env: dict) -> None:
     if env["name"] in GOAL_ENV_NAMES:
         _check_goal_env(env)
         return
-    from shepherd.env.rules import Rules
+    from shepherd.env.rules import Rules, game_args
 
     try:  # Rules checks every game key, tick_reward and win_reward finite among them
-        Rules(**{k: v for k, v in env.items() if k != "name"})
+        Rules(**game_args(env))
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
     if env["name"] == "ple" and env.get("dims", 2) != 2:

@@ -107,9 +107,9 @@ def world_of(env: dict):
         from shepherd.env.pointmaze import arena_of
 
         return arena_of(env)[0]
-    from shepherd.env.rules import Rules
+    from shepherd.env.rules import Rules, game_args
 
-    return Rules(**{k: v for k, v in env.items() if k != "name"})
+    return Rules(**game_args(env))
 
 
 def make_env(env: dict, num_runs: int):
@@ -122,10 +122,10 @@ def make_env(env: dict, num_runs: int):
             return make_goal_vector_env(env, num_runs)
         except ImportError as err:
             raise ConfigError(str(err)) from None
-    from shepherd.env.rules import Rules
+    from shepherd.env.rules import Rules, game_args
     from shepherd.env.waterworld import WaterWorldVectorEnv
 
-    args = {k: v for k, v in env.items() if k != "name"}
+    args = game_args(env)
     try:
         Rules(**args)
     except ValueError as err:

@@ -18,9 +18,11 @@ def fingerprint(data: dict) -> str:
 def game_identity(env: dict) -> dict:
     """The env config keys that change the game: for WaterWorld `dims` only when not PLE's
     2, `depth` only when there is a z axis, so D = 2 runs keep the hashes they had before
-    `dims`; a goal task's keys all (they came together)."""
+    `dims`; a goal task's keys all (they came together); `events` only when there are
+    some, so runs without task events keep the hashes they had before events."""
+    env = {k: v for k, v in env.items() if not (k == "events" and not v)}
     if env.get("name") in GOAL_ENV_NAMES:
-        return dict(env)
+        return env
     dims = env.get("dims", 2)
     return {
         k: v
@@ -46,11 +48,12 @@ def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
     play began re-dealing that deal on the first step, as PLE does; the adapter always
     did, so env=ple runs keep their hash, as do all runs of other seeds."""
     from shepherd.env import Rules, first_deal_is_dead
+    from shepherd.env.rules import game_args
 
     identity = {"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed}
     if env.get("name") in GOAL_ENV_NAMES:
         return fingerprint(identity)
-    rules = Rules(**{k: v for k, v in env.items() if k != "name"})
+    rules = Rules(**game_args(env))
     if env.get("name") != "ple" and first_deal_is_dead(rules, seed):
         identity["redeal_first"] = True
     return fingerprint(identity)

@@ -45,6 +45,9 @@ UNSET = {
     "red_scale": "fixed",
     "hold": 1,
     "her": False,
+    "weights": "given",
+    "weight_rate": 0.5,
+    "events": [],
 }
 
 

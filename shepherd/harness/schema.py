@@ -37,6 +37,7 @@ class EnvConfig:
     win_reward: float = 5.0
     dims: int = 2
     depth: int = 48
+    events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 
 @dataclass
@@ -64,6 +65,7 @@ class GoalEnvConfig:
     protocol: str = "episodic"
     episode_steps: Optional[int] = None
     force: float = 1.0
+    events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 
 @dataclass
@@ -118,6 +120,9 @@ class AgentConfig:
     net_arch: list[int] | None = None
     sb3_kwargs: dict[str, Any] = field(default_factory=dict)
     her: bool = False
+    weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
+    weight_rate: float = 0.5  # the learned weights' step size
+    events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)
 
 
 #: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.

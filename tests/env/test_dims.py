@@ -371,11 +371,11 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
 
 def test_d2_runs_keep_their_hashes():
-    """`dims` and `depth` at their D = 2 values leave a run's identity as it was before."""
+    """`dims` and `depth` at their D = 2 values, and no task events, leave a run's identity as it was."""
     from shepherd.harness.identity import fingerprint, run_hash
 
     cfg = _config()
-    old_env = {k: v for k, v in cfg["env"].items() if k not in ("dims", "depth")}
+    old_env = {k: v for k, v in cfg["env"].items() if k not in ("dims", "depth", "events")}
     spec = {"kind": "shepherd"}
     assert run_hash(cfg["env"], spec, 100, 0) == fingerprint(
         {"env": old_env, "agent": spec, "steps": 100, "seed": 0}

@@ -34,7 +34,8 @@ def old_spec(cfg: dict, item: dict) -> dict:
     for key in DEEP_KEYS:
         spec.pop(key, None)
     unset_keys = (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed"))
-    for key, unset in unset_keys + (("hold", 1),):  # hold came later, unset at 1
+    later = (("hold", 1), ("weights", "given"), ("weight_rate", 0.5), ("events", []))
+    for key, unset in unset_keys + later:  # these came later, unset at these values
         if spec.get(key, unset) == unset:
             spec.pop(key, None)
     spec["name"] = spec.get("name") or spec["kind"]
