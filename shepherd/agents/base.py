@@ -35,6 +35,11 @@ class Agent:
     ) -> None:
         """Learn from one transition per run (a no-op for fixed policies)."""
 
+    def observe(self, rewards, good, bad, reset) -> None:
+        """What the step just played paid and reached, per run ((E,) each: reward, good and
+        bad goals reached, whether the world was reset): for agents that learn from the
+        outcome of reaching a goal (`shepherd.lifelong.weights`); a no-op for others."""
+
 
 def agent_seed_sequence(seed: int) -> np.random.SeedSequence:
     """The agent's stream of run `seed` (the game uses the seed itself, as PLE's rng=)."""

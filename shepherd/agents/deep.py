@@ -294,9 +294,10 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
     return model
 
 
-def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Recorder:
-    """Train one dqn/ppo run for `steps` steps on its board; the Recorder holds the steps
-    (goal tasks: `shepherd.agents.deep_goal.run_goal`).
+def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None) -> Recorder:
+    """Train one dqn/ppo run for `steps` steps on its board (wrapped by `wrap(env)` if
+    given: its task events); the Recorder holds the steps (goal tasks:
+    `shepherd.agents.deep_goal.run_goal`).
 
     Observations are normalised by sb3's VecNormalize (running mean and variance per
     feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
@@ -308,7 +309,8 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None) -> Reco
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
     args = game_args(env)
-    recorder = Recorder(WaterWorld(**args, continuous=True), seed, steps)
+    game = WaterWorld(**args, continuous=True)
+    recorder = Recorder(game if wrap is None else wrap(game), seed, steps)
     venv = VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
     model = build_model(spec, venv, seed)
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))

@@ -140,12 +140,15 @@ def virtual_length(env: dict) -> int | None:
     return episode_steps({**env, "protocol": "episodic", "episode_steps": None})
 
 
-def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int):
-    """(the single env sb3 steps, its GoalRecorder): goal config `env`'s env, its forces
-    discrete for dqn/ppo, recorded, cut into virtual episodes for HER in lifelong."""
+def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int, wrap=None):
+    """(the single env sb3 steps, its GoalRecorder): goal config `env`'s env (wrapped by
+    `wrap(env)` if given: its task events), its forces discrete for dqn/ppo, recorded, cut
+    into virtual episodes for HER in lifelong."""
     from shepherd.env.pointmaze import make_goal_env
 
     single = make_goal_env(env)
+    if wrap is not None:
+        single = wrap(single)
     if spec["kind"] != "sac":
         single = DiscreteForces(single, env["force"])
     elif env["force"] != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
@@ -155,16 +158,19 @@ def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int):
     return (recorder if length is None else VirtualEpisodes(recorder, length)), recorder
 
 
-def run_goal(spec: dict, env: dict, seed: int, steps: int, progress=None) -> GoalRecorder:
+def run_goal(
+    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None
+) -> GoalRecorder:
     """Train one dqn/ppo/sac run for `steps` steps of goal task `env` (unnormalised dict
-    observations, see the module); the GoalRecorder holds the steps."""
+    observations, see the module; `wrap` as `make_goal_recorder`'s); the GoalRecorder
+    holds the steps."""
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from shepherd.agents.deep import _stop_callback, build_model
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    outer, recorder = make_goal_recorder(spec, env, seed, steps)
+    outer, recorder = make_goal_recorder(spec, env, seed, steps, wrap)
     model = build_model(spec, DummyVecEnv([lambda: outer]), seed, policy="MultiInputPolicy")
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))
     if recorder.t < steps:

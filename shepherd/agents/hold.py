@@ -55,3 +55,6 @@ class HeldActions(Agent):
             self._age = 0
             self._reward = np.zeros(self.num_runs)
             self._valid = np.ones(self.num_runs, bool)
+
+    def observe(self, rewards, good, bad, reset) -> None:
+        self.agent.observe(rewards, good, bad, reset)  # every step: outcomes are not held

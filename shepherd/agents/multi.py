@@ -26,7 +26,8 @@ class MultiShepherd(Agent):
             `tolerance` of its best, the next one decides, and so on; a tie that is left is
             broken at random.
     Shepherds can be added or removed at any step (`add`, `remove`) without touching what
-    the others learned: the paper's dynamic composition.
+    the others learned: the paper's dynamic composition. A Shepherd added `silent` learns
+    from every transition but is not listened to, until `listen` makes it a member.
 
     Args:
         shepherds: the component Shepherds (same number of runs).
@@ -72,6 +73,7 @@ class MultiShepherd(Agent):
         )
         self.shepherds: list[Shepherd] = []
         self.priorities: list[float] = []
+        self.silent: list[Shepherd] = []  # learning, unheard (`add(..., silent=True)`)
         for shepherd, priority in zip(shepherds, priorities):
             self.add(shepherd, priority)
 
@@ -121,8 +123,9 @@ class MultiShepherd(Agent):
     def num_ids(self) -> int:
         return sum(s.num_ids for s in self.shepherds)
 
-    def add(self, shepherd: Shepherd, priority: float = 1.0) -> None:
-        """Attach a Shepherd from now on; it learns from the next transition."""
+    def add(self, shepherd: Shepherd, priority: float = 1.0, silent: bool = False) -> None:
+        """Attach a Shepherd from now on; it learns from the next transition. `silent`: it
+        only learns, and is not listened to until `listen`."""
         if shepherd.num_runs != self.num_runs:
             raise ValueError(
                 f"the Shepherd has {shepherd.num_runs} runs, this MultiShepherd {self.num_runs}"
@@ -133,9 +136,17 @@ class MultiShepherd(Agent):
                 f"MultiShepherd {self.rules.dims}"
             )
         priority = finite_number("priority", priority)
+        if silent:
+            self.silent.append(shepherd)
+            return
         self.shepherds.append(shepherd)
         self.priorities.append(priority)
         self._restack()
+
+    def listen(self, shepherd: Shepherd, priority: float = 1.0) -> None:
+        """Make a silent Shepherd a member with `priority`: it acts on what it learned."""
+        self.silent = [s for s in self.silent if s is not shepherd]
+        self.add(shepherd, priority)
 
     def remove(self, index: int) -> Shepherd:
         """Detach Shepherd `index` and return it with what it learned."""
@@ -188,4 +199,7 @@ class MultiShepherd(Agent):
         if self._any_combined:
             # the greedy combined action at s', ties to the lowest (no draw is taken)
             a_star = self._choose(next_obs, np.ones((self.num_runs, self.draws.width)), 0.0)
-        self.execution.learn(self._place(obs), self._place(next_obs), actions, valid, a_star)
+        before, after = self._place(obs), self._place(next_obs)
+        self.execution.learn(before, after, actions, valid, a_star)
+        for shepherd in self.silent:  # the same transition, off-policy, on their own path
+            shepherd.learn_at(before, actions, after, valid, a_star)

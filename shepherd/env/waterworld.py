@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -290,6 +292,29 @@ class WaterWorldVectorEnv(VectorEnv):
             self._pending = terminated.copy()
         info = self._info(obs, result.green, result.red, result.game_over, result.redealt)
         return obs, result.reward, terminated, np.zeros(self.num_envs, bool), info
+
+    def change_creeps(self, num_creeps: int) -> None:
+        """From now on every board has `num_creeps` creeps: each is dealt afresh at once
+        (player to the centre, new creeps), its random stream continuing, as a re-deal
+        after a cleared board does (a task event, shepherd/lifelong). The rules, spaces
+        and observation size follow. Continuous play only."""
+        if not self.boards.continuous:
+            raise ValueError("change_creeps needs continuous play (a board dealt once)")
+        old = self.boards
+        self.rules = dataclasses.replace(
+            self.rules, num_creeps=positive_int("num_creeps", num_creeps)
+        )
+        self.boards = Boards(self.rules, self.num_envs, continuous=True)
+        self.boards.sources, self.boards._next_key = old.sources, old._next_key
+        for b in range(self.num_envs):
+            self.boards._deal_until_green(b)
+        self.single_observation_space = observation_space(self.rules)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._obs_size = observation_size(self.rules.num_creeps, self.rules.dims)
+
+    def observe(self) -> np.ndarray:
+        """(E, obs) the boards' observations now, without stepping."""
+        return self._observe()
 
     def view(self, obs: np.ndarray) -> WorldView:
         """(E, obs) observations -> the `WorldView` agents read: the players, and the

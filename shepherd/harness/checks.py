@@ -69,6 +69,7 @@ def check(cfg: dict) -> dict:
             )
         if spec["kind"] in DEEP_KINDS:
             _check_deep_env(spec, cfg["env"])
+        _check_events(spec, cfg)
     reach = cfg["experiment"]["reach"]
     _positive("experiment.reach.step", reach["step"])
     _positive("experiment.reach.window", reach["window"])
@@ -79,6 +80,39 @@ def check(cfg: dict) -> dict:
         )
     _check_reach_bars(reach, cfg["env"])
     return cfg
+
+
+def _check_events(spec: dict, cfg: dict) -> None:
+    """A composition's agent events and `weights`, and the task events it must play
+    (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""
+    from shepherd.lifelong.agent import check_plan
+    from shepherd.lifelong.events import agent_events, task_events
+
+    env, where = cfg["env"], f"(composition {spec['name']})"
+    try:
+        tasks = task_events(env, cfg["steps"])
+        events = agent_events(spec, cfg["steps"])
+        check_plan(spec, events)
+    except ValueError as err:  # EventError among them
+        raise ConfigError(f"{err} {where}") from None
+    if "weights" in spec:
+        _one_of(f"agent.weights {where}", spec["weights"], ("given", "learned"))
+    relabels = spec.get("weights") == "learned" or any(e.what == "swap" for e in events)
+    if relabels and env["name"] in GOAL_ENV_NAMES:
+        raise ConfigError(
+            f"agent.weights learned and agent swap events {where} read WaterWorld's two "
+            f"creep kinds; a goal task (env.name={env['name']}) has one"
+        )
+    if spec["kind"] in DEEP_KINDS and any(e.what == "num_creeps" for e in tasks):
+        raise ConfigError(
+            f"env.events: num_creeps changes the observation's size, which the networks of "
+            f"kind {spec['kind']} {where} cannot take; tabular kinds can"
+        )
+    if spec["kind"] == "scripted" and tasks:
+        raise ConfigError(
+            f"env.events: kind scripted {where} follows the map it starts with; a map "
+            "switched mid-run would strand it"
+        )
 
 
 def _check_reach_bars(reach: dict, env: dict) -> None:

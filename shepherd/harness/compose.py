@@ -83,6 +83,11 @@ def compositions(cfg: dict) -> list[dict]:
                 raise ConfigError(
                     f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {values['kind']!r}"
                 )
+            if values.get("events") and values["kind"] not in ("shepherd", "multi"):
+                raise ConfigError(
+                    f"agent.events: kind {values['kind']} takes no agent events; kinds "
+                    "shepherd and multi do (task events go in env.events)"
+                )
             spec = spec_of(values)
             spec["name"] = composition_name(spec)
         except ConfigError as err:

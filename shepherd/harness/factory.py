@@ -19,13 +19,35 @@ def make_agent(spec: dict, rules, seeds: list[int]):
             f"agent.kind {kind} trains through shepherd.harness.runner.run_deep, not as a "
             "lockstep Agent"
         )
-    agent = _make_agent(spec, rules, seeds)
-    hold = spec.get("hold", 1)
-    if hold == 1:
-        return agent
-    from shepherd.agents.hold import HeldActions
+    agent = core = _make_agent(spec, rules, seeds)
+    from shepherd.lifelong.events import agent_events
 
-    return HeldActions(agent, hold)
+    events = agent_events(spec)
+    weights = None
+    if spec.get("weights", "given") == "learned" or any(e.what == "swap" for e in events):
+        from shepherd.lifelong.weights import GoalKindWeights
+
+        learned = spec.get("weights", "given") == "learned"
+        agent = weights = GoalKindWeights(agent, rules.dims, learned, spec.get("weight_rate", 0.5))
+    hold = spec.get("hold", 1)
+    if hold != 1:
+        from shepherd.agents.hold import HeldActions
+
+        agent = HeldActions(agent, hold)
+    if events:
+        from shepherd.lifelong.agent import ScheduledAgent
+
+        def make_shepherd(resolution: int, red_weight):
+            from shepherd.agents.shepherd import Shepherd
+
+            args = _shepherd_args(spec)
+            if red_weight is not None:
+                args["red_weight"] = red_weight
+            # a member's own draws are unused: the Multi-Shepherd draws for all
+            return Shepherd(resolution, rules, len(seeds), 0, **args)
+
+        agent = ScheduledAgent(agent, core, events, make_shepherd, weights)
+    return agent
 
 
 def _make_agent(spec: dict, rules, seeds: list[int]):
@@ -67,12 +89,9 @@ def _learner(spec: dict) -> dict:
     return {k: spec[k] for k in ("alpha", "gamma", "epsilon", "q_init")}
 
 
-def _shepherds(spec: dict, rules, e: int, rngs: list):
-    """A Shepherd, or a Multi-Shepherd of one per resolution."""
-    from shepherd.agents.multi import MultiShepherd
-    from shepherd.agents.shepherd import Shepherd
-
-    shepherd = dict(
+def _shepherd_args(spec: dict) -> dict:
+    """A Shepherd's arguments from a composition's spec."""
+    return dict(
         _learner(spec),
         target=spec["target"],
         green_weight=spec["green_weight"],
@@ -83,6 +102,14 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
         velocity_edges=spec.get("velocity_edges"),
         shared=spec["shared"],
     )
+
+
+def _shepherds(spec: dict, rules, e: int, rngs: list):
+    """A Shepherd, or a Multi-Shepherd of one per resolution."""
+    from shepherd.agents.multi import MultiShepherd
+    from shepherd.agents.shepherd import Shepherd
+
+    shepherd = _shepherd_args(spec)
     if spec["kind"] == "shepherd":
         return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
     shepherd.pop("epsilon")
@@ -114,7 +141,19 @@ def world_of(env: dict):
 
 def make_env(env: dict, num_runs: int):
     """The continuous batched game for one batch (or E real PLE games for name "ple", or E
-    goal envs in lockstep for a goal task)."""
+    goal envs in lockstep for a goal task), its task changing at `env.events`' steps."""
+    from shepherd.lifelong.events import task_events
+
+    game = _make_env(env, num_runs)
+    events = task_events(env)
+    if not events:
+        return game
+    from shepherd.lifelong.task import ScheduledVectorEnv
+
+    return ScheduledVectorEnv(game, events)
+
+
+def _make_env(env: dict, num_runs: int):
     if env["name"] in GOAL_ENV_NAMES:
         from shepherd.env.pointmaze import make_goal_vector_env
 

@@ -53,8 +53,9 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
     )
     # WaterWorld's agents read its flat observations as they are (their fast path); a goal
     # task's dict observations are read through its WorldView
-    see = env.view if isinstance(env, GoalVectorEnv) else _as_is
-    if isinstance(env, GoalVectorEnv):
+    goal_task = isinstance(getattr(env, "inner", env), GoalVectorEnv)  # ScheduledVectorEnv's
+    see = env.view if goal_task else _as_is
+    if goal_task:
         trace.success = np.zeros((steps, e), bool)
     obs, _ = env.reset(seed=list(seeds))
     seen = see(obs)
@@ -64,6 +65,7 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         events = env.events(info)
         seen_next = see(next_obs)
         agent.learn(seen, actions, reward, seen_next, ~events.reset)
+        agent.observe(reward, events.good, events.bad, events.reset)
         trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
             reward,
             events.good,
@@ -96,9 +98,13 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
     from shepherd.agents.deep import run_one
     from shepherd.agents.deep_goal import run_goal
     from shepherd.env.goals import GOAL_ENVS
+    from shepherd.lifelong.events import task_events
+    from shepherd.lifelong.task import ScheduledEnv
 
     run = run_goal if env["name"] in GOAL_ENVS else run_one
-    runs = [run(spec, env, s, steps, progress) for s in seeds]
+    events = task_events(env)
+    wrap = (lambda game: ScheduledEnv(game, events)) if events else None
+    runs = [run(spec, env, s, steps, progress, wrap) for s in seeds]
     trace = Trace(
         *(
             np.stack([getattr(r, k) for r in runs], axis=1)

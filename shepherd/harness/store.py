@@ -42,6 +42,17 @@ SCHEMA = pa.schema(
 GOAL_COLUMNS = pa.schema([("success", pa.bool_())])
 #: Every column a steps file may hold: WaterWorld runs have SCHEMA's, goal tasks these.
 GOAL_SCHEMA = pa.schema(list(SCHEMA) + list(GOAL_COLUMNS))
+#: events.parquet, beside steps.parquet in a run with events (shepherd/lifelong/events.py):
+#: one row per event, in the order applied; `detail` is the event as written, as JSON
+EVENTS_SCHEMA = pa.schema(
+    [
+        ("step", pa.int64()),
+        ("scope", pa.string()),
+        ("change", pa.string()),
+        ("label", pa.string()),
+        ("detail", pa.string()),
+    ]
+)
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
 TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
@@ -147,23 +158,35 @@ def sha256_of(path: Path) -> str:
     return digest.hexdigest()
 
 
-def write_run(out: Path, agent: str, seed: int, table: pa.Table, meta: dict) -> Path:
-    """Write one finished run: steps.parquet, then run.json with status "done" and the
-    file's sha256 and row count."""
+def events_table(events: list) -> pa.Table:
+    """A run's events (`shepherd.lifelong.events.Event`s, in order) -> its events table."""
+    columns = {
+        "step": [e.step for e in events],
+        "scope": [e.scope for e in events],
+        "change": [e.what for e in events],
+        "label": [e.label for e in events],
+        "detail": [e.detail() for e in events],
+    }
+    return pa.table(columns, schema=EVENTS_SCHEMA)
+
+
+def _write_parquet(path: Path, table: pa.Table) -> None:
+    _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
+
+
+def write_run(
+    out: Path, agent: str, seed: int, table: pa.Table, meta: dict, events: pa.Table | None = None
+) -> Path:
+    """Write one finished run: steps.parquet (and events.parquet, for a run with events),
+    then run.json with status "done" and the files' sha256 and the row count."""
     directory = run_dir(out, agent, seed)
     path = directory / "steps.parquet"
-    _atomic(path, lambda p: pq.write_table(table, p, compression="zstd", write_statistics=True))
-    write_json(
-        directory / "run.json",
-        {
-            **meta,
-            "status": "done",
-            "agent": agent,
-            "seed": seed,
-            "steps_sha256": sha256_of(path),
-            "steps_rows": table.num_rows,
-        },
-    )
+    _write_parquet(path, table)
+    done = {"status": "done", "agent": agent, "seed": seed, "steps_sha256": sha256_of(path)}
+    if events is not None:
+        _write_parquet(directory / "events.parquet", events)
+        done["events_sha256"] = sha256_of(directory / "events.parquet")
+    write_json(directory / "run.json", {**meta, **done, "steps_rows": table.num_rows})
     return directory
 
 
@@ -225,6 +248,13 @@ def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None)
             "was changed, swapped or damaged after it was written)"
         )
     rows = check_steps_file(path)
+    if meta.get("events_sha256") is not None:
+        events = directory / "events.parquet"
+        if not events.exists() or sha256_of(events) != meta["events_sha256"]:
+            raise StoreError(
+                f"{events}: missing, or not the file run.json recorded (changed or damaged "
+                "after it was written)"
+            )
     for want, what in (
         (meta.get("steps_rows"), "run.json recorded"),
         (meta["config"].get("steps"), "the run's config has"),

@@ -27,6 +27,7 @@ from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
+    events_table,
     run_dir,
     steps_table,
     verify_run,
@@ -89,6 +90,7 @@ def execute_batch(task: tuple, progress=None) -> dict:
     error never escapes, so one failing batch does not stop the others.
     """
     from shepherd.harness.runner import run_batch, run_deep
+    from shepherd.lifelong.events import run_events
 
     batch, out, versions = task
     spec, seeds = batch["spec"], batch["seeds"]
@@ -120,7 +122,10 @@ def execute_batch(task: tuple, progress=None) -> dict:
                 "wall_seconds": round(wall, 3),
                 "batch_seeds": seeds,
             }
-            write_run(Path(out), spec["name"], seed, table, meta)
+            events = run_events(meta["config"])
+            write_run(
+                Path(out), spec["name"], seed, table, meta, events_table(events) if events else None
+            )
         return {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
     except Exception as err:  # reported with its runs; the sweep goes on
         return {
