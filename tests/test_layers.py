@@ -18,10 +18,10 @@ LAYERS = {
     "shepherd.env": 1,
     "shepherd.agents": 2,
     "shepherd.lifelong": 3,  # events change the game (env) and the agents mid-run
-    "shepherd.harness": 3,
-    "shepherd.report": 4,
-    "shepherd.viz": 4,
-    "shepherd.cli": 5,
+    "shepherd.harness": 4,
+    "shepherd.report": 5,
+    "shepherd.viz": 5,
+    "shepherd.cli": 6,
 }
 
 
