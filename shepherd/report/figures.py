@@ -21,6 +21,54 @@ def _ordered(groups) -> list[str]:
     return learners + [g for g in groups if g not in learners]
 
 
+def colours_of(groups) -> dict[str, str]:
+    """composition -> its line colour, in the order the figures draw them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return {name: cycle[i % len(cycle)] for i, name in enumerate(_ordered(groups))}
+
+
+def event_marks_of(groups, colours: dict[str, str]) -> list[tuple[int, str, str]]:
+    """(step, label, colour) of every event of the compositions drawn, by step: an event
+    every composition has (a task event) once in grey, another in its composition's colour
+    (one composition's agent event; a mark shared by some compositions only is grey too)."""
+    from shepherd.report.lifelong import events_of
+
+    owners: dict[tuple[int, str], list[str]] = {}
+    for name, runs in groups.items():
+        for event in events_of(runs):
+            owners.setdefault((event.step, event.label), []).append(name)
+    return [
+        (step, label, colours[names[0]] if len(names) == 1 < len(groups) else "0.35")
+        for (step, label), names in sorted(owners.items())
+    ]
+
+
+def draw_events(ax, marks: list[tuple[int, str, str]]) -> list:
+    """A thin vertical line at each mark's step with its label at the bottom (the legends
+    sit at the top left); returns the lines (so a test can read them back)."""
+    lines = []
+    for step, label, colour in marks:
+        lines.append(ax.axvline(step, color=colour, lw=0.8, ls="--", alpha=0.8, zorder=1))
+        # x in data, y in axes fractions: the label stays in place whatever the y range
+        ax.text(
+            step,
+            0.02,
+            f"{label} ",
+            transform=ax.get_xaxis_transform(),
+            rotation=90,
+            va="bottom",
+            ha="right",
+            fontsize=7,
+            color=colour,
+        )
+    return lines
+
+
 def _style(runs, colour) -> dict:
     """Reference compositions in greys, dashed; learners in their colour."""
     kind = runs[0].config.get("agent", {}).get("kind")
@@ -32,20 +80,22 @@ def _style(runs, colour) -> dict:
 
 
 def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, window: int):
+    """WaterWorld's curve of Run attribute `key` ("cumulative" or "rate") per composition,
+    with the events' markers; returns the marks drawn, (step, label, colour)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i, name in enumerate(_ordered(groups)):
+    colours = colours_of(groups)
+    for name in _ordered(groups):
         runs = groups[name]
         reference = runs[0].config.get("agent", {}).get("kind") in REFERENCE_KINDS
         curves = np.array([getattr(r, key) for r in runs])
         x = points[: curves.shape[1]]
         mean, low, high = bootstrap_mean_ci(curves, rng, resamples)
-        style = _style(runs, colours[i % 10])
+        style = _style(runs, colours[name])
         ax.plot(
             x,
             mean,
@@ -68,6 +118,8 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
             )
             if len(summed) > 1:
                 ax.fill_between(x, lo, hi, color=style["color"], alpha=0.08, lw=0)
+    marks = event_marks_of(groups, colours)
+    draw_events(ax, marks)
     ax.set_xlabel("time step")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
@@ -81,6 +133,7 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+    return marks
 
 
 def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str, path: Path):
@@ -91,6 +144,8 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
         points: (P,) the steps the curves are sampled at.
         series: (get, label, line style) triples: get(run) -> (P,) curve; one line each per
             composition, in the composition's colour (e.g. success solid, touched dotted).
+
+    Returns the events' marks drawn, (step, label, colour).
     """
     import matplotlib
 
@@ -98,10 +153,10 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(10, 4.8), dpi=110)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i, name in enumerate(_ordered(groups)):
+    colours = colours_of(groups)
+    for name in _ordered(groups):
         runs = groups[name]
-        style = _style(runs, colours[i % 10])
+        style = _style(runs, colours[name])
         reference = " [reference]" if "ls" in style else ""
         for get, label, ls in series:
             curves = np.array([get(r) for r in runs])
@@ -114,6 +169,8 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
                 # a fainter band for a secondary (dotted) line keeps the main one readable
                 alpha = 0.06 if ls else 0.15
                 ax.fill_between(x, low, high, color=style["color"], alpha=alpha, lw=0)
+    marks = event_marks_of(groups, colours)
+    draw_events(ax, marks)
     ax.set_xlabel("time step")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
@@ -123,3 +180,4 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+    return marks
