@@ -43,13 +43,38 @@ def main(argv: list[str] | None = None) -> int:
         help="goal tasks: steps to reach this many goals per 1,000 steps, > 0, over the "
         "trailing --reach-window steps (default: experiment.reach.goals; none: no table)",
     )
+    parser.add_argument(
+        "--recovery-window",
+        type=int,
+        help="runs with events: steps the rate after an event is taken over (default 2000)",
+    )
+    parser.add_argument(
+        "--recovery-before",
+        type=int,
+        help="runs with events: steps before an event its pre-event rate is taken over "
+        "(default 10000)",
+    )
+    parser.add_argument(
+        "--recovery-share",
+        type=float,
+        metavar="SHARE",
+        help="runs with events: share of the pre-event rate that counts as recovered, in "
+        "(0, 1] (default 0.9)",
+    )
+    parser.add_argument(
+        "--recovery-stride",
+        type=int,
+        help="runs with events: grid of the steps to recover, in steps (default 100)",
+    )
     args = parser.parse_args(argv)
-    for name in ("window", "points", "resamples", "reach_step", "reach_window"):
+    positive = ("window", "points", "resamples", "reach_step", "reach_window")
+    for name in positive + ("recovery_window", "recovery_before", "recovery_stride"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             parser.error(
                 f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
             )
-    for name, check in (("reach_success", share), ("reach_goals", positive_number)):
+    checks = (("reach_success", share), ("reach_goals", positive_number))
+    for name, check in checks + (("recovery_share", share),):
         try:
             if getattr(args, name) is not None:
                 check(f"--{name.replace('_', '-')}", getattr(args, name))
@@ -71,8 +96,13 @@ def main(argv: list[str] | None = None) -> int:
             "success": args.reach_success,
             "goals": args.reach_goals,
         }
+        recovery = {
+            key: getattr(args, f"recovery_{key}") for key in ("window", "before", "share", "stride")
+        }
         with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
-            out = write_report(folder, args.window, args.points, args.resamples, args.seed, reach)
+            out = write_report(
+                folder, args.window, args.points, args.resamples, args.seed, reach, recovery
+            )
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
         return 2

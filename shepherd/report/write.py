@@ -38,13 +38,16 @@ def write_report(
     resamples: int = 2000,
     seed: int = 0,
     reach: dict | None = None,
+    recovery: dict | None = None,
 ) -> Path:
     """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv, and
     reach.csv when a reach reference is set: `reach` {reference, step, window}, else the
     experiment's `experiment.reach`; see shepherd/report/reach.py). A goal task's report
     scores success rates and goals per 1,000 steps (shepherd/report/goals.py), with
     reach_success.csv and reach_goals.csv when `reach`'s success or goals bar is set
-    (shepherd/report/reach_goals.py).
+    (shepherd/report/reach_goals.py). Runs with events (env.events, agent.events) get
+    markers on every curve, recovery.csv and a "Recovery after events" section (`recovery`
+    {window, before, share, stride}; shepherd/report/lifelong.py).
 
     The report is built in a hidden temp folder and swapped in whole, so a full disk or a
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
@@ -58,7 +61,7 @@ def write_report(
     try:
         shutil.rmtree(build, ignore_errors=True)
         build.mkdir()
-        _write_files(folder, loaded, build, window, resamples, seed, reach)
+        _write_files(folder, loaded, build, window, resamples, seed, reach, recovery)
         if final.exists():
             old = folder / f".report{TEMP_MARK}old-{os.getpid()}"
             os.replace(final, old)
@@ -81,9 +84,10 @@ def _write_files(
     resamples: int,
     seed: int,
     reach: dict | None,
+    recovery: dict | None = None,
 ) -> None:
+    from shepherd.report import lifelong, reach_goals
     from shepherd.report import reach as reaching
-    from shepherd.report import reach_goals
 
     groups = groups_of(loaded.runs)
     rng = np.random.default_rng(seed)  # seeded: the same folder gives the same report
@@ -112,7 +116,16 @@ def _write_files(
     more, more_html = reach_goals.sections(
         folder, seeds_of, reaching.options(folder, reach), goal_task, rng, resamples, out
     )
-    extra, extra_html = extra + more, extra_html + more_html
+    after, after_html, around = lifelong.sections(
+        folder, groups, goal_task, recovery, rng, resamples, out, window
+    )
+    extra, extra_html = extra + more + after, extra_html + more_html + after_html
+    figures = list(figures) + around
+    if after:
+        figure_note += (
+            " Dashed vertical lines mark the runs' events (grey: every composition's; "
+            "coloured: one composition's)."
+        )
     (out / "report.md").write_text(
         _markdown(folder, table, found, loaded.left_out, list(figures), extra, notes, figure_note)
     )
