@@ -52,7 +52,10 @@ def write_report(
     The report is built in a hidden temp folder and swapped in whole, so a full disk or a
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
     """
+    from shepherd.report.lifelong import options
+
     folder = Path(folder)
+    options(recovery)  # a bad option fails before every run is read
     loaded = load(folder, window, points)
     final = folder / "report"
     for stale in folder.glob(f".report{TEMP_MARK}*"):  # a killed report's (callers lock)

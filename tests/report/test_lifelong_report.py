@@ -3,6 +3,7 @@ back at known steps, against hand-computed recoveries and losses."""
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -94,6 +95,8 @@ def test_bad_options_are_named():
         options({"window": 0})
     with pytest.raises(StoreError, match=r"recovery.share must be in \(0, 1\]"):
         options({"share": 1.5})
+    with pytest.raises(StoreError, match="recovery.before must be a positive integer"):
+        write_report(Path("/nonexistent"), recovery={"before": -1})  # before reading runs
 
 
 @pytest.mark.slow
