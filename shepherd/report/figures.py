@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shepherd.harness.store import StoreError
+from shepherd.lifelong.events import Event, EventError, run_events
 from shepherd.report.stats import (
     bootstrap_mean_ci,
 )
@@ -32,12 +34,19 @@ def colours_of(groups) -> dict[str, str]:
     return {name: cycle[i % len(cycle)] for i, name in enumerate(_ordered(groups))}
 
 
+def events_of(runs) -> list[Event]:
+    """The events of a composition's runs (their shared config), in step order; StoreError
+    naming the run if its config's events are malformed."""
+    try:
+        return run_events(runs[0].config)
+    except EventError as err:
+        raise StoreError(f"runs/agent={runs[0].agent}: {err}") from None
+
+
 def event_marks_of(groups, colours: dict[str, str]) -> list[tuple[int, str, str]]:
     """(step, label, colour) of every event of the compositions drawn, by step: an event
     every composition has (a task event) once in grey, another in its composition's colour
     (one composition's agent event; a mark shared by some compositions only is grey too)."""
-    from shepherd.report.lifelong import events_of
-
     owners: dict[tuple[int, str], list[str]] = {}
     for name, runs in groups.items():
         for event in events_of(runs):

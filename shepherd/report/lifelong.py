@@ -22,22 +22,14 @@ import pandas as pd
 import pyarrow.parquet as pq
 
 from shepherd.harness.store import StoreError, run_dir
-from shepherd.lifelong.events import Event, EventError, run_events
+from shepherd.lifelong.events import Event
+from shepherd.report.figures import events_of
 from shepherd.report.goals import mean_ci
 from shepherd.report.stats import bootstrap_mean_ci
 from shepherd.report.tables import frame_markdown
 
 DEFAULTS = {"window": 2000, "before": 10000, "share": 0.9, "stride": 100}
 FIGURE = "rate_around_events.png"
-
-
-def events_of(runs) -> list[Event]:
-    """The events of a composition's runs (their shared config), in step order; StoreError
-    naming the run if its config's events are malformed."""
-    try:
-        return run_events(runs[0].config)
-    except EventError as err:
-        raise StoreError(f"runs/agent={runs[0].agent}: {err}") from None
 
 
 def options(given: dict | None) -> dict:

@@ -371,7 +371,7 @@ def test_dims_experiments_compose_and_build(experiment, dims, names):
 
 
 def test_d2_runs_keep_their_hashes():
-    """`dims` and `depth` at their D = 2 values, and no task events, leave a run's identity as it was."""
+    """`dims` and `depth` at their D = 2 values, and no task events: the old identity."""
     from shepherd.harness.identity import fingerprint, run_hash
 
     cfg = _config()

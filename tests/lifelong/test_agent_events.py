@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from helpers import config
 
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
@@ -11,7 +12,6 @@ from shepherd.harness.runner import run_batch
 from shepherd.lifelong.agent import check_plan
 from shepherd.lifelong.events import EventError, agent_events
 from shepherd.lifelong.weights import GoalKindWeights
-from helpers import config
 
 RULES = Rules(num_creeps=8)
 SEEDS = [3, 4]
