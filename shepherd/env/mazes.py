@@ -101,6 +101,7 @@ class MazeGeometry:
         walls: (R, C) bool, True at wall cells.
         low, high: (2,) the map's box corners (x, y), walls included.
         goal_cells, start_cells: (K, 2) int (row, col) cells a goal / a start may be in.
+        wall_low, wall_high: (W, 2) the lower and upper (x, y) corners of each wall cell.
     """
 
     def __init__(self, maze_map):
@@ -109,6 +110,8 @@ class MazeGeometry:
         self.walls = np.array([[c == 1 for c in row] for row in rows])
         r, c = self.walls.shape
         self.low, self.high = np.array([-c / 2, -r / 2]), np.array([c / 2, r / 2])
+        centres = self.cell_centre(np.argwhere(self.walls))  # (W, 2)
+        self.wall_low, self.wall_high = centres - 0.5, centres + 0.5
         # in PointMaze's order (Maze.make_maze), so that the same draws pick the same cells
         kinds = {mark: [] for mark in ("g", "r", "c", 0)}
         for i in range(r):
@@ -146,6 +149,15 @@ class MazeGeometry:
         row = np.floor(self.high[1] - xy[..., 1]).astype(int)
         r, c = self.walls.shape
         return np.stack([np.clip(row, 0, r - 1), np.clip(col, 0, c - 1)], -1)
+
+    def touches_wall(self, xy: np.ndarray, radius: float) -> bool:
+        """Whether a disc of `radius` centred at (2,) xy overlaps a wall cell."""
+        nearest = np.clip(xy, self.wall_low, self.wall_high)  # (W, 2), per wall cell
+        return bool((((xy - nearest) ** 2).sum(axis=1) < radius**2).any())
+
+    def draws_goals_at(self, xy: np.ndarray) -> bool:
+        """Whether (2,) xy lies in a cell goals are drawn in (`goal_cells`)."""
+        return bool((self.goal_cells == self.cell_of(xy)).all(axis=1).any())
 
     def distances_to(self, cell) -> np.ndarray:
         """(R, C) path lengths in cells from every free cell to `cell` (4-connected through

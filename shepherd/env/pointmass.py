@@ -60,18 +60,16 @@ class PointMassMaze(gymnasium.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.position, self.velocity = np.zeros(2), np.zeros(2)
         self.goal, self._steps = np.zeros(2), 0
-        centres = self.maze.cell_centre(np.argwhere(self.maze.walls))  # (K, 2)
-        self._wall_low, self._wall_high = centres - 0.5, centres + 0.5
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
-        self.goal = self._noisy(self._draw(self.maze.goal_cells))
+        self.goal = self.draw_goal()
         start = self.goal
         while np.linalg.norm(start - self.goal) <= 0.5:
             start = self.maze.cell_centre(self._draw(self.maze.start_cells))
         self.position, self.velocity = self._noisy_xy(start), np.zeros(2)
         self._steps = 0
-        return self._obs(), {"success": self._distance() <= GOAL_RADIUS}
+        return self.observation(), {"success": self._distance() <= GOAL_RADIUS}
 
     def step(self, action):
         force = np.clip(np.asarray(action, np.float64), -1.0, 1.0) * GEAR
@@ -90,10 +88,10 @@ class PointMassMaze(gymnasium.Env):
         success = bool(distance <= GOAL_RADIUS)
         reward = float(success) if self.reward_type == "sparse" else np.exp(-distance)
         terminated = success and not self.continuing_task
-        obs = self._obs()  # the goal as it was, as PointMaze's observation has it
+        obs = self.observation()  # the goal as it was, as PointMaze's observation has it
         if success and self.continuing_task and self.reset_target:
             while self._distance() <= GOAL_RADIUS:
-                self.goal = self._noisy(self._draw(self.maze.goal_cells))
+                self.goal = self.draw_goal()
         truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         return obs, float(reward), terminated, bool(truncated), {"success": success}
 
@@ -104,6 +102,10 @@ class PointMassMaze(gymnasium.Env):
         if self.reward_type == "sparse":
             return (distance <= GOAL_RADIUS).astype(np.float64)
         return np.exp(-distance)
+
+    def draw_goal(self) -> np.ndarray:
+        """(2,) a new goal, as PointMaze draws it: a goal cell's centre plus noise."""
+        return self._noisy(self._draw(self.maze.goal_cells))
 
     def _draw(self, cells: np.ndarray) -> np.ndarray:
         return cells[self.np_random.integers(len(cells))]
@@ -119,10 +121,10 @@ class PointMassMaze(gymnasium.Env):
 
     def _hits_wall(self, xy: np.ndarray) -> bool:
         """Whether the ball at xy overlaps a wall cell."""
-        nearest = np.clip(xy, self._wall_low, self._wall_high)  # (K, 2), per wall cell
-        return bool((((xy - nearest) ** 2).sum(axis=1) < BALL_RADIUS**2).any())
+        return self.maze.touches_wall(xy, BALL_RADIUS)
 
-    def _obs(self) -> dict:
+    def observation(self) -> dict:
+        """The current observation dict, as reset and step return it."""
         return {
             "observation": np.concatenate([self.position, self.velocity]),
             "achieved_goal": self.position.copy(),
