@@ -13,10 +13,11 @@ shows what a user writes for another env.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from shepherd.env.mazes import MazeGeometry
 from shepherd.env.rules import AxisActions, thrust
 from shepherd.env.view import StepEvents, WorldView
 
@@ -90,6 +91,10 @@ class GoalVectorEnv:
         force: the magnitude of an action's force (1: the action space's full force).
         view_of: optional callable(stacked obs) -> (point (E, D), velocity (E, D), goal
             (E, D)) for envs whose observation is laid out otherwise.
+        switch: optional callable(env, maze_map) -> bool, switching one env's maze map
+            (`shepherd.env.pointmaze.switch_map`); needed by `switch_map` only.
+        observation_of: optional callable(env) -> its current observation dict, read after
+            a switch (`shepherd.env.pointmaze.observation`).
     """
 
     continuous = True  # restarts episodes by itself, as run_batch needs
@@ -101,13 +106,17 @@ class GoalVectorEnv:
         arena: PointArena,
         force: float = 1.0,
         view_of: Callable | None = None,
+        switch: Callable | None = None,
+        observation_of: Callable | None = None,
     ):
         self.envs, self.arena, self.force = list(envs), arena, float(force)
         self.low = np.asarray(low, np.float64)
         self.num_envs = len(self.envs)
         self.dims = arena.dims
         self._view_of = view_of or self._default_view
+        self._switch, self._observation_of = switch, observation_of
         self._inside = np.zeros(self.num_envs, bool)  # within the goal region last step
+        self._last: list[dict] = []  # each env's latest observation, for observe()
 
     def reset(self, *, seed=None, options=None):
         """Start every run's first episode; seed: E ints (run e's env is seeded with
@@ -117,7 +126,8 @@ class GoalVectorEnv:
             raise ValueError(f"reset needs {self.num_envs} seeds, got {len(seeds)}")
         pairs = [env.reset(seed=s, options=options) for env, s in zip(self.envs, seeds)]
         self._inside = np.array([bool(info.get("success", False)) for _, info in pairs])
-        return self._stack([obs for obs, _ in pairs]), {"success": self._inside.copy()}
+        self._last = [obs for obs, _ in pairs]
+        return self._stack(self._last), {"success": self._inside.copy()}
 
     def step(self, actions):
         push = forces(actions, self.dims, self.force)
@@ -133,7 +143,7 @@ class GoalVectorEnv:
                 restarted[i], inside[i] = True, info.get("success", False)
             observations.append(obs)
         green = success & ~self._inside
-        self._inside = inside
+        self._inside, self._last = inside, observations
         info = {
             "green": green.astype(np.int8),
             "red": np.zeros(e, np.int8),
@@ -141,6 +151,28 @@ class GoalVectorEnv:
             "success": success,
         }
         return self._stack(observations), reward, terminated, truncated, info
+
+    def observe(self) -> dict:
+        """The stacked observations of the latest reset or step, with any map switch since:
+        what the agents see next, without stepping."""
+        if not self._last:
+            raise RuntimeError("observe() needs a reset first")
+        return self._stack(self._last)
+
+    def switch_map(self, maze_map) -> np.ndarray:
+        """(E,) bool, the runs whose episode restarted: switch every env to `maze_map` (a
+        map of the same size; `shepherd.env.pointmaze.switch_map` says what changes), and
+        `arena.maze` with them, so a scripted controller built from `arena` and a later
+        `observe()` see the new map. As after a reset, a point the switch leaves within the
+        goal region has not reached it (no "green" until it leaves and enters again)."""
+        if self._switch is None or self._observation_of is None:
+            raise TypeError("this GoalVectorEnv was built without switch and observation_of")
+        restarted = np.array([self._switch(env, maze_map) for env in self.envs], bool)
+        self.arena = replace(self.arena, maze=MazeGeometry(maze_map))
+        self._last = [self._observation_of(env) for env in self.envs]
+        point, _, goal = self._view_of(self.observe())
+        self._inside = np.linalg.norm(point - goal, axis=1) <= GOAL_RADIUS
+        return restarted
 
     def view(self, obs: dict) -> WorldView:
         """Stacked observations -> the `WorldView` agents read: the point, and one good

@@ -11,8 +11,11 @@ import contextlib
 import importlib.util
 import io
 
+import numpy as np
+
 from shepherd.env.goals import GoalVectorEnv, PointArena
 from shepherd.env.mazes import EPISODE_STEPS, MazeGeometry, resolve_map
+from shepherd.env.pointmass import BALL_RADIUS
 
 #: PointMaze's speed limit per axis is 5 m/s: a Shepherd's default velocity bins span it.
 MAZE_SPEED = 5.0 / 3.0
@@ -85,4 +88,96 @@ def make_goal_vector_env(env: dict, num_runs: int) -> GoalVectorEnv:
     """E runs of a goal-task config in lockstep (`GoalVectorEnv`)."""
     arena, maze = arena_of(env)
     envs = [make_goal_env(env) for _ in range(num_runs)]
-    return GoalVectorEnv(envs, maze.low, arena, force=env["force"])
+    return GoalVectorEnv(
+        envs, maze.low, arena, force=env["force"], switch=switch_map, observation_of=observation
+    )
+
+
+def switch_map(env, maze_map) -> bool:
+    """Switch one goal env (as `make_goal_env` gives it, PointMassMaze or PointMaze,
+    possibly in a TimeLimit) to `maze_map`, a map of the same rows x columns; True if the
+    episode restarted.
+
+    - The ball keeps its position and velocity unless it now overlaps a wall (its cell
+      became one, or a new wall is within its 0.1 m radius): then the episode restarts as
+      `env.reset()` would (a new goal, then a new start, from the new map, by the env's own
+      random stream, not reseeded; the TimeLimit's count starts again) and this is True.
+    - Otherwise the goal stays if its cell is still one goals are drawn in (a goal cell of
+      the new map, or any free cell if it marks none); else a new one is drawn as PointMaze
+      draws goals (a goal cell's centre, +-0.25 m noise), by the env's own stream.
+    - From then on walls, goal draws, rewards and the observation follow the new map.
+      MuJoCo's walls are compiled into its model: PointMaze's is rebuilt for the new map
+      and the ball's state (qpos, qvel, warm start, time) carried over.
+    """
+    maze, maps = MazeGeometry(maze_map), _maps_of(env.unwrapped)
+    if maze.walls.shape != maps.shape:
+        raise ValueError(f"maze_map must have {maps.shape} rows x columns, got {maze.walls.shape}")
+    maps.set_maze(maze)
+    if maze.touches_wall(maps.ball(), BALL_RADIUS):
+        env.reset()
+        return True
+    if not maze.draws_goals_at(env.unwrapped.goal):
+        maps.draw_goal()
+    return False
+
+
+def observation(env) -> dict:
+    """One goal env's current observation dict (as its last reset or step gave it, with
+    any switch since), without stepping."""
+    return _maps_of(env.unwrapped).observation()
+
+
+def _maps_of(base):
+    """What switch_map needs of a base env, for MuJoCo's PointMaze or PointMassMaze."""
+    return _MuJoCoMaze(base) if hasattr(base, "point_env") else _PointMassMaze(base)
+
+
+class _PointMassMaze:
+    def __init__(self, base):
+        self.base, self.shape = base, base.maze.walls.shape
+
+    def ball(self) -> np.ndarray:
+        return self.base.position
+
+    def set_maze(self, maze: MazeGeometry):
+        self.base.maze = maze
+
+    def draw_goal(self):
+        self.base.goal = self.base.draw_goal()
+
+    def observation(self) -> dict:
+        return self.base.observation()
+
+
+class _MuJoCoMaze:
+    def __init__(self, base):
+        self.base, self.shape = base, (base.maze.map_length, base.maze.map_width)
+
+    def ball(self) -> np.ndarray:
+        return self.base.point_env.data.qpos[:2]
+
+    def set_maze(self, maze: MazeGeometry):
+        """Build PointMaze anew for the map (its walls are bodies of the compiled model),
+        and move the new model, its maze and the old ball state into this env."""
+        base = self.base
+        args = (maze.map, *base._ezpickle_args[1:])  # PointMazeEnv's: maze_map first
+        fresh = type(base)(*args, **base._ezpickle_kwargs)
+        old, new = base.point_env, fresh.point_env
+        for name in ("ctrl", "qacc_warmstart"):  # what mj_step reads besides qpos, qvel
+            getattr(new.data, name)[:] = getattr(old.data, name)
+        new.data.time, new.init_qpos[:] = old.data.time, old.init_qpos
+        new.set_state(old.data.qpos, old.data.qvel)
+        new._np_random, new._np_random_seed = old._np_random, old._np_random_seed  # no reseed
+        base.maze, base.tmp_xml_file_path, base.point_env = fresh.maze, fresh.tmp_xml_file_path, new
+        base._model_names, base.target_site_id = fresh._model_names, fresh.target_site_id
+        base._ezpickle_args = args  # a copy (pickle, deepcopy) is built with the new map
+        base.update_target_site_pos()
+        old.close()
+
+    def draw_goal(self):
+        base = self.base
+        base.goal = base.add_xy_position_noise(base.generate_target_goal())
+        base.update_target_site_pos()
+
+    def observation(self) -> dict:
+        return self.base._get_obs(self.base.point_env._get_obs()[0])
