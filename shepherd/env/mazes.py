@@ -150,9 +150,14 @@ class MazeGeometry:
         r, c = self.walls.shape
         return np.stack([np.clip(row, 0, r - 1), np.clip(col, 0, c - 1)], -1)
 
-    def touches_wall(self, xy: np.ndarray, radius: float) -> bool:
-        """Whether a disc of `radius` centred at (2,) xy overlaps a wall cell."""
-        nearest = np.clip(xy, self.wall_low, self.wall_high)  # (W, 2), per wall cell
+    def touches_wall(self, xy: np.ndarray, radius: float, among=None) -> bool:
+        """Whether a disc of `radius` centred at (2,) xy overlaps a wall cell (of the
+        (R, C) bool `among` only, if given)."""
+        low, high = self.wall_low, self.wall_high
+        if among is not None:
+            keep = np.asarray(among, bool)[self.walls]  # (W,), in wall_low's row-major order
+            low, high = low[keep], high[keep]
+        nearest = np.clip(xy, low, high)  # (W, 2), per wall cell
         return bool((((xy - nearest) ** 2).sum(axis=1) < radius**2).any())
 
     def draws_goals_at(self, xy: np.ndarray) -> bool:

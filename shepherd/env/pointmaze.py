@@ -98,8 +98,9 @@ def switch_map(env, maze_map) -> bool:
     possibly in a TimeLimit) to `maze_map`, a map of the same rows x columns; True if the
     episode restarted.
 
-    - The ball keeps its position and velocity unless it now overlaps a wall (its cell
-      became one, or a new wall is within its 0.1 m radius): then the episode restarts as
+    - The ball keeps its position and velocity unless it now overlaps a new wall (its cell
+      became one, or one is within its 0.1 m radius; an old wall, which MuJoCo's soft
+      contacts let it dent by a few mm, does not count): then the episode restarts as
       `env.reset()` would (a new goal, then a new start, from the new map, by the env's own
       random stream, not reseeded; the TimeLimit's count starts again) and this is True.
     - Otherwise the goal stays if its cell is still one goals are drawn in (a goal cell of
@@ -110,10 +111,11 @@ def switch_map(env, maze_map) -> bool:
       and the ball's state (qpos, qvel, warm start, time) carried over.
     """
     maze, maps = MazeGeometry(maze_map), _maps_of(env.unwrapped)
-    if maze.walls.shape != maps.shape:
-        raise ValueError(f"maze_map must have {maps.shape} rows x columns, got {maze.walls.shape}")
+    old = maps.walls()
+    if maze.walls.shape != old.shape:
+        raise ValueError(f"maze_map must have {old.shape} rows x columns, got {maze.walls.shape}")
     maps.set_maze(maze)
-    if maze.touches_wall(maps.ball(), BALL_RADIUS):
+    if maze.touches_wall(maps.ball(), BALL_RADIUS, among=maze.walls & ~old):
         env.reset()
         return True
     if not maze.draws_goals_at(env.unwrapped.goal):
@@ -134,7 +136,10 @@ def _maps_of(base):
 
 class _PointMassMaze:
     def __init__(self, base):
-        self.base, self.shape = base, base.maze.walls.shape
+        self.base = base
+
+    def walls(self) -> np.ndarray:
+        return self.base.maze.walls
 
     def ball(self) -> np.ndarray:
         return self.base.position
@@ -151,7 +156,10 @@ class _PointMassMaze:
 
 class _MuJoCoMaze:
     def __init__(self, base):
-        self.base, self.shape = base, (base.maze.map_length, base.maze.map_width)
+        self.base = base
+
+    def walls(self) -> np.ndarray:
+        return np.array([[cell == 1 for cell in row] for row in self.base.maze.maze_map])
 
     def ball(self) -> np.ndarray:
         return self.base.point_env.data.qpos[:2]

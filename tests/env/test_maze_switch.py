@@ -26,6 +26,8 @@ OPENED = [row[:] for row in UMAZE]  # the U's inner wall (2, 1) opened
 OPENED[2][1] = 0
 CLOSED = [row[:] for row in UMAZE]  # the top-left cell (1, 1) closed
 CLOSED[1][1] = 1
+SPLIT = [row[:] for row in UMAZE]  # (3, 2) closed: (3, 1) cut off from the rest
+SPLIT[3][2] = 1
 TOP_GOALS = [row[:] for row in UMAZE]  # goals only in the top row; starts in the other 0s
 TOP_GOALS[1] = [1, "g", "g", "g", 1]
 UP, NONE = 3, 4  # GoalVectorEnv's actions: 3 pushes +y, 4 not at all
@@ -117,6 +119,21 @@ def test_a_ball_in_a_closed_cell_restarts_as_reset_would(name):
     assert not maze.walls[tuple(maze.cell_of(ball(env)))]
     assert env._elapsed_steps == 0  # the TimeLimit counts the new episode
     assert got["observation"][2:].tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    "xy, maze_map, restarts",
+    [
+        ((-0.55, -1.0), SPLIT, True),  # its centre in free (3, 1), 5 cm into the new wall
+        ((-0.65, -1.0), SPLIT, False),  # 5 cm clear of it
+        ((-1.0, -0.598), UMAZE, False),  # 2 mm into the old wall above, as MuJoCo dents it
+    ],
+)
+def test_only_a_new_wall_the_ball_overlaps_restarts_it(name, xy, maze_map, restarts):
+    env = single(name)
+    place(env, xy, goal=(1.0, 1.0))
+    assert switch_map(env, maze_map) is restarts
+    assert np.array_equal(ball(env), xy) is not restarts
 
 
 def test_a_ball_left_free_keeps_its_state_and_its_time_limit(name):
