@@ -108,11 +108,22 @@ def _check_events(spec: dict, cfg: dict) -> None:
             f"env.events: num_creeps changes the observation's size, which the networks of "
             f"kind {spec['kind']} {where} cannot take; tabular kinds can"
         )
-    if spec["kind"] == "scripted" and tasks:
+    if spec["kind"] == "scripted" and any(_moves_walls(env, e.spec) for e in tasks):
         raise ConfigError(
-            f"env.events: kind scripted {where} follows the map it starts with; a map "
-            "switched mid-run would strand it"
+            f"env.events: kind scripted {where} plans its paths on the walls it starts "
+            "with; a map switched to other walls mid-run would strand it (moving the "
+            "goal or start cells is fine)"
         )
+
+
+def _moves_walls(env: dict, event: dict) -> bool:
+    """Whether a task event switches to a map whose walls differ from the run's."""
+    from shepherd.env.mazes import resolve_map
+
+    if "maze_map" not in event:
+        return False
+    walls = lambda rows: [[cell == 1 for cell in row] for row in rows]  # noqa: E731
+    return walls(resolve_map(env["maze"], env.get("maze_map"))[1]) != walls(event["maze_map"])
 
 
 def _check_reach_bars(reach: dict, env: dict) -> None:
