@@ -331,13 +331,19 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
 def test_ray_backend_gives_the_local_bytes(tmp_path):
     import ray
 
+    events = "env.events=[{step: 500, swap: true}]"  # events happen at one step everywhere
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
-        run_sweep(small("backend=ray"), tmp_path / "ray", echo=quiet)
+        run_sweep(small("backend=ray", events), tmp_path / "ray", echo=quiet)
     finally:
         ray.shutdown()
-    run_sweep(small("workers=1"), tmp_path / "local", echo=quiet)
+    run_sweep(small("workers=1", events), tmp_path / "local", echo=quiet)
     assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
+    logs = [
+        sorted(p.read_bytes() for p in (tmp_path / b).glob("runs/*/*/events.parquet"))
+        for b in ("ray", "local")
+    ]
+    assert logs[0] == logs[1] and len(logs[0]) == 12  # 4 compositions x 3 seeds
 
 
 @pytest.mark.slow
