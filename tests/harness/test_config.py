@@ -80,13 +80,14 @@ def run_hashes() -> dict:
 def dead_first_deals() -> set[tuple[str, str]]:
     """(experiment, run) of the runs whose first deal has no green creep."""
     from shepherd.env import Rules, first_deal_is_dead
+    from shepherd.env.rules import game_args
 
     dead = set()
     for experiment, runs in json.loads(HASHES.read_text()).items():
         env = composed(*experiment.split())["env"]
         if env["name"] not in ("waterworld", "ple"):
             continue  # a goal task: no creeps are dealt
-        rules = Rules(**{k: v for k, v in env.items() if k != "name"})
+        rules = Rules(**game_args(env))
         dead |= {
             (experiment, run)
             for run in runs
