@@ -77,8 +77,13 @@ def run_hashes() -> dict:
     return hashes
 
 
+#: Experiments pinned after dead first deals were re-dealt: their pins are the new hashes.
+PINNED_AFTER_REDEAL = ("lifelong_add", "lifelong_flip", "lifelong_quick")
+
+
 def dead_first_deals() -> set[tuple[str, str]]:
-    """(experiment, run) of the runs whose first deal has no green creep."""
+    """(experiment, run) of the runs pinned before dead first deals were re-dealt whose
+    first deal has no green creep."""
     from shepherd.env import Rules, first_deal_is_dead
     from shepherd.env.rules import game_args
 
@@ -87,6 +92,8 @@ def dead_first_deals() -> set[tuple[str, str]]:
         env = composed(*experiment.split())["env"]
         if env["name"] not in ("waterworld", "ple"):
             continue  # a goal task: no creeps are dealt
+        if experiment.removeprefix("experiment=") in PINNED_AFTER_REDEAL:
+            continue
         rules = Rules(**game_args(env))
         dead |= {
             (experiment, run)
