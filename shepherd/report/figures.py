@@ -60,13 +60,15 @@ def event_marks_of(groups, colours: dict[str, str]) -> list[tuple[int, str, str]
 def draw_events(ax, marks: list[tuple[int, str, str]]) -> list:
     """A thin vertical line at each mark's step with its label at the bottom (the legends
     sit at the top left); returns the lines (so a test can read them back)."""
-    lines = []
+    lines, on_step = [], {}
     for step, label, colour in marks:
         lines.append(ax.axvline(step, color=colour, lw=0.8, ls="--", alpha=0.8, zorder=1))
+        # labels of one step stacked up the line, not over each other
+        above = on_step[step] = on_step.get(step, -1) + 1
         # x in data, y in axes fractions: the label stays in place whatever the y range
         ax.text(
             step,
-            0.02,
+            0.02 + 0.3 * above,
             f"{label} ",
             transform=ax.get_xaxis_transform(),
             rotation=90,
