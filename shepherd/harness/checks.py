@@ -16,6 +16,7 @@ from shepherd.harness.schema import (
     ENV_NAMES,
     FLOAT_KEYS,
     GOAL_ENV_NAMES,
+    MAX_CREEPS,
     MAX_SEED,
     MAZE_PROTOCOLS,
     AgentConfig,
@@ -103,6 +104,8 @@ def _check_events(spec: dict, cfg: dict) -> None:
             f"agent.weights learned and agent swap events {where} read WaterWorld's two "
             f"creep kinds; a goal task (env.name={env['name']}) has one"
         )
+    for event in (e for e in tasks if e.what == "num_creeps"):
+        _check_creeps(f"env.events (step {event.step}) num_creeps", event.spec["num_creeps"])
     if spec["kind"] in DEEP_KINDS and any(e.what == "num_creeps" for e in tasks):
         raise ConfigError(
             f"env.events: num_creeps changes the observation's size, which the networks of "
@@ -113,6 +116,15 @@ def _check_events(spec: dict, cfg: dict) -> None:
             f"env.events: kind scripted {where} plans its paths on the walls it starts "
             "with; a map switched to other walls mid-run would strand it (moving the "
             "goal or start cells is fine)"
+        )
+
+
+def _check_creeps(key: str, count: int) -> None:
+    """A board's creeps: at most MAX_CREEPS, as a step's catches are stored as int8."""
+    if count > MAX_CREEPS:
+        raise ConfigError(
+            f"{key} must be at most {MAX_CREEPS} (steps.parquet counts a step's catches "
+            f"in int8), got {count}"
         )
 
 
@@ -173,6 +185,7 @@ def _check_env(env: dict) -> None:
         Rules(**game_args(env))
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
+    _check_creeps("env.num_creeps", env["num_creeps"])
     if env["name"] == "ple" and env.get("dims", 2) != 2:
         raise ConfigError(
             f"env.dims: the real PLE plays two axes only, got "

@@ -15,6 +15,9 @@ BACKENDS = ("local", "ray")
 #: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
 #: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
 MAX_SEED = 2**32 - 1
+#: The most creeps a board may have: steps.parquet counts a step's catches as int8
+#: (shepherd.harness.store.SCHEMA), and every creep may be caught on one step.
+MAX_CREEPS = 127
 
 
 class ConfigError(ValueError):

@@ -73,6 +73,8 @@ def test_a_damaged_events_file_is_named_and_its_run_redone(tmp_path):
         ("env.events=[{step: 99999, swap: true}]", "not within the run's 1500 steps"),
         ("env.events=[{step: 10, colour: 3}]", "unknown key(s) ['colour']"),
         ("agent.weights=learnt", "agent.weights"),
+        ("env.events=[{step: 10, num_creeps: 200}]", "num_creeps must be at most 127"),
+        ("env.num_creeps=128", "env.num_creeps must be at most 127"),
         (
             "experiment.compositions=[{kind: random, events: [{step: 5, swap: true}]}]",
             "takes no agent events",
