@@ -45,12 +45,12 @@ def main() -> None:
     except StoreError as err:
         raise SystemExit(f"error: {err}") from None
     windows = [tuple(int(x) for x in w.split(":")) for w in args.windows.split(",")]
-    rng = np.random.default_rng(0)
     print(f"event at step {step}; score: {args.score} per 1,000 steps, mean [95% CI]")
     print("composition | seeds | " + " | ".join(f"[s{a:+}, s{b:+})" for a, b in windows))
     for agent, runs in results.groupby("agent", observed=True):
         table = runs.pivot(index="seed", columns="step", values=args.score).to_numpy(np.float64)
         cells = []
+        rng = np.random.default_rng(0)  # per composition: its CIs whatever else is in the folder
         for a, b in windows:
             mean, low, high = bootstrap_mean_ci(
                 window_rates(table, step + a, step + b)[:, None], rng
