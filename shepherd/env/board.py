@@ -168,6 +168,15 @@ class Boards:
             if self.continuous:
                 (self._dead.add if self.over[b] else self._dead.discard)(b)
 
+    def with_rules(self, rules: Rules) -> Boards:
+        """New boards of `rules` (another number of creeps), each carrying on this one's
+        random stream and insertion stamps, dealt afresh (until a deal holds a green)."""
+        boards = Boards(rules, self.num_boards, self.continuous)
+        boards.sources, boards._next_key = self.sources, self._next_key
+        for b in range(self.num_boards):
+            boards._deal_until_green(b)
+        return boards
+
     def _source(self, seed: int) -> CreepSource:
         return CreepSource.for_rules(seed, self.rules)
 

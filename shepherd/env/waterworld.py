@@ -300,14 +300,10 @@ class WaterWorldVectorEnv(VectorEnv):
         and observation size follow. Continuous play only."""
         if not self.boards.continuous:
             raise ValueError("change_creeps needs continuous play (a board dealt once)")
-        old = self.boards
         self.rules = dataclasses.replace(
             self.rules, num_creeps=positive_int("num_creeps", num_creeps)
         )
-        self.boards = Boards(self.rules, self.num_envs, continuous=True)
-        self.boards.sources, self.boards._next_key = old.sources, old._next_key
-        for b in range(self.num_envs):
-            self.boards._deal_until_green(b)
+        self.boards = self.boards.with_rules(self.rules)
         self.single_observation_space = observation_space(self.rules)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._obs_size = observation_size(self.rules.num_creeps, self.rules.dims)
