@@ -23,7 +23,6 @@ from __future__ import annotations
 import json
 import numbers
 from dataclasses import dataclass
-from typing import Any
 
 #: task changes by game family, and the agent changes
 WATERWORLD_CHANGES = ("swap", "num_creeps")
@@ -140,7 +139,7 @@ def task_events(env: dict, steps: int | None = None) -> list[Event]:
         if what == "maze_map":
             _check_switched_map(where, env, value)
         events.append(Event(step, "task", what, dict(item)))
-    return _in_order("env.events", events)
+    return sorted(events, key=lambda e: e.step)  # stable: one step keeps the written order
 
 
 def _check_switched_map(where: str, env: dict, value) -> None:
@@ -179,7 +178,7 @@ def agent_events(spec: dict, steps: int | None = None) -> list[Event]:
             raise EventError(f"{where}: {', '.join(stray)} go(es) with add only")
         _check_agent_change(where, what, item, spec)
         events.append(Event(step, "agent", what, dict(item)))
-    return _in_order("agent.events", events)
+    return sorted(events, key=lambda e: e.step)
 
 
 def _check_agent_change(where: str, what: str, item: dict, spec: dict) -> None:
@@ -251,11 +250,6 @@ def _items(key: str, items) -> list:
     return list(items)
 
 
-def _in_order(key: str, events: list[Event]) -> list[Event]:
-    """Events sorted by step; two events on one step keep the order written."""
-    return sorted(events, key=lambda e: e.step)
-
-
 def run_events(config: dict) -> list[Event]:
     """Every event of a run's config (run.json's `config`: env, agent, steps), task events
     first on a shared step."""
@@ -269,12 +263,3 @@ def run_events(config: dict) -> list[Event]:
 def event_marks(config: dict) -> list[tuple[int, str]]:
     """(step, label) of every event of a run's config, for figures' vertical markers."""
     return [(e.step, e.label) for e in run_events(config)]
-
-
-def plain(value: Any):
-    """A config value (OmegaConf containers included) as plain JSON types."""
-    if hasattr(value, "items"):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)) or type(value).__name__ == "ListConfig":
-        return [plain(v) for v in value]
-    return value
