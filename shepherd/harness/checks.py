@@ -88,6 +88,7 @@ def _check_events(spec: dict, cfg: dict) -> None:
     (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""
     from shepherd.lifelong.agent import check_plan
     from shepherd.lifelong.events import agent_events, task_events
+    from shepherd.lifelong.weights import relabels
 
     env, where = cfg["env"], f"(composition {spec['name']})"
     try:
@@ -98,8 +99,7 @@ def _check_events(spec: dict, cfg: dict) -> None:
         raise ConfigError(f"{err} {where}") from None
     if "weights" in spec:
         _one_of(f"agent.weights {where}", spec["weights"], ("given", "learned"))
-    relabels = spec.get("weights") == "learned" or any(e.what == "swap" for e in events)
-    if relabels and env["name"] in GOAL_ENV_NAMES:
+    if relabels(spec, events) and env["name"] in GOAL_ENV_NAMES:
         raise ConfigError(
             f"agent.weights learned and agent swap events {where} read WaterWorld's two "
             f"creep kinds; a goal task (env.name={env['name']}) has one"

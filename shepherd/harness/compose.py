@@ -7,6 +7,7 @@ from dataclasses import asdict
 
 from shepherd.harness.kinds import AGENT_KINDS, KINDS, spec_of
 from shepherd.harness.schema import AgentConfig, ConfigError
+from shepherd.lifelong.events import EVENTFUL_KINDS
 
 AGENT_KEYS = tuple(AgentConfig.__dataclass_fields__)
 #: The keys a composition may hold: AgentConfig's and `preset`.
@@ -83,10 +84,11 @@ def compositions(cfg: dict) -> list[dict]:
                 raise ConfigError(
                     f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {values['kind']!r}"
                 )
-            if values.get("events") and values["kind"] not in ("shepherd", "multi"):
+            if values.get("events") and values["kind"] not in EVENTFUL_KINDS:
+                # checked before spec_of, which keeps a kind's own keys only
                 raise ConfigError(
                     f"agent.events: kind {values['kind']} takes no agent events; kinds "
-                    "shepherd and multi do (task events go in env.events)"
+                    f"{', '.join(EVENTFUL_KINDS)} do (task events go in env.events)"
                 )
             spec = spec_of(values)
             spec["name"] = composition_name(spec)

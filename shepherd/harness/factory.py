@@ -23,10 +23,10 @@ def make_agent(spec: dict, rules, seeds: list[int]):
     from shepherd.lifelong.events import agent_events
 
     events = agent_events(spec)
-    weights = None
-    if spec.get("weights", "given") == "learned" or any(e.what == "swap" for e in events):
-        from shepherd.lifelong.weights import GoalKindWeights
+    from shepherd.lifelong.weights import GoalKindWeights, relabels
 
+    weights = None
+    if relabels(spec, events):
         learned = spec.get("weights", "given") == "learned"
         agent = weights = GoalKindWeights(agent, rules.dims, learned, spec.get("weight_rate", 0.5))
     hold = spec.get("hold", 1)

@@ -9,6 +9,7 @@ import numpy as np
 
 from shepherd.agents.base import Agent
 from shepherd.lifelong.events import Event
+from shepherd.lifelong.task import Schedule
 
 
 class ScheduledAgent(Agent):
@@ -37,25 +38,23 @@ class ScheduledAgent(Agent):
         weights=None,
     ):
         self.agent, self.core, self.weights = agent, core, weights
-        self.events = sorted(events, key=lambda e: e.step)
+        self.schedule = Schedule(events)
         self.make_shepherd = make_shepherd
         self.num_runs = agent.num_runs
-        self.t, self._next = 0, 0
-        self._silent: dict[int, object] = {}  # event index -> its silent Shepherd
-        for i, event in enumerate(self.events):
+        self._silent: dict[int, object] = {}  # id of an add event -> its silent Shepherd
+        for event in self.schedule.events:
             if event.what == "add" and event.spec.get("silent"):
                 shepherd = make_shepherd(event.spec["add"], event.spec.get("red_weight"))
                 core.add(shepherd, event.spec.get("priority", 1.0), silent=True)
-                self._silent[i] = shepherd
+                self._silent[id(event)] = shepherd
 
     def __getattr__(self, name):
         return getattr(self.__dict__["agent"], name)
 
     def act(self, obs) -> np.ndarray:
-        while self._next < len(self.events) and self.events[self._next].step <= self.t:
-            self._apply(self._next, self.events[self._next])
-            self._next += 1
-        self.t += 1
+        for event in self.schedule.due():
+            self._apply(event)
+        self.schedule.t += 1
         return self.agent.act(obs)
 
     def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
@@ -64,12 +63,12 @@ class ScheduledAgent(Agent):
     def observe(self, rewards, good, bad, reset) -> None:
         self.agent.observe(rewards, good, bad, reset)
 
-    def _apply(self, index: int, event: Event) -> None:
+    def _apply(self, event: Event) -> None:
         spec, core = event.spec, self.core
         if event.what == "add":
             priority = spec.get("priority", 1.0)
-            if index in self._silent:
-                core.listen(self._silent[index], priority)
+            if id(event) in self._silent:
+                core.listen(self._silent[id(event)], priority)
             else:
                 core.add(self.make_shepherd(spec["add"], spec.get("red_weight")), priority)
         elif event.what == "remove":

@@ -30,20 +30,26 @@ def flip_colours(obs: np.ndarray, dims: int) -> None:
 
 
 class Schedule:
-    """The events of one run's task in step order, and where the run is in them."""
+    """A run's events in step order and where the run is in them; `swapped` follows the
+    task's swaps as they fall due."""
 
     def __init__(self, events: list[Event]):
         self.events = sorted(events, key=lambda e: e.step)
-        self.t = 0  # steps played
+        self.t = 0  # steps played (or acted, for an agent's schedule)
         self.swapped = False
         self._next = 0
 
     def due(self) -> list[Event]:
-        """The events that take effect at the step about to be played."""
+        """The events that take effect at the step about to be played (a task swap is
+        applied here: it only flips `swapped`)."""
         start = self._next
         while self._next < len(self.events) and self.events[self._next].step <= self.t:
             self._next += 1
-        return self.events[start : self._next]
+        due = self.events[start : self._next]
+        for event in due:
+            if event.what == "swap" and event.scope == "task":
+                self.swapped = not self.swapped
+        return due
 
 
 class ScheduledVectorEnv:
@@ -77,8 +83,7 @@ class ScheduledVectorEnv:
 
     def _apply(self, event: Event) -> np.ndarray:
         """Apply one event; (E,) bool where it restarted a run."""
-        if event.what == "swap":
-            self.schedule.swapped = not self.schedule.swapped
+        if event.what == "swap":  # the schedule flipped `swapped`
             return np.zeros(self.num_envs, bool)
         if event.what == "num_creeps":
             self.inner.change_creeps(event.spec["num_creeps"])
@@ -122,13 +127,11 @@ class ScheduledEnv(gymnasium.Wrapper):
     def step(self, action):
         restarted = False
         for event in self.schedule.due():
-            if event.what == "swap":
-                self.schedule.swapped = not self.schedule.swapped
-            elif event.what == "maze_map":
+            if event.what == "maze_map":
                 from shepherd.env.pointmaze import switch_map
 
                 restarted |= bool(switch_map(self.env, event.spec["maze_map"]))
-            else:
+            elif event.what != "swap":  # the schedule flipped `swapped`
                 raise ValueError(f"task change {event.what!r} is not open to one-env runs")
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.schedule.t += 1

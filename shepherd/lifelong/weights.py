@@ -28,6 +28,12 @@ from shepherd.env.view import WorldView
 GIVEN = (1.0, -1.0)
 
 
+def relabels(spec: dict, events) -> bool:
+    """Whether a composition reads goals through GoalKindWeights: its weights are
+    learned, or one of its agent events (`events`) tells it of a swap."""
+    return spec.get("weights", "given") == "learned" or any(e.what == "swap" for e in events)
+
+
 class GoalKindWeights(Agent):
     """`agent` reading each goal as good or bad by its kind's weight: learned (`learned`)
     or given, with the colours possibly swapped by being told (`tell_swap`).
