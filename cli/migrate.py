@@ -1,6 +1,8 @@
-"""`shepherd-migrate <results folder>`: re-hash the folder's random, greedy and monolithic
-runs, whose specs now record only the keys those kinds read, so `shepherd-run` on the
-same config skips them as done (README, "Configs that compose")."""
+"""`shepherd-migrate <results folder>`: rename the runs' old run.json and events.parquet to
+_run.json and _events.parquet, so runs/ reads as one dataset (README, "Reading the results
+elsewhere"), and re-hash the folder's random, greedy and monolithic runs, whose specs now
+record only the keys those kinds read, so `shepherd-run` on the same config skips them as
+done (README, "Configs that compose")."""
 
 from __future__ import annotations
 
@@ -23,9 +25,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"shepherd-migrate: error: {err}", file=sys.stderr)
         return 2
     print(
+        f"{len(done.renamed)} run folder(s) renamed to the dataset layout, "
         f"{len(done.migrated)} run(s) re-hashed, {len(done.current)} already current "
         f"in {args.folder}"
     )
+    for where, why in done.strays:  # left as they are: the user's files
+        print(f"shepherd-migrate: warning: {where}: {why}", file=sys.stderr)
     for where, why in done.refused:
         print(f"shepherd-migrate: error: refused {where}: {why}", file=sys.stderr)
     if done.refused:

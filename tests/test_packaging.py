@@ -44,7 +44,7 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     (mine / "agent" / "fast.yaml").write_text(AGENT)
     result = shepherd_run("--config-dir", str(mine), "experiment=fine", "workers=1", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    run = json.loads((tmp_path / "outputs/fine/runs/agent=N5/seed=0/run.json").read_text())
+    run = json.loads((tmp_path / "outputs/fine/runs/agent=N5/seed=0/_run.json").read_text())
     # the user's preset over the shipped one: its own alpha, the shipped Shepherd's rest
     agent = run["config"]["agent"]
     assert (agent["alpha"], agent["velocity_bins"], agent["resolutions"]) == (0.5, 3, [5])

@@ -32,7 +32,7 @@ def game_identity(env: dict) -> dict:
 
 
 def config_identity(config: dict) -> dict:
-    """A run's config (run.json's `config`: env, agent, steps) as what it computes, seed
+    """A run's config (_run.json's `config`: env, agent, steps) as what it computes, seed
     aside: configs written by versions that added keys at their old behaviour compare equal."""
     return {
         "env": game_identity(config.get("env") or {}),

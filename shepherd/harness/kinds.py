@@ -1,5 +1,5 @@
 """The agent kinds: which config keys each kind's spec holds (so enter its run hashes and
-run.json), and the agent preset (conf/agent/<preset>.yaml) a composition of that kind
+_run.json), and the agent preset (conf/agent/<preset>.yaml) a composition of that kind
 starts from when the experiment's `agent` is of another kind."""
 
 from __future__ import annotations

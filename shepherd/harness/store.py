@@ -1,12 +1,22 @@
 """The results store: one Parquet schema, atomic writes, verified finished runs, reading a folder.
 
 Layout: <out>/experiment.json, and per run <out>/runs/agent=<name>/seed=<s>/steps.parquet
-with run.json beside it. steps.parquet is written first, then run.json, each by rename
-from a hidden temp file; run.json records the sha256 and row count of its steps.parquet.
-A run is finished exactly when `verify_run` accepts it: the sweep (what to skip), the
-reader (`read_results`) and the report share that one definition, so they never disagree.
-A run's agent and seed are those of its folder names, so a copied folder is not counted
-twice, and every finished run of one composition name must have one config.
+with _run.json beside it (and _events.parquet, for a run with events). steps.parquet is
+written first, then _run.json, each by rename from a hidden temp file; _run.json records
+the sha256 and row count of its steps.parquet. A run is finished exactly when `verify_run`
+accepts it: the sweep (what to skip), the reader (`read_results`) and the report share that
+one definition, so they never disagree. A run's agent and seed are those of its folder
+names, so a copied folder is not counted twice, and every finished run of one composition
+name must have one config.
+
+The sidecars' names start with `_` so that <out>/runs reads as one hive-partitioned
+dataset (agent, seed and the step columns) with every tool's plain one-liner: Arrow, pandas,
+Spark and Hive skip files whose names start with `_` or `.`, and DuckDB and polars read the
+glob runs/*/*/steps.parquet. Those readers do not verify: they also read a run folder the
+shepherd reader leaves out, and fail on any other file a user puts under runs/ (`scan`
+lists those as `strays`). Folders written before were named run.json and events.parquet
+(OLD_NAMES): each is read under its new name or, if absent, its old one (so a sweep resumes
+in an old folder), and `shepherd-migrate` renames them.
 """
 
 from __future__ import annotations
@@ -15,6 +25,7 @@ import hashlib
 import json
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,7 +53,7 @@ SCHEMA = pa.schema(
 GOAL_COLUMNS = pa.schema([("success", pa.bool_())])
 #: Every column a steps file may hold: WaterWorld runs have SCHEMA's, goal tasks these.
 GOAL_SCHEMA = pa.schema(list(SCHEMA) + list(GOAL_COLUMNS))
-#: events.parquet, beside steps.parquet in a run with events (shepherd/lifelong/events.py):
+#: _events.parquet, beside steps.parquet in a run with events (shepherd/lifelong/events.py):
 #: one row per event, in the order applied; `detail` is the event as written, as JSON
 EVENTS_SCHEMA = pa.schema(
     [
@@ -54,6 +65,11 @@ EVENTS_SCHEMA = pa.schema(
     ]
 )
 PARTITIONS = pa.schema([("agent", pa.string()), ("seed", pa.int64())])
+STEPS_FILE = "steps.parquet"
+RUN_META = "_run.json"  # the run's record: config, hash, versions, sha256s, status
+EVENTS_FILE = "_events.parquet"  # EVENTS_SCHEMA's rows, in a run with events
+#: The sidecars' names before runs/ was one dataset; read when the new one is absent.
+OLD_NAMES = {RUN_META: "run.json", EVENTS_FILE: "events.parquet"}
 TEMP_MARK = ".tmp-"  # in the names of the hidden temp files writers rename into place
 
 
@@ -177,17 +193,46 @@ def _write_parquet(path: Path, table: pa.Table) -> None:
 def write_run(
     out: Path, agent: str, seed: int, table: pa.Table, meta: dict, events: pa.Table | None = None
 ) -> Path:
-    """Write one finished run: steps.parquet (and events.parquet, for a run with events),
-    then run.json with status "done" and the files' sha256 and the row count."""
+    """Write one finished run: steps.parquet (and _events.parquet, for a run with events),
+    then _run.json with status "done" and the files' sha256 and the row count.
+
+    The sidecars of a run this one replaces go first, under both names, so the folder
+    reads as unfinished until the new _run.json lands and never holds an old record.
+    """
     directory = run_dir(out, agent, seed)
-    path = directory / "steps.parquet"
+    for name in (RUN_META, EVENTS_FILE):
+        (directory / name).unlink(missing_ok=True)
+        (directory / OLD_NAMES[name]).unlink(missing_ok=True)
+    path = directory / STEPS_FILE
     _write_parquet(path, table)
     done = {"status": "done", "agent": agent, "seed": seed, "steps_sha256": sha256_of(path)}
     if events is not None:
-        _write_parquet(directory / "events.parquet", events)
-        done["events_sha256"] = sha256_of(directory / "events.parquet")
-    write_json(directory / "run.json", {**meta, **done, "steps_rows": table.num_rows})
+        _write_parquet(directory / EVENTS_FILE, events)
+        done["events_sha256"] = sha256_of(directory / EVENTS_FILE)
+    write_json(directory / RUN_META, {**meta, **done, "steps_rows": table.num_rows})
     return directory
+
+
+def sidecar(directory: Path, name: str) -> Path:
+    """The path of a run's sidecar `name` (RUN_META or EVENTS_FILE): the new name unless
+    only the old one (OLD_NAMES) is there."""
+    new, old = Path(directory) / name, Path(directory) / OLD_NAMES[name]
+    return old if old.exists() and not new.exists() else new
+
+
+def read_sidecar(directory: Path, name: str) -> tuple[Path, bytes] | None:
+    """(path, bytes) of a run's sidecar, read under its new name, else its old one; None if
+    neither is there. Tried new, old, new: a rename by `shepherd-migrate` between two tries
+    is never taken for a missing file. StoreError naming the file if it cannot be read."""
+    directory = Path(directory)
+    for path in (directory / name, directory / OLD_NAMES[name], directory / name):
+        try:
+            return path, path.read_bytes()
+        except FileNotFoundError:
+            continue
+        except OSError as err:
+            raise StoreError(f"{path}: cannot be read ({err.strerror})") from None
+    return None
 
 
 def check_steps_file(path: Path) -> int:
@@ -216,21 +261,23 @@ class Unfinished(StoreError):
 
 
 def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None) -> dict:
-    """run.json of the finished run in `directory` (of `agent` and `seed`, from the folder
+    """_run.json of the finished run in `directory` (of `agent` and `seed`, from the folder
     names), checked against its steps.parquet; else Unfinished or StoreError saying why.
 
-    Runs written before run.json recorded a checksum are checked by schema and rows only.
+    Runs written before _run.json recorded a checksum are checked by schema and rows only.
     `steps`, if given, is the experiment's run length.
     """
-    meta_path, path = directory / "run.json", directory / "steps.parquet"
-    if not meta_path.exists():
-        raise Unfinished(f"{directory}: no run.json (unfinished run)")
+    found, path = read_sidecar(directory, RUN_META), directory / STEPS_FILE
+    if found is None:
+        raise Unfinished(f"{directory}: no {RUN_META} (unfinished run)")
+    meta_path, raw = found
+    record = meta_path.name
     try:
-        meta = json.loads(meta_path.read_text())
-    except (OSError, ValueError) as err:
+        meta = json.loads(raw)
+    except ValueError as err:
         raise StoreError(f"{meta_path}: not a JSON file ({err})") from None
     if not isinstance(meta, dict) or not isinstance(meta.get("config"), dict):
-        raise StoreError(f"{meta_path}: not a run.json (no config mapping)")
+        raise StoreError(f"{meta_path}: not a {record} (no config mapping)")
     if meta.get("status") != "done":
         raise Unfinished(f"{meta_path}: status {meta.get('status')!r} (unfinished run)")
     if (meta.get("agent"), meta.get("seed")) != (agent, seed):
@@ -240,23 +287,24 @@ def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None)
             "(a copied folder?)"
         )
     if not path.exists():
-        raise StoreError(f"{path}: missing (run.json says done)")
+        raise StoreError(f"{path}: missing ({record} says done)")
     recorded = meta.get("steps_sha256")
     if recorded is not None and sha256_of(path) != recorded:
         raise StoreError(
-            f"{path}: its sha256 is not the one run.json recorded (the file "
+            f"{path}: its sha256 is not the one {record} recorded (the file "
             "was changed, swapped or damaged after it was written)"
         )
     rows = check_steps_file(path)
     if meta.get("events_sha256") is not None:
-        events = directory / "events.parquet"
-        if not events.exists() or sha256_of(events) != meta["events_sha256"]:
+        events = read_sidecar(directory, EVENTS_FILE)
+        if events is None or hashlib.sha256(events[1]).hexdigest() != meta["events_sha256"]:
+            where = directory / EVENTS_FILE if events is None else events[0]
             raise StoreError(
-                f"{events}: missing, or not the file run.json recorded (changed or damaged "
+                f"{where}: missing, or not the file {record} recorded (changed or damaged "
                 "after it was written)"
             )
     for want, what in (
-        (meta.get("steps_rows"), "run.json recorded"),
+        (meta.get("steps_rows"), f"{record} recorded"),
         (meta["config"].get("steps"), "the run's config has"),
         (steps, "the experiment's runs have"),
     ):
@@ -267,7 +315,7 @@ def verify_run(directory: Path, agent: str, seed: int, steps: int | None = None)
 
 @dataclass
 class StoredRun:
-    """A verified finished run: its agent and seed (from the folder names) and run.json."""
+    """A verified finished run: its agent and seed (from the folder names) and _run.json."""
 
     agent: str
     seed: int
@@ -276,7 +324,7 @@ class StoredRun:
 
     @property
     def path(self) -> Path:
-        return self.directory / "steps.parquet"
+        return self.directory / STEPS_FILE
 
     @property
     def config(self) -> dict:
@@ -295,6 +343,7 @@ class Scan:
     runs: list[StoredRun] = field(default_factory=list)
     left_out: list[tuple[str, str]] = field(default_factory=list)  # (path, why)
     damaged: list[tuple[str, str]] = field(default_factory=list)  # left out, not unfinished
+    strays: list[tuple[str, str]] = field(default_factory=list)  # (path, why): see `strays`
 
     def of(self, agent: str) -> list[StoredRun]:
         return [r for r in self.runs if r.agent == agent]
@@ -343,6 +392,32 @@ def scan(out: Path, steps: int | None = None) -> Scan:
                 found.damaged.append(found.left_out[-1])
             continue
         found.runs.append(StoredRun(*names, directory, meta))
+    found.strays = strays(out)
+    return found
+
+
+def strays(out: Path) -> list[tuple[str, str]]:
+    """(path, why) of the files under <out>/runs that stop it reading as one dataset: any
+    file but a run folder's steps.parquet whose path has no part starting with `_` or `.`
+    (which Arrow and pandas skip). Old sidecars (OLD_NAMES) are named as such."""
+    runs, found = Path(out) / "runs", []
+    old = set(OLD_NAMES.values())
+    for root, dirs, files in os.walk(runs):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(("_", ".")))
+        for name in sorted(f for f in files if not f.startswith(("_", "."))):
+            path = Path(root) / name
+            in_run = Path(root).parent.parent == runs and parse_run_folder(Path(root))
+            if in_run and name == STEPS_FILE:
+                continue
+            if in_run and name in old:
+                new = next(k for k, v in OLD_NAMES.items() if v == name)
+                why = f"the old name of {new}: `shepherd-migrate {out}` renames it"
+            else:
+                why = (
+                    "not a run's steps file: reading runs/ as one dataset (pandas, pyarrow) "
+                    "fails on it or adds its rows; move it out of runs/ or start its name with _"
+                )
+            found.append((str(path), why))
     return found
 
 
@@ -413,7 +488,9 @@ def read_results(out: Path, columns: list[str] | None = None):
 
     Returns:
         a pandas DataFrame with columns agent, seed and the requested ones; `attrs["left_out"]`
-        lists (path, why) of the run folders that are not finished runs, as the report does.
+        lists (path, why) of the run folders that are not finished runs, as the report does,
+        and `attrs["strays"]` the files that stop other tools reading runs/ (`strays`),
+        also named in a warning.
 
     Raises:
         StoreError: not a results folder, no finished run, or two configs under one name.
@@ -445,4 +522,13 @@ def read_results(out: Path, columns: list[str] | None = None):
     )
     frame = dataset.to_table(columns=["agent", "seed"] + wanted).to_pandas()
     frame.attrs["left_out"] = found.left_out
+    frame.attrs["strays"] = found.strays
+    if found.strays:
+        warnings.warn(
+            f"{len(found.strays)} file(s) under {out / 'runs'} stop other tools reading it as "
+            "one dataset: "
+            + "; ".join(f"{path}: {why}" for path, why in found.strays[:3])
+            + ("; ..." if len(found.strays) > 3 else ""),
+            stacklevel=2,
+        )
     return frame

@@ -48,7 +48,7 @@ class Outcome:
 
 
 def environment() -> dict:
-    """Package versions and the git commit, recorded in every run.json."""
+    """Package versions and the git commit, recorded in every _run.json."""
     import numpy
     import pyarrow
 

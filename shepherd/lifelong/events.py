@@ -251,7 +251,7 @@ def _items(key: str, items) -> list:
 
 
 def run_events(config: dict) -> list[Event]:
-    """Every event of a run's config (run.json's `config`: env, agent, steps), task events
+    """Every event of a run's config (_run.json's `config`: env, agent, steps), task events
     first on a shared step."""
     steps = config.get("steps")
     events = task_events(config.get("env") or {}, steps) + agent_events(

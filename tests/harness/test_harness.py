@@ -101,14 +101,14 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
     cfg = small("workers=1")
     first = run_sweep(cfg, tmp_path, echo=quiet)
     assert len(first.finished) == 12
-    meta = json.loads((run_dir(tmp_path, "N7", 1) / "run.json").read_text())
+    meta = json.loads((run_dir(tmp_path, "N7", 1) / "_run.json").read_text())
     assert meta["kernels"] == kernels.check_kernels(None)  # which path ran, for the record
     assert "numba" in meta["versions"]
-    assert json.loads((run_dir(tmp_path, "random", 1) / "run.json").read_text())["kernels"] is None
+    assert json.loads((run_dir(tmp_path, "random", 1) / "_run.json").read_text())["kernels"] is None
     before = files_of(tmp_path)
     again = run_sweep(cfg, tmp_path, echo=quiet)
     assert again.finished == [] and len(again.skipped) == 12
-    (run_dir(tmp_path, "N7", 1) / "run.json").unlink()  # as if killed before finishing
+    (run_dir(tmp_path, "N7", 1) / "_run.json").unlink()  # as if killed before finishing
     (run_dir(tmp_path, "random", 2) / ".steps.parquet.tmp-99").write_bytes(b"partial")
     third = run_sweep(cfg, tmp_path, echo=quiet)
     assert third.finished == ["agent=N7/seed=1"]
@@ -179,7 +179,7 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
         f"agent=random/seed={s}": "RuntimeError: disk on fire" for s in range(3)
     }
     assert len(outcome.finished) == 9
-    assert not list(tmp_path.glob("runs/agent=random/*/run.json"))
+    assert not list(tmp_path.glob("runs/agent=random/*/_run.json"))
 
 
 @pytest.mark.parametrize(
@@ -313,11 +313,11 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
         args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
     deadline = time.time() + 120
-    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 2:
+    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/_run.json"))) < 2:
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    done = [json.loads(p.read_text()) for p in tmp_path.glob("runs/*/*/run.json")]
+    done = [json.loads(p.read_text()) for p in tmp_path.glob("runs/*/*/_run.json")]
     assert 2 <= len(done) < 5 and all(d["status"] == "done" for d in done)
     frame = read_results(tmp_path, ["step"])
     assert len(frame) == len(done) * steps
@@ -340,7 +340,7 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
     run_sweep(small("workers=1", events), tmp_path / "local", echo=quiet)
     assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
     logs = [
-        sorted(p.read_bytes() for p in (tmp_path / b).glob("runs/*/*/events.parquet"))
+        sorted(p.read_bytes() for p in (tmp_path / b).glob("runs/*/*/_events.parquet"))
         for b in ("ray", "local")
     ]
     assert logs[0] == logs[1] and len(logs[0]) == 12  # 4 compositions x 3 seeds
@@ -374,7 +374,7 @@ def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
-    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/run.json"))) < 1:
+    while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/_run.json"))) < 1:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
     _, err = proc.communicate(timeout=120)

@@ -59,11 +59,11 @@ def test_old_spec_gives_the_hashes_b46c8e6_recorded(overrides):
 
 
 def _old_folder(out: Path, *overrides) -> tuple[dict, dict]:
-    """Run a small sweep, then rewrite its run.json files as b46c8e6 wrote them; the config
-    and {run.json path: the bytes the current code wrote}."""
+    """Run a small sweep, then rewrite its _run.json files as b46c8e6 wrote them; the config
+    and {_run.json path: the bytes the current code wrote}."""
     cfg = check(composed(*overrides, "steps=60", "workers=1", "report=false"))
     assert not run_sweep(cfg, out, echo=quiet).failed
-    written = {p: p.read_bytes() for p in sorted(out.glob("runs/*/*/run.json"))}
+    written = {p: p.read_bytes() for p in sorted(out.glob("runs/*/*/_run.json"))}
     specs = {
         s["name"]: s for s in (old_spec(cfg, i) for i in cfg["experiment"]["compositions"] or [{}])
     }

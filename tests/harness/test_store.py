@@ -63,7 +63,7 @@ def test_run_json_records_the_steps_file_and_verify_checks_it(tmp_path):
         StoreError, match="a run of agent=N7 seed=0 in the folder of agent=N7 seed=1"
     ):
         verify_run(directory, "N7", 1)
-    (directory / "run.json").write_text(json.dumps({**meta, "status": "running"}))
+    (directory / "_run.json").write_text(json.dumps({**meta, "status": "running"}))
     with pytest.raises(Unfinished):
         verify_run(directory, "N7", 0)
 

@@ -59,7 +59,7 @@ def wait_for(condition, timeout=180.0):
 
 
 def done_runs(out: Path) -> int:
-    return len(list(out.glob("runs/*/*/run.json")))
+    return len(list(out.glob("runs/*/*/_run.json")))
 
 
 def workers_of(pid: int) -> list[int]:
@@ -104,7 +104,7 @@ def folder(finished, tmp_path) -> Path:
 def stored_alphas(out: Path) -> dict[int, float]:
     return {
         int(p.parent.name[5:]): json.loads(p.read_text())["config"]["agent"]["alpha"]
-        for p in out.glob("runs/agent=N7/*/run.json")
+        for p in out.glob("runs/agent=N7/*/_run.json")
     }
 
 
@@ -135,7 +135,7 @@ def test_overwrite_removes_every_run_of_the_old_config_under_that_name(folder, t
 
 @pytest.mark.slow
 def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
-    meta = run_dir(folder, "N7", 2) / "run.json"  # a run of alpha 0.9 pooled in by hand
+    meta = run_dir(folder, "N7", 2) / "_run.json"  # a run of alpha 0.9 pooled in by hand
     data = json.loads(meta.read_text())
     data["config"]["agent"]["alpha"] = 0.9
     meta.write_text(json.dumps(data))
@@ -196,7 +196,7 @@ def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path
     steps = [run_dir(out, "N7", s) / "steps.parquet" for s in range(4)]
     steps[0].write_bytes(steps[0].read_bytes()[:-100])  # truncated
     steps[1].write_bytes(steps[2].read_bytes())  # swapped
-    (run_dir(out, "N7", 3) / "run.json").write_text("{not json")
+    (run_dir(out, "N7", 3) / "_run.json").write_text("{not json")
     shutil.copytree(run_dir(out, "N7", 2), run_dir(out, "N7", 5))  # copied beside
     (run_dir(out, "N7", 2) / ".steps.parquet.tmp-4242").write_bytes(b"a killed writer's")
     frame = read_results(out, ["step"])
@@ -207,7 +207,7 @@ def test_damaged_and_copied_runs_are_named_and_redone(finished, folder, tmp_path
     for seed, why in [
         (0, "sha256 is not the one"),
         (1, "sha256 is not the one"),
-        (3, "run.json: not a JSON file"),
+        (3, "_run.json: not a JSON file"),
     ]:
         assert f"redoing {run_dir(out, 'N7', seed)}: " in rerun.stderr
         assert why in rerun.stderr.split(f"seed={seed}: ", 1)[1].splitlines()[0]

@@ -39,15 +39,15 @@ def test_a_sweep_with_events_records_them_and_gives_the_same_bytes_twice(tmp_pat
         run_sweep({**cfg, "out": str(out)}, out, echo=quiet)
     assert files_of(folders[0]) == files_of(folders[1])
     run = folders[0] / "runs/agent=told/seed=0"
-    table = pq.read_table(run / "events.parquet").to_pylist()
+    table = pq.read_table(run / "_events.parquet").to_pylist()
     assert [(r["step"], r["scope"], r["change"]) for r in table] == [
         (600, "task", "swap"),
         (600, "agent", "swap"),
     ]
     assert json.loads(table[0]["detail"]) == {"step": 600, "swap": True}
     for name in ("given", "learned", "told"):
-        a = (folders[0] / f"runs/agent={name}/seed=1/events.parquet").read_bytes()
-        assert a == (folders[1] / f"runs/agent={name}/seed=1/events.parquet").read_bytes()
+        a = (folders[0] / f"runs/agent={name}/seed=1/_events.parquet").read_bytes()
+        assert a == (folders[1] / f"runs/agent={name}/seed=1/_events.parquet").read_bytes()
     # before the swap the three agents are one (learned: until a kind pays otherwise)
     steps = read_results(folders[0])
     first = steps[steps.step < 600].pivot_table(
@@ -59,11 +59,11 @@ def test_a_sweep_with_events_records_them_and_gives_the_same_bytes_twice(tmp_pat
 def test_a_damaged_events_file_is_named_and_its_run_redone(tmp_path):
     cfg = {**config(*SMALL, COMPS, SWAP), "out": str(tmp_path)}
     run_sweep(cfg, tmp_path, echo=quiet)
-    damaged = tmp_path / "runs/agent=told/seed=0/events.parquet"
+    damaged = tmp_path / "runs/agent=told/seed=0/_events.parquet"
     damaged.write_bytes(b"PAR1 not really")
     lines = []
     run_sweep(cfg, tmp_path, echo=lambda text, **_: lines.append(text))
-    assert any("redoing" in line and "events.parquet" in line for line in lines)
+    assert any("redoing" in line and "_events.parquet" in line for line in lines)
     assert pq.read_table(damaged).num_rows == 2
 
 

@@ -100,9 +100,9 @@ def test_bootstrap_makes_reports_reproducible(folder):
 
 
 def as_written_before_checksums(out, agent, seed):
-    """Drop run.json's sha256, as in runs written before it was recorded: the schema and
+    """Drop _run.json's sha256, as in runs written before it was recorded: the schema and
     row checks still hold for them."""
-    path = run_dir(out, agent, seed) / "run.json"
+    path = run_dir(out, agent, seed) / "_run.json"
     meta = json.loads(path.read_text())
     del meta["steps_sha256"], meta["steps_rows"]
     path.write_text(json.dumps(meta))
@@ -120,7 +120,7 @@ def test_bad_files_are_left_out_with_their_reason(folder):
         steps_table(*np.zeros((3, 1500)), np.zeros(1500, bool)),
         run_dir(folder, "N23", 0) / "steps.parquet",
     )
-    (run_dir(folder, "random", 1) / "run.json").unlink()
+    (run_dir(folder, "random", 1) / "_run.json").unlink()
     loaded = load(folder, 100, 50)
     reasons = {p.split("runs/")[1]: why for p, why in loaded.left_out}
     assert reasons["agent=N3/seed=0"].startswith("steps.parquet: not a readable Parquet file")
@@ -136,7 +136,7 @@ def test_a_changed_or_swapped_steps_file_fails_its_checksum(folder):
     n7 = run_dir(folder, "N7", 1) / "steps.parquet"
     n7.write_bytes((run_dir(folder, "N7", 2) / "steps.parquet").read_bytes())  # swapped
     reasons = dict(load(folder, 100, 50).left_out)
-    assert "sha256 is not the one run.json recorded" in reasons[str(n7.parent)]
+    assert "sha256 is not the one _run.json recorded" in reasons[str(n7.parent)]
 
 
 def test_a_folder_without_runs_is_an_error(tmp_path):
