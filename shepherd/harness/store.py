@@ -213,13 +213,6 @@ def write_run(
     return directory
 
 
-def sidecar(directory: Path, name: str) -> Path:
-    """The path of a run's sidecar `name` (RUN_META or EVENTS_FILE): the new name unless
-    only the old one (OLD_NAMES) is there."""
-    new, old = Path(directory) / name, Path(directory) / OLD_NAMES[name]
-    return old if old.exists() and not new.exists() else new
-
-
 def read_sidecar(directory: Path, name: str) -> tuple[Path, bytes] | None:
     """(path, bytes) of a run's sidecar, read under its new name, else its old one; None if
     neither is there. Tried new, old, new: a rename by `shepherd-migrate` between two tries
@@ -524,11 +517,27 @@ def read_results(out: Path, columns: list[str] | None = None):
     frame.attrs["left_out"] = found.left_out
     frame.attrs["strays"] = found.strays
     if found.strays:
-        warnings.warn(
-            f"{len(found.strays)} file(s) under {out / 'runs'} stop other tools reading it as "
-            "one dataset: "
-            + "; ".join(f"{path}: {why}" for path, why in found.strays[:3])
-            + ("; ..." if len(found.strays) > 3 else ""),
-            stacklevel=2,
-        )
+        warnings.warn(stray_note(out, found.strays), stacklevel=2)
     return frame
+
+
+def stray_note(out: Path, found: list[tuple[str, str]]) -> str:
+    """One line on `strays(out)`: how many, the first few, and what to do."""
+    old = [p for p in found if Path(p[0]).name in OLD_NAMES.values()]
+    other = [p for p, _ in found if Path(p).name not in OLD_NAMES.values()]
+    parts = []
+    if old:
+        parts.append(
+            f"{len(old)} old-named sidecar(s) (e.g. {old[0][0]}), which `shepherd-migrate "
+            f"{out}` renames"
+        )
+    if other:
+        more = ", ..." if len(other) > 3 else ""
+        parts.append(
+            f"{', '.join(other[:3])}{more}: no run's steps file (move it out of runs/ or start "
+            "its name with _)"
+        )
+    return (
+        f"{len(found)} file(s) under {Path(out) / 'runs'} stop other tools reading it as one "
+        f"dataset: {'; '.join(parts)}"
+    )

@@ -146,7 +146,9 @@ def test_an_old_folder_is_read_and_resumed_then_migrated_into_a_dataset(folder):
     assert (run_dir(out, "told", 1) / "events.parquet").exists()
     with pytest.raises(Exception, match="run.json"):
         pd.read_parquet(out / "runs")  # why the sidecars were renamed
-    with pytest.warns(UserWarning, match=r"run\.json: the old name of _run\.json: `shepherd-mig"):
+    with pytest.warns(
+        UserWarning, match=r"6 old-named sidecar\(s\) \(e.g. .*run.json\), which `shepherd-mig"
+    ):
         old = read_results(out)
     pd.testing.assert_frame_equal(tidy(old), frame)
     outcome = run_sweep(cfg, out, echo=quiet)  # resumed before migrating: nothing redone
@@ -272,3 +274,21 @@ def test_migrate_waits_for_no_one(folder):
         result = shepherd_migrate(out)
     assert result.returncode == 2 and "is in use by a sweep" in result.stderr
     assert len(list(out.glob("runs/*/*/run.json"))) == 4  # nothing renamed
+
+
+def test_the_readmes_one_liners_run(sweep, tmp_path, monkeypatch):
+    pytest.importorskip("duckdb")
+    pytest.importorskip("polars")
+    section = (ROOT / "README.md").read_text().split("### Reading the results elsewhere\n")[1]
+    code = section.split("```python\n")[1].split("```")[0]
+    _, out = sweep
+    (tmp_path / "outputs").mkdir()
+    (tmp_path / "outputs/quick").symlink_to(out)
+    monkeypatch.chdir(tmp_path)
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    ours = tidy(read_results(out))
+    for name in ("by_pandas", "by_arrow", "by_duckdb", "by_polars"):
+        frame = scope[name]
+        frame = frame if isinstance(frame, pd.DataFrame) else frame.to_pandas()
+        pd.testing.assert_frame_equal(tidy(frame), ours, obj=name)
