@@ -4,10 +4,8 @@ batches fanned out over worker processes or Ray, resumable, stopped cleanly by C
 from __future__ import annotations
 
 import os
-import platform
 import shutil
 import signal
-import subprocess
 import sys
 import threading
 import time
@@ -16,18 +14,19 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shepherd import __version__
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
 from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
 from shepherd.harness.pool import Interrupted, Pool
+from shepherd.harness.provenance import environment, invocation
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
     events_table,
+    read_experiment,
     run_dir,
     steps_table,
     verify_run,
@@ -45,37 +44,6 @@ class Outcome:
     failed: dict[str, str] = field(default_factory=dict)
     interrupted: bool = False
     wall: float = 0.0
-
-
-def environment() -> dict:
-    """Package versions and the git commit, recorded in every run.json."""
-    import numpy
-    import pyarrow
-
-    from shepherd.agents.fast import kernels
-
-    commit = None
-    try:
-        commit = (
-            subprocess.run(
-                ["git", "rev-parse", "HEAD"],
-                capture_output=True,
-                text=True,
-                cwd=Path(__file__).parent,
-                timeout=5,
-            ).stdout.strip()
-            or None
-        )
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return {
-        "shepherd": __version__,
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "pyarrow": pyarrow.__version__,
-        "numba": None if kernels.numba is None else kernels.numba.__version__,
-        "git_commit": commit,
-    }
 
 
 def execute_batch(task: tuple, progress=None) -> dict:
@@ -161,10 +129,11 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
         removed = clean_temp(out)
         todo = plan(cfg, out)
         _apply(todo, out)
-        write_json(
-            out / "experiment.json",
-            {"identity": experiment_identity(cfg), "seeds": cfg["seeds"], "config": cfg},
-        )
+        record = {"identity": experiment_identity(cfg), "seeds": cfg["seeds"], "config": cfg}
+        # the invocation that ran runs: a rerun with nothing to do keeps the previous one
+        previous = (read_experiment(out) or {}).get("invocation")
+        record["invocation"] = invocation() if todo.batches or not previous else previous
+        write_json(out / "experiment.json", record)
         for path, why in todo.redo:
             echo(f"redoing {path}: {why}", file=sys.stderr)
         if removed:
@@ -184,6 +153,9 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
             clean_temp(out)  # what terminated or killed workers were writing
         outcome.finished = written(todo, out)  # what is on disk, even after an interrupt
         outcome.wall = time.time() - start
+        if todo.batches:
+            record["invocation"]["wall_seconds"] = round(outcome.wall, 3)
+            write_json(out / "experiment.json", record)
         return outcome
 
 

@@ -11,6 +11,7 @@ from shepherd.harness.store import StoreError
 from shepherd.lifelong.events import Event, EventError, run_events
 from shepherd.report.stats import (
     bootstrap_mean_ci,
+    seeds_label,
 )
 from shepherd.report.tables import REFERENCE_KINDS, _summed_components, components_of
 
@@ -80,6 +81,16 @@ def draw_events(ax, marks: list[tuple[int, str, str]]) -> list:
     return lines
 
 
+def save(fig, path: Path) -> None:
+    """The figure as `path` (PNG) and beside it as SVG (same name, for papers and slides);
+    the SVG carries no date and fixed element ids, so the same report gives the same bytes."""
+    import matplotlib
+
+    fig.savefig(path)
+    with matplotlib.rc_context({"svg.hashsalt": "shepherd"}):
+        fig.savefig(Path(path).with_suffix(".svg"), format="svg", metadata={"Date": None})
+
+
 def _style(runs, colour) -> dict:
     """Reference compositions in greys, dashed; learners in their colour."""
     kind = runs[0].config.get("agent", {}).get("kind")
@@ -110,7 +121,7 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
         ax.plot(
             x,
             mean,
-            label=f"{name} ({len(runs)} seeds)" + (" [reference]" if reference else ""),
+            label=f"{name} ({seeds_label(len(runs))})" + (" [reference]" if reference else ""),
             **style,
         )
         if len(runs) > 1:
@@ -142,7 +153,7 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
     )
     ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path)
+    save(fig, path)
     plt.close(fig)
     return marks
 
@@ -175,7 +186,7 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
             mean, low, high = bootstrap_mean_ci(curves, rng, resamples)
             line = {**style, **({"ls": ls} if ls else {})}
             suffix = f", {label}" if label else ""
-            ax.plot(x, mean, label=f"{name} ({len(runs)} seeds){suffix}{reference}", **line)
+            ax.plot(x, mean, label=f"{name} ({seeds_label(len(runs))}){suffix}{reference}", **line)
             if len(runs) > 1:
                 # a fainter band for a secondary (dotted) line keeps the main one readable
                 alpha = 0.06 if ls else 0.15
@@ -189,6 +200,6 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path)
+    save(fig, path)
     plt.close(fig)
     return marks

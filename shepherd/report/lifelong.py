@@ -193,7 +193,14 @@ def plot_around(found: Found, groups, opts: dict, smooth: int, rng, resamples, p
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from shepherd.report.figures import _ordered, _style, colours_of, draw_events, event_marks_of
+    from shepherd.report.figures import (
+        _ordered,
+        _style,
+        colours_of,
+        draw_events,
+        event_marks_of,
+        save,
+    )
 
     fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
     colours = colours_of(groups)
@@ -217,7 +224,7 @@ def plot_around(found: Found, groups, opts: dict, smooth: int, rng, resamples, p
         fontsize=9,
     )
     fig.tight_layout()
-    fig.savefig(path)
+    save(fig, path)
     plt.close(fig)
     return marks
 

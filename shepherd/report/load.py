@@ -45,6 +45,8 @@ class Run:
     cumulative: np.ndarray = field(repr=False)  # (P,) cumulative reward at the points
     rate: np.ndarray = field(repr=False)  # (P,) smoothed per-step reward at the points
     goal: GoalRun | None = field(default=None, repr=False)  # a goal task's scores
+    meta: dict = field(default_factory=dict, repr=False)  # run.json: versions, kernels, ...
+    source: str = ""  # the results folder's label in a report over several folders
 
 
 @dataclass
@@ -88,6 +90,7 @@ def _reduce(stored: StoredRun, window: int, points: int) -> Run:
         )
         if goal_task
         else None,
+        meta=stored.meta,
     )
 
 

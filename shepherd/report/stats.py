@@ -13,6 +13,38 @@ import numpy as np
 DEFAULT_RESAMPLES = 2000
 
 
+#: Compositions with fewer seeds are flagged in the report: their bootstrap interval is
+#: not a confidence interval worth the name.
+FEW_SEEDS = 5
+
+
+def few_seeds(n: int) -> str:
+    """What the report's 95% intervals are for a composition of `n` seeds (n < FEW_SEEDS).
+
+    A percentile bootstrap over n seeds draws n means of n of them: it never leaves the
+    seeds' range, and with 2 or 3 seeds its 2.5% and 97.5% percentiles are the lowest and
+    highest seed (all n draws one seed has probability n^-n, 25% and 3.7%, above 2.5%)."""
+    if n < 2:
+        return f"{n} seed: no interval, the band and the CI are that seed's value"
+    if n <= 3:
+        return f"{n} seeds: the 95% interval is the seeds' min to max, not a confidence interval"
+    return (
+        f"{n} seeds: the 95% bootstrap interval lies within the seeds' min to max and "
+        "understates the uncertainty"
+    )
+
+
+def seeds_label(n: int) -> str:
+    """A figure legend's seed count, with what its band is when the seeds are few."""
+    if n >= FEW_SEEDS:
+        return f"{n} seeds"
+    return {
+        1: "1 seed (!): no band",
+        2: "2 seeds (!): band = min-max",
+        3: "3 seeds (!): band = min-max",
+    }.get(n, f"{n} seeds (!): few")
+
+
 def moving_average(values: np.ndarray, window: int) -> np.ndarray:
     """(..., T) -> (..., T) trailing mean over the last `window` steps (fewer at the start)."""
     if window < 1:

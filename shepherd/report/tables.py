@@ -32,7 +32,8 @@ def groups_of(runs: list[Run]) -> dict[str, list[Run]]:
 
 
 def components_of(name: str, groups: dict[str, list[Run]]) -> list[str] | None:
-    """The single-Shepherd compositions a multi-shepherd is made of, if all are present."""
+    """The single-Shepherd compositions a multi-shepherd is made of, if all are present
+    (in its own results folder, when a report compares several)."""
     agent = groups[name][0].config.get("agent", {})
     if agent.get("kind") != "multi":
         return None
@@ -41,7 +42,8 @@ def components_of(name: str, groups: dict[str, list[Run]]) -> list[str] | None:
         match = [
             g
             for g, runs in groups.items()
-            if runs[0].config.get("agent", {}).get("kind") == "shepherd"
+            if runs[0].source == groups[name][0].source
+            and runs[0].config.get("agent", {}).get("kind") == "shepherd"
             and runs[0].config["agent"].get("resolutions") == [n]
         ]
         if not match:

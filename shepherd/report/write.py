@@ -7,17 +7,21 @@ import base64
 import html
 import os
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
 )
-from shepherd.report import goals
+from shepherd.report import goals, provenance
 from shepherd.report.figures import plot, plot_series
-from shepherd.report.load import Loaded, load
+from shepherd.report.load import load
+from shepherd.report.provenance import Part, labels_of
+from shepherd.report.stats import FEW_SEEDS, few_seeds
 from shepherd.report.tables import (
     comparisons,
     frame_markdown,
@@ -39,15 +43,17 @@ def write_report(
     seed: int = 0,
     reach: dict | None = None,
     recovery: dict | None = None,
+    to: Path | None = None,
 ) -> Path:
-    """Write <folder>/report/ (report.md, report.html, PNG figures, summary.csv, and
-    reach.csv when a reach reference is set: `reach` {reference, step, window}, else the
-    experiment's `experiment.reach`; see shepherd/report/reach.py). A goal task's report
-    scores success rates and goals per 1,000 steps (shepherd/report/goals.py), with
-    reach_success.csv and reach_goals.csv when `reach`'s success or goals bar is set
+    """Write <folder>/report/ (or `to`): report.md, report.html, the figures as PNG and SVG,
+    summary.csv, and reach.csv when a reach reference is set: `reach` {reference, step,
+    window}, else the experiment's `experiment.reach`; see shepherd/report/reach.py. A goal
+    task's report scores success rates and goals per 1,000 steps (shepherd/report/goals.py),
+    with reach_success.csv and reach_goals.csv when `reach`'s success or goals bar is set
     (shepherd/report/reach_goals.py). Runs with events (env.events, agent.events) get
     markers on every curve, recovery.csv and a "Recovery after events" section (`recovery`
-    {window, before, share, stride}; shepherd/report/lifelong.py).
+    {window, before, share, stride}; shepherd/report/lifelong.py). A Provenance section says
+    what ran (shepherd/report/provenance.py).
 
     The report is built in a hidden temp folder and swapped in whole, so a full disk or a
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
@@ -56,17 +62,76 @@ def write_report(
 
     folder = Path(folder)
     options(recovery)  # a bad option fails before every run is read
-    loaded = load(folder, window, points)
-    final = folder / "report"
-    for stale in folder.glob(f".report{TEMP_MARK}*"):  # a killed report's (callers lock)
-        shutil.rmtree(stale, ignore_errors=True)
-    build = folder / f".report{TEMP_MARK}{os.getpid()}"
+    part = Part(folder, "", load(folder, window, points))
+    final = folder / "report" if to is None else Path(to)
+    if to is None:
+        for stale in folder.glob(f".report{TEMP_MARK}*"):  # a killed report's (callers lock)
+            shutil.rmtree(stale, ignore_errors=True)
+    return _swap_in(
+        final, lambda build: _write_files([part], build, window, resamples, seed, reach, recovery)
+    )
+
+
+def write_comparison(
+    folders: list[Path],
+    to: Path,
+    window: int = 1000,
+    points: int = 500,
+    resamples: int = 2000,
+    seed: int = 0,
+    left_out: list[tuple[str, str]] = (),
+) -> Path:
+    """Write one report into `to` comparing the compositions of several results folders
+    (e.g. a Hydra multirun's jobs), each composition labelled `<label> / <name>` by the
+    overrides that differ between the folders (provenance.labels_of). Each folder's table
+    rows and comparisons are its own report's numbers (its own seeded resampling); steps to
+    reach and recovery after events stay in each folder's own report.
+
+    Raises StoreError if a folder cannot be read, or the folders' games or run lengths
+    differ (their curves and scores would not compare).
+    """
+    folders = [Path(f) for f in folders]
+    parts = [
+        Part(f, label, load(f, window, points)) for f, label in zip(folders, labels_of(folders))
+    ]
+    _comparable(parts)
+    for part in parts:
+        for run in part.loaded.runs:
+            run.source, run.agent = part.label, f"{part.label} / {run.agent}"
+    parts[0].loaded.left_out = list(left_out) + parts[0].loaded.left_out
+    return _swap_in(
+        Path(to), lambda build: _write_files(parts, build, window, resamples, seed, None)
+    )
+
+
+def _comparable(parts: list[Part]) -> None:
+    """StoreError naming the folders unless they play one game (one env name, WaterWorld or
+    a goal task) with one run length."""
+    for what, key in (
+        ("game", lambda r: (r.config.get("env") or {}).get("name")),
+        ("run length", lambda r: r.steps),
+    ):
+        seen = {}
+        for part in parts:
+            for value in {key(r) for r in part.loaded.runs}:
+                seen.setdefault(value, part.folder)
+        if len(seen) > 1:
+            raise StoreError(
+                f"the folders differ in their {what}: "
+                + ", ".join(f"{v} ({f})" for v, f in seen.items())
+                + "; a report compares folders of one game and run length"
+            )
+
+
+def _swap_in(final: Path, write) -> Path:
+    """write(build) into a hidden temp folder beside `final`, then swap it in whole."""
+    build = final.parent / f".{final.name}{TEMP_MARK}{os.getpid()}"
     try:
         shutil.rmtree(build, ignore_errors=True)
-        build.mkdir()
-        _write_files(folder, loaded, build, window, resamples, seed, reach, recovery)
+        build.mkdir(parents=True)
+        write(build)
         if final.exists():
-            old = folder / f".report{TEMP_MARK}old-{os.getpid()}"
+            old = final.parent / f".{final.name}{TEMP_MARK}old-{os.getpid()}"
             os.replace(final, old)
             os.replace(build, final)
             shutil.rmtree(old)
@@ -79,9 +144,28 @@ def write_report(
     return final
 
 
+def _tables(parts: list[Part], resamples: int, seed: int, goal_task: bool):
+    """The summary table and the Multi-Shepherd comparisons, each folder's with its own
+    generator seeded `seed` (so its rows are its own report's), and the generator the
+    figures go on with (a one-folder report's, as it always was)."""
+    tables, found = [], []
+    for part in parts:
+        groups = groups_of(part.loaded.runs)
+        rng = np.random.default_rng(seed)  # seeded: the same folder gives the same report
+        if goal_task:
+            tables.append(goals.summary_table(groups, rng, resamples))
+        else:
+            tables.append(summary_table(groups, rng, resamples))
+            found += comparisons(groups, rng, resamples)
+    return (
+        pd.concat(tables, ignore_index=True),
+        found,
+        rng if len(parts) == 1 else np.random.default_rng(seed),
+    )
+
+
 def _write_files(
-    folder: Path,
-    loaded: Loaded,
+    parts: list[Part],
     out: Path,
     window: int,
     resamples: int,
@@ -92,58 +176,77 @@ def _write_files(
     from shepherd.report import lifelong, reach_goals
     from shepherd.report import reach as reaching
 
-    groups = groups_of(loaded.runs)
-    rng = np.random.default_rng(seed)  # seeded: the same folder gives the same report
-    goal_task = all(r.goal is not None for r in loaded.runs)
+    groups = {g: runs for p in parts for g, runs in groups_of(p.loaded.runs).items()}
+    points = parts[0].loaded.points
+    left_out = [x for p in parts for x in p.loaded.left_out]
+    goal_task = all(r.goal is not None for p in parts for r in p.loaded.runs)
+    table, found, rng = _tables(parts, resamples, seed, goal_task)
     if goal_task:
-        table, found = goals.summary_table(groups, rng, resamples), []
         notes = goals.caption(groups)
-        figures = _goal_figures(groups, loaded.points, rng, resamples, out, window)
+        figures = _goal_figures(groups, points, rng, resamples, out, window)
         figure_note = f"Curves over a trailing {window:,}-step window" + (
             " (success rates: the episodes ending in it, a window at least one episode long)."
             if goals.episodic(groups)
             else "."
         )
     else:
-        table, found = summary_table(groups, rng, resamples), comparisons(groups, rng, resamples)
         notes, figure_note = [SUMMARY_NOTE], f"Per-step reward is smoothed over {window:,} steps."
         figures = {
             "cumulative_reward.png": ("cumulative", "cumulative reward (points)"),
             "per_step_reward.png": ("rate", "reward per time step"),
         }
         for name, (key, ylabel) in figures.items():
-            plot(groups, loaded.points, rng, resamples, key, ylabel, out / name, window)
+            plot(groups, points, rng, resamples, key, ylabel, out / name, window)
     table.to_csv(out / "summary.csv", index=False)
-    seeds_of = {g: [r.seed for r in runs] for g, runs in groups.items()}
-    extra, extra_html = reaching.sections(folder, seeds_of, reach, rng, resamples, out)
-    more, more_html = reach_goals.sections(
-        folder, seeds_of, reaching.options(folder, reach), goal_task, rng, resamples, out
-    )
-    after, after_html, around = lifelong.sections(
-        folder, groups, goal_task, recovery, rng, resamples, out, window
-    )
-    extra, extra_html = extra + more + after, extra_html + more_html + after_html
+    extra, extra_html, around = [], "", []
+    if len(parts) == 1 and not parts[0].label:  # a comparison leaves these to each folder
+        folder = parts[0].folder
+        seeds_of = {g: [r.seed for r in runs] for g, runs in groups.items()}
+        extra, extra_html = reaching.sections(folder, seeds_of, reach, rng, resamples, out)
+        more, more_html = reach_goals.sections(
+            folder, seeds_of, reaching.options(folder, reach), goal_task, rng, resamples, out
+        )
+        after, after_html, around = lifelong.sections(
+            folder, groups, goal_task, recovery, rng, resamples, out, window
+        )
+        extra, extra_html = extra + more + after, extra_html + more_html + after_html
+        if after:
+            figure_note += (
+                " Dashed vertical lines mark the runs' events (grey: every composition's; "
+                "coloured: one composition's)."
+            )
     figures = list(figures) + around
-    if after:
-        figure_note += (
-            " Dashed vertical lines mark the runs' events (grey: every composition's; "
-            "coloured: one composition's)."
-        )
-    (out / "report.md").write_text(
-        _markdown(folder, table, found, loaded.left_out, list(figures), extra, notes, figure_note)
+    lines, provenance_html = provenance.sections(parts)
+    page = Page(
+        title=str(parts[0].folder) if len(parts) == 1 else ", ".join(str(p.folder) for p in parts),
+        notes=notes,
+        figure_note=figure_note,
+        few=few_seeds_notes(table),
+        extra=extra,
+        extra_html=extra_html,
+        provenance=lines,
+        provenance_html=provenance_html,
     )
-    (out / "report.html").write_text(
-        _html(
-            folder,
-            table,
-            found,
-            loaded.left_out,
-            out,
-            figures,
-            extra_html,
-            notes if goal_task else (),
-        )
-    )
+    shown = marked(table)
+    (out / "report.md").write_text(_markdown(page, shown, found, left_out, figures))
+    (out / "report.html").write_text(_html(page, shown, found, left_out, out, figures, goal_task))
+
+
+def marked(table: pd.DataFrame) -> pd.DataFrame:
+    """The table as shown: compositions with fewer than FEW_SEEDS seeds marked (!)."""
+    shown = table.copy()
+    few = shown["seeds"] < FEW_SEEDS
+    shown["composition"] = shown["composition"].where(~few, shown["composition"] + " (!)")
+    return shown
+
+
+def few_seeds_notes(table: pd.DataFrame) -> list[str]:
+    """One warning per seed count below FEW_SEEDS, naming its compositions."""
+    notes = []
+    for n in sorted(set(table["seeds"][table["seeds"] < FEW_SEEDS])):
+        names = ", ".join(table["composition"][table["seeds"] == n])
+        notes.append(f"(!) {few_seeds(int(n))}: {names}.")
+    return notes
 
 
 def _goal_figures(groups, points, rng, resamples, out: Path, window: int) -> list[str]:
@@ -184,8 +287,29 @@ def _comparison_lines(found: list[dict]) -> list[str]:
     ]
 
 
-def _markdown(folder, table, found, left_out, figures, extra, notes, figure_note) -> str:
-    lines = [f"# Report: {folder}", "", "## Summary", "", frame_markdown(table), ""]
+def svg_of(figures) -> list[str]:
+    return [str(Path(f).with_suffix(".svg")) for f in figures]
+
+
+@dataclass
+class Page:
+    """What a report shows besides its tables: the title, captions and warnings, the
+    sections between the comparisons and the figures (reach, recovery) and the Provenance
+    section, each as markdown lines and HTML."""
+
+    title: str
+    notes: list  # the summary's caption: a paragraph, then "- " items
+    figure_note: str
+    few: list  # warnings on compositions of few seeds
+    extra: list
+    extra_html: str
+    provenance: list
+    provenance_html: str
+
+
+def _markdown(page: Page, table, found, left_out, figures) -> str:
+    notes, few = page.notes, [n for note in page.few for n in (note, "")]
+    lines = [f"# Report: {page.title}", "", "## Summary", "", frame_markdown(table), ""] + few
     lines += [notes[0], ""] + (list(notes[1:]) + [""] if notes[1:] else [])
     if found:
         lines += ["## Multi-Shepherds against the sum of their components", ""]
@@ -194,21 +318,24 @@ def _markdown(folder, table, found, left_out, figures, extra, notes, figure_note
             "Stratified bootstrap over seeds; probability of improvement as in rliable.",
             "",
         ]
-    lines += list(extra)
-    lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
-    lines += [figure_note, ""]
+    lines += list(page.extra)
+    lines += ["## Figures", ""] + few + [f"![{f}]({f})" for f in figures] + [""]
+    lines += [page.figure_note, f"Each figure is also an SVG: {', '.join(svg_of(figures))}.", ""]
+    lines += list(page.provenance)
     if left_out:
         lines += ["## Left out", ""] + [f"- `{p}`: {why}" for p, why in left_out] + [""]
     return "\n".join(lines)
 
 
-def _html(folder, table, found, left_out, out, figures, extra: str = "", notes=()) -> str:
-    """The page; `notes` (a goal task's caption: a paragraph, then "- " items) under the
-    summary table."""
+def _html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> str:
+    """The page; a goal task's caption (a paragraph, then "- " items) under the summary
+    table."""
+    notes = page.notes if goal_task else ()
     items = "".join(f"<li>{html.escape(n[2:])}</li>" for n in notes[1:])
     caption = (f"<p>{html.escape(notes[0])}</p>" if notes else "") + (
         f"<ul>{items}</ul>" if items else ""
     )
+    few = "".join(f"<p class='warn'>{html.escape(n)}</p>" for n in page.few)
     images = "".join(
         f'<figure><img alt="{n}" src="data:image/png;base64,'
         f'{base64.b64encode((out / n).read_bytes()).decode()}"></figure>'
@@ -218,22 +345,26 @@ def _html(folder, table, found, left_out, out, figures, extra: str = "", notes=(
     left = "".join(
         f"<li><code>{html.escape(p)}</code>: {html.escape(why)}</li>" for p, why in left_out
     )
+    title = html.escape(page.title)
     return (
         f"<!doctype html><html><head><meta charset='utf-8'><title>Report: "
-        f"{html.escape(str(folder))}</title><style>body{{font-family:sans-serif;"
+        f"{title}</title><style>body{{font-family:sans-serif;"
         f"max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}"
         f"td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}"
+        f".warn{{color:#a33;font-weight:bold}}"
         f"img{{max-width:100%}}</style></head><body><h1>Report: "
-        f"{html.escape(str(folder))}</h1><h2>Summary</h2>"
+        f"{title}</h1><h2>Summary</h2>"
         f"{table.round(2).to_html(index=False)}"
+        + few
         + caption
         + (
             f"<h2>Multi-Shepherds against the sum of their components</h2><ul>{comps}</ul>"
             if found
             else ""
         )
-        + extra
-        + f"<h2>Figures</h2>{images}"
+        + page.extra_html
+        + f"<h2>Figures</h2>{few}{images}"
+        + page.provenance_html
         + (f"<h2>Left out</h2><ul>{left}</ul>" if left_out else "")
         + "</body></html>"
     )
