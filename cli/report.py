@@ -1,5 +1,7 @@
-"""`shepherd-report <results folder>`: figures, a table with confidence intervals, left-outs;
-for goal tasks (env=pointmaze, pointmass) success rates and goals per 1,000 steps."""
+"""`shepherd-report <results folder>`: figures, a table with confidence intervals, left-outs,
+provenance; for goal tasks (env=pointmaze, pointmass) success rates and goals per 1,000
+steps. `shepherd-report A B --out DIR` (or a Hydra multirun's folder) compares the
+compositions of several results folders in one report."""
 
 from __future__ import annotations
 
@@ -13,7 +15,18 @@ from shepherd.harness.store import StoreError
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="shepherd-report", description=__doc__)
-    parser.add_argument("folder", help="a shepherd-run results folder (holds runs/)")
+    parser.add_argument(
+        "folders",
+        nargs="+",
+        metavar="folder",
+        help="a shepherd-run results folder (holds runs/); several, or a multirun folder "
+        "(jobs 0/, 1/, ...), give one report comparing their compositions",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        help="the report's folder (default <folder>/report; needed for several folders)",
+    )
     parser.add_argument("--window", type=int, default=1000, help="smoothing window, steps")
     parser.add_argument("--points", type=int, default=500, help="points per curve")
     parser.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples")
@@ -84,11 +97,17 @@ def main(argv: list[str] | None = None) -> int:
     from shepherd.report import write_report
 
     try:
-        folder = Path(args.folder)
+        folder = Path(args.folders[0])
+        if len(args.folders) > 1 or not _single(folder):
+            return _compare(args)
         if not folder.is_dir():
             raise StoreError(f"{folder}: no such folder")
         if not (folder / "runs").is_dir() and not (folder / LOCK_NAME).exists():
             raise StoreError(f"{folder}: not a shepherd results folder (no runs/)")
+        if args.out is not None:
+            from shepherd.report.compare import check_out
+
+            check_out(Path(args.out), [folder.resolve()])
         reach = {
             "reference": args.reach_reference,
             "step": args.reach_step,
@@ -101,13 +120,63 @@ def main(argv: list[str] | None = None) -> int:
         }
         with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
             out = write_report(
-                folder, args.window, args.points, args.resamples, args.seed, reach, recovery
+                folder,
+                args.window,
+                args.points,
+                args.resamples,
+                args.seed,
+                reach,
+                recovery,
+                None if args.out is None else Path(args.out),
             )
     except StoreError as err:
         print(f"shepherd-report: error: {err}", file=sys.stderr)
         return 2
     print(f"report written to {out}")
     return 0
+
+
+def _single(folder: Path) -> bool:
+    """Whether `folder` is read as one results folder, as shepherd-report always has: not a
+    multirun folder (no runs/ of its own, job folders <n>/runs/)."""
+    from shepherd.report.compare import jobs_of
+
+    return not folder.is_dir() or (folder / "runs").is_dir() or not jobs_of(folder)[0]
+
+
+def _compare(args) -> int:
+    """A report over several results folders (or a multirun's jobs), each locked while it
+    is read."""
+    from contextlib import ExitStack
+
+    from shepherd.harness.lock import folder_lock
+    from shepherd.report.compare import resolve, write_comparison
+
+    if any(getattr(args, k) is not None for k in _SINGLE_ONLY):
+        given = [f"--{k.replace('_', '-')}" for k in _SINGLE_ONLY if getattr(args, k) is not None]
+        raise StoreError(
+            f"{', '.join(given)}: for one results folder only (a report over several leaves "
+            "steps to reach and recovery to each folder's own report)"
+        )
+    folders, out, skipped = resolve(args.folders, None if args.out is None else Path(args.out))
+    with ExitStack() as stack:
+        for folder in folders:  # not while a sweep writes one of them
+            stack.enter_context(folder_lock(folder, "shepherd-report"))
+        out = write_comparison(
+            folders, out, args.window, args.points, args.resamples, args.seed, skipped
+        )
+    print(f"report written to {out}")
+    return 0
+
+
+_SINGLE_ONLY = tuple(
+    f"{a}_{b}"
+    for a, keys in (
+        ("reach", ("reference", "step", "window", "success", "goals")),
+        ("recovery", ("window", "before", "share", "stride")),
+    )
+    for b in keys
+)
 
 
 if __name__ == "__main__":

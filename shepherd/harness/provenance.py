@@ -19,29 +19,23 @@ from shepherd import __version__
 OPTIONAL = ("torch", "stable-baselines3", "ray")
 
 
-def _git(*args: str) -> str | None:
-    """`git <args>` in the package's folder, its stdout; None outside a git checkout (an
-    installed wheel) or without git."""
+def _git(where: Path, *args: str) -> str | None:
+    """`git <args>` in `where`, its stdout; None outside a git checkout (an installed
+    wheel) or without git."""
     try:
-        done = subprocess.run(
-            ["git", *args],
-            capture_output=True,
-            text=True,
-            cwd=Path(__file__).parent,
-            timeout=5,
-        )
+        done = subprocess.run(["git", *args], capture_output=True, text=True, cwd=where, timeout=5)
     except (OSError, subprocess.SubprocessError):
         return None
     return done.stdout if done.returncode == 0 else None
 
 
-def git_state() -> tuple[str | None, bool | None]:
-    """(commit, dirty) of the package's repository: dirty when `git status --porcelain`
-    lists anything; (None, None) when the package is not a git checkout."""
-    commit = (_git("rev-parse", "HEAD") or "").strip() or None
+def git_state(where: Path = Path(__file__).parent) -> tuple[str | None, bool | None]:
+    """(commit, dirty) of the repository holding `where` (by default the package's): dirty
+    when `git status --porcelain` lists anything; (None, None) outside a git checkout."""
+    commit = (_git(where, "rev-parse", "HEAD") or "").strip() or None
     if commit is None:
         return None, None
-    status = _git("status", "--porcelain")
+    status = _git(where, "status", "--porcelain")
     return commit, None if status is None else bool(status.strip())
 
 

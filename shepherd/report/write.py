@@ -20,7 +20,7 @@ from shepherd.harness.store import (
 from shepherd.report import goals, provenance
 from shepherd.report.figures import plot, plot_series
 from shepherd.report.load import load
-from shepherd.report.provenance import Part, labels_of
+from shepherd.report.provenance import Part
 from shepherd.report.stats import FEW_SEEDS, few_seeds
 from shepherd.report.tables import (
     comparisons,
@@ -70,57 +70,6 @@ def write_report(
     return _swap_in(
         final, lambda build: _write_files([part], build, window, resamples, seed, reach, recovery)
     )
-
-
-def write_comparison(
-    folders: list[Path],
-    to: Path,
-    window: int = 1000,
-    points: int = 500,
-    resamples: int = 2000,
-    seed: int = 0,
-    left_out: list[tuple[str, str]] = (),
-) -> Path:
-    """Write one report into `to` comparing the compositions of several results folders
-    (e.g. a Hydra multirun's jobs), each composition labelled `<label> / <name>` by the
-    overrides that differ between the folders (provenance.labels_of). Each folder's table
-    rows and comparisons are its own report's numbers (its own seeded resampling); steps to
-    reach and recovery after events stay in each folder's own report.
-
-    Raises StoreError if a folder cannot be read, or the folders' games or run lengths
-    differ (their curves and scores would not compare).
-    """
-    folders = [Path(f) for f in folders]
-    parts = [
-        Part(f, label, load(f, window, points)) for f, label in zip(folders, labels_of(folders))
-    ]
-    _comparable(parts)
-    for part in parts:
-        for run in part.loaded.runs:
-            run.source, run.agent = part.label, f"{part.label} / {run.agent}"
-    parts[0].loaded.left_out = list(left_out) + parts[0].loaded.left_out
-    return _swap_in(
-        Path(to), lambda build: _write_files(parts, build, window, resamples, seed, None)
-    )
-
-
-def _comparable(parts: list[Part]) -> None:
-    """StoreError naming the folders unless they play one game (one env name, WaterWorld or
-    a goal task) with one run length."""
-    for what, key in (
-        ("game", lambda r: (r.config.get("env") or {}).get("name")),
-        ("run length", lambda r: r.steps),
-    ):
-        seen = {}
-        for part in parts:
-            for value in {key(r) for r in part.loaded.runs}:
-                seen.setdefault(value, part.folder)
-        if len(seen) > 1:
-            raise StoreError(
-                f"the folders differ in their {what}: "
-                + ", ".join(f"{v} ({f})" for v, f in seen.items())
-                + "; a report compares folders of one game and run length"
-            )
 
 
 def _swap_in(final: Path, write) -> Path:
