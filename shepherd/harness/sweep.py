@@ -131,7 +131,7 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
         _apply(todo, out)
         record = {"identity": experiment_identity(cfg), "seeds": cfg["seeds"], "config": cfg}
         # the invocation that ran runs: a rerun with nothing to do keeps the previous one
-        previous = (read_experiment(out) or {}).get("invocation")
+        previous = _previous_invocation(out)
         record["invocation"] = invocation() if todo.batches or not previous else previous
         write_json(out / "experiment.json", record)
         for path, why in todo.redo:
@@ -157,6 +157,14 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
             record["invocation"]["wall_seconds"] = round(outcome.wall, 3)
             write_json(out / "experiment.json", record)
         return outcome
+
+
+def _previous_invocation(out: Path) -> dict | None:
+    """The invocation experiment.json holds; None if none or damaged (overwrite=true)."""
+    try:
+        return (read_experiment(out) or {}).get("invocation")
+    except StoreError:
+        return None
 
 
 def written(todo: Plan, out: Path) -> list[str]:
