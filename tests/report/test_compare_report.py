@@ -107,6 +107,10 @@ def test_one_folder_reports_as_it_always_has(tmp_path):
     assert main([str(a), "--resamples", "50"]) == 0
     table = pd.read_csv(a / "report" / "summary.csv")
     assert table["composition"].tolist() == ["N3", "N7", "multi_3_7"]
+    assert "<h2>Provenance</h2>" in (a / "report" / "report.html").read_text()
+    assert main([str(a), "--resamples", "50", "--out", str(tmp_path / "elsewhere")]) == 0
+    again = pd.read_csv(tmp_path / "elsewhere" / "summary.csv")
+    pd.testing.assert_frame_equal(again, table)
 
 
 @pytest.mark.parametrize(
