@@ -143,3 +143,19 @@ def test_bad_inputs_exit_2_naming_what_is_wrong(tmp_path, monkeypatch, capsys, a
     assert error in err
     assert (tmp_path / "notes" / "mine.txt").read_text() == "keep me"
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.slow
+def test_a_real_multirun_is_reported_by_its_swept_override(tmp_path):
+    from helpers import shepherd_run
+
+    swept = ("-m", "agent.alpha=0.3,0.5", "experiment=single", "steps=300", "seeds=2")
+    done = shepherd_run(*swept, "workers=1", "report=false", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    (root,) = (tmp_path / "outputs" / "multirun").iterdir()
+    assert main([str(root), "--resamples", "50"]) == 0
+    table = pd.read_csv(root / "report" / "summary.csv")
+    assert table["composition"].tolist() == ["agent.alpha=0.3 / N7", "agent.alpha=0.5 / N7"]
+    md = (root / "report" / "report.md").read_text()
+    assert f"- Multirun job: 1 of {root.relative_to(tmp_path)}" in md
+    assert "alpha: 0.2 -> 0.5" in md
