@@ -1,5 +1,5 @@
 """What ran a sweep and on what: the command, Hydra's overrides, the machine, the code's
-git state and the package versions (recorded in experiment.json and every run.json)."""
+git state and the package versions (recorded in experiment.json and every _run.json)."""
 
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ def _version(distribution: str) -> str | None:
 
 
 def environment() -> dict:
-    """Package versions and the git commit and dirty flag, recorded in every run.json; the
+    """Package versions and the git commit and dirty flag, recorded in every _run.json; the
     optional deep and Ray packages only when installed."""
     import numpy
     import pyarrow

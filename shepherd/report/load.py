@@ -45,7 +45,7 @@ class Run:
     cumulative: np.ndarray = field(repr=False)  # (P,) cumulative reward at the points
     rate: np.ndarray = field(repr=False)  # (P,) smoothed per-step reward at the points
     goal: GoalRun | None = field(default=None, repr=False)  # a goal task's scores
-    meta: dict = field(default_factory=dict, repr=False)  # run.json: versions, kernels, ...
+    meta: dict = field(default_factory=dict, repr=False)  # _run.json: versions, kernels, ...
     source: str = ""  # the results folder's label in a report over several folders
 
 

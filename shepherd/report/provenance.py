@@ -21,7 +21,7 @@ CAPTION = (
     "Config vs preset: the keys whose value differs from the preset the composition starts "
     "from (preset's value -> the run's), the preset as the sweep's config loaded it "
     "(command-line overrides of presets.<name> included: see the overrides). Wall time: "
-    "per batch of seeds stepped together (each run.json records its batch's), summed over "
+    "per batch of seeds stepped together (each _run.json records its batch's), summed over "
     "the composition's batches, and the longest batch."
 )
 
