@@ -21,6 +21,7 @@ defaults:
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze
   - experiment: quick
+  - tracking: none  # or tensorboard, mlflow (shepherd/harness/tracking.py)
   - _self_
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled

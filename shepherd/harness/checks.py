@@ -19,6 +19,7 @@ from shepherd.harness.schema import (
     MAX_CREEPS,
     MAX_SEED,
     MAZE_PROTOCOLS,
+    TRACKING_BACKENDS,
     AgentConfig,
     ConfigError,
 )
@@ -47,6 +48,7 @@ def check(cfg: dict) -> dict:
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
+    _check_tracking(cfg)
     _check_env(cfg["env"])
     _check_name("experiment.name", cfg["experiment"]["name"])
     _one_of("agent.kind", cfg["agent"]["kind"], AGENT_KINDS)
@@ -81,6 +83,32 @@ def check(cfg: dict) -> dict:
         )
     _check_reach_bars(reach, cfg["env"])
     return cfg
+
+
+#: The modules each tracking backend needs, and the extra that installs them
+TRACKING_MODULES = {"tensorboard": ("tensorboard",), "mlflow": ("mlflow", "sqlalchemy", "alembic")}
+
+
+def _check_tracking(cfg: dict) -> None:
+    """`tracking` (TrackingConfig) and `progress_every`; a backend whose package is not
+    installed is refused here, before a run starts, not after the first batch."""
+    import importlib.util
+
+    tracking = cfg.get("tracking") or {}
+    backend = _one_of("tracking.backend", tracking.get("backend", "none"), TRACKING_BACKENDS)
+    _positive("tracking.every", tracking.get("every", 1000))
+    for key in ("dir", "experiment"):
+        value = tracking.get(key)
+        if value is not None and (not isinstance(value, str) or not value.strip()):
+            raise ConfigError(f"tracking.{key} must be a non-empty string or null, got {value!r}")
+    every = cfg.get("progress_every", 0)
+    if isinstance(every, bool) or not isinstance(every, (int, float)) or not 0 <= every < math.inf:
+        raise ConfigError(f"progress_every must be a number of seconds >= 0, got {every!r}")
+    missing = [m for m in TRACKING_MODULES.get(backend, ()) if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ConfigError(
+            f"tracking={backend} needs {', '.join(missing)}: pip install 'shepherd-rl[{backend}]'"
+        )
 
 
 def _check_events(spec: dict, cfg: dict) -> None:

@@ -11,6 +11,7 @@ GOAL_ENV_NAMES = ("pointmaze", "pointmass")
 ENV_NAMES = WATERWORLD_ENVS + GOAL_ENV_NAMES
 MAZE_PROTOCOLS = ("episodic", "lifelong")
 BACKENDS = ("local", "ray")
+TRACKING_BACKENDS = ("none", "tensorboard", "mlflow")
 #: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
 #: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
 #: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
@@ -175,6 +176,25 @@ class RayConfig:
 
 
 @dataclass
+class TrackingConfig:
+    """Where the sweep also logs each finished run's curves (shepherd/harness/tracking.py),
+    read back from its steps.parquet; in no run's identity. Off while backend is none.
+
+    - backend: none, tensorboard (the `tensorboard` extra) or mlflow (the `mlflow` extra).
+    - dir: TensorBoard's log folder (default <out>/tensorboard); MLflow's tracking URI, or a
+      folder that gets a SQLite store mlflow.db (default <out>/mlruns).
+    - every: env steps per logged point; each point sums its window's reward, greens, reds
+      and resets.
+    - experiment: the MLflow experiment's name (default: the experiment's name).
+    """
+
+    backend: str = "none"
+    dir: Optional[str] = None
+    every: int = 1000
+    experiment: Optional[str] = None
+
+
+@dataclass
 class Config:
     """`shepherd-run`'s whole config: seeds=K runs seeds first_seed..first_seed+K-1 of every
     composition (tuning runs use seeds disjoint from the reported ones, e.g. 1000 and up)."""
@@ -200,6 +220,10 @@ class Config:
     backend: str = "local"
     ray: RayConfig = field(default_factory=RayConfig)
     report: bool = True  # write <out>/report/ at the end
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    # seconds between progress lines when stderr is not a terminal (SLURM, nohup, CI);
+    # 0 prints none. On a terminal the tqdm bar shows progress instead.
+    progress_every: float = 30.0
 
 
 def register() -> None:
@@ -212,3 +236,4 @@ def register() -> None:
     store.store(group="env", name="waterworld_schema", node=EnvConfig)
     store.store(group="env", name="goal_schema", node=GoalEnvConfig)
     store.store(group="agent", name="schema", node=AgentConfig)
+    store.store(group="tracking", name="schema", node=TrackingConfig)

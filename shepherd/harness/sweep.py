@@ -23,6 +23,7 @@ from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
 from shepherd.harness.pool import Interrupted, Pool
+from shepherd.harness.progress import ProgressLines
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
     TEMP_MARK,
@@ -34,6 +35,7 @@ from shepherd.harness.store import (
     write_json,
     write_run,
 )
+from shepherd.harness.tracking import tracker
 
 
 @dataclass
@@ -251,13 +253,15 @@ def _interruptible(on_second):
             signal.signal(s, handler)
 
 
-def _record(result: dict, outcome: Outcome, echo=print, bar=None) -> None:
+def _record(result: dict, outcome: Outcome, echo=print, bar=None, batch=None, tracker=None):
     if not result["ok"]:
         for name in result["runs"]:
             outcome.failed[name] = result["error"]
         echo(f"error in {', '.join(result['runs'])}: {result['error']}", file=sys.stderr)
     else:
         outcome.finished.extend(result["runs"])
+        if tracker is not None and batch is not None:  # its runs are on disk now
+            tracker.record(batch)
     if bar is not None:
         bar.set_postfix_str(
             f"runs done {len(outcome.finished)}/{bar.runs}"
@@ -265,12 +269,17 @@ def _record(result: dict, outcome: Outcome, echo=print, bar=None) -> None:
         )
 
 
-def _progress_bar(batches: list[dict]):
-    """One bar in the parent: run-steps done, steps/s and ETA, runs done."""
+def _progress_bar(batches: list[dict], every: float = 0):
+    """One bar in the parent: run-steps done, steps/s and ETA, runs done. Off a terminal,
+    where tqdm shows nothing, a line every `every` seconds instead (0: none)."""
     from tqdm import tqdm
 
+    total = sum(len(b["seeds"]) * b["steps"] for b in batches)
+    runs = sum(len(b["seeds"]) for b in batches)
+    if every and not sys.stderr.isatty():
+        return ProgressLines(total, runs, every)
     bar = tqdm(
-        total=sum(len(b["seeds"]) * b["steps"] for b in batches),
+        total=total,
         unit="step",
         unit_scale=True,
         dynamic_ncols=True,
@@ -278,7 +287,7 @@ def _progress_bar(batches: list[dict]):
         disable=None,
         file=sys.stderr,
     )
-    bar.runs = sum(len(b["seeds"]) for b in batches)
+    bar.runs = runs
     return bar
 
 
@@ -291,13 +300,18 @@ def _echo(bar):
 
 def _run_local(cfg, batches, out, versions, outcome) -> None:
     workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
-    bar = _progress_bar(batches)
+    bar = _progress_bar(batches, cfg.get("progress_every", 0))
+    track = tracker(cfg, out, _echo(bar))
     tasks = [(b, str(out), versions) for b in batches]
+
+    def record(index, result):
+        _record(result, outcome, _echo(bar), bar, batches[index], track)
+
     try:
         if workers == 1:  # in-process: no pool start-up for a single stream of batches
             with _interruptible(lambda: None):
-                for task in tasks:
-                    _record(execute_batch(task, bar.update), outcome, _echo(bar), bar)
+                for index, task in enumerate(tasks):
+                    record(index, execute_batch(task, bar.update))
             return
         pool = Pool(execute_batch, workers)
 
@@ -317,9 +331,7 @@ def _run_local(cfg, batches, out, versions, outcome) -> None:
             )
 
         with _interruptible(pool.kill):
-            pool.run(
-                tasks, lambda i, result: _record(result, outcome, _echo(bar), bar), bar.update, died
-            )
+            pool.run(tasks, record, bar.update, died)
     finally:
         bar.close()
 
@@ -337,7 +349,8 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
             ignore_reinit_error=True,
         )
     remote = ray.remote(execute_batch)
-    bar = _progress_bar(batches)
+    bar = _progress_bar(batches, cfg.get("progress_every", 0))
+    track = tracker(cfg, out, _echo(bar))
     refs = {remote.remote((b, str(out.resolve()), versions)): b for b in batches}
     try:
         with _interruptible(lambda: None):
@@ -346,7 +359,7 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
                 ready, pending = ray.wait(pending, num_returns=1)
                 for ref in ready:
                     bar.update(len(refs[ref]["seeds"]) * refs[ref]["steps"])
-                    _record(ray.get(ref), outcome, _echo(bar), bar)
+                    _record(ray.get(ref), outcome, _echo(bar), bar, refs[ref], track)
     except Interrupted:
         for ref in refs:
             ray.cancel(ref, force=True)

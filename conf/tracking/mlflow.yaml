@@ -1,0 +1,6 @@
+# Each finished run as an MLflow run, in a SQLite store <out>/mlruns/mlflow.db by default
+# (pip install 'shepherd-rl[mlflow]'): mlflow ui --backend-store-uri sqlite:///<that file>
+defaults:
+  - schema
+  - _self_
+backend: mlflow

@@ -1,0 +1,5 @@
+# No tracking: the results folder alone (the default).
+defaults:
+  - schema
+  - _self_
+backend: none

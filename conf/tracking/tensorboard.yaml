@@ -1,0 +1,6 @@
+# Each finished run's curves as a TensorBoard run: tensorboard --logdir <out>/tensorboard
+# (pip install 'shepherd-rl[tensorboard]').
+defaults:
+  - schema
+  - _self_
+backend: tensorboard
