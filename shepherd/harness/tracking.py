@@ -138,8 +138,9 @@ class MlflowSink:
     `experiment`: its config as params and tags, the scalars as metric histories. A run
     is found again by its tag shepherd.hash, so it is logged once per store."""
 
-    def __init__(self, uri: str, experiment: str):
-        self.where, self.experiment, self._client, self._id = uri, experiment, None, None
+    def __init__(self, uri: str, experiment: str, artifacts: str | None = None):
+        self.where, self.experiment, self.artifacts = uri, experiment, artifacts
+        self._client, self._id = None, None
 
     def _ready(self):
         if self._client is None:
@@ -147,7 +148,11 @@ class MlflowSink:
 
             client = MlflowClient(tracking_uri=self.where)
             found = client.get_experiment_by_name(self.experiment)
-            self._id = found.experiment_id if found else client.create_experiment(self.experiment)
+            self._id = (
+                found.experiment_id
+                if found
+                else client.create_experiment(self.experiment, artifact_location=self.artifacts)
+            )
             self._client = client
         return self._client
 
@@ -185,14 +190,16 @@ class MlflowSink:
         client.set_terminated(made.info.run_id, "FINISHED")
 
 
-def _mlflow_uri(where: str) -> str:
-    """A tracking URI as given (scheme://...), else a folder for a SQLite store in it:
-    MLflow 3 refuses its plain-folder store unless told to."""
-    if re.match(r"^[A-Za-z][A-Za-z0-9+.-]*:", where) and not re.match(r"^[A-Za-z]:\\", where):
-        return where
+def _mlflow_store(where: str) -> tuple[str, str | None]:
+    """(tracking URI, artifact location): a URI as given (scheme:...) with its server's
+    artifacts, else a folder for a SQLite store mlflow.db and artifacts/ in it (MLflow 3
+    refuses its plain-folder store unless told to; its default artifact folder is the
+    working directory's)."""
+    if re.match(r"^[A-Za-z][A-Za-z0-9+.-]+:", where):
+        return where, None
     folder = Path(where).resolve()
     folder.mkdir(parents=True, exist_ok=True)
-    return f"sqlite:///{folder / 'mlflow.db'}"
+    return f"sqlite:///{folder / 'mlflow.db'}", (folder / "artifacts").as_uri()
 
 
 class Tracker:
@@ -235,9 +242,10 @@ def tracker(cfg: dict, out: Path, echo=print) -> Tracker | None:
     else:
         where = tracking.get("dir") or str(out / "mlruns")
         try:
-            uri = _mlflow_uri(where)
+            uri, artifacts = _mlflow_store(where)
         except OSError as err:
             echo(f"tracking: cannot use {where} ({err}); tracking is off", file=sys.stderr)
             return None
-        sink = MlflowSink(uri, tracking.get("experiment") or cfg["experiment"]["name"])
+        experiment = tracking.get("experiment") or cfg["experiment"]["name"]
+        sink = MlflowSink(uri, experiment, artifacts)
     return Tracker(sink, out, tracking.get("every", 1000), echo)
