@@ -192,3 +192,23 @@ def test_a_missing_package_names_the_extra(monkeypatch, backend, module):
     )
     with pytest.raises(ConfigError, match=rf"pip install 'shepherd-rl\[{backend}\]'"):
         check(composed(f"tracking={backend}"))
+
+
+@pytest.mark.slow
+def test_ray_sweeps_are_tracked_the_same(tmp_path):
+    pytest.importorskip("tensorboard")
+    ray = pytest.importorskip("ray")
+    from shepherd.harness.sweep import run_sweep
+    from tests.helpers import config, quiet
+
+    out = tmp_path / "ray"
+    cfg = config(*RUN, "backend=ray", "tracking=tensorboard", f"tracking.every={EVERY}")
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
+    try:
+        outcome = run_sweep(cfg, out, echo=quiet)
+    finally:
+        ray.shutdown()
+    assert len(outcome.finished) == 2 and not outcome.failed
+    for seed in (0, 1):
+        points = accumulator(out / "tensorboard" / "N7" / f"seed={seed}").Scalars("greens")
+        assert [p.value for p in points] == stored_sums(out, "N7", seed)["greens"]
