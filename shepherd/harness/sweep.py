@@ -253,15 +253,15 @@ def _interruptible(on_second):
             signal.signal(s, handler)
 
 
-def _record(result: dict, outcome: Outcome, echo=print, bar=None, batch=None, tracker=None):
+def _record(result: dict, outcome: Outcome, echo=print, bar=None, batch=None, track=None) -> None:
     if not result["ok"]:
         for name in result["runs"]:
             outcome.failed[name] = result["error"]
         echo(f"error in {', '.join(result['runs'])}: {result['error']}", file=sys.stderr)
     else:
         outcome.finished.extend(result["runs"])
-        if tracker is not None and batch is not None:  # its runs are on disk now
-            tracker.record(batch)
+        if track is not None and batch is not None:  # its runs are on disk now
+            track.record(batch)
     if bar is not None:
         bar.set_postfix_str(
             f"runs done {len(outcome.finished)}/{bar.runs}"
