@@ -1,7 +1,14 @@
 """Progress lines on a stderr that is not a terminal (SLURM, nohup, CI): every
 `progress_every` seconds, none with 0."""
 
+import fcntl
 import io
+import os
+import pty
+import struct
+import subprocess
+import sys
+import termios
 import time
 
 import pytest
@@ -9,7 +16,7 @@ import pytest
 from shepherd.harness.progress import ProgressLines, duration
 from tests.helpers import shepherd_run
 
-RUN = ("experiment=single", "seeds=2", "steps=2000", "workers=1", "report=false")
+RUN = ("experiment=single", "seeds=2", "steps=600", "workers=1", "report=false")
 
 
 def test_a_line_counts_runs_run_steps_rate_and_eta():
@@ -51,4 +58,32 @@ def test_a_sweep_off_a_terminal_prints_progress_lines_unless_0(tmp_path, every, 
     assert bool(printed) == lines, result.stderr
     if lines:
         assert any("run-steps/s, ETA" in line for line in printed)
-        assert any("/4,000" in line for line in printed)
+        assert any("/1,200" in line for line in printed)
+
+
+def test_a_sweep_on_a_terminal_keeps_the_bar(tmp_path):
+    main, terminal = pty.openpty()
+    # a new terminal is 0 columns wide, and tqdm draws nothing in 0 columns
+    fcntl.ioctl(terminal, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    args = [*RUN, "progress_every=0.05", f"out={tmp_path / 'o'}"]
+    with subprocess.Popen(
+        [sys.executable, "-m", "shepherd.cli.run", *args],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=terminal,
+    ) as process:
+        os.close(terminal)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(main, 4096)
+            except OSError:  # the terminal's other end closed with the process
+                break
+            if not chunk:
+                break
+            seen += chunk
+    os.close(main)
+    assert process.returncode == 0, seen
+    assert b"run-steps" in seen and b"progress: " not in seen

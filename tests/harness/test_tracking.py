@@ -133,6 +133,7 @@ def test_a_tracking_failure_is_one_line_and_keeps_the_results(tmp_path):
     assert len(files_of(out)) == 2
 
 
+@pytest.mark.slow  # MLflow builds its SQLite store's tables: 10-20 s
 def test_mlflow_has_one_run_per_seed_with_params_and_the_stored_sums(tmp_path):
     pytest.importorskip("mlflow")
     pytest.importorskip("sqlalchemy")
