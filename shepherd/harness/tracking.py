@@ -93,19 +93,21 @@ class TensorBoardSink:
     def logged(self, run: TrackedRun) -> bool:
         return any(self._folder(run).glob(f"events.out.tfevents.*{self._mark(run)}"))
 
-    def log(self, run: TrackedRun) -> None:
+    @staticmethod
+    def _events(run: TrackedRun) -> list:
+        """The run's events: the file version, its hparams session and config text at step
+        0, then one summary of every scalar per window end."""
         from tensorboard.compat.proto.event_pb2 import Event
         from tensorboard.compat.proto.summary_pb2 import Summary
         from tensorboard.plugins.hparams.summary_v2 import hparams_pb
         from tensorboard.plugins.text.summary_v2 import text_pb
-        from tensorboard.summary.writer.record_writer import RecordWriter
 
         now = time.time()
         hparams = {
             k: v if isinstance(v, (bool, int, float, str)) else _text(v)
             for k, v in run.params.items()
         }
-        text = "\n".join(f"    {k}: {_text(v)}" for k, v in run.params.items())
+        text = "\n".join(f"    {k}: {_text(v)}" for k, v in run.params.items())  # markdown code
         events = [
             Event(wall_time=now, file_version="brain.Event:2"),
             Event(wall_time=now, step=0, summary=hparams_pb(hparams, trial_id=run.name)),
@@ -114,10 +116,18 @@ class TensorBoardSink:
         for i, step in enumerate(run.steps.tolist()):
             values = [Summary.Value(tag=t, simple_value=float(s[i])) for t, s in run.series.items()]
             events.append(Event(wall_time=now, step=step, summary=Summary(value=values)))
+        return events
+
+    def log(self, run: TrackedRun) -> None:
+        """Write the run's event file whole under a temp name, then rename it into place
+        (TensorBoard reads every tfevents file it finds), replacing a redone run's."""
+        from tensorboard.summary.writer.record_writer import RecordWriter
+
+        events = self._events(run)
         folder = self._folder(run)
         folder.mkdir(parents=True, exist_ok=True)
         stale = list(folder.glob("events.out.tfevents.*.shepherd-*"))  # a redone run's
-        name = f"events.out.tfevents.{int(now)}.{socket.gethostname()}{self._mark(run)}"
+        name = f"events.out.tfevents.{int(time.time())}.{socket.gethostname()}{self._mark(run)}"
         temp = folder / f"{self._mark(run)}{TEMP_MARK}{os.getpid()}"  # not read as events
         try:
             with open(temp, "wb") as handle:

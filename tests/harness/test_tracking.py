@@ -213,3 +213,21 @@ def test_ray_sweeps_are_tracked_the_same(tmp_path):
     for seed in (0, 1):
         points = accumulator(out / "tensorboard" / "N7" / f"seed={seed}").Scalars("greens")
         assert [p.value for p in points] == stored_sums(out, "N7", seed)["greens"]
+
+
+def test_a_redone_run_replaces_its_tensorboard_run(tmp_path):
+    pytest.importorskip("tensorboard")
+    from shepherd.harness.tracking import TensorBoardSink, TrackedRun
+
+    sink = TensorBoardSink(tmp_path)
+    steps = np.array([10, 20])
+    for digest, reward in (("aaaa", [1.0, 2.0]), ("bbbb", [5.0, 0.0])):
+        series = {tag: np.array(reward) for tag in TAGS}
+        run = TrackedRun("N7", 3, digest, {"seed": 3, "agent.resolutions": [7]}, steps, series)
+        assert not sink.logged(run)
+        sink.log(run)
+        assert sink.logged(run)
+    files = [p.name for p in (tmp_path / "N7" / "seed=3").iterdir()]
+    assert len(files) == 1 and files[0].endswith(".shepherd-bbbb")
+    points = accumulator(tmp_path / "N7" / "seed=3").Scalars("reward")
+    assert [(p.step, p.value) for p in points] == [(10, 5.0), (20, 0.0)]
