@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import traceback
 from pathlib import Path
 
 import hydra
@@ -48,11 +49,34 @@ def _out(cfg: dict) -> Path:
     return Path("outputs") / cfg["experiment"]["name"]
 
 
-@hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
-def app(cfg: DictConfig) -> None:
-    data = OmegaConf.to_container(cfg, resolve=True)
+class JobError(Exception):
+    """A run that ends with an error the user can act on: `code` is the exit status (2 a
+    bad config, folder or file; 1 runs that failed), the message one line."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+# multirun jobs that failed, as (job number, message): main() exits 1 after the sweep if any
+FAILED_JOBS: list[tuple[str, str]] = []
+
+
+def run(data: dict) -> float | None:
+    """Check, sweep into the results folder, print the summary and report; return the
+    objective (shepherd/report/objective.py) for a sweeper, None when runs failed."""
+    from shepherd.harness.compose import compositions
+    from shepherd.report.objective import (
+        ObjectiveError,
+        check_objective,
+        objective_composition,
+        objective_value,
+    )
+
     try:
         check(data)
+        names = [spec["name"] for spec in compositions(data)]
+        check_objective(data["objective"], names, required=_searching())
         out = _out(data)
         with sweep_lock(data, out):  # the summary and report read what this sweep wrote
             outcome = run_sweep(data, out)
@@ -70,12 +94,19 @@ def app(cfg: DictConfig) -> None:
                     from shepherd.report import write_report
 
                     print(f"report written to {write_report(out)}")
-    except (ConfigError, StoreError) as err:
-        print(f"shepherd-run: error: {err}", file=sys.stderr)
-        sys.exit(2)
+            value, objective = None, data["objective"]
+            reads = objective_composition(objective, names)
+            if _multirun() and reads and not outcome.failed and not outcome.interrupted:
+                seeds = list(range(data["first_seed"], data["first_seed"] + data["seeds"]))
+                value, count = objective_value(out, objective, names, seeds)
+                print(
+                    f"objective: {objective['metric']} of {reads} = {value:.6g} "
+                    f"(mean over {count} seed(s))"
+                )
+    except (ConfigError, StoreError, ObjectiveError) as err:
+        raise JobError(str(err), 2) from None
     except OSError as err:  # the folder's own files (experiment.json) on a full disk
-        print(f"shepherd-run: error: {err}", file=sys.stderr)
-        sys.exit(2)
+        raise JobError(str(err), 2) from None
     except KeyboardInterrupt:  # outside the sweep's own handling (planning, the report)
         print("interrupted", file=sys.stderr)
         sys.exit(130)
@@ -85,7 +116,59 @@ def app(cfg: DictConfig) -> None:
         )
         _exit_at_once()  # no interpreter teardown for a second Ctrl-C to land in
     if outcome.failed:
-        sys.exit(1)
+        first = next(iter(outcome.failed.items()))
+        raise JobError(f"{len(outcome.failed)} run(s) failed, e.g. {first[0]}: {first[1]}", 1)
+    return value
+
+
+def _multirun() -> bool:
+    return HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+
+
+def _searching() -> bool:
+    """Whether a sweeper that reads the jobs' values runs this job (Optuna, Nevergrad,
+    Ax: anything but Hydra's basic grid sweeper)."""
+    if not _multirun():
+        return False
+    target = str(HydraConfig.get().sweeper.get("_target_", ""))
+    return not target.endswith("BasicSweeper")
+
+
+@hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
+def app(cfg: DictConfig) -> float | None:
+    data = OmegaConf.to_container(cfg, resolve=True)
+    if not _multirun():
+        try:
+            return run(data)
+        except JobError as err:
+            print(f"shepherd-run: error: {err}", file=sys.stderr)
+            sys.exit(err.code)
+    # a multirun job: a failure is one line on the console and the whole story in the job's
+    # folder (error.log). A search (Optuna, ...) gets an exception, which it records as a
+    # failed trial; Hydra's grid sweeper, which stops at a failed job, gets None, so the
+    # other jobs go on (main() exits 1 at the end)
+    job = HydraConfig.get().job.num
+    try:
+        return run(data)
+    except Exception as err:
+        log = Path(HydraConfig.get().runtime.output_dir) / "error.log"
+        text = "".join(traceback.format_exception(err))
+        try:
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text(f"{' '.join(HydraConfig.get().overrides.task)}\n\n{text}")
+            where = f" (traceback in {log})"
+        except OSError:
+            where = ""
+        message = str(err) if isinstance(err, JobError) else f"{type(err).__name__}: {err}"
+        print(f"shepherd-run: job {job} failed: {message}{where}", file=sys.stderr)
+        FAILED_JOBS.append((str(job), message))
+        if _searching():
+            raise TrialFailed(message) from None
+        return None
+
+
+class TrialFailed(Exception):
+    """A search's trial that failed (the one-line message; error.log has the rest)."""
 
 
 def _exit_at_once(signum=None, frame=None) -> None:
@@ -97,6 +180,10 @@ def _exit_at_once(signum=None, frame=None) -> None:
 
 def main() -> None:
     app()
+    if FAILED_JOBS:  # a multirun: every job ran; say which failed and exit non-zero
+        jobs = ", ".join(job for job, _ in FAILED_JOBS)
+        print(f"shepherd-run: {len(FAILED_JOBS)} job(s) failed: {jobs}", file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -22,14 +22,15 @@ defaults:
   - /agent@presets.dqn_maze: dqn_maze
   - experiment: quick
   - _self_
-  - override hydra/job_logging: disabled
-  - override hydra/hydra_logging: disabled
+  - override hydra/job_logging: shepherd
+  - override hydra/hydra_logging: shepherd
 
 # Hydra writes nothing of its own in a single run: the results folder (`out`, default
 # outputs/<experiment>) holds the resolved config in experiment.json. A multirun (-m) gives
-# each job its own folder under hydra.sweep.dir.
+# each job its own folder under hydra.sweep.dir (its results folder), with Hydra's .hydra/
+# (config.yaml, overrides.yaml) and, if the job failed, error.log (its traceback).
 hydra:
-  output_subdir: null
+  output_subdir: ${shepherd_job_subdir:${hydra.mode}}
   run:
     dir: .
   sweep:

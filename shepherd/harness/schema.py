@@ -71,6 +71,13 @@ class GoalEnvConfig:
     events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 
+def open_dict_node():
+    """An empty config dict that takes new keys when the rest of the config is struct."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.create({}, flags={"struct": False})
+
+
 @dataclass
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
@@ -121,7 +128,9 @@ class AgentConfig:
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None
-    sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+    # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
+    # Hydra merges a dict override into the node, which a struct node refuses
+    sb3_kwargs: dict[str, Any] = field(default_factory=open_dict_node)
     her: bool = False
     weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
     weight_rate: float = 0.5  # the learned weights' step size
@@ -170,6 +179,21 @@ class ExperimentConfig:
 
 
 @dataclass
+class ObjectiveConfig:
+    """What `shepherd-run` returns to a Hydra sweeper (Optuna, Nevergrad, Ax) as the
+    trial's value: `metric` (reward, final_rate or steps_to) of `composition` (None: the
+    experiment's only one), mean over seeds; `window` is final_rate's share of the run,
+    `target` and `reach_window` steps_to's rate (points per 1,000 steps) and its trailing
+    window (shepherd/report/objective.py). Not part of any run's identity."""
+
+    metric: str = "reward"
+    composition: Optional[str] = None
+    window: float = 0.1
+    target: Optional[float] = None
+    reach_window: int = 10000
+
+
+@dataclass
 class RayConfig:
     address: str | None = None  # "auto" joins a running cluster; None starts a local one
 
@@ -200,11 +224,22 @@ class Config:
     backend: str = "local"
     ray: RayConfig = field(default_factory=RayConfig)
     report: bool = True  # write <out>/report/ at the end
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
 
 
 def register() -> None:
-    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them)."""
+    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them), and the
+    resolver conf/config.yaml's hydra.output_subdir reads."""
     from hydra.core.config_store import ConfigStore
+    from omegaconf import OmegaConf
+
+    # multirun jobs keep Hydra's .hydra/ (config, overrides) in their folders; a single run
+    # writes nothing of Hydra's (its results folder's experiment.json says what ran)
+    OmegaConf.register_new_resolver(
+        "shepherd_job_subdir",
+        lambda mode: ".hydra" if str(mode).endswith("MULTIRUN") else None,
+        replace=True,
+    )
 
     store = ConfigStore.instance()
     store.store(name="schema", node=Config)

@@ -1,0 +1,41 @@
+# @package _global_
+# An example hyperparameter search with Optuna (pip install 'shepherd-rl[tune]'):
+#   shepherd-run -m experiment=tune_shepherd
+# Each trial is one job, a sweep of the `agent` group's Shepherd (N7, the tuned default)
+# with the trial's values on tuning seeds 1000 and up; the job returns the objective (here
+# the reward rate over the last 25% of the run, mean over the seeds) to the sweeper. The
+# trials land in hydra.sweep.dir/<trial>/, the best values in optimization_results.yaml.
+defaults:
+  - override /hydra/sweeper: optuna
+  - override /hydra/sweeper/sampler: tpe
+
+experiment:
+  name: tune_shepherd
+  compositions: []  # just `agent`, which the search varies
+seeds: 2
+first_seed: 1000
+steps: 20000
+report: false
+objective:
+  metric: final_rate
+  window: 0.25
+
+hydra:
+  sweep:
+    dir: outputs/${experiment.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    direction: maximize
+    study_name: ${experiment.name}
+    n_trials: 20
+    n_jobs: 1
+    # a failed trial (one line on the console, its error.log in its folder) is told to Optuna
+    # as failed and the search goes on (the rate is per batch of n_jobs trials)
+    max_failure_rate: 1.0
+    sampler:
+      seed: 0
+    params:
+      agent.alpha: interval(0.05, 0.6)
+      agent.gamma: interval(0.5, 0.99)
+      agent.epsilon: interval(0.0, 0.2)
+      agent.red_weight: interval(-1.0, 0.0)
+      agent.velocity_bins: choice(1, 3, 5)

@@ -1,0 +1,185 @@
+"""Hyperparameter search: the objective shepherd-run returns to a sweeper, multirun jobs'
+folders (.hydra/, error.log), Optuna end to end, and dict overrides of agent.sb3_kwargs."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from shepherd.harness.compose import compositions
+from shepherd.report.objective import ObjectiveError, check_objective, run_value
+from tests.helpers import composed, shepherd_run
+
+OBJECTIVE = {"metric": "reward", "composition": None, "window": 0.1, "target": None}
+OBJECTIVE["reach_window"] = 10000
+
+
+def objective(**changes) -> dict:
+    return {**OBJECTIVE, **changes}
+
+
+def test_run_values_by_hand():
+    reward = np.array([0, 1, 0, 0, 1, 1, 0, 1, 1, 1], dtype=np.float64)  # 6 points in 10
+    assert run_value(reward, objective()) == 6.0
+    # the last 30% of the run: 3 steps, 3 points -> 1,000 per 1,000 steps
+    assert run_value(reward, objective(metric="final_rate", window=0.3)) == 1000.0
+    # the last half: 5 steps, 4 points
+    assert run_value(reward, objective(metric="final_rate", window=0.5)) == 800.0
+    # a 2-step window first sums to 2 at steps 5-6: reached at step 6 (1-based)
+    reach = objective(metric="steps_to", target=1000.0, reach_window=2)
+    assert run_value(reward, reach) == 6.0
+    # never reached: the run's length, so a search minimising it prefers runs that get there
+    assert run_value(np.zeros(10), reach) == 10.0
+
+
+@pytest.mark.parametrize(
+    "changes, names, needs",
+    [
+        ({"metric": "score"}, ["N7"], "not one of ['reward', 'final_rate', 'steps_to']"),
+        ({"composition": "N9"}, ["N7"], "objective.composition='N9' is not one of ['N7']"),
+        ({"window": 0.0}, ["N7"], "objective.window=0.0 must be a share"),
+        ({"metric": "steps_to"}, ["N7"], "needs objective.target"),
+        ({}, ["N7", "random"], "must name one of the experiment's compositions"),
+    ],
+)
+def test_bad_objectives_are_named(changes, names, needs):
+    with pytest.raises(ObjectiveError, match=None) as caught:
+        check_objective(objective(**changes), names, required=True)
+    assert needs in str(caught.value)
+
+
+def test_several_compositions_need_a_name_only_when_searching():
+    check_objective(objective(), ["N7", "random"], required=False)  # a plain -m grid: fine
+
+
+def _results(folder):
+    """(seed -> total reward) of a job folder's only composition."""
+    import pandas as pd
+
+    totals = {}
+    for path in folder.glob("runs/*/seed=*/steps.parquet"):
+        totals[int(path.parent.name.split("=")[1])] = float(pd.read_parquet(path).reward.sum())
+    return totals
+
+
+def test_optuna_search_returns_each_jobs_objective(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    sweep = tmp_path / "sweep"
+    result = shepherd_run(
+        "-m",
+        "experiment=tune_shepherd",
+        "steps=400",
+        "seeds=2",
+        "objective.metric=reward",
+        "hydra.sweeper.n_trials=3",
+        f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    best = yaml.safe_load((sweep / "optimization_results.yaml").read_text())
+    values = {}
+    for job in sorted(p for p in sweep.iterdir() if p.is_dir()):
+        overrides = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text())
+        assert any(o.startswith("agent.alpha=") for o in overrides)  # the trial's values
+        experiment = json.loads((job / "experiment.json").read_text())
+        assert experiment["config"]["first_seed"] == 1000  # tuning seeds, not reported ones
+        totals = _results(job)
+        assert sorted(totals) == [1000, 1001]
+        values[job.name] = np.mean(list(totals.values()))  # objective.metric=reward
+    assert len(values) == 3
+    assert best["best_value"] == pytest.approx(max(values.values()))
+    winner = max(values, key=values.get)
+    job_overrides = yaml.safe_load((sweep / winner / ".hydra" / "overrides.yaml").read_text())
+    alpha = next(float(o.split("=")[1]) for o in job_overrides if o.startswith("agent.alpha="))
+    assert best["best_params"]["agent.alpha"] == pytest.approx(alpha)
+
+
+def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    # a search whose space holds a value the checks refuse (a user's own experiment, from
+    # --config-dir, extending the shipped one)
+    (tmp_path / "conf" / "experiment").mkdir(parents=True)
+    (tmp_path / "conf" / "experiment" / "tune_bad.yaml").write_text(
+        "# @package _global_\n"
+        "defaults:\n  - tune_shepherd\n"
+        "hydra:\n  sweeper:\n    params: {agent.velocity_bins: 'choice(3, -2)'}\n"
+    )
+    sweep = tmp_path / "sweep"
+    result = shepherd_run(
+        "-m",
+        "--config-dir",
+        str(tmp_path / "conf"),
+        "experiment=tune_bad",
+        "steps=300",
+        "seeds=1",
+        "hydra.sweeper.n_trials=4",
+        f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )
+    failed = sorted(p.parent.name for p in sweep.glob("*/error.log"))
+    finished = sorted(p.parent.name for p in sweep.glob("*/experiment.json"))
+    assert failed and finished  # with TPE's seed 0 both values are drawn in 4 trials
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    assert f"shepherd-run: job {failed[0]} failed: agent.velocity_bins" in result.stderr
+    assert "velocity_bins" in (sweep / failed[0] / "error.log").read_text()
+    best = yaml.safe_load((sweep / "optimization_results.yaml").read_text())
+    assert best["best_params"]["agent.velocity_bins"] == 3  # failures are not "best"
+
+
+def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
+    sweep = tmp_path / "sweep"
+    result = shepherd_run(
+        "-m",
+        "experiment=single",
+        "steps=200",
+        "seeds=1",
+        "report=false",
+        "agent.alpha=-1,0.3",
+        f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 1
+    assert result.stderr.count("\n") <= 3, result.stderr  # one line per failed job + total
+    assert "job 0 failed: agent.alpha (composition N7) must be in [0, 1]" in result.stderr
+    assert "1 job(s) failed: 0" in result.stderr
+    assert "agent.alpha=-1" in (sweep / "0" / "error.log").read_text()
+    assert _results(sweep / "1")  # the good job ran after the bad one
+    assert yaml.safe_load((sweep / "1" / ".hydra" / "overrides.yaml").read_text())[-1] == (
+        "agent.alpha=0.3"
+    )
+
+
+def test_a_single_run_leaves_no_hydra_folder(tmp_path):
+    result = shepherd_run("seeds=1", "steps=50", "report=false", "out=res", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["res"]
+    assert not (tmp_path / "res" / ".hydra").exists()
+
+
+def test_sb3_kwargs_take_a_dict_override():
+    """The form conf/agent/dqn.yaml and the README document, which Hydra used to refuse
+    ("Key 'buffer_size' is not in struct") because it merges a dict into the node."""
+    cfg = composed("experiment=single", "agent=dqn", "agent.sb3_kwargs={buffer_size: 50000}")
+    assert cfg["agent"]["sb3_kwargs"] == {"buffer_size": 50000}
+    (spec,) = compositions(cfg)
+    assert spec["sb3_kwargs"] == {"buffer_size": 50000}
+    dotted = composed("experiment=single", "agent=dqn", "agent.sb3_kwargs.batch_size=128")
+    assert dotted["agent"]["sb3_kwargs"] == {"batch_size": 128}
+    # other keys stay struct: a typo in the agent is still refused
+    with pytest.raises(Exception, match="alpa"):
+        composed("agent.alpa=0.3")
+
+
+def test_sb3_kwargs_dict_override_from_the_command_line(tmp_path):
+    result = shepherd_run(
+        "experiment=single",
+        "agent=dqn",
+        "agent.sb3_kwargs={buffer_size: 50000}",
+        "--cfg",
+        "job",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    assert yaml.safe_load(result.stdout)["agent"]["sb3_kwargs"] == {"buffer_size": 50000}
