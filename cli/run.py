@@ -178,7 +178,37 @@ def _exit_at_once(signum=None, frame=None) -> None:
     os._exit(130)
 
 
+#: Hydra sweeper plugins the shipped searches use: the override that picks each, its module
+#: and the extra that installs it
+SWEEPERS = {"optuna": ("hydra_plugins.hydra_optuna_sweeper", "tune")}
+
+
+def missing_sweeper(argv: list[str]) -> str | None:
+    """The one-line error for a search whose sweeper plugin is not installed (Hydra's own
+    says only that the config group option is not found), else None."""
+    import importlib.util
+
+    chosen = [a.split("=", 1)[1] for a in argv if a.lstrip("+~").startswith("hydra/sweeper=")]
+    for arg in argv:  # an experiment that picks its sweeper (conf/experiment/tune_*.yaml)
+        if arg.startswith("experiment="):
+            path = CONF_DIR / "experiment" / f"{arg.split('=', 1)[1]}.yaml"
+            text = path.read_text() if path.is_file() else ""
+            chosen += [name for name in SWEEPERS if f"override /hydra/sweeper: {name}" in text]
+    for name in chosen:
+        module, extra = SWEEPERS.get(name, (None, None))
+        if module and importlib.util.find_spec(module) is None:
+            return (
+                f"hydra/sweeper={name} needs its Hydra plugin: "
+                f"python -m pip install 'shepherd-rl[{extra}]'"
+            )
+    return None
+
+
 def main() -> None:
+    missing = missing_sweeper(sys.argv[1:])
+    if missing:
+        print(f"shepherd-run: error: {missing}", file=sys.stderr)
+        sys.exit(2)
     app()
     if FAILED_JOBS:  # a multirun: every job ran; say which failed and exit non-zero
         jobs = ", ".join(job for job, _ in FAILED_JOBS)

@@ -1,6 +1,7 @@
 """Helpers several test modules share: a composed and checked config, quiet progress,
 a results folder's step logs, shepherd-run in a subprocess."""
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -14,6 +15,20 @@ from shepherd.conf import CONF_DIR
 from shepherd.harness.checks import check
 
 CONF = str(CONF_DIR)
+#: Hydra's Optuna sweeper (the tune extra): the shipped searches pick it in their defaults,
+#: so they compose only where it is installed
+HAVE_OPTUNA = importlib.util.find_spec("hydra_plugins.hydra_optuna_sweeper") is not None
+
+
+def is_search(name: str) -> bool:
+    """Whether conf/experiment/<name>.yaml picks a sweeper plugin (a tune_* search)."""
+    return "override /hydra/sweeper:" in (CONF_DIR / "experiment" / f"{name}.yaml").read_text()
+
+
+def shipped_experiments() -> list[str]:
+    """conf/experiment/*.yaml's names; the searches only where their plugin is installed."""
+    names = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+    return [n for n in names if HAVE_OPTUNA or not is_search(n)]
 
 
 def composed(*overrides) -> dict:

@@ -28,7 +28,7 @@ hydra:
   sweeper:
     direction: maximize
     study_name: ${experiment.name}
-    n_trials: 20
+    n_trials: 12
     n_jobs: 1
     max_failure_rate: 1.0  # a failed trial is told to Optuna as failed; the search goes on
     sampler:

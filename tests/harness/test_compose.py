@@ -21,8 +21,9 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
+from tests.helpers import shipped_experiments
 
-EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+EXPERIMENTS = shipped_experiments()
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 ROOT = Path(__file__).resolve().parents[2]

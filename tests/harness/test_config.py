@@ -24,6 +24,7 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import FLOAT_KEYS, MAX_SEED, ConfigError
 from shepherd.harness.sweep import run_sweep
+from tests.helpers import HAVE_OPTUNA, is_search, shipped_experiments
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF = CONF_DIR
@@ -56,7 +57,7 @@ def run_hashes() -> dict:
     Configs are checked first (so a check that altered cfg would show here), except those
     with a deep kind when the deep extra is missing, or on PointMaze when the maze extra is:
     their specs need neither to build."""
-    runs = [[f"experiment={p.stem}"] for p in sorted((CONF / "experiment").glob("*.yaml"))]
+    runs = [[f"experiment={name}"] for name in shipped_experiments()]
     runs += [
         ["experiment=single", f"agent={p.stem}"] + GOAL_PRESETS.get(p.stem, [])
         for p in sorted((CONF / "agent").glob("*.yaml"))
@@ -110,6 +111,8 @@ def test_every_shipped_config_keeps_its_run_hashes():
     # file holds the hashes before dead first deals were re-dealt (docs/reproduction.md):
     # exactly those runs (seed 17 of the 100-seed experiments) moved
     recorded, now, dead = json.loads(HASHES.read_text()), run_hashes(), dead_first_deals()
+    if not HAVE_OPTUNA:  # the searches compose only with their sweeper plugin
+        recorded = {e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])}
     assert now.keys() == recorded.keys()
     moved = {(e, r) for e in now for r in now[e] if now[e][r] != recorded[e].get(r)}
     assert moved == dead and {r.rsplit("/", 1)[1] for _, r in dead} == {"seed=17"}

@@ -183,3 +183,21 @@ def test_sb3_kwargs_dict_override_from_the_command_line(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert yaml.safe_load(result.stdout)["agent"]["sb3_kwargs"] == {"buffer_size": 50000}
+
+
+def test_a_search_without_its_plugin_says_what_to_install(monkeypatch):
+    import importlib.util
+
+    from shepherd.cli.run import missing_sweeper
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name.startswith("hydra_plugins.") else real(name, *a),
+    )
+    need = "hydra/sweeper=optuna needs its Hydra plugin: python -m pip install 'shepherd-rl[tune]'"
+    assert missing_sweeper(["-m", "experiment=tune_dqn"]) == need
+    assert missing_sweeper(["-m", "hydra/sweeper=optuna", "seeds=2"]) == need
+    assert missing_sweeper(["-m", "experiment=quick", "seeds=2,4"]) is None
+    assert missing_sweeper(["experiment=no_such"]) is None  # Hydra names a missing one itself
