@@ -112,7 +112,9 @@ def test_every_shipped_config_keeps_its_run_hashes():
     # exactly those runs (seed 17 of the 100-seed experiments) moved
     recorded, now, dead = json.loads(HASHES.read_text()), run_hashes(), dead_first_deals()
     if not HAVE_OPTUNA:  # the searches compose only with their sweeper plugin
-        recorded = {e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])}
+        recorded = {
+            e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])
+        }
     assert now.keys() == recorded.keys()
     moved = {(e, r) for e in now for r in now[e] if now[e][r] != recorded[e].get(r)}
     assert moved == dead and {r.rsplit("/", 1)[1] for _, r in dead} == {"seed=17"}
