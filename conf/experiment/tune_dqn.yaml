@@ -30,12 +30,12 @@ hydra:
   sweeper:
     direction: maximize
     study_name: ${experiment.name}
-    n_trials: 12
+    n_trials: 8
     n_jobs: 1
     max_failure_rate: 1.0  # a failed trial is told to Optuna as failed; the search goes on
     sampler:
       seed: 0
-      n_startup_trials: 8  # random trials before TPE models the space
+      n_startup_trials: 8  # all 8 trials are random: the budget here (docs/reproduction.md)
     params:
       agent.learning_rate: tag(log, interval(1e-5, 1e-2))
       agent.gamma: choice(0.9, 0.95, 0.98, 0.99, 0.995, 0.999)

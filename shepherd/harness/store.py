@@ -111,6 +111,10 @@ def _atomic(path: Path, write) -> None:
             temp.unlink()
 
 
+def write_text(path: Path, text: str) -> None:
+    _atomic(Path(path), lambda p: p.write_text(text))
+
+
 def write_json(path: Path, data: dict) -> None:
     _atomic(Path(path), lambda p: p.write_text(json.dumps(data, indent=1, sort_keys=True)))
 

@@ -33,6 +33,7 @@ from shepherd.harness.store import (
     verify_run,
     write_json,
     write_run,
+    write_text,
 )
 from shepherd.harness.tracking import tracker
 
@@ -96,14 +97,24 @@ def execute_batch(task: tuple, progress=None) -> dict:
             write_run(
                 Path(out), spec["name"], seed, table, meta, events_table(events) if events else None
             )
+        error_log(out, spec["name"], seeds).unlink(missing_ok=True)  # an old failure's
         return {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
     except Exception as err:  # reported with its runs; the sweep goes on
-        return {
-            "ok": False,
-            "runs": names,
-            "error": f"{type(err).__name__}: {err}",
-            "traceback": traceback.format_exc(),
-        }
+        error = f"{type(err).__name__}: {err}"
+        text = traceback.format_exc()
+        log = error_log(out, spec["name"], seeds)
+        try:  # the whole story in the folder, one line on the console
+            write_text(log, f"{', '.join(names)}\n\n{text}")
+            error += f" (traceback in {log})"
+        except OSError:
+            pass
+        return {"ok": False, "runs": names, "error": error, "traceback": text}
+
+
+def error_log(out, agent: str, seeds: list[int]) -> Path:
+    """Where a failed batch's traceback is kept: <out>/errors/<agent>-seed<first>.log (a
+    later success of the same batch removes it)."""
+    return Path(out) / "errors" / f"{agent}-seed{seeds[0]}.log"
 
 
 @contextmanager

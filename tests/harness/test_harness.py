@@ -175,11 +175,19 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
 
     monkeypatch.setattr(shepherd.harness.sweep, "make_agent", broken)
     outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)
+    log = tmp_path / "errors" / "random-seed0.log"
     assert outcome.failed == {
-        f"agent=random/seed={s}": "RuntimeError: disk on fire" for s in range(3)
+        f"agent=random/seed={s}": f"RuntimeError: disk on fire (traceback in {log})"
+        for s in range(3)
     }
     assert len(outcome.finished) == 9
     assert not list(tmp_path.glob("runs/agent=random/*/_run.json"))
+    text = log.read_text()  # the traceback is kept in the folder, the console got one line
+    assert text.startswith("agent=random/seed=0, agent=random/seed=1, agent=random/seed=2")
+    assert "Traceback" in text and 'raise RuntimeError("disk on fire")' in text
+    monkeypatch.setattr(shepherd.harness.sweep, "make_agent", real)
+    outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)  # fixed: the rerun does it
+    assert len(outcome.finished) == 3 and not log.exists()
 
 
 @pytest.mark.parametrize(
