@@ -69,7 +69,7 @@ def test_run_sweep_writes_the_invocation_and_keeps_the_other_keys(tiny, tmp_path
     assert record["identity"] == experiment_identity(tiny) and record["config"] == tiny
     invocation = record["invocation"]
     assert invocation["argv"] == sys.argv and invocation["wall_seconds"] > 0
-    meta = json.loads((run_dir(tmp_path, "N7", 0) / "run.json").read_text())
+    meta = json.loads((run_dir(tmp_path, "N7", 0) / "_run.json").read_text())
     assert meta["versions"] == provenance.environment()
     # a rerun with nothing left to run keeps the invocation that ran the runs
     run_sweep(tiny, tmp_path, echo=quiet)

@@ -110,7 +110,7 @@ def test_tracking_changes_no_stored_byte_and_none_writes_nothing(tensorboard_out
     assert files_of(plain) == files_of(tensorboard_out)
     for seed in (0, 1):
         tracked, untracked = (
-            json.loads((run_dir(o, "N7", seed) / "run.json").read_text())
+            json.loads((run_dir(o, "N7", seed) / "_run.json").read_text())
             for o in (tensorboard_out, plain)
         )
         assert tracked["hash"] == untracked["hash"]
@@ -151,7 +151,7 @@ def test_mlflow_has_one_run_per_seed_with_params_and_the_stored_sums(tmp_path):
     assert sorted(r.info.run_name for r in runs) == ["N7/seed=0", "N7/seed=1"]
     for run in runs:
         seed = int(run.data.params["seed"])
-        meta = json.loads((run_dir(out, "N7", seed) / "run.json").read_text())
+        meta = json.loads((run_dir(out, "N7", seed) / "_run.json").read_text())
         assert run.info.status == "FINISHED"
         assert run.data.params["hash"] == meta["hash"] == run.data.tags["shepherd.hash"]
         assert run.data.params["steps"] == str(STEPS)
