@@ -6,10 +6,12 @@ from __future__ import annotations
 import os
 import shutil
 import signal
+import socket
 import sys
 import threading
 import time
 import traceback
+import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -89,6 +91,7 @@ def execute_batch(task: tuple, progress=None) -> dict:
                 "kernels": kernels,
                 "wall_seconds": round(wall, 3),
                 "batch_seeds": seeds,
+                "worker": _worker(),
             }
             events = run_events(meta["config"])
             write_run(
@@ -102,6 +105,13 @@ def execute_batch(task: tuple, progress=None) -> dict:
             "error": f"{type(err).__name__}: {err}",
             "traceback": traceback.format_exc(),
         }
+
+
+def _worker() -> dict:
+    """Where a batch ran, for run.json (metadata: no part of a run's identity or hash)."""
+    ray = sys.modules.get("ray")  # imported in a Ray worker; never imported for this
+    node = ray.get_runtime_context().get_node_id() if ray and ray.is_initialized() else None
+    return {"host": socket.gethostname(), "pid": os.getpid(), "ray_node": node}
 
 
 @contextmanager
@@ -304,32 +314,107 @@ def _run_local(cfg, batches, out, versions, outcome) -> None:
         bar.close()
 
 
+# A batch lost with its worker or node is sent again up to RAY_RETRIES times, then its
+# runs are reported as failed. The driver resends it, not Ray (max_retries=0): Ray's own
+# retries are silent, and a resend is said on the console with the runs it holds. A resend
+# is safe: runs are written by rename, a run without run.json is unfinished, and a rerun
+# writes the same bytes.
+RAY_RETRIES = 2
+SHARED_MARK = f".ray-sweep{TEMP_MARK}"  # a temp name: clean_temp removes one a kill left
+
+
+def _names(batch: dict) -> list[str]:
+    return [f"agent={batch['spec']['name']}/seed={s}" for s in batch["seeds"]]
+
+
+def _ray_batch(task: tuple, mark: str) -> dict:
+    """execute_batch on a Ray worker, once it sees the driver's results folder: a node
+    without it would write its runs into a folder of its own, lost to the sweep."""
+    batch, out, _ = task
+    if not (Path(out) / mark).is_file():
+        return {
+            "ok": False,
+            "runs": _names(batch),
+            "error": f"out={out} is not this sweep's results folder on node "
+            f"{socket.gethostname()}: with backend=ray, out must be an absolute path on a "
+            "file system every node shares, mounted at the same path",
+        }
+    return execute_batch(task)
+
+
+def _lost_errors(ray) -> tuple:
+    """The errors of a batch whose worker or node died, which a resend may cure."""
+    e = ray.exceptions
+    return (e.WorkerCrashedError, e.NodeDiedError, e.LocalRayletDiedError, e.ObjectLostError)
+
+
+def _join_ray(ray, address) -> None:
+    if ray.is_initialized():  # a caller's own ray.init (the tests, a notebook)
+        return
+    try:
+        ray.init(
+            address=address,
+            include_dashboard=False,
+            log_to_driver=False,
+            ignore_reinit_error=True,
+        )
+    except ConnectionError as err:
+        raise ConfigError(f"ray.address={address}: no Ray cluster to join ({err})") from None
+
+
 def _run_ray(cfg, batches, out, versions, outcome) -> None:
     try:
         import ray
     except ImportError:
         raise ConfigError("backend=ray needs Ray: python -m pip install -e '.[ray]'") from None
-    if not ray.is_initialized():
-        ray.init(
-            address=cfg["ray"]["address"],
-            include_dashboard=False,
-            log_to_driver=False,
-            ignore_reinit_error=True,
-        )
-    remote = ray.remote(execute_batch)
+    _join_ray(ray, cfg["ray"]["address"])
+    out = Path(out).resolve()  # the workers write here: the same path on every node
+    mark = f"{SHARED_MARK}{uuid.uuid4().hex}"
+    (out / mark).write_text("the Ray workers of a running sweep look for this file\n")
+    remote = ray.remote(_ray_batch).options(max_retries=0)  # resent here: see RAY_RETRIES
     bar = _progress_bar(batches)
-    refs = {remote.remote((b, str(out.resolve()), versions)): b for b in batches}
+    echo = _echo(bar)
+    refs, sent = {}, [0] * len(batches)
+
+    def send(index: int) -> None:
+        refs[remote.remote((batches[index], str(out), versions), mark)] = index
+        sent[index] += 1
+
+    for index in range(len(batches)):
+        send(index)
     try:
         with _interruptible(lambda: None):
-            pending = list(refs)
-            while pending:
-                ready, pending = ray.wait(pending, num_returns=1)
+            while refs:
+                ready, _ = ray.wait(list(refs), num_returns=1)
                 for ref in ready:
-                    bar.update(len(refs[ref]["seeds"]) * refs[ref]["steps"])
-                    _record(ray.get(ref), outcome, _echo(bar), bar)
+                    index = refs.pop(ref)
+                    batch = batches[index]
+                    try:
+                        result = ray.get(ref)
+                    except _lost_errors(ray) as err:
+                        why = f"its worker or node was lost ({type(err).__name__})"
+                        if sent[index] <= RAY_RETRIES:
+                            echo(
+                                f"{why}: sending {', '.join(_names(batch))} again "
+                                f"(resend {sent[index]} of {RAY_RETRIES})",
+                                file=sys.stderr,
+                            )
+                            send(index)
+                            continue
+                        result = {
+                            "ok": False,
+                            "runs": _names(batch),
+                            "error": f"{why}, {sent[index]} times",
+                        }
+                    except ray.exceptions.RayError as err:  # e.g. a node without shepherd
+                        error = f"{type(err).__name__}: {str(err).strip().splitlines()[-1]}"
+                        result = {"ok": False, "runs": _names(batch), "error": error}
+                    bar.update(len(batch["seeds"]) * batch["steps"])
+                    _record(result, outcome, echo, bar)
     except Interrupted:
         for ref in refs:
             ray.cancel(ref, force=True)
         raise
     finally:
         bar.close()
+        (out / mark).unlink(missing_ok=True)

@@ -1,0 +1,216 @@
+"""backend=ray on a real two-node Ray cluster (`ray start`, as on two machines, here on
+one): both nodes run batches, the bytes are the local backend's, and a node killed while it
+runs a batch costs only that batch, which is sent again to the other node."""
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("ray")
+
+import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
+from helpers import files_of  # noqa: E402
+
+from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
+from shepherd.harness.sweep import SHARED_MARK, _ray_batch  # noqa: E402
+
+SEEDS, STEPS = 6, 8000  # batch_size=1: six batches of a few seconds each
+SWEEP = ["experiment=single", f"seeds={SEEDS}", f"steps={STEPS}", "batch_size=1", "report=false"]
+SECOND_IP = "127.0.0.2"  # the second node's own address (all of 127/8 is loopback)
+
+
+def free_ports(count: int) -> list[int]:
+    """Ports free now, all different: the cluster's own, so that it cannot collide with
+    another Ray on the machine (a parallel test's ray.init)."""
+    sockets = [socket.socket() for _ in range(count)]
+    try:
+        for s in sockets:
+            s.bind(("", 0))
+        return [s.getsockname()[1] for s in sockets]
+    finally:
+        for s in sockets:
+            s.close()
+
+
+def processes() -> dict[int, tuple[int, str]]:
+    """pid -> (parent pid, command line) of every process (Linux /proc)."""
+    table = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+                cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+            except OSError:  # gone meanwhile
+                continue
+            table[int(entry.name)] = (int(stat.rsplit(")", 1)[1].split()[1]), cmdline)
+    return table
+
+
+def tree(roots: set[int], table: dict) -> set[int]:
+    """`roots` and all their descendants."""
+    found, grew = set(roots), True
+    while grew:
+        more = {pid for pid, (parent, _) in table.items() if parent in found} - found
+        found |= more
+        grew = bool(more)
+    return found
+
+
+def kill(pids: set[int]) -> None:
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def ray_start(temp: str, *args) -> None:
+    # this interpreter's `ray`, so the workers import this checkout of shepherd
+    command = [sys.executable, "-m", "ray.scripts.scripts", "start", f"--temp-dir={temp}"]
+    command += ["--disable-usage-stats", "--include-log-monitor=false", "--num-cpus=1"]
+    command += ["--object-store-memory=80000000", *args]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120, env=ENV)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+ENV = {
+    **os.environ,
+    "RAY_USAGE_STATS_ENABLED": "0",
+    "SDL_VIDEODRIVER": "dummy",
+    # a dead node is declared dead in about a second, not Ray's default half a minute
+    "RAY_health_check_initial_delay_ms": "0",
+    "RAY_health_check_period_ms": "300",
+    "RAY_health_check_timeout_ms": "300",
+    "RAY_health_check_failure_threshold": "3",
+}
+
+
+def node_args(ports: list[int]) -> list[str]:
+    """One node's ports, all named: two nodes on one machine must not share any."""
+    keys = ("node-manager", "object-manager", "dashboard-agent-listen", "dashboard-agent-grpc")
+    keys += ("metrics-export", "runtime-env-agent")
+    args = [f"--{key}-port={port}" for key, port in zip(keys, ports)]
+    return args + ["--worker-port-list=" + ",".join(map(str, ports[len(keys) :]))]
+
+
+@dataclass
+class Cluster:
+    address: str  # the head's
+    head: str  # node ids
+    second: str
+    second_raylet: int  # the pid whose process tree is the second node
+
+
+def raylet(ports: list[int]) -> tuple[int, str]:
+    """(pid, node id) of the raylet that listens on ports[0], its node manager port."""
+    for pid, (_, cmd) in processes().items():
+        if "raylet/raylet " in cmd and f"--node_manager_port={ports[0]} " in cmd + " ":
+            return pid, cmd.split("--node_id=")[1].split()[0]
+    raise AssertionError(f"no raylet with node manager port {ports[0]}")
+
+
+@pytest.fixture
+def cluster():
+    """A head node and a second node that joins it, each with one CPU; stopped (by pid:
+    `ray stop` would stop every Ray on the machine) however the test ends."""
+    # short: Ray's socket paths live under it and a Unix socket path has ~100 characters
+    temp = tempfile.mkdtemp(prefix="rayc", dir="/tmp")
+    ports = free_ports(22)
+    head, second = ports[2:12], ports[12:22]
+    try:
+        ray_start(
+            temp,
+            "--head",
+            f"--port={ports[0]}",
+            f"--dashboard-port={ports[1]}",
+            "--include-dashboard=false",
+            *node_args(head),
+        )
+        ray_start(
+            temp,
+            f"--address=127.0.0.1:{ports[0]}",
+            f"--node-ip-address={SECOND_IP}",
+            *node_args(second),
+        )
+        pid, second_node = raylet(second)
+        yield Cluster(f"127.0.0.1:{ports[0]}", raylet(head)[1], second_node, pid)
+    finally:
+        table = processes()
+        kill(tree({pid for pid, (_, cmd) in table.items() if temp in cmd}, table))
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+def shepherd_run(out: Path, *args) -> subprocess.Popen:
+    command = [sys.executable, "-m", "shepherd.cli.run", *SWEEP, f"out={out}", *args]
+    return subprocess.Popen(
+        command,
+        cwd=out.parent,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def workers(out: Path) -> dict[str, dict]:
+    """run name -> run.json's `worker`, for the finished runs in `out`."""
+    return {f"agent={r.agent}/seed={r.seed}": r.meta["worker"] for r in scan(out).runs}
+
+
+def busy_worker(raylet_pid: int) -> int | None:
+    """A worker of that raylet running a batch (Ray titles it with the task's name)."""
+    for pid, (parent, cmd) in processes().items():
+        if parent == raylet_pid and cmd.startswith("ray::_ray_batch"):
+            return pid
+    return None
+
+
+def test_a_node_killed_mid_sweep_costs_only_its_batch(cluster, tmp_path):
+    local = shepherd_run(tmp_path / "local", "workers=1")
+    sweep = shepherd_run(tmp_path / "ray", "backend=ray", f"ray.address={cluster.address}")
+    try:
+        # the second node dies in its second batch: its first is done and stays done
+        deadline = time.time() + 60
+        while not (
+            cluster.second in [w["ray_node"] for w in workers(tmp_path / "ray").values()]
+            and busy_worker(cluster.second_raylet)
+        ):
+            assert sweep.poll() is None, "the sweep ended before the second node's 2nd batch"
+            assert time.time() < deadline, "the second node ran no second batch"
+            time.sleep(0.1)
+        table = processes()
+        kill(tree({cluster.second_raylet}, table))
+        _, stderr = sweep.communicate(timeout=120)
+        assert local.wait(timeout=120) == 0
+    finally:
+        for process in (local, sweep):
+            process.kill()
+            process.wait()
+    assert sweep.returncode == 0, stderr
+    lost = [line for line in stderr.splitlines() if "worker or node was lost" in line]
+    assert len(lost) == 1, stderr  # one batch lost, said in one line naming its run
+    resent = lost[0].split("sending ")[1].split(" again")[0]
+    ran = workers(tmp_path / "ray")
+    assert len(ran) == SEEDS and ran[resent]["ray_node"] == cluster.head
+    assert {w["ray_node"] for w in ran.values()} == {cluster.head, cluster.second}
+    assert files_of(tmp_path / "ray") == files_of(tmp_path / "local") != {}
+    assert not list((tmp_path / "ray").glob(f"**/.*{TEMP_MARK}*"))  # nor the shared mark
+    here = {(w["host"], w["ray_node"]) for w in workers(tmp_path / "local").values()}
+    assert here == {(socket.gethostname(), None)}
+
+
+def test_a_worker_that_cannot_see_the_results_folder_writes_nothing(tmp_path):
+    batch = {"spec": {"name": "N7"}, "seeds": [3, 4]}
+    result = _ray_batch((batch, str(tmp_path), {}), f"{SHARED_MARK}absent")
+    assert not result["ok"] and result["runs"] == ["agent=N7/seed=3", "agent=N7/seed=4"]
+    assert f"out={tmp_path} is not this sweep's results folder" in result["error"]
+    assert "shares" in result["error"] and list(tmp_path.iterdir()) == []
