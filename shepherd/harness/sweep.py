@@ -369,52 +369,63 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
         raise ConfigError("backend=ray needs Ray: python -m pip install -e '.[ray]'") from None
     _join_ray(ray, cfg["ray"]["address"])
     out = Path(out).resolve()  # the workers write here: the same path on every node
-    mark = f"{SHARED_MARK}{uuid.uuid4().hex}"
-    (out / mark).write_text("the Ray workers of a running sweep look for this file\n")
-    remote = ray.remote(_ray_batch).options(max_retries=0)  # resent here: see RAY_RETRIES
+    mark = out / f"{SHARED_MARK}{uuid.uuid4().hex}"
+    mark.write_text("the Ray workers of a running sweep look for this file\n")
     bar = _progress_bar(batches)
-    echo = _echo(bar)
+    results = _ray_results(ray, batches, (str(out), versions, mark.name), _echo(bar))
+    try:
+        with _interruptible(lambda: None):
+            for batch, result in results:
+                bar.update(len(batch["seeds"]) * batch["steps"])
+                _record(result, outcome, _echo(bar), bar)
+    except KeyboardInterrupt as err:  # ray.wait turns the handler's Interrupted into a plain one
+        raise err if isinstance(err, Interrupted) else Interrupted("SIGINT") from None
+    finally:
+        results.close()  # cancels what still runs (Ctrl-C)
+        bar.close()
+        mark.unlink(missing_ok=True)
+
+
+def _ray_results(ray, batches, where, echo):
+    """(batch, result) of each batch as it ends; a batch lost with its worker or node is
+    sent again (RAY_RETRIES), in one line on the console. Closing it cancels the rest."""
+    remote = ray.remote(_ray_batch).options(max_retries=0)  # resent here: see RAY_RETRIES
+    out, versions, mark = where
     refs, sent = {}, [0] * len(batches)
 
     def send(index: int) -> None:
-        refs[remote.remote((batches[index], str(out), versions), mark)] = index
+        refs[remote.remote((batches[index], out, versions), mark)] = index
         sent[index] += 1
 
     for index in range(len(batches)):
         send(index)
     try:
-        with _interruptible(lambda: None):
-            while refs:
-                ready, _ = ray.wait(list(refs), num_returns=1)
-                for ref in ready:
-                    index = refs.pop(ref)
-                    batch = batches[index]
-                    try:
-                        result = ray.get(ref)
-                    except _lost_errors(ray) as err:
-                        why = f"its worker or node was lost ({type(err).__name__})"
-                        if sent[index] <= RAY_RETRIES:
-                            echo(
-                                f"{why}: sending {', '.join(_names(batch))} again "
-                                f"(resend {sent[index]} of {RAY_RETRIES})",
-                                file=sys.stderr,
-                            )
-                            send(index)
-                            continue
-                        result = {
-                            "ok": False,
-                            "runs": _names(batch),
-                            "error": f"{why}, {sent[index]} times",
-                        }
-                    except ray.exceptions.RayError as err:  # e.g. a node without shepherd
-                        error = f"{type(err).__name__}: {str(err).strip().splitlines()[-1]}"
-                        result = {"ok": False, "runs": _names(batch), "error": error}
-                    bar.update(len(batch["seeds"]) * batch["steps"])
-                    _record(result, outcome, echo, bar)
-    except Interrupted:
+        while refs:
+            # a timeout, so that a Ctrl-C is seen within a second whatever Ray does
+            ready, _ = ray.wait(list(refs), num_returns=1, timeout=1.0)
+            for ref in ready:
+                index = refs.pop(ref)
+                result = _ray_result(ray, ref, batches[index], sent[index], echo)
+                if result is None:
+                    send(index)
+                else:
+                    yield batches[index], result
+    finally:
         for ref in refs:
             ray.cancel(ref, force=True)
-        raise
-    finally:
-        bar.close()
-        (out / mark).unlink(missing_ok=True)
+
+
+def _ray_result(ray, ref, batch: dict, sent: int, echo) -> dict | None:
+    """What a finished Ray task gave, as execute_batch's result; None: send it again."""
+    try:
+        return ray.get(ref)
+    except _lost_errors(ray) as err:
+        why = f"its worker or node was lost ({type(err).__name__})"
+        if sent <= RAY_RETRIES:
+            names = ", ".join(_names(batch))
+            echo(f"{why}: sending {names} again ({sent} of {RAY_RETRIES})", file=sys.stderr)
+            return None
+        return {"ok": False, "runs": _names(batch), "error": f"{why}, sent {sent} times"}
+    except ray.exceptions.RayError as err:  # e.g. a node where shepherd does not import
+        error = f"{type(err).__name__}: {str(err).strip().splitlines()[-1]}"
+        return {"ok": False, "runs": _names(batch), "error": error}

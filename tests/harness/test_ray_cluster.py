@@ -107,7 +107,8 @@ class Cluster:
     address: str  # the head's
     head: str  # node ids
     second: str
-    second_raylet: int  # the pid whose process tree is the second node
+    head_raylet: int  # pids; a raylet's process tree is its node
+    second_raylet: int
 
 
 def raylet(ports: list[int]) -> tuple[int, str]:
@@ -141,8 +142,8 @@ def cluster():
             f"--node-ip-address={SECOND_IP}",
             *node_args(second),
         )
-        pid, second_node = raylet(second)
-        yield Cluster(f"127.0.0.1:{ports[0]}", raylet(head)[1], second_node, pid)
+        (head_pid, head_node), (second_pid, second_node) = raylet(head), raylet(second)
+        yield Cluster(f"127.0.0.1:{ports[0]}", head_node, second_node, head_pid, second_pid)
     finally:
         table = processes()
         kill(tree({pid for pid, (_, cmd) in table.items() if temp in cmd}, table))
@@ -174,27 +175,39 @@ def busy_worker(raylet_pid: int) -> int | None:
     return None
 
 
-def test_a_node_killed_mid_sweep_costs_only_its_batch(cluster, tmp_path):
+def wait_until(condition, sweep: subprocess.Popen, what: str) -> None:
+    deadline = time.time() + 60
+    while not condition():
+        assert sweep.poll() is None, f"the sweep ended before {what}"
+        assert time.time() < deadline, f"no {what} in 60 s"
+        time.sleep(0.1)
+
+
+def stopped(*processes) -> None:
+    for process in processes:
+        process.kill()
+        process.wait()
+
+
+def test_a_node_killed_mid_sweep_costs_only_its_batch_and_ctrl_c_cancels(cluster, tmp_path):
     local = shepherd_run(tmp_path / "local", "workers=1")
     sweep = shepherd_run(tmp_path / "ray", "backend=ray", f"ray.address={cluster.address}")
     try:
         # the second node dies in its second batch: its first is done and stays done
-        deadline = time.time() + 60
-        while not (
-            cluster.second in [w["ray_node"] for w in workers(tmp_path / "ray").values()]
-            and busy_worker(cluster.second_raylet)
-        ):
-            assert sweep.poll() is None, "the sweep ended before the second node's 2nd batch"
-            assert time.time() < deadline, "the second node ran no second batch"
-            time.sleep(0.1)
+        wait_until(
+            lambda: (
+                cluster.second in [w["ray_node"] for w in workers(tmp_path / "ray").values()]
+                and busy_worker(cluster.second_raylet)
+            ),
+            sweep,
+            "a second batch on the second node",
+        )
         table = processes()
         kill(tree({cluster.second_raylet}, table))
         _, stderr = sweep.communicate(timeout=120)
         assert local.wait(timeout=120) == 0
     finally:
-        for process in (local, sweep):
-            process.kill()
-            process.wait()
+        stopped(local, sweep)
     assert sweep.returncode == 0, stderr
     lost = [line for line in stderr.splitlines() if "worker or node was lost" in line]
     assert len(lost) == 1, stderr  # one batch lost, said in one line naming its run
@@ -206,6 +219,22 @@ def test_a_node_killed_mid_sweep_costs_only_its_batch(cluster, tmp_path):
     assert not list((tmp_path / "ray").glob(f"**/.*{TEMP_MARK}*"))  # nor the shared mark
     here = {(w["host"], w["ray_node"]) for w in workers(tmp_path / "local").values()}
     assert here == {(socket.gethostname(), None)}
+
+    # Ctrl-C on the head alone: the batch it runs is cancelled, not left running
+    stop = shepherd_run(tmp_path / "stop", "backend=ray", f"ray.address={cluster.address}")
+    try:
+        wait_until(lambda: busy_worker(cluster.head_raylet), stop, "a batch on the head")
+        stop.send_signal(signal.SIGINT)
+        _, stderr = stop.communicate(timeout=60)
+    finally:
+        stopped(stop)
+    assert stop.returncode == 130 and "rerun the same command to resume" in stderr, stderr
+    deadline = time.time() + 10
+    while busy_worker(cluster.head_raylet) and time.time() < deadline:
+        time.sleep(0.1)
+    assert busy_worker(cluster.head_raylet) is None
+    found = scan(tmp_path / "stop")
+    assert len(found.runs) < SEEDS and not found.damaged
 
 
 def test_a_worker_that_cannot_see_the_results_folder_writes_nothing(tmp_path):
