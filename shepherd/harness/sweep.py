@@ -343,9 +343,16 @@ def _ray_batch(task: tuple, mark: str) -> dict:
 
 
 def _lost_errors(ray) -> tuple:
-    """The errors of a batch whose worker or node died, which a resend may cure."""
+    """The errors of a batch whose worker or node died, which a resend may cure (an OOM
+    kill too: another node may have the memory; RAY_RETRIES bounds it)."""
     e = ray.exceptions
-    return (e.WorkerCrashedError, e.NodeDiedError, e.LocalRayletDiedError, e.ObjectLostError)
+    return (
+        e.WorkerCrashedError,
+        e.NodeDiedError,
+        e.LocalRayletDiedError,
+        e.ObjectLostError,
+        e.OutOfMemoryError,
+    )
 
 
 def _join_ray(ray, address) -> None:
