@@ -21,7 +21,7 @@ import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
 from helpers import files_of  # noqa: E402
 
 from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
-from shepherd.harness.sweep import SHARED_MARK, _ray_batch  # noqa: E402
+from shepherd.harness.sweep import RAY_RETRIES, SHARED_MARK, _ray_batch  # noqa: E402
 
 SEEDS, STEPS = 6, 8000  # batch_size=1: six batches of a few seconds each
 SWEEP = ["experiment=single", f"seeds={SEEDS}", f"steps={STEPS}", "batch_size=1", "report=false"]
@@ -175,12 +175,14 @@ def busy_worker(raylet_pid: int) -> int | None:
     return None
 
 
-def wait_until(condition, sweep: subprocess.Popen, what: str) -> None:
-    deadline = time.time() + 60
-    while not condition():
+def wait_until(condition, sweep: subprocess.Popen, what: str, polls: int = 1) -> None:
+    """Until `condition()` holds at `polls` polls in a row, 0.2 s apart."""
+    deadline, held = time.time() + 60, 0
+    while held < polls:
+        held = held + 1 if condition() else 0
         assert sweep.poll() is None, f"the sweep ended before {what}"
         assert time.time() < deadline, f"no {what} in 60 s"
-        time.sleep(0.1)
+        time.sleep(0.2)
 
 
 def stopped(*processes) -> None:
@@ -201,17 +203,21 @@ def test_a_node_killed_mid_sweep_costs_only_its_batch_and_ctrl_c_cancels(cluster
             ),
             sweep,
             "a second batch on the second node",
+            polls=2,  # not the first batch's last instant, after its run was written
         )
         table = processes()
         kill(tree({cluster.second_raylet}, table))
         _, stderr = sweep.communicate(timeout=120)
-        assert local.wait(timeout=120) == 0
+        local.communicate(timeout=120)
     finally:
         stopped(local, sweep)
-    assert sweep.returncode == 0, stderr
+    assert sweep.returncode == 0 and local.returncode == 0, stderr
     lost = [line for line in stderr.splitlines() if "worker or node was lost" in line]
-    assert len(lost) == 1, stderr  # one batch lost, said in one line naming its run
-    resent = lost[0].split("sending ")[1].split(" again")[0]
+    # one batch lost, said in one line naming its run (a second if the resend went to the
+    # dead node before the cluster knew it was dead)
+    resent = {line.split("sending ")[1].split(" again")[0] for line in lost}
+    assert len(resent) == 1 and 1 <= len(lost) <= RAY_RETRIES, stderr
+    resent = resent.pop()
     ran = workers(tmp_path / "ray")
     assert len(ran) == SEEDS and ran[resent]["ray_node"] == cluster.head
     assert {w["ray_node"] for w in ran.values()} == {cluster.head, cluster.second}
@@ -220,7 +226,7 @@ def test_a_node_killed_mid_sweep_costs_only_its_batch_and_ctrl_c_cancels(cluster
     here = {(w["host"], w["ray_node"]) for w in workers(tmp_path / "local").values()}
     assert here == {(socket.gethostname(), None)}
 
-    # Ctrl-C on the head alone: the batch it runs is cancelled, not left running
+    # Ctrl-C on the head alone: the sweep stops, the batch it runs is not left running
     stop = shepherd_run(tmp_path / "stop", "backend=ray", f"ray.address={cluster.address}")
     try:
         wait_until(lambda: busy_worker(cluster.head_raylet), stop, "a batch on the head")
