@@ -108,7 +108,7 @@ def execute_batch(task: tuple, progress=None) -> dict:
 
 
 def _worker() -> dict:
-    """Where a batch ran, for run.json (metadata: no part of a run's identity or hash)."""
+    """Where a batch ran, for _run.json (metadata, not part of a run's identity or hash)."""
     ray = sys.modules.get("ray")  # imported in a Ray worker; never imported for this
     node = ray.get_runtime_context().get_node_id() if ray and ray.is_initialized() else None
     return {"host": socket.gethostname(), "pid": os.getpid(), "ray_node": node}
@@ -317,7 +317,7 @@ def _run_local(cfg, batches, out, versions, outcome) -> None:
 # A batch lost with its worker or node is sent again up to RAY_RETRIES times, then its
 # runs are reported as failed. The driver resends it, not Ray (max_retries=0): Ray's own
 # retries are silent, and a resend is said on the console with the runs it holds. A resend
-# is safe: runs are written by rename, a run without run.json is unfinished, and a rerun
+# is safe: runs are written by rename, a run without _run.json is unfinished, and a rerun
 # writes the same bytes.
 RAY_RETRIES = 2
 SHARED_MARK = f".ray-sweep{TEMP_MARK}"  # a temp name: clean_temp removes one a kill left

@@ -163,7 +163,7 @@ def shepherd_run(out: Path, *args) -> subprocess.Popen:
 
 
 def workers(out: Path) -> dict[str, dict]:
-    """run name -> run.json's `worker`, for the finished runs in `out`."""
+    """run name -> _run.json's `worker`, for the finished runs in `out`."""
     return {f"agent={r.agent}/seed={r.seed}": r.meta["worker"] for r in scan(out).runs}
 
 
