@@ -15,13 +15,18 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("ray")
+ray = pytest.importorskip("ray")
 
 import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
 from helpers import files_of  # noqa: E402
 
 from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
-from shepherd.harness.sweep import RAY_RETRIES, SHARED_MARK, _ray_batch  # noqa: E402
+from shepherd.harness.sweep import (  # noqa: E402
+    RAY_RETRIES,
+    SHARED_MARK,
+    _ray_batch,
+    _ray_results,
+)
 
 SEEDS, STEPS = 6, 8000  # batch_size=1: six batches of a few seconds each
 SWEEP = ["experiment=single", f"seeds={SEEDS}", f"steps={STEPS}", "batch_size=1", "report=false"]
@@ -249,3 +254,68 @@ def test_a_worker_that_cannot_see_the_results_folder_writes_nothing(tmp_path):
     assert not result["ok"] and result["runs"] == ["agent=N7/seed=3", "agent=N7/seed=4"]
     assert f"out={tmp_path} is not this sweep's results folder" in result["error"]
     assert "shares" in result["error"] and list(tmp_path.iterdir()) == []
+
+
+class FakeRay:
+    """The Ray calls _ray_results makes; the batch of seed s is lost (NodeDiedError) the
+    first losses[s] times it is sent, then done."""
+
+    exceptions = ray.exceptions
+
+    def __init__(self, losses: dict[int, int]):
+        self.losses, self.sent, self.cancelled = dict(losses), [], []
+
+    def remote(self, function):
+        return self
+
+    def options(self, **options):
+        assert options == {"max_retries": 0}  # resent by the driver, not by Ray
+        return Task(self)
+
+    def wait(self, refs, num_returns, timeout):
+        return refs[:num_returns], refs[num_returns:]
+
+    def get(self, ref):
+        seed = ref[1]
+        if self.losses.get(seed, 0) > 0:
+            self.losses[seed] -= 1
+            raise self.exceptions.NodeDiedError("node a1b2 died")
+        return {"ok": True, "runs": [f"agent=N7/seed={seed}"]}
+
+    def cancel(self, ref, force):
+        self.cancelled.append(ref[1])
+
+
+class Task:
+    def __init__(self, fake: FakeRay):
+        self.fake = fake
+
+    def remote(self, task, mark):
+        """A ref naming the batch's seed."""
+        self.fake.sent.append(task[0]["seeds"][0])
+        return object(), task[0]["seeds"][0]
+
+
+BATCHES = [{"spec": {"name": "N7"}, "seeds": [s], "steps": 10} for s in (0, 1, 2)]
+
+
+def test_a_lost_batch_is_sent_again_then_reported_by_name():
+    lines = []
+    fake = FakeRay({1: 1, 2: RAY_RETRIES + 1})  # seed 1's batch lost once, seed 2's always
+    results = _ray_results(fake, BATCHES, ("/out", {}, "mark"), lambda t, file: lines.append(t))
+    by_seed = {batch["seeds"][0]: result for batch, result in results}
+    assert by_seed[0]["ok"] and by_seed[1]["ok"] and not by_seed[2]["ok"]
+    assert by_seed[2]["runs"] == ["agent=N7/seed=2"]
+    lost = "its worker or node was lost (NodeDiedError)"
+    assert by_seed[2]["error"] == f"{lost}, sent {RAY_RETRIES + 1} times"
+    assert sorted(fake.sent) == [0, 1, 1] + [2] * (RAY_RETRIES + 1)
+    assert lines[0] == f"{lost}: sending agent=N7/seed=1 again (1 of {RAY_RETRIES})"
+    assert len(lines) == 1 + RAY_RETRIES and fake.cancelled == []
+
+
+def test_closing_the_results_cancels_what_still_runs():
+    fake = FakeRay({})
+    results = _ray_results(fake, BATCHES, ("/out", {}, "mark"), print)
+    next(results)  # then Ctrl-C, say
+    results.close()
+    assert fake.cancelled == [1, 2]
