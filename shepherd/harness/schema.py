@@ -11,6 +11,7 @@ GOAL_ENV_NAMES = ("pointmaze", "pointmass")
 ENV_NAMES = WATERWORLD_ENVS + GOAL_ENV_NAMES
 MAZE_PROTOCOLS = ("episodic", "lifelong")
 BACKENDS = ("local", "ray")
+TRACKING_BACKENDS = ("none", "tensorboard", "mlflow")
 #: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
 #: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
 #: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
@@ -71,6 +72,13 @@ class GoalEnvConfig:
     events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 
+def open_dict_node():
+    """An empty config dict that takes new keys when the rest of the config is struct."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.create({}, flags={"struct": False})
+
+
 @dataclass
 class AgentConfig:
     """One composition's agent. `kind` picks the class; the other keys are its arguments
@@ -121,7 +129,9 @@ class AgentConfig:
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None
-    sb3_kwargs: dict[str, Any] = field(default_factory=dict)
+    # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
+    # Hydra merges a dict override into the node, which a struct node refuses
+    sb3_kwargs: dict[str, Any] = field(default_factory=open_dict_node)
     her: bool = False
     weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
     weight_rate: float = 0.5  # the learned weights' step size
@@ -170,8 +180,42 @@ class ExperimentConfig:
 
 
 @dataclass
+class ObjectiveConfig:
+    """What `shepherd-run` returns to a Hydra sweeper (Optuna, Nevergrad, Ax) as the
+    trial's value: `metric` (reward, final_rate or steps_to) of `composition` (None: the
+    experiment's only one), mean over seeds; `window` is final_rate's share of the run,
+    `target` and `reach_window` steps_to's rate (points per 1,000 steps) and its trailing
+    window (shepherd/report/objective.py). Not part of any run's identity."""
+
+    metric: str = "reward"
+    composition: Optional[str] = None
+    window: float = 0.1
+    target: Optional[float] = None
+    reach_window: int = 10000
+
+
+@dataclass
 class RayConfig:
     address: str | None = None  # "auto" joins a running cluster; None starts a local one
+
+
+@dataclass
+class TrackingConfig:
+    """Where the sweep also logs each finished run's curves (shepherd/harness/tracking.py),
+    read back from its steps.parquet; in no run's identity. Off while backend is none.
+
+    - backend: none, tensorboard (the `tensorboard` extra) or mlflow (the `mlflow` extra).
+    - dir: TensorBoard's log folder (default <out>/tensorboard); MLflow's tracking URI, or a
+      folder that gets a SQLite store mlflow.db (default <out>/mlruns).
+    - every: env steps per logged point; each point sums its window's reward, greens, reds
+      and resets.
+    - experiment: the MLflow experiment's name (default: the experiment's name).
+    """
+
+    backend: str = "none"
+    dir: Optional[str] = None
+    every: int = 1000
+    experiment: Optional[str] = None
 
 
 @dataclass
@@ -200,11 +244,26 @@ class Config:
     backend: str = "local"
     ray: RayConfig = field(default_factory=RayConfig)
     report: bool = True  # write <out>/report/ at the end
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    # seconds between progress lines when stderr is not a terminal (SLURM, nohup, CI);
+    # 0 prints none. On a terminal the tqdm bar shows progress instead.
+    progress_every: float = 30.0
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
 
 
 def register() -> None:
-    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them)."""
+    """Put the schemas in Hydra's ConfigStore (the YAML under conf/ extends them), and the
+    resolver conf/config.yaml's hydra.output_subdir reads."""
     from hydra.core.config_store import ConfigStore
+    from omegaconf import OmegaConf
+
+    # multirun jobs keep Hydra's .hydra/ (config, overrides) in their folders; a single run
+    # writes nothing of Hydra's (its results folder's experiment.json says what ran)
+    OmegaConf.register_new_resolver(
+        "shepherd_job_subdir",
+        lambda mode: ".hydra" if str(mode).endswith("MULTIRUN") else None,
+        replace=True,
+    )
 
     store = ConfigStore.instance()
     store.store(name="schema", node=Config)
@@ -212,3 +271,4 @@ def register() -> None:
     store.store(group="env", name="waterworld_schema", node=EnvConfig)
     store.store(group="env", name="goal_schema", node=GoalEnvConfig)
     store.store(group="agent", name="schema", node=AgentConfig)
+    store.store(group="tracking", name="schema", node=TrackingConfig)
