@@ -73,10 +73,18 @@ class GoalEnvConfig:
 
 
 def open_dict_node():
-    """An empty config dict that takes new keys when the rest of the config is struct."""
-    from omegaconf import OmegaConf
+    """An empty Dict[str, Any] config node that takes new keys when the rest of the config
+    is struct (its type stays, so `agent.sb3_kwargs=3` is still refused)."""
+    from omegaconf import DictConfig
 
-    return OmegaConf.create({}, flags={"struct": False})
+    return DictConfig(
+        {},
+        key_type=str,
+        element_type=Any,
+        ref_type=dict[str, Any],
+        is_optional=False,
+        flags={"struct": False},
+    )
 
 
 @dataclass

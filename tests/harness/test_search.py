@@ -201,3 +201,9 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch):
     assert missing_sweeper(["-m", "hydra/sweeper=optuna", "seeds=2"]) == need
     assert missing_sweeper(["-m", "experiment=quick", "seeds=2,4"]) is None
     assert missing_sweeper(["experiment=no_such"]) is None  # Hydra names a missing one itself
+
+
+def test_sb3_kwargs_stay_a_mapping(tmp_path):
+    result = shepherd_run("experiment=single", "agent=dqn", "agent.sb3_kwargs=3", cwd=tmp_path)
+    assert result.returncode != 0 and "sb3_kwargs" in result.stderr
+    assert not list(tmp_path.iterdir())  # refused before anything is written
