@@ -20,13 +20,13 @@ ray = pytest.importorskip("ray")
 import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
 from helpers import files_of  # noqa: E402
 
-from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
-from shepherd.harness.sweep import (  # noqa: E402
+from shepherd.harness.ray_backend import (  # noqa: E402
     RAY_RETRIES,
     SHARED_MARK,
     _ray_batch,
     _ray_results,
 )
+from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
 
 SEEDS, STEPS = 6, 8000  # batch_size=1: six batches of a few seconds each
 SWEEP = ["experiment=single", f"seeds={SEEDS}", f"steps={STEPS}", "batch_size=1", "report=false"]
@@ -181,12 +181,13 @@ def busy_worker(raylet_pid: int) -> int | None:
 
 
 def wait_until(condition, sweep: subprocess.Popen, what: str, polls: int = 1) -> None:
-    """Until `condition()` holds at `polls` polls in a row, 0.2 s apart."""
-    deadline, held = time.time() + 60, 0
+    """Until `condition()` holds at `polls` polls in a row, 0.2 s apart (a generous limit:
+    on two cores shared with the other tests a batch takes many times its idle time)."""
+    deadline, held = time.time() + 240, 0
     while held < polls:
         held = held + 1 if condition() else 0
         assert sweep.poll() is None, f"the sweep ended before {what}"
-        assert time.time() < deadline, f"no {what} in 60 s"
+        assert time.time() < deadline, f"no {what} in 240 s"
         time.sleep(0.2)
 
 
@@ -212,8 +213,8 @@ def test_a_node_killed_mid_sweep_costs_only_its_batch_and_ctrl_c_cancels(cluster
         )
         table = processes()
         kill(tree({cluster.second_raylet}, table))
-        _, stderr = sweep.communicate(timeout=120)
-        local.communicate(timeout=120)
+        _, stderr = sweep.communicate(timeout=300)
+        local.communicate(timeout=300)
     finally:
         stopped(local, sweep)
     assert sweep.returncode == 0 and local.returncode == 0, stderr
