@@ -72,6 +72,7 @@ def test_optuna_search_returns_each_jobs_objective(tmp_path):
         "steps=400",
         "seeds=2",
         "objective.metric=reward",
+        "workers=1",
         "hydra.sweeper.n_trials=3",
         f"hydra.sweep.dir={sweep}",
         cwd=tmp_path,
@@ -113,6 +114,7 @@ def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_pa
         "experiment=tune_bad",
         "steps=300",
         "seeds=1",
+        "workers=1",
         "hydra.sweeper.n_trials=4",
         f"hydra.sweep.dir={sweep}",
         cwd=tmp_path,
@@ -137,6 +139,7 @@ def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
         "seeds=1",
         "report=false",
         "agent.alpha=-1,0.3",
+        "workers=1",
         f"hydra.sweep.dir={sweep}",
         cwd=tmp_path,
     )
