@@ -17,6 +17,7 @@ defaults:
   - /agent@presets.maze_multi: maze_multi
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
+  - /agent@presets.dqn_tuned: dqn_tuned
   - /agent@presets.ppo: ppo
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze

@@ -14,6 +14,9 @@ experiment:
     # kinds' defaults (the same values, written out there), as these runs were made
     - {kind: dqn, learning_rate: null, net_arch: null}
     - {kind: ppo, learning_rate: null, net_arch: null}
+    # the winners of the Optuna searches tune_dqn and tune_ppo (conf/agent/dqn_tuned.yaml,
+    # ppo_tuned.yaml; docs/reproduction.md has their budget)
+    - {name: dqn_tuned, preset: dqn_tuned}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}
 seeds: 10
 steps: 150000
