@@ -1,6 +1,7 @@
 # @package _global_
-# The paper's Fig. 3: single Shepherds N5-N90, one seed each, 150,000 steps, 8 creeps,
-# with the tuned defaults (paper_fig3_plain: the plain reading).
+# The paper's Fig. 3: single Shepherds N5-N90, 150,000 steps, 8 creeps, with the tuned
+# defaults (paper_fig3_plain: the plain reading). The paper ran one seed each; here 100
+# (docs/reproduction.md: about 40 minutes of the two cores; seeds=1 is the paper's run).
 experiment:
   name: paper_fig3
   compositions:
@@ -14,5 +15,5 @@ experiment:
     - {kind: shepherd, resolutions: [70]}
     - {kind: shepherd, resolutions: [80]}
     - {kind: shepherd, resolutions: [90]}
-seeds: 1
+seeds: 100
 steps: 150000

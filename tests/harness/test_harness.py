@@ -26,7 +26,7 @@ HAVE_RAY = importlib.util.find_spec("ray") is not None
     "experiment,names,seeds,steps",
     [
         ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 50000),
-        ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
+        ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 100, 150000),
         ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
         ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
         ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
