@@ -18,6 +18,7 @@ defaults:
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.dqn_tuned: dqn_tuned
+  - /agent@presets.ppo_tuned: ppo_tuned
   - /agent@presets.ppo: ppo
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze

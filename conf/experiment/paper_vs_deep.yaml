@@ -17,6 +17,7 @@ experiment:
     # the winners of the Optuna searches tune_dqn and tune_ppo (conf/agent/dqn_tuned.yaml,
     # ppo_tuned.yaml; docs/reproduction.md has their budget)
     - {name: dqn_tuned, preset: dqn_tuned}
+    - {name: ppo_tuned, preset: ppo_tuned}
   reach: {reference: multi_3_7_23, step: 50000, window: 10000}
 seeds: 10
 steps: 150000
