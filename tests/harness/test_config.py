@@ -80,6 +80,9 @@ def run_hashes() -> dict:
 
 #: Experiments pinned after dead first deals were re-dealt: their pins are the new hashes.
 PINNED_AFTER_REDEAL = ("lifelong_add", "lifelong_flip", "lifelong_quick")
+#: Experiments of which only these seeds were pinned before the re-deal (paper_fig3 ran one
+#: seed until issue 18 made it 100: seeds 1-99 are pinned with their new hashes)
+PINNED_BEFORE_REDEAL_SEEDS = {"paper_fig3": {0}}
 
 
 def dead_first_deals() -> set[tuple[str, str]]:
@@ -96,11 +99,11 @@ def dead_first_deals() -> set[tuple[str, str]]:
         if experiment.removeprefix("experiment=") in PINNED_AFTER_REDEAL:
             continue
         rules = Rules(**game_args(env))
-        dead |= {
-            (experiment, run)
-            for run in runs
-            if first_deal_is_dead(rules, int(run.rsplit("seed=", 1)[1]))
-        }
+        before = PINNED_BEFORE_REDEAL_SEEDS.get(experiment.removeprefix("experiment="))
+        for run in runs:
+            seed = int(run.rsplit("seed=", 1)[1])
+            if (before is None or seed in before) and first_deal_is_dead(rules, seed):
+                dead.add((experiment, run))
     return dead
 
 

@@ -91,11 +91,13 @@ ENV = {
     **os.environ,
     "RAY_USAGE_STATS_ENABLED": "0",
     "SDL_VIDEODRIVER": "dummy",
-    # a dead node is declared dead in about a second, not Ray's default half a minute
+    # a dead node is declared dead in a few seconds, not Ray's default half a minute; not
+    # faster, or a live node whose raylet is slow to answer on loaded cores (CI runs two
+    # test workers on two cores) is declared dead too
     "RAY_health_check_initial_delay_ms": "0",
-    "RAY_health_check_period_ms": "300",
-    "RAY_health_check_timeout_ms": "300",
-    "RAY_health_check_failure_threshold": "3",
+    "RAY_health_check_period_ms": "500",
+    "RAY_health_check_timeout_ms": "1500",
+    "RAY_health_check_failure_threshold": "4",
 }
 
 
