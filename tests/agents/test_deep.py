@@ -98,7 +98,8 @@ from shepherd.harness.sweep import run_sweep  # noqa: E402
 @pytest.mark.slow
 def test_experiment_and_agent_groups_compose():
     cfg = config("experiment=paper_vs_deep")
-    assert [c["name"] for c in compositions(cfg)] == ["multi_3_7_23", "multi_tuned", "dqn", "ppo"]
+    names = ["multi_3_7_23", "multi_tuned", "dqn", "ppo", "dqn_tuned", "ppo_tuned"]
+    assert [c["name"] for c in compositions(cfg)] == names
     assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
     assert cfg["experiment"]["reach"] == {
         "reference": "multi_3_7_23",
@@ -185,10 +186,10 @@ def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
             "experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1", "agent.net_arch=[16]"
         )
         outcome = run_sweep(cfg, tmp_path / name, echo=quiet)
-        assert not outcome.failed and len(outcome.finished) == 8
+        assert not outcome.failed and len(outcome.finished) == 12
         outs.append(files_of(tmp_path / name))
-    assert outs[0] == outs[1] and len(outs[0]) == 8
+    assert outs[0] == outs[1] and len(outs[0]) == 12
     frame = read_results(tmp_path / "a")
-    assert len(frame) == 8 * 1200
+    assert len(frame) == 12 * 1200
     dqn = frame[frame.agent == "dqn"]
     assert not np.array_equal(dqn[dqn.seed == 0].reward, dqn[dqn.seed == 1].reward)

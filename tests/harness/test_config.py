@@ -230,8 +230,8 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, dqn_maze, greedy, maze_multi, maze_shepherd, monolithic, "
-            "multi_3_7_23, plain, ppo, random, sac_her, scripted, shepherd",
+            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_shepherd, monolithic, "
+            "multi_3_7_23, plain, ppo, ppo_tuned, random, sac_her, scripted, shepherd",
         ),
         (
             ["experiment.compositions=[{kind: shepherd, alpah: 0.3}]"],

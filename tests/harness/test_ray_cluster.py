@@ -20,13 +20,13 @@ ray = pytest.importorskip("ray")
 import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
 from helpers import files_of  # noqa: E402
 
-from shepherd.harness.ray_backend import (  # noqa: E402
+from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
+from shepherd.harness.sweep import (  # noqa: E402
     RAY_RETRIES,
     SHARED_MARK,
     _ray_batch,
     _ray_results,
 )
-from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
 
 SEEDS, STEPS = 6, 8000  # batch_size=1: six batches of a few seconds each
 SWEEP = ["experiment=single", f"seeds={SEEDS}", f"steps={STEPS}", "batch_size=1", "report=false"]

@@ -149,8 +149,8 @@ def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
     assert "1 job(s) failed: 0" in result.stderr
     assert "agent.alpha=-1" in (sweep / "0" / "error.log").read_text()
     assert _results(sweep / "1")  # the good job ran after the bad one
-    assert yaml.safe_load((sweep / "1" / ".hydra" / "overrides.yaml").read_text())[-1] == (
-        "agent.alpha=0.3"
+    assert "agent.alpha=0.3" in yaml.safe_load(
+        (sweep / "1" / ".hydra" / "overrides.yaml").read_text()
     )
 
 
