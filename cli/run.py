@@ -183,10 +183,20 @@ def _exit_at_once(signum=None, frame=None) -> None:
 SWEEPERS = {"optuna": ("hydra_plugins.hydra_optuna_sweeper", "tune")}
 
 
+def installed(module: str) -> bool:
+    """Whether a dotted module can be imported (find_spec raises, not returns None, when
+    its parent package, e.g. the hydra_plugins namespace, is absent)."""
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
 def missing_sweeper(argv: list[str]) -> str | None:
     """The one-line error for a search whose sweeper plugin is not installed (Hydra's own
     says only that the config group option is not found), else None."""
-    import importlib.util
 
     chosen = [a.split("=", 1)[1] for a in argv if a.lstrip("+~").startswith("hydra/sweeper=")]
     for arg in argv:  # an experiment that picks its sweeper (conf/experiment/tune_*.yaml)
@@ -196,7 +206,7 @@ def missing_sweeper(argv: list[str]) -> str | None:
             chosen += [name for name in SWEEPERS if f"override /hydra/sweeper: {name}" in text]
     for name in chosen:
         module, extra = SWEEPERS.get(name, (None, None))
-        if module and importlib.util.find_spec(module) is None:
+        if module and not installed(module):
             return (
                 f"hydra/sweeper={name} needs its Hydra plugin: "
                 f"python -m pip install 'shepherd-rl[{extra}]'"

@@ -1,7 +1,6 @@
 """Helpers several test modules share: a composed and checked config, quiet progress,
 a results folder's step logs, shepherd-run in a subprocess."""
 
-import importlib.util
 import os
 import subprocess
 import sys
@@ -10,6 +9,7 @@ from pathlib import Path
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from shepherd.cli.run import installed
 from shepherd.conf import CONF_DIR
 
 from shepherd.harness.checks import check
@@ -17,7 +17,7 @@ from shepherd.harness.checks import check
 CONF = str(CONF_DIR)
 #: Hydra's Optuna sweeper (the tune extra): the shipped searches pick it in their defaults,
 #: so they compose only where it is installed
-HAVE_OPTUNA = importlib.util.find_spec("hydra_plugins.hydra_optuna_sweeper") is not None
+HAVE_OPTUNA = installed("hydra_plugins.hydra_optuna_sweeper")
 
 
 def is_search(name: str) -> bool:

@@ -188,7 +188,13 @@ def test_sb3_kwargs_dict_override_from_the_command_line(tmp_path):
     assert yaml.safe_load(result.stdout)["agent"]["sb3_kwargs"] == {"buffer_size": 50000}
 
 
-def test_a_search_without_its_plugin_says_what_to_install(monkeypatch):
+def _no_namespace(name):
+    raise ModuleNotFoundError(f"No module named {name.split('.')[0]!r}")
+
+
+@pytest.mark.parametrize("absent", [lambda name: None, _no_namespace])
+def test_a_search_without_its_plugin_says_what_to_install(monkeypatch, absent):
+    # without any Hydra plugin the hydra_plugins namespace is missing and find_spec raises
     import importlib.util
 
     from shepherd.cli.run import missing_sweeper
@@ -197,7 +203,7 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch):
     monkeypatch.setattr(
         importlib.util,
         "find_spec",
-        lambda name, *a: None if name.startswith("hydra_plugins.") else real(name, *a),
+        lambda name, *a: absent(name) if name.startswith("hydra_plugins.") else real(name, *a),
     )
     need = "hydra/sweeper=optuna needs its Hydra plugin: python -m pip install 'shepherd-rl[tune]'"
     assert missing_sweeper(["-m", "experiment=tune_dqn"]) == need
