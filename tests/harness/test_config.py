@@ -85,6 +85,15 @@ PINNED_AFTER_REDEAL = ("lifelong_add", "lifelong_flip", "lifelong_quick")
 PINNED_BEFORE_REDEAL_SEEDS = {"paper_fig3": {0}}
 
 
+def pinned() -> dict:
+    """tests/data/run-hashes.json: {overrides: {run: hash}}, without the searches (tune_*)
+    where their sweeper plugin is not installed, as they compose only with it."""
+    recorded = json.loads(HASHES.read_text())
+    if HAVE_OPTUNA:
+        return recorded
+    return {e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])}
+
+
 def dead_first_deals() -> set[tuple[str, str]]:
     """(experiment, run) of the runs pinned before dead first deals were re-dealt whose
     first deal has no green creep."""
@@ -92,7 +101,7 @@ def dead_first_deals() -> set[tuple[str, str]]:
     from shepherd.env.rules import game_args
 
     dead = set()
-    for experiment, runs in json.loads(HASHES.read_text()).items():
+    for experiment, runs in pinned().items():
         env = composed(*experiment.split())["env"]
         if env["name"] not in ("waterworld", "ple"):
             continue  # a goal task: no creeps are dealt
@@ -113,11 +122,7 @@ def test_every_shipped_config_keeps_its_run_hashes():
     # of a valid config would make every stored run of it look like another config. The
     # file holds the hashes before dead first deals were re-dealt (docs/reproduction.md):
     # exactly those runs (seed 17 of the 100-seed experiments) moved
-    recorded, now, dead = json.loads(HASHES.read_text()), run_hashes(), dead_first_deals()
-    if not HAVE_OPTUNA:  # the searches compose only with their sweeper plugin
-        recorded = {
-            e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])
-        }
+    recorded, now, dead = pinned(), run_hashes(), dead_first_deals()
     assert now.keys() == recorded.keys()
     moved = {(e, r) for e in now for r in now[e] if now[e][r] != recorded[e].get(r)}
     assert moved == dead and {r.rsplit("/", 1)[1] for _, r in dead} == {"seed=17"}
@@ -132,7 +137,7 @@ def test_exactly_the_kinds_that_record_fewer_keys_moved():
     # docs/tuning.md), not on today's multi_3_7_23 less hand pins. Every other run of every
     # shipped config kept its hash; MOVED holds what the moved ones had before.
     moved_kinds = ("random", "greedy", "monolithic")
-    before, now = json.loads(MOVED.read_text()), json.loads(HASHES.read_text())
+    before, now = json.loads(MOVED.read_text()), pinned()
     kinds = {
         (e, f"agent={s['name']}"): s["kind"]
         for e in now
@@ -419,9 +424,7 @@ def test_unsafe_names_are_refused_naming_the_pattern(name):
 @pytest.mark.slow
 def test_every_derived_name_is_safe():
     names = {
-        s["name"]
-        for overrides in json.loads(HASHES.read_text())
-        for s in compositions(composed(*overrides.split()))
+        s["name"] for overrides in pinned() for s in compositions(composed(*overrides.split()))
     }
     assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)
 
