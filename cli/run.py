@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import sys
 import traceback
@@ -194,16 +195,21 @@ def installed(module: str) -> bool:
         return False
 
 
+def experiment_sweepers(name: str) -> list[str]:
+    """The sweepers conf/experiment/<name>.yaml picks in its defaults list (a tune_*
+    search: `- override /hydra/sweeper: optuna`); [] for a missing file."""
+    path = CONF_DIR / "experiment" / f"{name}.yaml"
+    text = path.read_text() if path.is_file() else ""
+    return re.findall(r"override /hydra/sweeper: *(\w+)", text)
+
+
 def missing_sweeper(argv: list[str]) -> str | None:
     """The one-line error for a search whose sweeper plugin is not installed (Hydra's own
     says only that the config group option is not found), else None."""
-
     chosen = [a.split("=", 1)[1] for a in argv if a.lstrip("+~").startswith("hydra/sweeper=")]
     for arg in argv:  # an experiment that picks its sweeper (conf/experiment/tune_*.yaml)
         if arg.startswith("experiment="):
-            path = CONF_DIR / "experiment" / f"{arg.split('=', 1)[1]}.yaml"
-            text = path.read_text() if path.is_file() else ""
-            chosen += [name for name in SWEEPERS if f"override /hydra/sweeper: {name}" in text]
+            chosen += experiment_sweepers(arg.split("=", 1)[1])
     for name in chosen:
         module, extra = SWEEPERS.get(name, (None, None))
         if module and not installed(module):

@@ -9,7 +9,7 @@ from pathlib import Path
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
-from shepherd.cli.run import installed
+from shepherd.cli.run import experiment_sweepers, installed
 from shepherd.conf import CONF_DIR
 
 from shepherd.harness.checks import check
@@ -22,7 +22,7 @@ HAVE_OPTUNA = installed("hydra_plugins.hydra_optuna_sweeper")
 
 def is_search(name: str) -> bool:
     """Whether conf/experiment/<name>.yaml picks a sweeper plugin (a tune_* search)."""
-    return "override /hydra/sweeper:" in (CONF_DIR / "experiment" / f"{name}.yaml").read_text()
+    return bool(experiment_sweepers(name))
 
 
 def shipped_experiments() -> list[str]:
