@@ -3,6 +3,7 @@ batches fanned out over worker processes or Ray, resumable, stopped cleanly by C
 
 from __future__ import annotations
 
+import gc
 import os
 import shutil
 import signal
@@ -52,6 +53,20 @@ class Outcome:
 
 
 def execute_batch(task: tuple, progress=None) -> dict:
+    """`_execute_batch`, then free what the batch held before the worker takes the next.
+
+    An agent holds reference cycles (a Shepherd and its execution plan point at each
+    other), so its Q-values outlive the batch until Python's cyclic collector runs, and a
+    stepping loop allocates too few objects to trigger it: a worker grew by one batch's
+    tables per batch (plain N60: 0.5 GB each) until the kernel killed it. The batch's frame
+    is gone once it returns, so one collection here frees all of it.
+    """
+    result = _execute_batch(task, progress)
+    gc.collect()
+    return result
+
+
+def _execute_batch(task: tuple, progress=None) -> dict:
     """Run one batch (one composition, several seeds in lockstep) and write its runs.
 
     Args:

@@ -1,6 +1,7 @@
 """The results store's guarantees, through `shepherd-run` and `shepherd-report` subprocesses:
 one config per name, one sweep per folder, verified finished runs, clean stops."""
 
+import gc
 import json
 import os
 import shutil
@@ -12,7 +13,11 @@ from pathlib import Path
 
 import pytest
 
+from shepherd.agents.base import Agent
+from shepherd.harness.plan import plan
 from shepherd.harness.store import StoreError, read_results, run_dir
+from shepherd.harness.sweep import execute_batch
+from tests.helpers import small
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
@@ -371,3 +376,25 @@ def test_what_cannot_run_is_refused_before_anything_is_written(tmp_path, args, m
     )
     assert result.returncode == 2 and message in result.stderr, result.stderr
     assert "Traceback" not in result.stderr and list(tmp_path.iterdir()) == []
+
+
+def test_a_finished_batch_leaves_no_agent_behind(tmp_path):
+    """A worker runs batch after batch: the last batch's agent (and its Q-values, which
+    reference cycles would keep until Python's cyclic collector happens to run) must be
+    gone when the next one starts, or a long sweep's workers grow until killed."""
+
+    def agents() -> int:
+        return sum(isinstance(o, Agent) for o in gc.get_objects())
+
+    cfg = small("experiment=quick", "seeds=1", "steps=50")
+    batches = plan(cfg, tmp_path).batches
+    gc.collect()
+    before = agents()
+    gc.disable()  # only execute_batch's own collection may free the agent
+    try:
+        results = [execute_batch((b, tmp_path, {})) for b in batches]
+        left = agents() - before
+    finally:
+        gc.enable()
+    assert all(r["ok"] for r in results), results
+    assert left == 0
