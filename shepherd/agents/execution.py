@@ -16,6 +16,7 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.fast.fused import FusedStack
+from shepherd.agents.nstep import NStepRing
 from shepherd.agents.placement import Placement
 
 
@@ -38,6 +39,7 @@ class ShepherdExecution:
         self.shepherd = shepherd
         self._fused = _fused_stack([shepherd], shepherd.kernels)
         self._unit_priority = np.ones(1)
+        self.ring = _ring([shepherd])
 
     @property
     def fused(self) -> FusedStack | None:
@@ -57,12 +59,45 @@ class ShepherdExecution:
 
     def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
         """Every Id from (s, a, s') of the runs where `valid` (None: all)."""
+        if self.ring is not None:
+            learn_n(self.ring, [self.shepherd], self._fused, before, after, actions, valid)
+            return
         fused = self.fused
         if fused is not None:
             runs = None if valid is None or np.all(valid) else np.flatnonzero(valid)
             fused.learn(before, after, actions, runs, a_star)
             return
         self.shepherd.update(before, after, actions, valid, a_star)
+
+
+def _ring(shepherds: list) -> NStepRing | None:
+    """The n-step ring of Shepherds that learn together (None: n = 1, the one-step path)."""
+    n = {s.n_step for s in shepherds}
+    if len(n) > 1:
+        raise ValueError(f"Shepherds that learn together need one n_step, got {sorted(n)}")
+    n = n.pop()
+    return None if n == 1 else NStepRing(n, len(shepherds), shepherds[0].num_runs)
+
+
+def learn_n(ring: NStepRing, shepherds: list, fused, before, after, actions, valid) -> None:
+    """n-step learning: record (s, a, s') of every Shepherd in the ring, then update the
+    windows due. On the fused stack whenever there is one, attention or not (learning does
+    not read it), so a run's windows always go through one path."""
+    if fused is not None:
+        fused.refresh()
+        rows_tm1, cells_tm1 = fused.index(before)[:2]
+        rows_t, cells_t = fused.index(after)[:2]
+    else:
+        entries = [s.ring_entries(p) for p in (before, after) for s in shepherds]
+        r = len(shepherds)
+        rows_tm1, cells_tm1 = (np.stack(x) for x in zip(*entries[:r]))
+        rows_t, cells_t = (np.stack(x) for x in zip(*entries[r:]))
+    for window in ring.push(rows_tm1, cells_tm1, np.asarray(actions), rows_t, cells_t, valid):
+        if fused is not None:
+            fused.learn_n(ring, window)
+            continue
+        for r, shepherd in enumerate(shepherds):
+            shepherd.update_n(ring, window, r)
 
 
 def add_field(out: np.ndarray, shepherd, placement: Placement, priority: float) -> None:
@@ -84,6 +119,7 @@ class StackExecution:
 
     def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str):
         self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
+        self.ring = _ring(shepherds)  # first: it checks the stack has one n_step
         self._fused = _fused_stack(shepherds, kernels)
         self._priority_rows: tuple = (None, None)
 
@@ -137,6 +173,9 @@ class StackExecution:
 
     def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
         """Every Id of every Shepherd from (s, a, s') of the runs where `valid` (None: all)."""
+        if self.ring is not None:
+            learn_n(self.ring, self.shepherds, self._fused, before, after, actions, valid)
+            return
         fused = self.fused
         if fused is not None:
             runs = None if valid is None else np.flatnonzero(valid)

@@ -160,6 +160,66 @@ def td_update_run(
     q_tm1 += y
 
 
+def td_update_n(
+    q: np.ndarray,
+    s_tm1: np.ndarray,
+    a_tm1: np.ndarray,
+    s_t: np.ndarray,
+    reached: np.ndarray,
+    alpha: float,
+    powers: np.ndarray,
+    target: str = "max",
+    runs: np.ndarray | None = None,
+    kernels: str = "numpy",
+) -> None:
+    """`td_update` with an m-step target (`shepherd.agents.nstep`), in place.
+
+    For Id k: y_k = powers[i] for the first i with reached[i] == k (its goal reached at
+    s_{t+i+1}), else powers[m] * boot_k(s_t), s_t here the state m steps on.
+
+    Args:
+        q: (E, S, A, K); s_tm1, a_tm1: (B,) the state and action m steps back.
+        s_t: (B,) the state m steps on; reached: (m, B) the goal cells of the m states
+            after s_tm1 (the last one s_t's).
+        powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
+    """
+    if runs is None:
+        runs = np.arange(q.shape[0])
+    if len(runs) == 0:
+        return
+    m = len(reached)
+    if kernels == "numba":
+        num_ids, zero = q.shape[3], zeros_for(len(runs))
+        compiled.td_update_n(
+            q,
+            runs,
+            s_tm1,
+            a_tm1,
+            s_t,
+            zero,
+            reached,
+            zero[:1],
+            num_ids,
+            zeros_for(num_ids),
+            0,
+            q.dtype.type(alpha),
+            powers,
+            compiled.TARGET_CODES[target],
+            zero,
+        )
+        return
+    rows = np.arange(len(runs))
+    y = bootstrap(q[runs, s_t], target)  # (B, K)
+    y *= powers[m]
+    for i in range(m - 1, -1, -1):  # backwards: the first reach in the window wins
+        y[rows, reached[i]] = powers[i]
+    q_tm1 = q[runs, s_tm1, a_tm1]  # (B, K)
+    y -= q_tm1
+    y *= q.dtype.type(alpha)
+    q_tm1 += y
+    q[runs, s_tm1, a_tm1] = q_tm1
+
+
 _ZEROS: dict[int, np.ndarray] = {}
 
 
@@ -215,6 +275,14 @@ class DenseTable:
         """`td_update`: the states s, s' and the Id whose goal is s' cell."""
         td_update(
             self.q, rows_tm1, actions, rows_t, cells_t, alpha, gamma, target, a_star, runs, kernels
+        )
+
+    def update_n(
+        self, rows_tm1, cells_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
+    ):
+        """`td_update_n`: the states m steps apart, the goal cells reached between."""
+        td_update_n(
+            self.q, rows_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
         )
 
     def layout(self) -> KernelLayout:

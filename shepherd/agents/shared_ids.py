@@ -164,6 +164,70 @@ def shared_td_update(
     win[at] = old.reshape(win[at].shape)
 
 
+def shared_td_update_n(
+    q: np.ndarray,
+    index: OffsetIndex,
+    cell: np.ndarray,
+    vel: np.ndarray,
+    actions: np.ndarray,
+    reached: np.ndarray,
+    next_vel: np.ndarray,
+    alpha: float,
+    powers: np.ndarray,
+    target: str = "max",
+    runs: np.ndarray | None = None,
+    kernels: str = "numpy",
+) -> None:
+    """`shared_td_update` with an m-step target (`shepherd.agents.nstep`), in place.
+
+    For goal k: y_k = powers[i] for the first i with reached[i] == k, else powers[m] *
+    boot(q[e, v', :, offset of k from reached[m - 1]]), v' the velocity row m steps on.
+
+    Args:
+        cell, vel, actions: (B,) the cell, velocity row and action m steps back.
+        reached: (m, B) the cells of the m states after (the last is the bootstrap's).
+        next_vel: (B,) the velocity row m steps on.
+        powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
+    """
+    if runs is None:
+        runs = np.arange(q.shape[0])
+    if len(runs) == 0:
+        return
+    m = len(reached)
+    if kernels == "numba":
+        compiled.td_update_n(
+            q,
+            runs,
+            vel,
+            actions,
+            next_vel,
+            cell,
+            reached,
+            index.row_starts,
+            index.bins,
+            index.padded,
+            index.centre,
+            q.dtype.type(alpha),
+            powers,
+            compiled.TARGET_CODES[target],
+            zeros_for(len(runs)),
+        )
+        return
+    win = index.windows(q)  # (E, V, A, N^D window starts, N^D window cells), a view
+    b = np.arange(len(runs))
+    at_next = win[(runs, next_vel, slice(None)) + index.window_starts(reached[-1])]
+    y = bootstrap(at_next.reshape(at_next.shape[:2] + (-1,)), target)  # (B, K)
+    y *= powers[m]
+    for i in range(m - 1, -1, -1):  # backwards: the first reach in the window wins
+        y[b, reached[i]] = powers[i]
+    at = (runs, vel, actions) + index.window_starts(cell)
+    old = win[at].reshape(len(runs), -1)
+    y -= old
+    y *= q.dtype.type(alpha)
+    old += y
+    win[at] = old.reshape(win[at].shape)
+
+
 class SharedTable:
     """K Ids in one table by offset: q (E, 3^D V, A, O), the rows the player's velocity
     cell within the wall context of its cell, the columns the goals' offsets from it
@@ -222,6 +286,25 @@ class SharedTable:
             gamma,
             target,
             a_star,
+            runs,
+            kernels,
+        )
+
+    def update_n(
+        self, rows_tm1, cells_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
+    ):
+        """`shared_td_update_n`: the rows are the velocity contexts m steps apart."""
+        shared_td_update_n(
+            self.q,
+            self.index,
+            cells_tm1,
+            rows_tm1,
+            actions,
+            reached,
+            rows_t,
+            alpha,
+            powers,
+            target,
             runs,
             kernels,
         )

@@ -9,6 +9,7 @@ from shepherd.agents.execution import ShepherdExecution, weighted_sum
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import EdgeGrid, Grid
 from shepherd.agents.ids import DenseTable, check_target
+from shepherd.agents.nstep import NStepRing, Window, check_n_step, powers
 from shepherd.agents.placement import Placement, PlacementCache, as_view
 from shepherd.agents.shared_ids import SharedTable
 from shepherd.agents.tables import Table
@@ -67,6 +68,9 @@ class Shepherd(Agent):
             (`shepherd.agents.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)
             (3^D V^D and (2N-1)^D on D axes).
             Not in the paper (False, the default); docs/tuning.md has how it fared.
+        n_step: n >= 1, the horizon of every Id's target (`shepherd.agents.nstep`): 1 (the
+            default) is the paper's one-step Q-learning; n > 1 updates (s_t, a_t) once
+            s_{t+n} is known, uncorrected off-policy. Not with target "combined".
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
         kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
@@ -92,6 +96,7 @@ class Shepherd(Agent):
         shared: bool = False,
         dtype="float32",
         kernels: str | None = None,
+        n_step: int = 1,
     ):
         self.resolution = positive_int("resolution", resolution)
         self.kernels = compiled.check_kernels(kernels)
@@ -101,6 +106,7 @@ class Shepherd(Agent):
         self.gamma = probability("gamma", gamma)
         self.epsilon = probability("epsilon", epsilon)
         self.target = check_target(target)
+        self.n_step = check_n_step(n_step, self.target)
         self.green_weight = finite_number("green_weight", green_weight)
         self.red_weight = finite_number("red_weight", red_weight)
         if red_scale not in RED_SCALES:
@@ -134,6 +140,7 @@ class Shepherd(Agent):
         self.draws = RunDraws(run_generators(rng, self.num_runs), draws_per_step(rules.num_actions))
         self._runs = np.arange(self.num_runs)
         self._place = PlacementCache(dims=d)  # for act and learn; a MultiShepherd has its own
+        self._powers: tuple = (None, None)  # (gamma, n), gamma^i: `powers`
         self.execution = ShepherdExecution(self)
 
     @property
@@ -227,6 +234,34 @@ class Shepherd(Agent):
         if self.target == "combined" and a_star is None:
             a_star = self.field_at(after).argmax(axis=1)
         self.execution.learn(before, after, actions, valid, a_star)
+
+    def powers(self) -> np.ndarray:
+        """(n_step + 1,) gamma^i in Q's dtype (`nstep.powers`), for the current gamma."""
+        key = (self.gamma, self.n_step)
+        if self._powers[0] != key:
+            self._powers = (key, powers(self.gamma, self.n_step, self.q.dtype))
+        return self._powers[1]
+
+    def ring_entries(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
+        """(E,) rows and cells of a Placement, as an `NStepRing` keeps them."""
+        return self.rows(placement), placement.cells(self.grid)[:, 0]
+
+    def update_n(self, ring: NStepRing, window: Window, table: int = 0) -> None:
+        """The n-step update of one window of the ring (table `table` of it is this
+        Shepherd's), on this Shepherd's kernels."""
+        rows_tm1, cells_tm1, actions, reached, rows_t = ring.gather(window, table)
+        self.table.update_n(
+            rows_tm1,
+            cells_tm1,
+            actions,
+            rows_t,
+            reached,
+            self.alpha,
+            self.powers(),
+            self.target,
+            window.runs,
+            self.kernels,
+        )
 
     def update(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
         """The table's TD update of the runs where `valid` (None: all), on this Shepherd's

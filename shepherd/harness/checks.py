@@ -393,6 +393,7 @@ def check_agent(spec: dict) -> None:
     _one_of(f"agent.target {where}", spec["target"], TARGETS)
     _one_of(f"agent.mode {where}", spec["mode"], COMBINATION_MODES)
     _one_of(f"agent.red_scale {where}", spec.get("red_scale", "fixed"), RED_SCALES)
+    _check_n_step(spec, where)
     if spec["kind"] == "shepherd" and len(spec["resolutions"]) != 1:
         raise ConfigError(
             f"agent.resolutions {where}: a shepherd has one resolution, got "
@@ -445,6 +446,16 @@ def _check_per_resolution(spec: dict, where: str) -> None:
         raise ConfigError(
             f"agent.red_weights {where} is for kind=multi (one per resolution); "
             f"a {spec['kind']} takes agent.red_weight"
+        )
+
+
+def _check_n_step(spec: dict, where: str) -> None:
+    n = spec.get("n_step", 1)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ConfigError(f"agent.n_step {where} must be an integer >= 1 (1: one-step), got {n!r}")
+    if n > 1 and spec["target"] == "combined":
+        raise ConfigError(
+            f"agent.n_step {where} > 1 needs agent.target max or mean, got target combined"
         )
 
 

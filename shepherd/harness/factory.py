@@ -101,6 +101,7 @@ def _shepherd_args(spec: dict) -> dict:
         velocity_scale=spec["velocity_scale"],
         velocity_edges=spec.get("velocity_edges"),
         shared=spec["shared"],
+        n_step=spec.get("n_step", 1),
     )
 
 

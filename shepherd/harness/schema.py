@@ -134,6 +134,7 @@ class AgentConfig:
     velocity_scale: float | None = None
     velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
+    n_step: int = 1  # the Ids' target horizon (agents/nstep.py); 1 is one-step Q-learning
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None

@@ -105,6 +105,7 @@ class FusedStack:
         self.alphas = np.array([s.q.dtype.type(s.alpha) for s in shepherds])
         self.gammas = np.array([s.q.dtype.type(s.gamma) for s in shepherds])
         self.targets = np.array([compiled.TARGET_CODES[s.target] for s in shepherds], np.intp)
+        self.powers = np.stack([s.powers() for s in shepherds])  # (R, n + 1), n-step only
 
     @staticmethod
     def fits(shepherds: list) -> bool:
@@ -115,6 +116,13 @@ class FusedStack:
             s.kernels == "numba" and s.grid.same_box(first.grid) and s.q.dtype == first.q.dtype
             for s in shepherds
         )
+
+    def refresh(self) -> FusedStack:
+        """Repack if a setting changed (what `usable` does, without the attention check:
+        the n-step learning path uses the stack whatever the attention)."""
+        if self._settings() != self._packed_from:
+            self._pack()
+        return self
 
     @property
     def usable(self) -> bool:
@@ -197,5 +205,25 @@ class FusedStack:
             self.padded,
             self.alphas,
             self.gammas,
+            self.targets,
+        )
+
+    def learn_n(self, ring, window) -> None:
+        """The n-step update of one window of an `NStepRing` of this stack's Shepherds."""
+        rows_tm1, cells_tm1, actions, reached, rows_t = ring.gather(window)
+        compiled.td_updates_n(
+            self.qs,
+            window.runs,
+            actions,
+            np.zeros(len(window.runs), np.intp),  # no a_star: n > 1 refuses "combined"
+            rows_tm1,
+            cells_tm1,
+            rows_t,
+            reached,
+            self.iparams,
+            self.starts,
+            self.padded,
+            self.alphas,
+            self.powers,
             self.targets,
         )

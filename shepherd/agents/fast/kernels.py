@@ -181,6 +181,50 @@ def td_update(
 
 
 @_jit
+def td_update_n(
+    q,
+    runs,
+    rows_tm1,
+    a_tm1,
+    rows_t,
+    cells_tm1,
+    reached,
+    starts,
+    width,
+    padded,
+    centre,
+    alpha,
+    powers,
+    target,
+    a_star,
+):
+    """`td_update` with an m-step target (`shepherd.agents.nstep`): reached (m, B) the
+    cells of s_{t+1..t+m}, the last one s_{t+m}'s, whose row rows_t[b] is bootstrapped;
+    powers (>= m + 1,) gamma^i in q's dtype. y_k = powers[m] * boot, then from i = m - 1
+    down to 0, y[reached[i, b]] = powers[i] (the first reach wins). m = 1 with powers
+    [1, gamma] is `td_update`'s arithmetic."""
+    m = reached.shape[0]
+    y = np.empty(len(starts) * width, q.dtype)
+    spare = np.empty(len(y), q.dtype)
+    for b in range(len(runs)):
+        e, goal = runs[b], reached[m - 1, b]
+        _bootstrap(
+            q[e, rows_t[b]], starts, width, centre - padded[goal], target, a_star[b], y, spare
+        )
+        g = powers[m]
+        for k in range(len(y)):
+            y[k] = g * y[k]
+        for i in range(m - 1, -1, -1):
+            y[reached[i, b]] = powers[i]
+        row, base = q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]]
+        for j in range(len(starts)):
+            at = starts[j] + base
+            old, new = row[at : at + width], y[j * width : (j + 1) * width]
+            for i in range(width):
+                old[i] += (new[i] - old[i]) * alpha
+
+
+@_jit
 def add_field(out, q, rows, cols, weights, priority):
     """out[e, a] += sum over c, left to right, of (weights[e, c] * priority) *
     q[e, rows[e], a, cols[e, c]]: one Shepherd's share of the (E, A) float64 field."""
@@ -425,3 +469,45 @@ def _td_stack_one(
         target,
         a_star[runs],
     )
+
+
+@_jit
+def td_updates_n(
+    qs,
+    runs,
+    actions,
+    a_star,
+    rows_tm1,
+    cells_tm1,
+    rows_t,
+    reached,
+    iparams,
+    starts,
+    padded,
+    alphas,
+    powers,
+    targets,
+):
+    """`td_update_n` for every Shepherd r of a stack (`td_updates` with m-step targets):
+    runs, actions, a_star (B,); rows_tm1, cells_tm1, rows_t (R, B) and reached (m, R, B)
+    indexed by b, not by run; powers (R, n + 1)."""
+    for r in range(len(qs)):
+        table = iparams[r, I_TABLE]
+        n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
+        td_update_n(
+            qs[r],
+            runs,
+            rows_tm1[r],
+            actions,
+            rows_t[r],
+            cells_tm1[r],
+            reached[:, r],
+            starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]],
+            iparams[r, I_WIDTH],
+            padded[table:n],
+            iparams[r, I_CENTRE],
+            alphas[r],
+            powers[r],
+            targets[r],
+            a_star,
+        )
