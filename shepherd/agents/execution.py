@@ -83,19 +83,14 @@ def learn_n(ring: NStepRing, shepherds: list, fused, before, after, actions, val
     """n-step learning: record (s, a, s') of every Shepherd in the ring, then update the
     windows due. On the fused stack whenever there is one, attention or not (learning does
     not read it), so a run's windows always go through one path."""
-    if fused is not None:
-        fused.refresh()
-        rows_tm1, cells_tm1 = fused.index(before)[:2]
-        rows_t, cells_t = fused.index(after)[:2]
-    else:
-        entries = [s.ring_entries(p) for p in (before, after) for s in shepherds]
-        r = len(shepherds)
-        rows_tm1, cells_tm1 = (np.stack(x) for x in zip(*entries[:r]))
-        rows_t, cells_t = (np.stack(x) for x in zip(*entries[r:]))
+    if fused is not None:  # the ring and the updates in one compiled call
+        fused.refresh().push_learn(ring, before, after, actions, valid)
+        return
+    entries = [s.ring_entries(p) for p in (before, after) for s in shepherds]
+    r = len(shepherds)
+    rows_tm1, cells_tm1 = (np.stack(x) for x in zip(*entries[:r]))
+    rows_t, cells_t = (np.stack(x) for x in zip(*entries[r:]))
     for window in ring.push(rows_tm1, cells_tm1, np.asarray(actions), rows_t, cells_t, valid):
-        if fused is not None:
-            fused.learn_n(ring, window)
-            continue
         for r, shepherd in enumerate(shepherds):
             shepherd.update_n(ring, window, r)
 

@@ -51,6 +51,7 @@ class FusedStack:
         self.shepherds = list(shepherds)
         self._runs = np.arange(shepherds[0].num_runs)
         self._no_a_star = np.zeros(shepherds[0].num_runs, np.intp)
+        self._all_valid = np.ones(shepherds[0].num_runs, np.bool_)
         self._generation = -1  # of the packed parameters: placements' memo key
         self._pack()
 
@@ -208,18 +209,27 @@ class FusedStack:
             self.targets,
         )
 
-    def learn_n(self, ring, window) -> None:
-        """The n-step update of one window of an `NStepRing` of this stack's Shepherds."""
-        rows_tm1, cells_tm1, actions, reached, rows_t = ring.gather(window)
-        compiled.td_updates_n(
+    def push_learn(self, ring, before, after, actions, valid) -> None:
+        """`NStepRing.push` of (s, a, s') and every Shepherd's updates of the windows due,
+        in one compiled call (`kernels.nstep_stack`): the same updates as `learn_n` of
+        each window `push` returns."""
+        rows_tm1, cells_tm1 = self.index(before)[:2]
+        rows_t, cells_t = self.index(after)[:2]
+        if valid is None:
+            valid = self._all_valid
+        compiled.nstep_stack(
             self.qs,
-            window.runs,
-            actions,
-            np.zeros(len(window.runs), np.intp),  # no a_star: n > 1 refuses "combined"
+            ring.rows,
+            ring.cells,
+            ring.actions,
+            ring.open,
+            ring.t,
+            np.asarray(valid, np.bool_),
             rows_tm1,
             cells_tm1,
+            np.asarray(actions, np.intp),
             rows_t,
-            reached,
+            cells_t,
             self.iparams,
             self.starts,
             self.padded,
@@ -227,3 +237,4 @@ class FusedStack:
             self.powers,
             self.targets,
         )
+        ring.t += 1

@@ -472,15 +472,44 @@ def _td_stack_one(
 
 
 @_jit
-def td_updates_n(
+def _window_update(
+    q, e, rows, cells, actions, r, start, m, starts, width, padded, centre, alpha, powers,
+    target, y, spare,
+):  # fmt: skip
+    """`td_update_n` of one window of an `NStepRing` (`shepherd.agents.nstep`): run e's
+    transition at ring slot `start`, horizon m, table r of the ring's (S, R, E) rows and
+    cells and (S, E) actions; y and spare: scratch of the table's K goals."""
+    slots = rows.shape[0]
+    end = (start + m) % slots
+    goal = cells[end, r, e]
+    _bootstrap(q[e, rows[end, r, e]], starts, width, centre - padded[goal], target, 0, y, spare)
+    g = powers[m]
+    for k in range(len(y)):
+        y[k] = g * y[k]
+    for i in range(m - 1, -1, -1):
+        y[cells[(start + 1 + i) % slots, r, e]] = powers[i]
+    row, base = q[e, rows[start, r, e], actions[start, e]], centre - padded[cells[start, r, e]]
+    for j in range(len(starts)):
+        at = starts[j] + base
+        old, new = row[at : at + width], y[j * width : (j + 1) * width]
+        for i in range(width):
+            old[i] += (new[i] - old[i]) * alpha
+
+
+@_jit
+def nstep_stack(
     qs,
-    runs,
+    rows,
+    cells,
     actions,
-    a_star,
+    open_,
+    t,
+    valid,
     rows_tm1,
     cells_tm1,
+    acts,
     rows_t,
-    reached,
+    cells_t,
     iparams,
     starts,
     padded,
@@ -488,26 +517,46 @@ def td_updates_n(
     powers,
     targets,
 ):
-    """`td_update_n` for every Shepherd r of a stack (`td_updates` with m-step targets):
-    runs, actions, a_star (B,); rows_tm1, cells_tm1, rows_t (R, B) and reached (m, R, B)
-    indexed by b, not by run; powers (R, n + 1)."""
+    """`NStepRing.push` and the updates of the windows it makes due, for every Shepherd of
+    a stack, in one call: the ring (rows, cells (S, R, E), actions (S, E), open_ (E,))
+    is updated in place; t the steps pushed before; valid (E,) bool; rows_*, cells_* (R, E)
+    of s and s' (`place_stack`), acts (E,). A run's windows go oldest first, as `push`
+    lists them (runs and Shepherds have tables of their own: their order is free)."""
+    slots = rows.shape[0]
+    n = slots - 1
+    here, nxt = t % slots, (t + 1) % slots
+    for r in range(rows.shape[1]):
+        for e in range(rows.shape[2]):
+            rows[here, r, e], cells[here, r, e] = rows_tm1[r, e], cells_tm1[r, e]
+            rows[nxt, r, e], cells[nxt, r, e] = rows_t[r, e], cells_t[r, e]
+    for e in range(rows.shape[2]):
+        actions[here, e] = acts[e]
     for r in range(len(qs)):
         table = iparams[r, I_TABLE]
-        n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
-        td_update_n(
-            qs[r],
-            runs,
-            rows_tm1[r],
-            actions,
-            rows_t[r],
-            cells_tm1[r],
-            reached[:, r],
-            starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]],
-            iparams[r, I_WIDTH],
-            padded[table:n],
-            iparams[r, I_CENTRE],
-            alphas[r],
-            powers[r],
-            targets[r],
-            a_star,
-        )
+        end = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
+        own_starts = starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]]
+        width, centre = iparams[r, I_WIDTH], iparams[r, I_CENTRE]
+        y = np.empty(len(own_starts) * width, qs[r].dtype)
+        spare = np.empty(len(y), qs[r].dtype)
+        for e in range(rows.shape[2]):
+            if not valid[e]:  # a re-deal: the open windows end at s
+                for age in range(n - 1, 0, -1):
+                    if open_[e] >= age:
+                        _window_update(
+                            qs[r], e, rows, cells, actions, r, (here - age + slots) % slots,
+                            age, own_starts, width, padded[table:end], centre, alphas[r],
+                            powers[r], targets[r], y, spare,
+                        )  # fmt: skip
+            elif open_[e] + 1 == n:
+                _window_update(
+                    qs[r], e, rows, cells, actions, r, (nxt - n + slots) % slots, n,
+                    own_starts, width, padded[table:end], centre, alphas[r], powers[r],
+                    targets[r], y, spare,
+                )  # fmt: skip
+    for e in range(rows.shape[2]):
+        if not valid[e]:
+            open_[e] = 0
+        elif open_[e] + 1 == n:
+            open_[e] = n - 1
+        else:
+            open_[e] += 1
