@@ -10,6 +10,15 @@ experiment:
     - {preset: multi_3_7_23, name: n3, n_step: 3}
     - {preset: multi_3_7_23, name: n5, n_step: 5}
     - {kind: greedy}
+    # second round: n = 2 and 3 with alpha, gamma and the lexicographic tolerance moved
+    # (longer targets smooth the fields: more of N23's actions fall within the tolerance)
+    - {preset: multi_3_7_23, name: n2_g75, n_step: 2, gamma: 0.75}
+    - {preset: multi_3_7_23, name: n2_g85, n_step: 2, gamma: 0.85}
+    - {preset: multi_3_7_23, name: n2_a2, n_step: 2, alpha: 0.2}
+    - {preset: multi_3_7_23, name: n2_tol005, n_step: 2, tolerance: 0.005}
+    - {preset: multi_3_7_23, name: n3_tol005, n_step: 3, tolerance: 0.005}
+    - {preset: multi_3_7_23, name: n3_g75, n_step: 3, gamma: 0.75}
+    - {preset: multi_3_7_23, name: tol005, tolerance: 0.005}  # n = 1, the control
 seeds: 8
 first_seed: 1000
 steps: 150000

@@ -72,10 +72,12 @@ class ShepherdExecution:
 
 def _ring(shepherds: list) -> NStepRing | None:
     """The n-step ring of Shepherds that learn together (None: n = 1, the one-step path)."""
-    n = {s.n_step for s in shepherds}
+    n = {(s.n_step, s.n_step_max) for s in shepherds}
     if len(n) > 1:
-        raise ValueError(f"Shepherds that learn together need one n_step, got {sorted(n)}")
-    n = n.pop()
+        raise ValueError(
+            f"Shepherds that learn together need one n_step and n_step_max, got {sorted(n)}"
+        )
+    n = n.pop()[0]
     return None if n == 1 else NStepRing(n, len(shepherds), shepherds[0].num_runs)
 
 

@@ -164,25 +164,27 @@ def td_update_n(
     q: np.ndarray,
     s_tm1: np.ndarray,
     a_tm1: np.ndarray,
-    s_t: np.ndarray,
+    s_after: np.ndarray,
     reached: np.ndarray,
     alpha: float,
     powers: np.ndarray,
     target: str = "max",
     runs: np.ndarray | None = None,
     kernels: str = "numpy",
+    best: bool = False,
 ) -> None:
     """`td_update` with an m-step target (`shepherd.agents.nstep`), in place.
 
-    For Id k: y_k = powers[i] for the first i with reached[i] == k (its goal reached at
-    s_{t+i+1}), else powers[m] * boot_k(s_t), s_t here the state m steps on.
+    For Id k, the h-step target G_k^h = powers[i] for the first i < h with reached[i] ==
+    k (its goal reached at s_{t+i+1}), else powers[h] * boot_k(s_after[h - 1]); y_k is
+    G_k^m, or with `best` max over h = 1..m of G_k^h.
 
     Args:
         q: (E, S, A, K); s_tm1, a_tm1: (B,) the state and action m steps back.
-        s_t: (B,) the state m steps on; reached: (m, B) the goal cells of the m states
-            after s_tm1 (the last one s_t's).
+        s_after: (m, B) the states s_{t+1..t+m}; reached: (m, B) their goal cells.
         powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
     """
+    s_after, reached = np.asarray(s_after), np.asarray(reached)
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:
@@ -195,7 +197,7 @@ def td_update_n(
             runs,
             s_tm1,
             a_tm1,
-            s_t,
+            s_after,
             zero,
             reached,
             zero[:1],
@@ -205,14 +207,21 @@ def td_update_n(
             q.dtype.type(alpha),
             powers,
             compiled.TARGET_CODES[target],
-            zero,
+            bool(best),
         )
         return
     rows = np.arange(len(runs))
-    y = bootstrap(q[runs, s_t], target)  # (B, K)
-    y *= powers[m]
-    for i in range(m - 1, -1, -1):  # backwards: the first reach in the window wins
-        y[rows, reached[i]] = powers[i]
+
+    def horizon(h: int) -> np.ndarray:  # (B, K) the h-step targets
+        y = bootstrap(q[runs, s_after[h - 1]], target)
+        y *= powers[h]
+        for i in range(h - 1, -1, -1):  # backwards: the first reach in the window wins
+            y[rows, reached[i]] = powers[i]
+        return y
+
+    y = horizon(m)
+    for h in range(1, m) if best else ():
+        np.maximum(y, horizon(h), out=y)
     q_tm1 = q[runs, s_tm1, a_tm1]  # (B, K)
     y -= q_tm1
     y *= q.dtype.type(alpha)
@@ -278,12 +287,14 @@ class DenseTable:
         )
 
     def update_n(
-        self, rows_tm1, cells_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
-    ):
-        """`td_update_n`: the states m steps apart, the goal cells reached between."""
+        self, rows_tm1, cells_tm1, actions, rows_after, reached, alpha, powers, target, runs,
+        kernels, best,
+    ):  # fmt: skip
+        """`td_update_n`: the state m steps back, the states and goal cells after it."""
         td_update_n(
-            self.q, rows_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
-        )
+            self.q, rows_tm1, actions, rows_after, reached, alpha, powers, target, runs,
+            kernels, best,
+        )  # fmt: skip
 
     def layout(self) -> KernelLayout:
         """One window of all K columns from column 0, no offsets."""

@@ -17,6 +17,13 @@ A board re-deal (a transition the agent is told is not valid) ends every window 
 that run: their transitions are updated with the shorter horizon left, bootstrapping at
 the last state before the re-deal; the re-dealt transition itself is skipped, as with
 n = 1. Transitions still open when a run stops are never updated.
+
+`n_step_max`: the target is instead the max over the horizons h = 1..n of the h-step
+targets, y_k = max_h G_k^h (optimality tightening, He et al. 2017). The player's moves
+do not depend on the creeps, so the return an Id's goal got along the window is one a
+policy can get (up to the grid's aliasing): with Q below Q*, each G_k^h is too, and the
+max is the tightest of these bounds. An Id whose goal the behaviour headed away from
+keeps its one-step target, instead of being pulled down by a window spent elsewhere.
 """
 
 from __future__ import annotations
@@ -114,12 +121,12 @@ class NStepRing:
 
     def gather(self, window: Window, table: slice | int = slice(None)):
         """A window's arrays for tables `table`: rows and cells of s_t, actions (B,),
-        reached cells (m, ..., B) of s_{t+1..t+m}, bootstrap rows (..., B) at s_{t+m}."""
+        rows and cells (m, ..., B) of s_{t+1..t+m}."""
         runs, start, m = window
         at = [(start + i) % self.slots for i in range(m + 1)]
         rows_tm1 = self.rows[at[0], table][..., runs]
         cells_tm1 = self.cells[at[0], table][..., runs]
         actions = self.actions[at[0], runs]
+        rows_after = self.rows[at[1:], table][..., runs]
         reached = self.cells[at[1:], table][..., runs]
-        rows_t = self.rows[at[-1], table][..., runs]
-        return rows_tm1, cells_tm1, actions, reached, rows_t
+        return rows_tm1, cells_tm1, actions, rows_after, reached

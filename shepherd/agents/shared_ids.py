@@ -171,24 +171,26 @@ def shared_td_update_n(
     vel: np.ndarray,
     actions: np.ndarray,
     reached: np.ndarray,
-    next_vel: np.ndarray,
+    vel_after: np.ndarray,
     alpha: float,
     powers: np.ndarray,
     target: str = "max",
     runs: np.ndarray | None = None,
     kernels: str = "numpy",
+    best: bool = False,
 ) -> None:
     """`shared_td_update` with an m-step target (`shepherd.agents.nstep`), in place.
 
-    For goal k: y_k = powers[i] for the first i with reached[i] == k, else powers[m] *
-    boot(q[e, v', :, offset of k from reached[m - 1]]), v' the velocity row m steps on.
+    For goal k, the h-step target G_k^h = powers[i] for the first i < h with reached[i]
+    == k, else powers[h] * boot(q[e, vel_after[h - 1], :, offset of k from
+    reached[h - 1]]); y_k is G_k^m, or with `best` max over h = 1..m of G_k^h.
 
     Args:
         cell, vel, actions: (B,) the cell, velocity row and action m steps back.
-        reached: (m, B) the cells of the m states after (the last is the bootstrap's).
-        next_vel: (B,) the velocity row m steps on.
+        reached, vel_after: (m, B) the cells and velocity rows of the m states after.
         powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
     """
+    reached, vel_after = np.asarray(reached), np.asarray(vel_after)
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:
@@ -200,7 +202,7 @@ def shared_td_update_n(
             runs,
             vel,
             actions,
-            next_vel,
+            vel_after,
             cell,
             reached,
             index.row_starts,
@@ -210,16 +212,24 @@ def shared_td_update_n(
             q.dtype.type(alpha),
             powers,
             compiled.TARGET_CODES[target],
-            zeros_for(len(runs)),
+            bool(best),
         )
         return
     win = index.windows(q)  # (E, V, A, N^D window starts, N^D window cells), a view
     b = np.arange(len(runs))
-    at_next = win[(runs, next_vel, slice(None)) + index.window_starts(reached[-1])]
-    y = bootstrap(at_next.reshape(at_next.shape[:2] + (-1,)), target)  # (B, K)
-    y *= powers[m]
-    for i in range(m - 1, -1, -1):  # backwards: the first reach in the window wins
-        y[b, reached[i]] = powers[i]
+
+    def horizon(h: int) -> np.ndarray:  # (B, K) the h-step targets
+        starts = index.window_starts(reached[h - 1])
+        at_next = win[(runs, vel_after[h - 1], slice(None)) + starts]
+        y = bootstrap(at_next.reshape(at_next.shape[:2] + (-1,)), target)
+        y *= powers[h]
+        for i in range(h - 1, -1, -1):  # backwards: the first reach in the window wins
+            y[b, reached[i]] = powers[i]
+        return y
+
+    y = horizon(m)
+    for h in range(1, m) if best else ():
+        np.maximum(y, horizon(h), out=y)
     at = (runs, vel, actions) + index.window_starts(cell)
     old = win[at].reshape(len(runs), -1)
     y -= old
@@ -291,23 +301,14 @@ class SharedTable:
         )
 
     def update_n(
-        self, rows_tm1, cells_tm1, actions, rows_t, reached, alpha, powers, target, runs, kernels
-    ):
-        """`shared_td_update_n`: the rows are the velocity contexts m steps apart."""
+        self, rows_tm1, cells_tm1, actions, rows_after, reached, alpha, powers, target, runs,
+        kernels, best,
+    ):  # fmt: skip
+        """`shared_td_update_n`: the rows are the velocity contexts of s and those after."""
         shared_td_update_n(
-            self.q,
-            self.index,
-            cells_tm1,
-            rows_tm1,
-            actions,
-            reached,
-            rows_t,
-            alpha,
-            powers,
-            target,
-            runs,
-            kernels,
-        )
+            self.q, self.index, cells_tm1, rows_tm1, actions, reached, rows_after, alpha,
+            powers, target, runs, kernels, best,
+        )  # fmt: skip
 
     def layout(self) -> KernelLayout:
         index = self.index

@@ -71,6 +71,8 @@ class Shepherd(Agent):
         n_step: n >= 1, the horizon of every Id's target (`shepherd.agents.nstep`): 1 (the
             default) is the paper's one-step Q-learning; n > 1 updates (s_t, a_t) once
             s_{t+n} is known, uncorrected off-policy. Not with target "combined".
+        n_step_max: with n_step > 1, the target is the max over the horizons 1..n of the
+            h-step targets instead of the n-step one (`shepherd.agents.nstep`).
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
         kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
@@ -97,6 +99,7 @@ class Shepherd(Agent):
         dtype="float32",
         kernels: str | None = None,
         n_step: int = 1,
+        n_step_max: bool = False,
     ):
         self.resolution = positive_int("resolution", resolution)
         self.kernels = compiled.check_kernels(kernels)
@@ -107,6 +110,9 @@ class Shepherd(Agent):
         self.epsilon = probability("epsilon", epsilon)
         self.target = check_target(target)
         self.n_step = check_n_step(n_step, self.target)
+        if not isinstance(n_step_max, (bool, np.bool_)):
+            raise ValueError(f"n_step_max must be true or false, got {n_step_max!r}")
+        self.n_step_max = bool(n_step_max)
         self.green_weight = finite_number("green_weight", green_weight)
         self.red_weight = finite_number("red_weight", red_weight)
         if red_scale not in RED_SCALES:
@@ -249,18 +255,19 @@ class Shepherd(Agent):
     def update_n(self, ring: NStepRing, window: Window, table: int = 0) -> None:
         """The n-step update of one window of the ring (table `table` of it is this
         Shepherd's), on this Shepherd's kernels."""
-        rows_tm1, cells_tm1, actions, reached, rows_t = ring.gather(window, table)
+        rows_tm1, cells_tm1, actions, rows_after, reached = ring.gather(window, table)
         self.table.update_n(
             rows_tm1,
             cells_tm1,
             actions,
-            rows_t,
+            rows_after,
             reached,
             self.alpha,
             self.powers(),
             self.target,
             window.runs,
             self.kernels,
+            self.n_step_max,
         )
 
     def update(self, before: Placement, after: Placement, actions, valid, a_star) -> None:

@@ -457,6 +457,11 @@ def _check_n_step(spec: dict, where: str) -> None:
         raise ConfigError(
             f"agent.n_step {where} > 1 needs agent.target max or mean, got target combined"
         )
+    best = spec.get("n_step_max", False)
+    if not isinstance(best, bool):
+        raise ConfigError(f"agent.n_step_max {where} must be true or false, got {best!r}")
+    if best and n == 1:
+        raise ConfigError(f"agent.n_step_max {where} needs agent.n_step > 1 (got 1)")
 
 
 def _check_velocity_edges(spec: dict, where: str) -> None:

@@ -102,6 +102,7 @@ def _shepherd_args(spec: dict) -> dict:
         velocity_edges=spec.get("velocity_edges"),
         shared=spec["shared"],
         n_step=spec.get("n_step", 1),
+        n_step_max=spec.get("n_step_max", False),
     )
 
 

@@ -49,6 +49,7 @@ UNSET = {
     "weight_rate": 0.5,
     "events": [],
     "n_step": 1,
+    "n_step_max": False,
 }
 
 

@@ -135,6 +135,7 @@ class AgentConfig:
     velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
     n_step: int = 1  # the Ids' target horizon (agents/nstep.py); 1 is one-step Q-learning
+    n_step_max: bool = False  # n_step > 1: the max over horizons 1..n_step as target
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None

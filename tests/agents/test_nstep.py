@@ -95,15 +95,24 @@ def test_two_and_three_step_targets_by_hand():
     q[0, 0, 1] = [0.3, 0.6, 0.0]  # the values updated: state 0, action 1
     start = q[0, 0, 1].copy()
     # 2 steps: s_{t+1} reaches goal 1, s_{t+2} goal 2, goal 0 bootstraps: 0.25 * 0.4
-    td_update_n(q, [0], [1], [3], np.array([[1], [2]]), alpha, powers(gamma, 2, np.float64))
+    two = powers(gamma, 2, np.float64)
+    td_update_n(q, [0], [1], np.array([[2], [3]]), np.array([[1], [2]]), alpha, two)
     np.testing.assert_allclose(q[0, 0, 1], [0.3 + 0.5 * (0.1 - 0.3), 0.8, 0.25])
     # 3 steps: goal 2 reached at s_{t+1} (1) and again at s_{t+3}: the first reach counts;
     # goal 1 at s_{t+2} (gamma); goal 0 bootstraps at gamma^3
     q[0, 0, 1] = start
-    td_update_n(q, [0], [1], [3], np.array([[2], [1], [2]]), alpha, powers(gamma, 3, np.float64))
+    three = powers(gamma, 3, np.float64)
+    td_update_n(q, [0], [1], np.array([[1], [2], [3]]), np.array([[2], [1], [2]]), alpha, three)
     np.testing.assert_allclose(
         q[0, 0, 1], [0.3 + 0.5 * (0.125 * 0.4 - 0.3), 0.6 + 0.5 * (0.5 - 0.6), 0.5]
     )
+    # the max over horizons: 2 steps as above, s_{t+1} in state 1 this time; goal 0's
+    # 1-step target 0.5 * 0.9 beats its 2-step 0.1, goal 2's 0.5 * 0.4 loses to 0.5
+    q[0, 0, 1] = start
+    q[0, 1, :, 0], q[0, 1, :, 2] = [0.5, 0.9], [0.2, 0.4]
+    after = np.array([[1], [3]])
+    td_update_n(q, [0], [1], after, np.array([[1], [2]]), alpha, two, best=True)
+    np.testing.assert_allclose(q[0, 0, 1], [0.3 + 0.5 * (0.45 - 0.3), 0.8, 0.25])
 
 
 def test_the_ring_updates_after_n_steps_and_a_re_deal_cuts_the_windows():
@@ -124,14 +133,15 @@ def test_the_ring_updates_after_n_steps_and_a_re_deal_cuts_the_windows():
     assert push() == [([0, 1], 0, 3)]  # run 1: transitions 4, 5, 6: its first is due
 
 
-def test_an_agent_with_re_deals_equals_a_looped_reference():
+@pytest.mark.parametrize("best", [False, True], ids=["n-step", "max over horizons"])
+def test_an_agent_with_re_deals_equals_a_looped_reference(best):
     """A shared-Ids Shepherd with n = 3 against per-Id, per-run loops over its own
     trajectory, windows cut at the re-deals (the game's, and forced ones)."""
     n, gamma, alpha = 3, 0.8, 0.3
     rules = Rules(num_creeps=8)
     agent = Shepherd(
         5, rules, 2, 7, alpha=alpha, gamma=gamma, velocity_bins=3, shared=True,
-        dtype="float64", kernels="numpy", n_step=n,
+        dtype="float64", kernels="numpy", n_step=n, n_step_max=best,
     )  # fmt: skip
     _, trajectory = play(agent, 200, [1, 2], cut_every=5, record=True)
     ref = Shepherd(5, rules, 2, 7, velocity_bins=3, shared=True, dtype="float64")
@@ -144,15 +154,17 @@ def test_an_agent_with_re_deals_equals_a_looped_reference():
     def update(e, history):
         """(row, cell, action) of s_t, then (row, cell) of s_{t+1..t+m}."""
         (row, cell, action), *after = history
-        y = np.empty(k)
-        for goal in range(k):
-            reach = [i for i, (_, c) in enumerate(after) if c == goal]
-            if reach:
-                y[goal] = gamma ** reach[0]
-            else:
-                last_row, last_cell = after[-1]
-                column = table.columns(np.array([[goal]]), np.array([last_cell]))[0, 0]
-                y[goal] = gamma ** len(after) * q[e, last_row, :, column].max()
+        y = np.full(k, -np.inf)
+        for h in range(1, len(after) + 1) if best else [len(after)]:
+            for goal in range(k):
+                reach = [i for i, (_, c) in enumerate(after[:h]) if c == goal]
+                if reach:
+                    g = gamma ** reach[0]
+                else:
+                    last_row, last_cell = after[h - 1]
+                    column = table.columns(np.array([[goal]]), np.array([last_cell]))[0, 0]
+                    g = gamma**h * q[e, last_row, :, column].max()
+                y[goal] = max(y[goal], g)
         columns = table.columns(np.arange(k)[None], np.array([cell]))[0]
         q[e, row, action, columns] += alpha * (y - q[e, row, action, columns])
 
@@ -197,11 +209,14 @@ def test_a_run_does_not_depend_on_its_batch(kernels):
     "make",
     [
         lambda k: tuned(3, 5, k, n_step=3),
+        lambda k: tuned(3, 5, k, n_step=3, n_step_max=True),
         lambda k: tuned(3, 5, k, n_step=5, target="mean", shared=False, velocity_bins=1,
                         velocity_edges=None),
-        lambda k: Shepherd(7, Rules(num_creeps=8), 3, 5, n_step=2, velocity_bins=3, kernels=k),
+        lambda k: Shepherd(
+            7, Rules(num_creeps=8), 3, 5, n_step=4, n_step_max=True, velocity_bins=3, kernels=k
+        ),
     ],
-    ids=["tuned n3", "dense mean n5", "one dense shepherd n2"],
+    ids=["tuned n3", "tuned n3 max", "dense mean n5", "one dense shepherd n4 max"],
 )  # fmt: skip
 def test_numpy_equals_numba(make):
     pytest.importorskip("numba")
@@ -240,7 +255,7 @@ def test_bad_n_step_is_refused(args, match):
 
 def test_a_stack_needs_one_n_step():
     rules = Rules(num_creeps=8)
-    with pytest.raises(ValueError, match="one n_step"):
+    with pytest.raises(ValueError, match="one n_step and n_step_max"):
         MultiShepherd([Shepherd(3, rules, n_step=2), Shepherd(5, rules)])
 
 
@@ -250,9 +265,10 @@ def test_window_is_what_the_ring_gathers():
     for t in range(2):
         ring.push(rows + 10 * t, rows + 100 * t, np.arange(3) + t, rows + 10 * t + 10,
                   rows + 100 * t + 100, None)  # fmt: skip
-    rows_tm1, cells_tm1, actions, reached, rows_t = ring.gather(Window(np.array([2]), 0, 2), 1)
+    window = Window(np.array([2]), 0, 2)
+    rows_tm1, cells_tm1, actions, rows_after, reached = ring.gather(window, 1)
     assert rows_tm1.tolist() == [5] and cells_tm1.tolist() == [5] and actions.tolist() == [2]
-    assert reached.tolist() == [[105], [205]] and rows_t.tolist() == [25]
+    assert reached.tolist() == [[105], [205]] and rows_after.tolist() == [[15], [25]]
 
 
 @pytest.mark.parametrize(
@@ -263,6 +279,7 @@ def test_window_is_what_the_ring_gathers():
             ["agent.n_step=2", "agent.target=combined"],
             "agent.n_step (composition N7) > 1 needs agent.target max or mean",
         ),
+        (["agent.n_step_max=true"], "agent.n_step_max (composition N7) needs agent.n_step > 1"),
         (
             ["experiment.compositions=[{preset: multi_3_7_23, n_step: 2.5}]"],
             "experiment.compositions[0]: n_step must be of type int (as agent.n_step), got 2.5",

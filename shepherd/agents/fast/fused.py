@@ -236,5 +236,6 @@ class FusedStack:
             self.alphas,
             self.powers,
             self.targets,
+            self.shepherds[0].n_step_max,  # one for the stack (`execution._ring`)
         )
         ring.t += 1

@@ -181,12 +181,55 @@ def td_update(
 
 
 @_jit
+def _horizon_target(
+    q, e, rows_after, reached, h, starts, width, padded, centre, powers, target, y, spare
+):
+    """y = the h-step target of every goal (`td_update_n`): powers[h] * boot at
+    rows_after[h - 1], then powers[i] for the goals reached at i = h - 1 down to 0."""
+    goal = reached[h - 1]
+    _bootstrap(q[e, rows_after[h - 1]], starts, width, centre - padded[goal], target, 0, y, spare)
+    g = powers[h]
+    for k in range(len(y)):
+        y[k] = g * y[k]
+    for i in range(h - 1, -1, -1):
+        y[reached[i]] = powers[i]
+
+
+@_jit
+def _nstep_one(
+    q, e, row_tm1, a_tm1, cell_tm1, rows_after, reached, starts, width, padded, centre,
+    alpha, powers, target, best, y, spare, other,
+):  # fmt: skip
+    """One transition's m-step update (m = len(reached)): y the m-step target, or with
+    `best` the elementwise max of the h-step targets, h = m first, then 1..m - 1."""
+    m = len(reached)
+    _horizon_target(
+        q, e, rows_after, reached, m, starts, width, padded, centre, powers, target, y, spare
+    )
+    if best:
+        for h in range(1, m):
+            _horizon_target(
+                q, e, rows_after, reached, h, starts, width, padded, centre, powers, target,
+                other, spare,
+            )  # fmt: skip
+            for k in range(len(y)):
+                value, top = other[k], y[k]
+                y[k] = value if value > top else top
+    row, base = q[e, row_tm1, a_tm1], centre - padded[cell_tm1]
+    for j in range(len(starts)):
+        at = starts[j] + base
+        old, new = row[at : at + width], y[j * width : (j + 1) * width]
+        for i in range(width):
+            old[i] += (new[i] - old[i]) * alpha
+
+
+@_jit
 def td_update_n(
     q,
     runs,
     rows_tm1,
     a_tm1,
-    rows_t,
+    rows_after,
     cells_tm1,
     reached,
     starts,
@@ -196,32 +239,20 @@ def td_update_n(
     alpha,
     powers,
     target,
-    a_star,
+    best,
 ):
-    """`td_update` with an m-step target (`shepherd.agents.nstep`): reached (m, B) the
-    cells of s_{t+1..t+m}, the last one s_{t+m}'s, whose row rows_t[b] is bootstrapped;
-    powers (>= m + 1,) gamma^i in q's dtype. y_k = powers[m] * boot, then from i = m - 1
-    down to 0, y[reached[i, b]] = powers[i] (the first reach wins). m = 1 with powers
-    [1, gamma] is `td_update`'s arithmetic."""
-    m = reached.shape[0]
+    """`td_update` with an m-step target (`shepherd.agents.nstep`): rows_after and
+    reached (m, B) the rows and cells of s_{t+1..t+m}; powers (>= m + 1,) gamma^i in q's
+    dtype. y_k = powers[m] * boot at s_{t+m}, then from i = m - 1 down to 0,
+    y[reached[i, b]] = powers[i] (the first reach wins); with `best`, the max of that
+    over the horizons 1..m. m = 1 with powers [1, gamma] is `td_update`'s arithmetic."""
     y = np.empty(len(starts) * width, q.dtype)
-    spare = np.empty(len(y), q.dtype)
+    spare, other = np.empty(len(y), q.dtype), np.empty(len(y), q.dtype)
     for b in range(len(runs)):
-        e, goal = runs[b], reached[m - 1, b]
-        _bootstrap(
-            q[e, rows_t[b]], starts, width, centre - padded[goal], target, a_star[b], y, spare
-        )
-        g = powers[m]
-        for k in range(len(y)):
-            y[k] = g * y[k]
-        for i in range(m - 1, -1, -1):
-            y[reached[i, b]] = powers[i]
-        row, base = q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]]
-        for j in range(len(starts)):
-            at = starts[j] + base
-            old, new = row[at : at + width], y[j * width : (j + 1) * width]
-            for i in range(width):
-                old[i] += (new[i] - old[i]) * alpha
+        _nstep_one(
+            q, runs[b], rows_tm1[b], a_tm1[b], cells_tm1[b], rows_after[:, b], reached[:, b],
+            starts, width, padded, centre, alpha, powers, target, best, y, spare, other,
+        )  # fmt: skip
 
 
 @_jit
@@ -474,26 +505,21 @@ def _td_stack_one(
 @_jit
 def _window_update(
     q, e, rows, cells, actions, r, start, m, starts, width, padded, centre, alpha, powers,
-    target, y, spare,
+    target, best, y, spare, other, rows_after, reached,
 ):  # fmt: skip
     """`td_update_n` of one window of an `NStepRing` (`shepherd.agents.nstep`): run e's
     transition at ring slot `start`, horizon m, table r of the ring's (S, R, E) rows and
-    cells and (S, E) actions; y and spare: scratch of the table's K goals."""
+    cells and (S, E) actions; y, spare, other: scratch of the table's K goals;
+    rows_after, reached: (n,) scratch."""
     slots = rows.shape[0]
-    end = (start + m) % slots
-    goal = cells[end, r, e]
-    _bootstrap(q[e, rows[end, r, e]], starts, width, centre - padded[goal], target, 0, y, spare)
-    g = powers[m]
-    for k in range(len(y)):
-        y[k] = g * y[k]
-    for i in range(m - 1, -1, -1):
-        y[cells[(start + 1 + i) % slots, r, e]] = powers[i]
-    row, base = q[e, rows[start, r, e], actions[start, e]], centre - padded[cells[start, r, e]]
-    for j in range(len(starts)):
-        at = starts[j] + base
-        old, new = row[at : at + width], y[j * width : (j + 1) * width]
-        for i in range(width):
-            old[i] += (new[i] - old[i]) * alpha
+    for i in range(m):
+        at = (start + 1 + i) % slots
+        rows_after[i], reached[i] = rows[at, r, e], cells[at, r, e]
+    _nstep_one(
+        q, e, rows[start, r, e], actions[start, e], cells[start, r, e], rows_after[:m],
+        reached[:m], starts, width, padded, centre, alpha, powers, target, best, y, spare,
+        other,
+    )  # fmt: skip
 
 
 @_jit
@@ -516,12 +542,14 @@ def nstep_stack(
     alphas,
     powers,
     targets,
+    best,
 ):
     """`NStepRing.push` and the updates of the windows it makes due, for every Shepherd of
     a stack, in one call: the ring (rows, cells (S, R, E), actions (S, E), open_ (E,))
     is updated in place; t the steps pushed before; valid (E,) bool; rows_*, cells_* (R, E)
-    of s and s' (`place_stack`), acts (E,). A run's windows go oldest first, as `push`
-    lists them (runs and Shepherds have tables of their own: their order is free)."""
+    of s and s' (`place_stack`), acts (E,); best: the max over horizons. A run's windows
+    go oldest first, as `push` lists them (runs and Shepherds have tables of their own:
+    their order is free)."""
     slots = rows.shape[0]
     n = slots - 1
     here, nxt = t % slots, (t + 1) % slots
@@ -531,13 +559,14 @@ def nstep_stack(
             rows[nxt, r, e], cells[nxt, r, e] = rows_t[r, e], cells_t[r, e]
     for e in range(rows.shape[2]):
         actions[here, e] = acts[e]
+    rows_after, reached = np.empty(n, np.intp), np.empty(n, np.intp)
     for r in range(len(qs)):
         table = iparams[r, I_TABLE]
         end = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
         own_starts = starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]]
         width, centre = iparams[r, I_WIDTH], iparams[r, I_CENTRE]
         y = np.empty(len(own_starts) * width, qs[r].dtype)
-        spare = np.empty(len(y), qs[r].dtype)
+        spare, other = np.empty(len(y), qs[r].dtype), np.empty(len(y), qs[r].dtype)
         for e in range(rows.shape[2]):
             if not valid[e]:  # a re-deal: the open windows end at s
                 for age in range(n - 1, 0, -1):
@@ -545,13 +574,13 @@ def nstep_stack(
                         _window_update(
                             qs[r], e, rows, cells, actions, r, (here - age + slots) % slots,
                             age, own_starts, width, padded[table:end], centre, alphas[r],
-                            powers[r], targets[r], y, spare,
+                            powers[r], targets[r], best, y, spare, other, rows_after, reached,
                         )  # fmt: skip
             elif open_[e] + 1 == n:
                 _window_update(
                     qs[r], e, rows, cells, actions, r, (nxt - n + slots) % slots, n,
                     own_starts, width, padded[table:end], centre, alphas[r], powers[r],
-                    targets[r], y, spare,
+                    targets[r], best, y, spare, other, rows_after, reached,
                 )  # fmt: skip
     for e in range(rows.shape[2]):
         if not valid[e]:
