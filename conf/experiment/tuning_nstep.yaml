@@ -19,6 +19,13 @@ experiment:
     - {preset: multi_3_7_23, name: n3_tol005, n_step: 3, tolerance: 0.005}
     - {preset: multi_3_7_23, name: n3_g75, n_step: 3, gamma: 0.75}
     - {preset: multi_3_7_23, name: tol005, tolerance: 0.005}  # n = 1, the control
+    # third round: the max over horizons 1..n (agent.n_step_max), and n = 2 with a wider
+    # tolerance (0.005 lost)
+    - {preset: multi_3_7_23, name: m2, n_step: 2, n_step_max: true}
+    - {preset: multi_3_7_23, name: m3, n_step: 3, n_step_max: true}
+    - {preset: multi_3_7_23, name: m5, n_step: 5, n_step_max: true}
+    - {preset: multi_3_7_23, name: n2_tol015, n_step: 2, tolerance: 0.015}
+    - {preset: multi_3_7_23, name: tol015, tolerance: 0.015}  # n = 1, the control
 seeds: 8
 first_seed: 1000
 steps: 150000
