@@ -35,6 +35,7 @@ def old_spec(cfg: dict, item: dict) -> dict:
         spec.pop(key, None)
     unset_keys = (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed"))
     later = (("hold", 1), ("weights", "given"), ("weight_rate", 0.5), ("events", []))
+    later += (("n_step", 1), ("n_step_max", False))
     for key, unset in unset_keys + later:  # these came later, unset at these values
         if spec.get(key, unset) == unset:
             spec.pop(key, None)
