@@ -26,10 +26,10 @@ experiment:
     - {preset: multi_3_7_23, name: m5, n_step: 5, n_step_max: true}
     - {preset: multi_3_7_23, name: n2_tol015, n_step: 2, tolerance: 0.015}
     - {preset: multi_3_7_23, name: tol015, tolerance: 0.015}  # n = 1, the control
-    # fourth round: around the max over 3 horizons, which won the third
-    - {preset: multi_3_7_23, name: m4, n_step: 4, n_step_max: true}
-    - {preset: multi_3_7_23, name: m3_g85, n_step: 3, n_step_max: true, gamma: 0.85}
-    - {preset: multi_3_7_23, name: m3_a4, n_step: 3, n_step_max: true, alpha: 0.4}
+    # fourth round: around the max over 5 horizons, which won the third
+    - {preset: multi_3_7_23, name: m8, n_step: 8, n_step_max: true}
+    - {preset: multi_3_7_23, name: m5_g85, n_step: 5, n_step_max: true, gamma: 0.85}
+    - {preset: multi_3_7_23, name: m5_a4, n_step: 5, n_step_max: true, alpha: 0.4}
 seeds: 8
 first_seed: 1000
 steps: 150000
