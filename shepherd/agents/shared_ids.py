@@ -164,6 +164,80 @@ def shared_td_update(
     win[at] = old.reshape(win[at].shape)
 
 
+def shared_td_update_n(
+    q: np.ndarray,
+    index: OffsetIndex,
+    cell: np.ndarray,
+    vel: np.ndarray,
+    actions: np.ndarray,
+    reached: np.ndarray,
+    vel_after: np.ndarray,
+    alpha: float,
+    powers: np.ndarray,
+    target: str = "max",
+    runs: np.ndarray | None = None,
+    kernels: str = "numpy",
+    best: bool = False,
+) -> None:
+    """`shared_td_update` with an m-step target (`shepherd.agents.nstep`), in place.
+
+    For goal k, the h-step target G_k^h = powers[i] for the first i < h with reached[i]
+    == k, else powers[h] * boot(q[e, vel_after[h - 1], :, offset of k from
+    reached[h - 1]]); y_k is G_k^m, or with `best` max over h = 1..m of G_k^h.
+
+    Args:
+        cell, vel, actions: (B,) the cell, velocity row and action m steps back.
+        reached, vel_after: (m, B) the cells and velocity rows of the m states after.
+        powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
+    """
+    reached, vel_after = np.asarray(reached), np.asarray(vel_after)
+    if runs is None:
+        runs = np.arange(q.shape[0])
+    if len(runs) == 0:
+        return
+    m = len(reached)
+    if kernels == "numba":
+        compiled.td_update_n(
+            q,
+            runs,
+            vel,
+            actions,
+            vel_after,
+            cell,
+            reached,
+            index.row_starts,
+            index.bins,
+            index.padded,
+            index.centre,
+            q.dtype.type(alpha),
+            powers,
+            compiled.TARGET_CODES[target],
+            bool(best),
+        )
+        return
+    win = index.windows(q)  # (E, V, A, N^D window starts, N^D window cells), a view
+    b = np.arange(len(runs))
+
+    def horizon(h: int) -> np.ndarray:  # (B, K) the h-step targets
+        starts = index.window_starts(reached[h - 1])
+        at_next = win[(runs, vel_after[h - 1], slice(None)) + starts]
+        y = bootstrap(at_next.reshape(at_next.shape[:2] + (-1,)), target)
+        y *= powers[h]
+        for i in range(h - 1, -1, -1):  # backwards: the first reach in the window wins
+            y[b, reached[i]] = powers[i]
+        return y
+
+    y = horizon(m)
+    for h in range(1, m) if best else ():
+        np.maximum(y, horizon(h), out=y)
+    at = (runs, vel, actions) + index.window_starts(cell)
+    old = win[at].reshape(len(runs), -1)
+    y -= old
+    y *= q.dtype.type(alpha)
+    old += y
+    win[at] = old.reshape(win[at].shape)
+
+
 class SharedTable:
     """K Ids in one table by offset: q (E, 3^D V, A, O), the rows the player's velocity
     cell within the wall context of its cell, the columns the goals' offsets from it
@@ -225,6 +299,16 @@ class SharedTable:
             runs,
             kernels,
         )
+
+    def update_n(
+        self, rows_tm1, cells_tm1, actions, rows_after, reached, alpha, powers, target, runs,
+        kernels, best,
+    ):  # fmt: skip
+        """`shared_td_update_n`: the rows are the velocity contexts of s and those after."""
+        shared_td_update_n(
+            self.q, self.index, cells_tm1, rows_tm1, actions, reached, rows_after, alpha,
+            powers, target, runs, kernels, best,
+        )  # fmt: skip
 
     def layout(self) -> KernelLayout:
         index = self.index

@@ -48,6 +48,8 @@ UNSET = {
     "weights": "given",
     "weight_rate": 0.5,
     "events": [],
+    "n_step": 1,
+    "n_step_max": False,
 }
 
 

@@ -51,6 +51,7 @@ class FusedStack:
         self.shepherds = list(shepherds)
         self._runs = np.arange(shepherds[0].num_runs)
         self._no_a_star = np.zeros(shepherds[0].num_runs, np.intp)
+        self._all_valid = np.ones(shepherds[0].num_runs, np.bool_)
         self._generation = -1  # of the packed parameters: placements' memo key
         self._pack()
 
@@ -105,6 +106,7 @@ class FusedStack:
         self.alphas = np.array([s.q.dtype.type(s.alpha) for s in shepherds])
         self.gammas = np.array([s.q.dtype.type(s.gamma) for s in shepherds])
         self.targets = np.array([compiled.TARGET_CODES[s.target] for s in shepherds], np.intp)
+        self.powers = np.stack([s.powers() for s in shepherds])  # (R, n + 1), n-step only
 
     @staticmethod
     def fits(shepherds: list) -> bool:
@@ -115,6 +117,13 @@ class FusedStack:
             s.kernels == "numba" and s.grid.same_box(first.grid) and s.q.dtype == first.q.dtype
             for s in shepherds
         )
+
+    def refresh(self) -> FusedStack:
+        """Repack if a setting changed (what `usable` does, without the attention check:
+        the n-step learning path uses the stack whatever the attention)."""
+        if self._settings() != self._packed_from:
+            self._pack()
+        return self
 
     @property
     def usable(self) -> bool:
@@ -199,3 +208,34 @@ class FusedStack:
             self.gammas,
             self.targets,
         )
+
+    def push_learn(self, ring, before, after, actions, valid) -> None:
+        """`NStepRing.push` of (s, a, s') and every Shepherd's updates of the windows due,
+        in one compiled call (`kernels.nstep_stack`): the same updates as `learn_n` of
+        each window `push` returns."""
+        rows_tm1, cells_tm1 = self.index(before)[:2]
+        rows_t, cells_t = self.index(after)[:2]
+        if valid is None:
+            valid = self._all_valid
+        compiled.nstep_stack(
+            self.qs,
+            ring.rows,
+            ring.cells,
+            ring.actions,
+            ring.open,
+            ring.t,
+            np.asarray(valid, np.bool_),
+            rows_tm1,
+            cells_tm1,
+            np.asarray(actions, np.intp),
+            rows_t,
+            cells_t,
+            self.iparams,
+            self.starts,
+            self.padded,
+            self.alphas,
+            self.powers,
+            self.targets,
+            self.shepherds[0].n_step_max,  # one for the stack (`execution._ring`)
+        )
+        ring.t += 1
