@@ -2,7 +2,7 @@
 
 The one place that chooses. Every path gives the same bits (`shepherd.agents.fast.kernels`
 says how), so the choice changes the speed only:
-- fused (`FusedStack`): numba, and the Shepherds fit one stack (one box and Q dtype);
+- fused (`FusedStack`): numba, and the Shepherds fit one stack (one number of axes and Q dtype);
   not while any Shepherd has attention weights, which only the per-Shepherd paths apply;
 - numba per Shepherd: the field by `kernels.add_field`, the update by `kernels.td_update`;
 - numpy: the reference.
@@ -24,6 +24,17 @@ def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
     order): the sum `shepherd.agents.fast.kernels.add_field` computes, bit for bit."""
     return (w[:, :, None] * q_s).sum(axis=1)
+
+
+def mean_fields(fields: np.ndarray, sizes) -> np.ndarray:
+    """(E, R', A) the fields of every tiling of R members, member r's `sizes[r]` side by
+    side -> (E, R, A) each member's mean field, summed over its tilings in order / T_r."""
+    out = np.empty((fields.shape[0], len(sizes), fields.shape[2]))
+    start = 0
+    for r, size in enumerate(sizes):  # R resolutions, a handful
+        out[:, r] = fields[:, start : start + size].sum(axis=1) / size
+        start += size
+    return out
 
 
 def _fused_stack(shepherds: list, kernels: str) -> FusedStack | None:
@@ -80,10 +91,13 @@ class StackExecution:
             path (`field_at`, `learn_at`).
         priorities: (R,) float64.
         kernels: how the combined field is summed when the stack does not fuse.
+        groups: (R,) how many Shepherds in turn are the tilings of one member
+            (`shepherd.agents.tiles`), whose mean field `fields` gives; None: one each.
     """
 
-    def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str):
+    def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str, groups=None):
         self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
+        self.groups = groups
         self._fused = _fused_stack(shepherds, kernels)
         self._priority_rows: tuple = (None, None)
 
@@ -116,11 +130,14 @@ class StackExecution:
         return self._priority_rows[1]
 
     def fields(self, placement: Placement) -> np.ndarray:
-        """(E, R, A) every Shepherd's own field."""
+        """(E, R, A) every Shepherd's own field (with `groups`: every member's, the mean
+        of its tilings')."""
         fused = self.fused
         if fused is not None:
-            return fused.fields(placement)
-        return np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
+            fields = fused.fields(placement)
+        else:
+            fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
+        return fields if self.groups is None else mean_fields(fields, self.groups)
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within

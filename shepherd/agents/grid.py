@@ -103,8 +103,33 @@ class EdgeGrid:
         return f"EdgeGrid(edges={self.edges.tolist()}, dims={self.dims})"
 
 
+def tiling_grid(bins: int, low, high, shift: float = 0.0) -> Grid:
+    """The N x .. x N grid over [low, high] moved down by `shift` of a cell on every axis
+    (tile coding's offset tilings, Sutton & Barto 2018, 9.5.4).
+
+    shift 0 is `Grid(bins, low, high)` itself. A shifted grid gets one more bin per axis,
+    N + 1 over [low - shift w, high + (1 - shift) w] (w the cell width), so that it covers
+    the box with cells of the same width everywhere: clipping N shifted bins instead would
+    make its first bin (1 - shift) w wide and its last (1 + shift) w. Its edge cells lie
+    partly outside the box; the part inside is still reachable.
+
+    Args:
+        bins: N >= 1.
+        low, high: (D,) the box.
+        shift: in [0, 1), the fraction of a cell.
+    """
+    grid = Grid(bins, low, high)
+    if not 0.0 <= shift < 1.0:
+        raise ValueError(f"a tiling's shift must be in [0, 1) of a cell, got {shift!r}")
+    if shift == 0.0:
+        return grid
+    width = (grid.high - grid.low) / grid.bins
+    return Grid(grid.bins + 1, grid.low - shift * width, grid.high + (1.0 - shift) * width)
+
+
 class GridStack:
-    """Several grids over one box (resolutions N_1..N_R), placing points on all in one pass.
+    """Several grids on D axes (resolutions N_1..N_R, their boxes the same or shifted
+    tilings of one), placing points on all in one pass.
 
     `cells(points)` equals `[grid.cells(points) for grid in grids]`, computed with the same
     products, in a dozen numpy calls whatever R is, or one compiled call (kernels "numba",
@@ -115,10 +140,12 @@ class GridStack:
         if not grids:
             raise ValueError("a GridStack needs at least one grid")
         first = grids[0]
-        if not all(first.same_box(g) for g in grids[1:]):
-            raise ValueError("a GridStack needs grids over the same box")
+        if not all(g.dims == first.dims for g in grids[1:]):
+            raise ValueError("a GridStack needs grids on the same number of axes")
         self.grids, self.kernels = list(grids), kernels
-        self._low, self._dims = first.low, first.dims
+        self._dims = first.dims
+        self._flat_lows = np.stack([g.low for g in grids])  # (R, D)
+        self._lows = self._flat_lows[:, :, None]  # (R, D, 1) to broadcast over M points
         self._flat_bins = np.array([g.bins for g in grids], np.float64)  # (R,)
         self._flat_scales = np.stack([g._scale for g in grids])  # (R, D)
         # the same, shaped to broadcast over (R, D, M) in the numpy path
@@ -131,13 +158,18 @@ class GridStack:
         if self.kernels == "numba":  # the same arithmetic in one compiled pass
             out = np.empty((len(self.grids), math.prod(lead)), np.intp)
             compiled.grid_cells(
-                points.reshape(-1, self._dims), self._low, self._flat_scales, self._flat_bins, out
+                points.reshape(-1, self._dims),
+                self._flat_lows,
+                self._flat_scales,
+                self._flat_bins,
+                out,
             )
             return list(out.reshape((len(self.grids),) + lead))
         # the points along the last axis, (D, M): numpy's loops then run over M points,
         # not over D = 2 coordinates at a time (5x faster at 900 points)
-        scaled = np.subtract(points.reshape(-1, self._dims).T, self._low[:, None], order="C")
-        scaled = scaled[None] * self._scales  # (R, D, M): Grid.cells' products
+        along = np.ascontiguousarray(points.reshape(-1, self._dims).T)
+        scaled = along[None] - self._lows  # (R, D, M): Grid.cells' arithmetic, own low each
+        scaled *= self._scales
         np.floor(scaled, out=scaled)
         np.maximum(scaled, 0.0, out=scaled)
         np.minimum(scaled, self._top, out=scaled)

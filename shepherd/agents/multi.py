@@ -10,6 +10,7 @@ from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import GridStack
 from shepherd.agents.placement import PlacementCache
 from shepherd.agents.shepherd import Shepherd
+from shepherd.agents.tiles import TiledShepherd, tiles_of
 from shepherd.checks import finite_number, probability
 from shepherd.env.rules import Rules
 
@@ -90,13 +91,17 @@ class MultiShepherd(Agent):
         epsilon: float = 0.05,
         kernels: str | None = None,
         red_weights=None,
+        tilings=1,
         **shepherd_args,
     ) -> MultiShepherd:
         """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
         The Shepherds' own draws are unused inside; the combined policy uses `rng`.
         `red_weights`: one red weight per resolution instead of `red_weight` for all (e.g.
-        [0, 0, -0.25]: the coarse Shepherds only pull, the fine one also dodges)."""
+        [0, 0, -0.25]: the coarse Shepherds only pull, the fine one also dodges).
+        `tilings`: T for all, or one per resolution (e.g. [1, 1, 4]); a resolution with
+        T > 1 is a `TiledShepherd` of T offset tilings, with T = 1 a plain Shepherd."""
         resolutions = list(resolutions)
+        tilings = _per_resolution("tilings", tilings, resolutions)
         red_weight = shepherd_args.pop("red_weight", -1.0)  # Shepherd's default
         red_weights = [red_weight] * len(resolutions) if red_weights is None else red_weights
         if len(red_weights) != len(resolutions):
@@ -115,7 +120,11 @@ class MultiShepherd(Agent):
                 red_weight=red,
                 **shepherd_args,
             )
-            for n, red in zip(resolutions, red_weights)
+            if t == 1
+            else TiledShepherd(
+                n, rules, num_runs, 0, t, kernels, epsilon=epsilon, red_weight=red, **shepherd_args
+            )
+            for n, red, t in zip(resolutions, red_weights, tilings)
         ]
         return cls(shepherds, priorities, mode, tolerance, epsilon, rng, kernels)
 
@@ -159,17 +168,21 @@ class MultiShepherd(Agent):
 
     def _restack(self) -> None:
         """One Placement per observation serves every Shepherd, placed on all grids at once:
-        the MultiShepherd's own cache, handed to the Shepherds' `field_at` and `learn_at`."""
-        grids = [s.grid for s in self.shepherds]
-        same_box = all(grids[0].same_box(g) for g in grids[1:])
+        the MultiShepherd's own cache, handed to the Shepherds' `field_at` and `learn_at`.
+        A TiledShepherd member enters the stack as its T tilings, each at priority p / T
+        (the weighted field) and averaged back into one field (`fields`)."""
+        tiles = [t for s in self.shepherds for t in tiles_of(s)]
+        sizes = [len(tiles_of(s)) for s in self.shepherds]
         self._place = PlacementCache(
-            GridStack(grids, self.kernels) if same_box else None, self.rules.dims
+            GridStack([t.grid for t in tiles], self.kernels), self.rules.dims
         )
         priorities = np.asarray(self.priorities, np.float64)
-        self.execution = StackExecution(self.shepherds, priorities, self.kernels)
+        flat = np.repeat(priorities / sizes, sizes)  # p / 1 is p: untiled stacks as before
+        groups = sizes if max(sizes) > 1 else None
+        self.execution = StackExecution(tiles, flat, self.kernels, groups)
         # the lexicographic order: highest priority first, ties in the order added
         self._order = np.argsort(-priorities, kind="stable")
-        self._any_combined = any(s.target == "combined" for s in self.shepherds)
+        self._any_combined = any(s.target == "combined" for s in tiles)
 
     def fields(self, obs) -> np.ndarray:
         """(E, obs) -> (E, R, A) every Shepherd's Q-field."""
@@ -203,3 +216,14 @@ class MultiShepherd(Agent):
         self.execution.learn(before, after, actions, valid, a_star)
         for shepherd in self.silent:  # the same transition, off-policy, on their own path
             shepherd.learn_at(before, actions, after, valid, a_star)
+
+
+def _per_resolution(key: str, value, resolutions: list) -> list:
+    """One value for all resolutions, or a list of one per resolution."""
+    if not isinstance(value, (list, tuple)):
+        return [value] * len(resolutions)
+    if len(value) != len(resolutions):
+        raise ValueError(
+            f"{key} must give one value per resolution: got {len(value)} for {resolutions}"
+        )
+    return list(value)

@@ -7,7 +7,7 @@ import numpy as np
 from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.agents.execution import ShepherdExecution, weighted_sum
 from shepherd.agents.fast import kernels as compiled
-from shepherd.agents.grid import EdgeGrid, Grid
+from shepherd.agents.grid import EdgeGrid, Grid, tiling_grid
 from shepherd.agents.ids import DenseTable, check_target
 from shepherd.agents.placement import Placement, PlacementCache, as_view
 from shepherd.agents.shared_ids import SharedTable
@@ -67,6 +67,9 @@ class Shepherd(Agent):
             (`shepherd.agents.shared_ids`): (E, 9 V^2, A, (2N-1)^2) instead of (E, K V^2, A, K)
             (3^D V^D and (2N-1)^D on D axes).
             Not in the paper (False, the default); docs/tuning.md has how it fared.
+        shift: the grid moved down by this fraction of a cell, in [0, 1), with one more bin
+            per axis (`shepherd.agents.grid.tiling_grid`): one offset tiling of a
+            `shepherd.agents.tiles.TiledShepherd`. 0 (the default): the paper's grid.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
         kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
@@ -90,6 +93,7 @@ class Shepherd(Agent):
         velocity_scale: float | None = None,
         velocity_edges=None,
         shared: bool = False,
+        shift: float = 0.0,
         dtype="float32",
         kernels: str | None = None,
     ):
@@ -107,7 +111,8 @@ class Shepherd(Agent):
             raise ValueError(f"red_scale must be one of {RED_SCALES}, got {red_scale!r}")
         self.red_scale = red_scale
         d = rules.dims
-        self.grid = Grid(self.resolution, np.zeros(d), rules.player_max)
+        self.shift = finite_number("shift", shift)
+        self.grid = tiling_grid(self.resolution, np.zeros(d), rules.player_max, self.shift)
         self.velocity_grid = None
         if velocity_edges is not None:
             self.velocity_grid = EdgeGrid(velocity_edges, d)

@@ -2,7 +2,7 @@
 
 In numpy a Multi-Shepherd(3, 7, 23) step is some 60 small calls, each Shepherd placing,
 gathering and updating on its own; at one run that is ~100 us of call overhead for a few
-thousand multiply-adds. `FusedStack` packs what the Shepherds of one box need (grids,
+thousand multiply-adds. `FusedStack` packs what the Shepherds need (grids,
 velocity bins, tables, weights) into a few arrays once, so that a step is:
 `place_stack` (every Shepherd's state row, cell and creep columns, once per observation),
 `add_fields` (the prioritized field) and `td_updates` (every Id of every Shepherd).
@@ -41,7 +41,7 @@ _SETTINGS = operator.attrgetter(
 
 
 class FusedStack:
-    """The compiled step of Shepherds over one box. It packs each Shepherd's settings
+    """The compiled step of Shepherds (on one number of axes). It packs each Shepherd's settings
     when built and again when alpha, gamma, target or the weights change; the Shepherds
     themselves are fixed (a Multi-Shepherd builds a new stack on add and remove).
     Attention weights are applied by the Shepherds' own path, so `usable` is False while
@@ -65,13 +65,14 @@ class FusedStack:
         self._generation += 1
         first = shepherds[0]
         dims = first.rules.dims
-        self.dims, self.low = dims, first.grid.low
+        self.dims = dims
+        self.lows = np.stack([s.grid.low for s in shepherds])  # (R, D): tilings differ
         fparams, iparams, edges, contexts, padded, starts = [], [], [], [], [], []
         table = 0
         for s in shepherds:
             vgrid, k = s.velocity_grid, s.num_ids
             f = np.zeros(4 + 3 * dims)
-            f[:4] = s.resolution, 1.0, s.green_weight, s.red_weight
+            f[:4] = s.grid.bins, 1.0, s.green_weight, s.red_weight
             f[compiled.F_AXES : compiled.F_AXES + dims] = s.grid._scale
             i = np.zeros(compiled.NUM_IPARAMS, np.intp)
             i[compiled.I_RED_SCALE] = s.red_scale == "green_share"
@@ -108,11 +109,12 @@ class FusedStack:
 
     @staticmethod
     def fits(shepherds: list) -> bool:
-        """Whether the Shepherds can share a FusedStack: one box, one Q dtype and rank
-        (the tables go to numba as one tuple), all on the numba kernels."""
+        """Whether the Shepherds can share a FusedStack: one number of axes, one Q dtype
+        and rank (the tables go to numba as one tuple), all on the numba kernels. Their
+        boxes may differ (offset tilings, `shepherd.agents.tiles`)."""
         first = shepherds[0]
         return all(
-            s.kernels == "numba" and s.grid.same_box(first.grid) and s.q.dtype == first.q.dtype
+            s.kernels == "numba" and s.grid.dims == first.grid.dims and s.q.dtype == first.q.dtype
             for s in shepherds
         )
 
@@ -142,7 +144,7 @@ class FusedStack:
                 view.velocity,
                 view.goals,
                 view.good,
-                self.low,
+                self.lows,
                 self.fparams,
                 self.iparams,
                 self.edges,

@@ -210,20 +210,22 @@ def _bin(value, low, scale, top):
 
 
 @_jit
-def grid_cells(points, low, scales, bins, out):
+def grid_cells(points, lows, scales, bins, out):
     """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.agents.grid.Grid.cells`'
     arithmetic: per axis floor((p - low) * scale) clipped to 0..N - 1, row-major.
-    low: (D,); scales: (R, D); bins: (R,) floats; out: (R, M) intp."""
+    lows, scales: (R, D) (boxes may differ: offset tilings); bins: (R,) floats; out: (R, M)."""
     for r in range(out.shape[0]):
         top = bins[r] - 1.0
         for m in range(points.shape[0]):
             index = 0.0
             for d in range(points.shape[1]):
-                index = index * bins[r] + _bin(np.float64(points[m, d]), low[d], scales[r, d], top)
+                index = index * bins[r] + _bin(
+                    np.float64(points[m, d]), lows[r, d], scales[r, d], top
+                )
             out[r, m] = np.intp(index)
 
 
-# Fused kernels for a stack of R Shepherds over one box (`shepherd.agents.fast.fused`). Their
+# Fused kernels for a stack of R Shepherds (`shepherd.agents.fast.fused`). Their
 # parameters come packed per Shepherd (FUSED_* below name the columns), so that a step
 # is three calls whatever R is: numba's dispatch costs ~0.15 us an argument.
 F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vscale x D
@@ -239,7 +241,7 @@ def place_stack(
     velocity,
     goals,
     good,
-    low,
+    lows,
     fparams,
     iparams,
     edges,
@@ -259,9 +261,10 @@ def place_stack(
     creeps where iparams[r, I_RED_SCALE] is set). The arithmetic is `Grid.cells`',
     `EdgeGrid.cells`' and `Shepherd.field_index`'s, so each equals the numpy path's.
     point, velocity: (E, D) the player's; goals: (E, C, D) the creeps' centres; good:
-    (E, C) bool, green; low: (D,) the box; the rest packed as above.
+    (E, C) bool, green; lows: (R, D) each grid's low corner (offset tilings move it); the
+    rest packed as above.
     """
-    dims = len(low)
+    dims = lows.shape[1]
     for r in range(rows.shape[0]):
         bins, vbins = fparams[r, F_BINS], fparams[r, F_VBINS]
         vkind, shared, table = iparams[r, I_VKIND], iparams[r, I_SHARED], iparams[r, I_TABLE]
@@ -290,7 +293,7 @@ def place_stack(
                     x = point[e, d] if p == 0 else goals[e, p - 1, d]
                     index = index * bins + _bin(
                         np.float64(x),
-                        low[d],
+                        lows[r, d],
                         fparams[r, F_AXES + d],
                         bins - 1.0,
                     )
