@@ -399,6 +399,21 @@ def check_agent(spec: dict) -> None:
             f"{spec['resolutions']} (use kind=multi for several)"
         )
     _check_per_resolution(spec, where)
+    _check_tilings(spec, where)
+
+
+def _check_tilings(spec: dict, where: str) -> None:
+    """tilings: a positive integer, or (multi) a list of one per resolution."""
+    value, resolutions = spec.get("tilings", 1), spec["resolutions"]
+    many = isinstance(value, (list, tuple)) and spec["kind"] == "multi"
+    values = list(value) if many else [value]
+    if (many and len(values) != len(resolutions)) or not all(
+        isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in values
+    ):
+        per = f", or a list of one per resolution {resolutions}" if spec["kind"] == "multi" else ""
+        raise ConfigError(
+            f"agent.tilings {where} must be a positive integer (offset tilings){per}; got {value!r}"
+        )
 
 
 def _check_numbers(spec: dict, where: str) -> None:

@@ -110,7 +110,12 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
     from shepherd.agents.shepherd import Shepherd
 
     shepherd = _shepherd_args(spec)
+    tilings = spec.get("tilings", 1)
     if spec["kind"] == "shepherd":
+        if tilings != 1:
+            from shepherd.agents.tiles import TiledShepherd
+
+            return TiledShepherd(spec["resolutions"][0], rules, e, rngs, tilings, **shepherd)
         return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
     shepherd.pop("epsilon")
     return MultiShepherd.of(
@@ -123,6 +128,7 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
         spec["tolerance"],
         spec["epsilon"],
         red_weights=spec.get("red_weights"),
+        tilings=tilings,
         **shepherd,
     )
 

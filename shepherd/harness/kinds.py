@@ -48,6 +48,7 @@ UNSET = {
     "weights": "given",
     "weight_rate": 0.5,
     "events": [],
+    "tilings": 1,
 }
 
 

@@ -134,6 +134,8 @@ class AgentConfig:
     velocity_scale: float | None = None
     velocity_edges: list[float] | None = None  # non-uniform velocity bins (Shepherd)
     shared: bool = False
+    # offset tilings (agents/tiles.py): T per Shepherd, or (multi) one per resolution
+    tilings: Any = 1
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None
