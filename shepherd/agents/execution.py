@@ -143,10 +143,13 @@ class StackExecution:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within
         `tolerance` of its best (the lexicographic combination)."""
         fused = self.fused
-        if fused is not None:
+        if fused is not None and self.groups is None:
             return fused.lexicographic(placement, order, tolerance)
-        fields = self.fields(placement)
+        fields = self.fields(placement)  # with groups: each member's mean field
         candidates = np.ones(fields[:, 0].shape, bool)
+        if fused is not None:
+            compiled.lexicographic(fields, order, float(tolerance), candidates)
+            return candidates
         for r in order:
             f = np.where(candidates, fields[:, r], -np.inf)
             candidates &= f >= f.max(axis=1, keepdims=True) - tolerance

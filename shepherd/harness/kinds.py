@@ -56,4 +56,9 @@ def spec_of(values: dict) -> dict:
     """A full agent config (`values["kind"]` one of KINDS) as its kind's spec: the kind's
     keys only, those of UNSET at their old value left out."""
     keys = KINDS[values["kind"]].keys
-    return {k: v for k, v in values.items() if k in keys and not (k in UNSET and v == UNSET[k])}
+    # of the old value's type too: `tilings: true` is no 1 to leave out, but a value to refuse
+    return {
+        k: v
+        for k, v in values.items()
+        if k in keys and not (k in UNSET and v == UNSET[k] and type(v) is type(UNSET[k]))
+    }
