@@ -129,6 +129,10 @@ def test_every_shipped_config_keeps_its_run_hashes():
     assert all(now[e].keys() == recorded[e].keys() for e in now)
 
 
+#: WaterWorld experiments made after issue 15: their greedy runs never had the old keys
+AFTER_ISSUE_15 = ("experiment=tuning_tilings",)
+
+
 @pytest.mark.slow
 def test_exactly_the_kinds_that_record_fewer_keys_moved():
     # issue 15: random, greedy and monolithic specs dropped the keys those kinds never
@@ -143,7 +147,11 @@ def test_exactly_the_kinds_that_record_fewer_keys_moved():
         for e in now
         for s in compositions(composed(*e.split()))
     }
-    waterworld = [e for e in now if composed(*e.split())["env"]["name"] in ("waterworld", "ple")]
+    waterworld = [
+        e
+        for e in now
+        if composed(*e.split())["env"]["name"] in ("waterworld", "ple") and e not in AFTER_ISSUE_15
+    ]
     # (the goal tasks came after issue 15: their random runs never had the old keys)
     expected = {
         (e, r) for e in waterworld for r in now[e] if kinds[e, r.split("/")[0]] in moved_kinds
