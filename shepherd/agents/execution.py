@@ -26,13 +26,20 @@ def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     return (w[:, :, None] * q_s).sum(axis=1)
 
 
-def mean_fields(fields: np.ndarray, sizes) -> np.ndarray:
+def mean_fields(fields: np.ndarray, sizes, kernels: str = "numpy") -> np.ndarray:
     """(E, R', A) the fields of every tiling of R members, member r's `sizes[r]` side by
-    side -> (E, R, A) each member's mean field, summed over its tilings in order / T_r."""
+    side -> (E, R, A) each member's mean field: its tilings' fields added in order, / T_r
+    (`kernels.mean_groups` computes the same, bit for bit)."""
     out = np.empty((fields.shape[0], len(sizes), fields.shape[2]))
+    if kernels == "numba":
+        compiled.mean_groups(fields, np.cumsum([0, *sizes]), out)
+        return out
     start = 0
     for r, size in enumerate(sizes):  # R resolutions, a handful
-        out[:, r] = fields[:, start : start + size].sum(axis=1) / size
+        total = fields[:, start].copy()
+        for t in range(start + 1, start + size):  # in order: no pairwise sum at T >= 8
+            total += fields[:, t]
+        out[:, r] = total / size
         start += size
     return out
 
@@ -137,7 +144,9 @@ class StackExecution:
             fields = fused.fields(placement)
         else:
             fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
-        return fields if self.groups is None else mean_fields(fields, self.groups)
+        if self.groups is None:
+            return fields
+        return mean_fields(fields, self.groups, "numpy" if fused is None else "numba")
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within

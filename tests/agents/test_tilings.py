@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from helpers import config, shepherd_run
 
+from shepherd.agents.execution import mean_fields
 from shepherd.agents.grid import tiling_grid
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
@@ -273,3 +274,18 @@ def test_the_cli_refuses_bad_tilings_in_one_line(tmp_path):
     assert "Traceback" not in result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "agent.tilings" in lines[0] and "[3, 7, 23]" in lines[0]
+
+
+def test_the_mean_of_tilings_fields_is_the_same_on_both_kernels():
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(3)
+    sizes = [1, 3, 9, 2]  # 9: numpy's pairwise sum would change the order from 8 on
+    fields = rng.normal(size=(5, sum(sizes), 5)) * 10.0 ** rng.integers(-6, 6, (5, sum(sizes), 5))
+    numpy_mean = mean_fields(fields, sizes)
+    assert np.array_equal(mean_fields(fields, sizes, "numba"), numpy_mean)
+    looped = [fields[:, 4 + t] for t in range(9)]
+    total = looped[0].copy()
+    for f in looped[1:]:
+        total = total + f
+    assert np.array_equal(numpy_mean[:, 2], total / 9)
+    assert np.array_equal(numpy_mean[:, 0], fields[:, 0])

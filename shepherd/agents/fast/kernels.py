@@ -351,6 +351,21 @@ def lexicographic(fields, order, tolerance, candidates):
 
 
 @_jit
+def mean_groups(fields, starts, out):
+    """out[e, r] = the mean of fields[e, starts[r]:starts[r + 1]] (E, R', A) over its
+    rows, added in order, then / their number (`shepherd.agents.execution.mean_fields`:
+    a tiled member's field, the mean of its tilings'). starts: (R + 1,); out: (E, R, A)."""
+    for e in range(out.shape[0]):
+        for r in range(out.shape[1]):
+            size = starts[r + 1] - starts[r]
+            for a in range(out.shape[2]):
+                total = fields[e, starts[r], a]
+                for t in range(starts[r] + 1, starts[r + 1]):
+                    total += fields[e, t, a]
+                out[e, r, a] = total / size
+
+
+@_jit
 def td_updates(
     qs,
     runs,
