@@ -414,6 +414,11 @@ def _check_tilings(spec: dict, where: str) -> None:
         raise ConfigError(
             f"agent.tilings {where} must be a positive integer (offset tilings){per}; got {value!r}"
         )
+    if values != [1] * len(values) and spec.get("events"):
+        raise ConfigError(
+            f"agent.tilings {where} cannot be combined with agent.events (a tiled Shepherd "
+            f"takes no attention weights); got tilings {value!r}"
+        )
 
 
 def _check_numbers(spec: dict, where: str) -> None:

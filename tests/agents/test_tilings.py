@@ -289,3 +289,13 @@ def test_the_mean_of_tilings_fields_is_the_same_on_both_kernels():
         total = total + f
     assert np.array_equal(numpy_mean[:, 2], total / 9)
     assert np.array_equal(numpy_mean[:, 0], fields[:, 0])
+
+
+def test_tilings_are_refused_with_agent_events():
+    with pytest.raises(ConfigError, match="agent.tilings .* cannot be combined with agent.events"):
+        config(
+            "experiment=single",
+            "agent=multi_3_7_23",
+            "agent.tilings=[1,1,2]",
+            "agent.events=[{step: 10, swap: true}]",
+        )
