@@ -2,7 +2,7 @@
 
 The one place that chooses. Every path gives the same bits (`shepherd.agents.fast.kernels`
 says how), so the choice changes the speed only:
-- fused (`FusedStack`): numba, and the Shepherds fit one stack (one box and Q dtype);
+- fused (`FusedStack`): numba, and the Shepherds fit one stack (one number of axes and Q dtype);
   not while any Shepherd has attention weights, which only the per-Shepherd paths apply;
 - numba per Shepherd: the field by `kernels.add_field`, the update by `kernels.td_update`;
 - numpy: the reference.
@@ -25,6 +25,24 @@ def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
     order): the sum `shepherd.agents.fast.kernels.add_field` computes, bit for bit."""
     return (w[:, :, None] * q_s).sum(axis=1)
+
+
+def mean_fields(fields: np.ndarray, sizes, kernels: str = "numpy") -> np.ndarray:
+    """(E, R', A) the fields of every tiling of R members, member r's `sizes[r]` side by
+    side -> (E, R, A) each member's mean field: its tilings' fields added in order, / T_r
+    (`kernels.mean_groups` computes the same, bit for bit)."""
+    out = np.empty((fields.shape[0], len(sizes), fields.shape[2]))
+    if kernels == "numba":
+        compiled.mean_groups(fields, np.cumsum([0, *sizes]), out)
+        return out
+    start = 0
+    for r, size in enumerate(sizes):  # R resolutions, a handful
+        total = fields[:, start].copy()
+        for t in range(start + 1, start + size):  # in order: no pairwise sum at T >= 8
+            total += fields[:, t]
+        out[:, r] = total / size
+        start += size
+    return out
 
 
 def _fused_stack(shepherds: list, kernels: str) -> FusedStack | None:
@@ -112,11 +130,14 @@ class StackExecution:
             path (`field_at`, `learn_at`).
         priorities: (R,) float64.
         kernels: how the combined field is summed when the stack does not fuse.
+        groups: (R,) how many Shepherds in turn are the tilings of one member
+            (`shepherd.agents.tiles`), whose mean field `fields` gives; None: one each.
     """
 
-    def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str):
+    def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str, groups=None):
         self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
         self.ring = _ring(shepherds)  # first: it checks the stack has one n_step
+        self.groups = groups
         self._fused = _fused_stack(shepherds, kernels)
         self._priority_rows: tuple = (None, None)
 
@@ -149,20 +170,28 @@ class StackExecution:
         return self._priority_rows[1]
 
     def fields(self, placement: Placement) -> np.ndarray:
-        """(E, R, A) every Shepherd's own field."""
+        """(E, R, A) every Shepherd's own field (with `groups`: every member's, the mean
+        of its tilings')."""
         fused = self.fused
         if fused is not None:
-            return fused.fields(placement)
-        return np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
+            fields = fused.fields(placement)
+        else:
+            fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
+        if self.groups is None:
+            return fields
+        return mean_fields(fields, self.groups, "numpy" if fused is None else "numba")
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within
         `tolerance` of its best (the lexicographic combination)."""
         fused = self.fused
-        if fused is not None:
+        if fused is not None and self.groups is None:
             return fused.lexicographic(placement, order, tolerance)
-        fields = self.fields(placement)
+        fields = self.fields(placement)  # with groups: each member's mean field
         candidates = np.ones(fields[:, 0].shape, bool)
+        if fused is not None:
+            compiled.lexicographic(fields, order, float(tolerance), candidates)
+            return candidates
         for r in order:
             f = np.where(candidates, fields[:, r], -np.inf)
             candidates &= f >= f.max(axis=1, keepdims=True) - tolerance

@@ -136,6 +136,8 @@ class AgentConfig:
     shared: bool = False
     n_step: int = 1  # the Ids' target horizon (agents/nstep.py); 1 is one-step Q-learning
     n_step_max: bool = False  # n_step > 1: the max over horizons 1..n_step as target
+    # offset tilings (agents/tiles.py): T per Shepherd, or (multi) one per resolution
+    tilings: Any = 1
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None

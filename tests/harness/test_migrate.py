@@ -14,6 +14,7 @@ from test_config import MOVED, composed
 from shepherd.agents.deep import DEEP_KEYS
 from shepherd.harness.checks import check
 from shepherd.harness.identity import run_hash
+from shepherd.harness.kinds import UNSET
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.migrate import MOVED_KINDS
 from shepherd.harness.schema import ConfigError
@@ -33,10 +34,7 @@ def old_spec(cfg: dict, item: dict) -> dict:
     spec = {**cfg["agent"], **item}
     for key in DEEP_KEYS:
         spec.pop(key, None)
-    unset_keys = (("velocity_edges", None), ("red_weights", None), ("red_scale", "fixed"))
-    later = (("hold", 1), ("weights", "given"), ("weight_rate", 0.5), ("events", []))
-    later += (("n_step", 1), ("n_step_max", False))
-    for key, unset in unset_keys + later:  # these came later, unset at these values
+    for key, unset in UNSET.items():  # these came later: gone at their unset values
         if spec.get(key, unset) == unset:
             spec.pop(key, None)
     spec["name"] = spec.get("name") or spec["kind"]

@@ -285,20 +285,22 @@ def _bin(value, low, scale, top):
 
 
 @_jit
-def grid_cells(points, low, scales, bins, out):
+def grid_cells(points, lows, scales, bins, out):
     """out[r, m] = the cell of points[m] (M, D) on grid r, by `shepherd.agents.grid.Grid.cells`'
     arithmetic: per axis floor((p - low) * scale) clipped to 0..N - 1, row-major.
-    low: (D,); scales: (R, D); bins: (R,) floats; out: (R, M) intp."""
+    lows, scales: (R, D) (boxes may differ: offset tilings); bins: (R,) floats; out: (R, M)."""
     for r in range(out.shape[0]):
         top = bins[r] - 1.0
         for m in range(points.shape[0]):
             index = 0.0
             for d in range(points.shape[1]):
-                index = index * bins[r] + _bin(np.float64(points[m, d]), low[d], scales[r, d], top)
+                index = index * bins[r] + _bin(
+                    np.float64(points[m, d]), lows[r, d], scales[r, d], top
+                )
             out[r, m] = np.intp(index)
 
 
-# Fused kernels for a stack of R Shepherds over one box (`shepherd.agents.fast.fused`). Their
+# Fused kernels for a stack of R Shepherds (`shepherd.agents.fast.fused`). Their
 # parameters come packed per Shepherd (FUSED_* below name the columns), so that a step
 # is three calls whatever R is: numba's dispatch costs ~0.15 us an argument.
 F_BINS, F_VBINS, F_GREEN, F_RED, F_AXES = 0, 1, 2, 3, 4  # then scale, vlow, vscale x D
@@ -314,7 +316,7 @@ def place_stack(
     velocity,
     goals,
     good,
-    low,
+    lows,
     fparams,
     iparams,
     edges,
@@ -334,9 +336,10 @@ def place_stack(
     creeps where iparams[r, I_RED_SCALE] is set). The arithmetic is `Grid.cells`',
     `EdgeGrid.cells`' and `Shepherd.field_index`'s, so each equals the numpy path's.
     point, velocity: (E, D) the player's; goals: (E, C, D) the creeps' centres; good:
-    (E, C) bool, green; low: (D,) the box; the rest packed as above.
+    (E, C) bool, green; lows: (R, D) each grid's low corner (offset tilings move it); the
+    rest packed as above.
     """
-    dims = len(low)
+    dims = lows.shape[1]
     for r in range(rows.shape[0]):
         bins, vbins = fparams[r, F_BINS], fparams[r, F_VBINS]
         vkind, shared, table = iparams[r, I_VKIND], iparams[r, I_SHARED], iparams[r, I_TABLE]
@@ -365,7 +368,7 @@ def place_stack(
                     x = point[e, d] if p == 0 else goals[e, p - 1, d]
                     index = index * bins + _bin(
                         np.float64(x),
-                        low[d],
+                        lows[r, d],
                         fparams[r, F_AXES + d],
                         bins - 1.0,
                     )
@@ -420,6 +423,21 @@ def lexicographic(fields, order, tolerance, candidates):
             threshold = best - tolerance
             for a in range(fields.shape[2]):
                 candidates[e, a] = candidates[e, a] and fields[e, r, a] >= threshold
+
+
+@_jit
+def mean_groups(fields, starts, out):
+    """out[e, r] = the mean of fields[e, starts[r]:starts[r + 1]] (E, R', A) over its
+    rows, added in order, then / their number (`shepherd.agents.execution.mean_fields`:
+    a tiled member's field, the mean of its tilings'). starts: (R + 1,); out: (E, R, A)."""
+    for e in range(out.shape[0]):
+        for r in range(out.shape[1]):
+            size = starts[r + 1] - starts[r]
+            for a in range(out.shape[2]):
+                total = fields[e, starts[r], a]
+                for t in range(starts[r] + 1, starts[r + 1]):
+                    total += fields[e, t, a]
+                out[e, r, a] = total / size
 
 
 @_jit
