@@ -130,7 +130,11 @@ def test_every_shipped_config_keeps_its_run_hashes():
 
 
 #: WaterWorld experiments made after issue 15: their greedy runs never had the old keys
-AFTER_ISSUE_15 = ("experiment=tuning_tilings", "experiment=tuning_nstep")
+AFTER_ISSUE_15 = (
+    "experiment=tuning_tilings",
+    "experiment=tuning_nstep",
+    "experiment=tuning_tiles_nstep",
+)
 
 
 @pytest.mark.slow
