@@ -68,3 +68,10 @@ def shepherd_run(*args, cwd, **kwargs) -> subprocess.CompletedProcess:
         timeout=300,
         **kwargs,
     )
+
+
+def tuned_multi() -> dict:
+    """conf/agent/multi_3_7_23.yaml as `MultiShepherd.of`'s keyword arguments (all but
+    its kind and resolutions), so agent tests build the tuned agent the preset ships."""
+    preset = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "agent" / "multi_3_7_23.yaml"))
+    return {k: v for k, v in preset.items() if k not in ("kind", "resolutions")}

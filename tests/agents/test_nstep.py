@@ -15,19 +15,9 @@ from shepherd.agents.nstep import NStepRing, Window, powers
 from shepherd.agents.placement import Placement, as_view
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
+from tests.helpers import tuned_multi
 
-TUNED = dict(  # conf/agent/multi_3_7_23.yaml
-    priorities=[0.25, 0.5, 1.0],
-    mode="lexicographic",
-    tolerance=0.01,
-    alpha=0.3,
-    gamma=0.8,
-    red_weights=[0, 0, -1],
-    red_scale="green_share",
-    velocity_bins=5,
-    velocity_edges=[-36, -12, 12, 36],
-    shared=True,
-)
+TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
 
 
 def tuned(runs, rngs, kernels, **args):

@@ -4,7 +4,7 @@ against numba, and agent.tilings' checks."""
 
 import numpy as np
 import pytest
-from helpers import config, shepherd_run
+from helpers import config, shepherd_run, tuned_multi
 
 from shepherd.agents.execution import mean_fields
 from shepherd.agents.grid import tiling_grid
@@ -14,18 +14,7 @@ from shepherd.agents.tiles import TiledShepherd, tiling_shifts
 from shepherd.env import WaterWorldVectorEnv
 from shepherd.harness.schema import ConfigError
 
-TUNED = dict(  # conf/agent/multi_3_7_23.yaml's Shepherds
-    priorities=[0.25, 0.5, 1.0],
-    mode="lexicographic",
-    tolerance=0.01,
-    alpha=0.3,
-    gamma=0.8,
-    red_weights=[0, 0, -1],
-    red_scale="green_share",
-    velocity_bins=5,
-    velocity_edges=[-36, -12, 12, 36],
-    shared=True,
-)
+TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
 SHEPHERD = dict(velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True, alpha=0.3)
 
 
