@@ -172,12 +172,20 @@ def td_update(
         for k in range(len(y)):
             y[k] = gamma * y[k]
         y[goal] = 1.0
-        row, base = q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]]
-        for j in range(len(starts)):
-            at = starts[j] + base
-            old, new = row[at : at + width], y[j * width : (j + 1) * width]
-            for i in range(width):
-                old[i] += (new[i] - old[i]) * alpha
+        _move_towards(
+            q[e, rows_tm1[b], a_tm1[b]], centre - padded[cells_tm1[b]], starts, width, y, alpha
+        )
+
+
+@_jit
+def _move_towards(row, base, starts, width, y, alpha):
+    """row's goals' values += (y - value) * alpha: goal j W + i sits at column starts[j] +
+    base + i of the table row (A's one action), y (J W,) in goal order."""
+    for j in range(len(starts)):
+        at = starts[j] + base
+        old, new = row[at : at + width], y[j * width : (j + 1) * width]
+        for i in range(width):
+            old[i] += (new[i] - old[i]) * alpha
 
 
 @_jit
@@ -215,12 +223,7 @@ def _nstep_one(
             for k in range(len(y)):
                 value, top = other[k], y[k]
                 y[k] = value if value > top else top
-    row, base = q[e, row_tm1, a_tm1], centre - padded[cell_tm1]
-    for j in range(len(starts)):
-        at = starts[j] + base
-        old, new = row[at : at + width], y[j * width : (j + 1) * width]
-        for i in range(width):
-            old[i] += (new[i] - old[i]) * alpha
+    _move_towards(q[e, row_tm1, a_tm1], centre - padded[cell_tm1], starts, width, y, alpha)
 
 
 @_jit
