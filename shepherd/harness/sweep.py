@@ -53,20 +53,6 @@ class Outcome:
 
 
 def execute_batch(task: tuple, progress=None) -> dict:
-    """`_execute_batch`, then free what the batch held before the worker takes the next.
-
-    An agent holds reference cycles (a Shepherd and its execution plan point at each
-    other), so its Q-values outlive the batch until Python's cyclic collector runs, and a
-    stepping loop allocates too few objects to trigger it: a worker grew by one batch's
-    tables per batch (plain N60: 0.5 GB each) until the kernel killed it. The batch's frame
-    is gone once it returns, so one collection here frees all of it.
-    """
-    result = _execute_batch(task, progress)
-    gc.collect()
-    return result
-
-
-def _execute_batch(task: tuple, progress=None) -> dict:
     """Run one batch (one composition, several seeds in lockstep) and write its runs.
 
     Args:
@@ -94,6 +80,13 @@ def _execute_batch(task: tuple, progress=None) -> dict:
             kernels = getattr(agent, "kernels", None)
             report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
             trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
+            # An agent holds reference cycles (a Shepherd and its execution plan point at
+            # each other), and a stepping loop allocates too few objects to trigger
+            # Python's cyclic collector: a worker grew by one batch's tables per batch
+            # (plain N60: 0.5 GB each) until the kernel killed it. Free them here, before
+            # the runs are written, so a written run still means its batch is all but done.
+            del agent, env
+            gc.collect()
         if progress is not None:
             progress(len(seeds) * (batch["steps"] % 1000))
         wall = time.time() - start
