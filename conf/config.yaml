@@ -9,6 +9,7 @@ defaults:
   # conf/agent/tuned/ are loaded by the experiments that start from them
   - /agent@presets.shepherd: shepherd
   - /agent@presets.multi_3_7_23: multi_3_7_23
+  - /agent@presets.multi_tiled: multi_tiled
   - /agent@presets.plain: plain
   - /agent@presets.random: random
   - /agent@presets.greedy: greedy

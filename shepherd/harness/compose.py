@@ -26,10 +26,30 @@ def composition_name(spec: dict) -> str:
             f"{spec['kind']}, got {spec['resolutions']!r}"
         )
     if spec["kind"] == "shepherd":
-        return f"N{spec['resolutions'][0]}"
+        return f"N{spec['resolutions'][0]}" + _learning_suffix(spec)
     if spec["kind"] == "multi":
-        return "multi_" + "_".join(str(n) for n in spec["resolutions"])
+        return "multi_" + "_".join(str(n) for n in spec["resolutions"]) + _learning_suffix(spec)
     return spec["kind"]
+
+
+def _learning_suffix(spec: dict) -> str:
+    """"" for one tiling and one-step targets; else _t<T> (per resolution: _t4_4_1) and
+    _n<n> (_m<n>: the max over horizons 1..n), so that a tiled or n-step composition is not
+    named as its plain twin: N7_t4_m5, multi_3_7_23_t4."""
+    suffix = ""
+    tilings = spec.get("tilings", 1)
+    per = tilings if isinstance(tilings, list | tuple) else [tilings]
+    if _counts(per) and any(t > 1 for t in per):
+        suffix += "_t" + "_".join(str(t) for t in per)
+    n_step = spec.get("n_step", 1)
+    if _counts([n_step]) and n_step > 1:
+        suffix += f"_{'m' if spec.get('n_step_max') else 'n'}{n_step}"
+    return suffix
+
+
+def _counts(values) -> bool:
+    """Whether all are integers >= 1 (a bad value names no suffix: its check says why)."""
+    return all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in values)
 
 
 def preset(cfg: dict, name, why: str = "preset") -> dict:

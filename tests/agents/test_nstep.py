@@ -267,7 +267,7 @@ def test_window_is_what_the_ring_gathers():
         (["agent.n_step=0"], "agent.n_step (composition N7) must be an integer >= 1"),
         (
             ["agent.n_step=2", "agent.target=combined"],
-            "agent.n_step (composition N7) > 1 needs agent.target max or mean",
+            "agent.n_step (composition N7_n2) > 1 needs agent.target max or mean",
         ),
         (["agent.n_step_max=true"], "agent.n_step_max (composition N7) needs agent.n_step > 1"),
         (

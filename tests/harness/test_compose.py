@@ -118,6 +118,20 @@ def test_a_preset_keeps_its_values_as_written():
     assert [type(v) for v in spec["red_weights"]] == [int, int, int]
 
 
+def test_a_tiled_or_n_step_composition_is_not_named_as_its_plain_twin():
+    # the tiled preset beside the preset it grew from: derived names must differ
+    cfg = composed("experiment=single")
+    cfg["experiment"]["compositions"] = [
+        {"preset": "multi_tiled"},
+        {"preset": "multi_3_7_23"},
+        {"preset": "multi_3_7_23", "tilings": [4, 4, 1], "n_step": 3},
+        {"kind": "shepherd", "resolutions": [7], "n_step": 5, "n_step_max": True},
+        {"kind": "shepherd", "resolutions": [7], "tilings": 1, "n_step": 1},
+    ]
+    names = [spec["name"] for spec in compositions(check(cfg))]
+    assert names == ["multi_3_7_23_t4_m5", "multi_3_7_23", "multi_3_7_23_t4_4_1_n3", "N7_m5", "N7"]
+
+
 def test_a_bad_preset_is_refused_naming_it():
     cfg = composed("experiment=single")
     cfg["presets"]["bad"] = {"kind": "shepherd", "alpha": "fast"}

@@ -79,7 +79,13 @@ def run_hashes() -> dict:
 
 
 #: Experiments pinned after dead first deals were re-dealt: their pins are the new hashes.
-PINNED_AFTER_REDEAL = ("lifelong_add", "lifelong_flip", "lifelong_quick")
+PINNED_AFTER_REDEAL = (
+    "lifelong_add",
+    "lifelong_flip",
+    "lifelong_quick",
+    "paper_tiled",
+    "paper_fig4_tiled",
+)
 #: Experiments of which only these seeds were pinned before the re-deal (paper_fig3 ran one
 #: seed until issue 18 made it 100: seeds 1-99 are pinned with their new hashes)
 PINNED_BEFORE_REDEAL_SEEDS = {"paper_fig3": {0}}
@@ -134,6 +140,7 @@ AFTER_ISSUE_15 = (
     "experiment=tuning_tilings",
     "experiment=tuning_nstep",
     "experiment=tuning_tiles_nstep",
+    "experiment=paper_tiled",
 )
 
 
@@ -248,7 +255,7 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
             "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_shepherd, monolithic, "
-            "multi_3_7_23, plain, ppo, ppo_tuned, random, sac_her, scripted, shepherd",
+            "multi_3_7_23, multi_tiled, plain, ppo, ppo_tuned, random, sac_her, scripted, shepherd",
         ),
         (
             ["experiment.compositions=[{kind: shepherd, alpah: 0.3}]"],
