@@ -67,6 +67,9 @@ def _bootstrap(block, starts, width, base, target, a_star, out, spare):
     """out[j W + i] = the bootstrap over actions of block[:, starts[j] + base + i] (see
     `shepherd.agents.ids.bootstrap`), in numpy's order: from action 0 up. block: (A, O);
     spare: scratch of out's size."""
+    if block.shape[0] == 5 and target != 2:  # WaterWorld's five actions: one pass
+        _bootstrap5(block, starts, width, base, target == 1, out)
+        return
     if len(starts) == 1:  # one long window (dense Ids): slices, so the loops vectorize
         _bootstrap_window(block, starts[0] + base, target, a_star, out, spare)
         return
@@ -93,6 +96,26 @@ def _bootstrap(block, starts, width, base, target, a_star, out, spare):
                     out[to + i] = value if value > best else best
     if target == 1:
         _divide(out, block.shape[0])
+
+
+@_jit
+def _bootstrap5(block, starts, width, base, mean, out):
+    """`_bootstrap` of a five-action block, target max or mean: each column's five values
+    in one expression, action 0 first, as the general loop folds them (max keeps the
+    running value unless the next is greater; the mean adds in the dtype, then divides), so
+    the bits are the same; over slices, which LLVM vectorizes (about 5x the general loop)."""
+    b0, b1, b2, b3, b4 = block[0], block[1], block[2], block[3], block[4]
+    five = np.float32(5.0)
+    for j in range(len(starts)):
+        at, to = starts[j] + base, j * width
+        s0, s1, s2 = b0[at : at + width], b1[at : at + width], b2[at : at + width]
+        s3, s4, o = b3[at : at + width], b4[at : at + width], out[to : to + width]
+        if mean:
+            for i in range(width):
+                o[i] = ((((s0[i] + s1[i]) + s2[i]) + s3[i]) + s4[i]) / five
+        else:
+            for i in range(width):
+                o[i] = max(max(max(max(s0[i], s1[i]), s2[i]), s3[i]), s4[i])
 
 
 @_jit
@@ -220,9 +243,8 @@ def _nstep_one(
                 q, e, rows_after, reached, h, starts, width, padded, centre, powers, target,
                 other, spare,
             )  # fmt: skip
-            for k in range(len(y)):
-                value, top = other[k], y[k]
-                y[k] = value if value > top else top
+            for k in range(len(y)):  # keeps y[k] unless other[k] is greater, as `>` did
+                y[k] = max(y[k], other[k])
     _move_towards(q[e, row_tm1, a_tm1], centre - padded[cell_tm1], starts, width, y, alpha)
 
 
@@ -581,13 +603,18 @@ def nstep_stack(
     for e in range(rows.shape[2]):
         actions[here, e] = acts[e]
     rows_after, reached = np.empty(n, np.intp), np.empty(n, np.intp)
+    most = 0  # one scratch for all tables, cut to each one's goals
+    for r in range(len(qs)):
+        goals = (iparams[r, I_STARTS_END] - iparams[r, I_STARTS]) * iparams[r, I_WIDTH]
+        most = max(most, goals)
+    scratch = np.empty((3, most), qs[0].dtype)
     for r in range(len(qs)):
         table = iparams[r, I_TABLE]
         end = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
         own_starts = starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]]
         width, centre = iparams[r, I_WIDTH], iparams[r, I_CENTRE]
-        y = np.empty(len(own_starts) * width, qs[r].dtype)
-        spare, other = np.empty(len(y), qs[r].dtype), np.empty(len(y), qs[r].dtype)
+        goals = len(own_starts) * width
+        y, spare, other = scratch[0, :goals], scratch[1, :goals], scratch[2, :goals]
         for e in range(rows.shape[2]):
             if not valid[e]:  # a re-deal: the open windows end at s
                 for age in range(n - 1, 0, -1):
