@@ -27,13 +27,14 @@ def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
     return (w[:, :, None] * q_s).sum(axis=1)
 
 
-def mean_fields(fields: np.ndarray, sizes, kernels: str = "numpy") -> np.ndarray:
+def mean_fields(fields: np.ndarray, sizes, kernels: str = "numpy", starts=None) -> np.ndarray:
     """(E, R', A) the fields of every tiling of R members, member r's `sizes[r]` side by
     side -> (E, R, A) each member's mean field: its tilings' fields added in order, / T_r
-    (`kernels.mean_groups` computes the same, bit for bit)."""
+    (`kernels.mean_groups` computes the same, bit for bit). starts: the (R + 1,) cumulative
+    sizes from 0, if the caller keeps them."""
     out = np.empty((fields.shape[0], len(sizes), fields.shape[2]))
     if kernels == "numba":
-        compiled.mean_groups(fields, np.cumsum([0, *sizes]), out)
+        compiled.mean_groups(fields, np.cumsum([0, *sizes]) if starts is None else starts, out)
         return out
     start = 0
     for r, size in enumerate(sizes):  # R resolutions, a handful
@@ -138,6 +139,7 @@ class StackExecution:
         self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
         self.ring = _ring(shepherds)  # first: it checks the stack has one n_step
         self.groups = groups
+        self._group_starts = None if groups is None else np.cumsum([0, *groups])
         self._fused = _fused_stack(shepherds, kernels)
         self._priority_rows: tuple = (None, None)
 
@@ -179,7 +181,8 @@ class StackExecution:
             fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
         if self.groups is None:
             return fields
-        return mean_fields(fields, self.groups, "numpy" if fused is None else "numba")
+        kernels = "numpy" if fused is None else "numba"
+        return mean_fields(fields, self.groups, kernels, self._group_starts)
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within

@@ -17,7 +17,7 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import Grid
-from shepherd.agents.tables import KernelLayout
+from shepherd.agents.tables import KernelLayout, Watched
 
 #: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
 #: average over actions), `combined` (the action the combined agent would take at s':
@@ -240,7 +240,7 @@ def zeros_for(length: int) -> np.ndarray:
     return _ZEROS[length]
 
 
-class DenseTable:
+class DenseTable(Watched):
     """K Ids each with its own rows: q (E, S, A, K), S = K V states (the player's cell
     times its velocity cell), one column per goal cell (`shepherd.agents.tables.Table`).
 
@@ -250,6 +250,8 @@ class DenseTable:
         num_runs, num_actions: E and A.
         value, dtype: the initial Q-value and Q's dtype.
     """
+
+    WATCHED = frozenset({"q"})
 
     def __init__(self, grid: Grid, velocity_cells, num_runs, num_actions, value, dtype):
         k = grid.num_cells

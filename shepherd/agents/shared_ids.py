@@ -23,7 +23,7 @@ import numpy as np
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import Grid
 from shepherd.agents.ids import bootstrap, init_q, zeros_for
-from shepherd.agents.tables import KernelLayout
+from shepherd.agents.tables import KernelLayout, Watched
 
 
 class OffsetIndex:
@@ -238,7 +238,7 @@ def shared_td_update_n(
     win[at] = old.reshape(win[at].shape)
 
 
-class SharedTable:
+class SharedTable(Watched):
     """K Ids in one table by offset: q (E, 3^D V, A, O), the rows the player's velocity
     cell within the wall context of its cell, the columns the goals' offsets from it
     (`shepherd.agents.tables.Table`).
@@ -249,6 +249,8 @@ class SharedTable:
         num_runs, num_actions: E and A.
         value, dtype: the initial Q-value and Q's dtype.
     """
+
+    WATCHED = frozenset({"q"})
 
     def __init__(self, grid: Grid, velocity_cells, num_runs, num_actions, value, dtype):
         self.index = OffsetIndex(grid)

@@ -12,7 +12,7 @@ from shepherd.agents.ids import DenseTable, check_target
 from shepherd.agents.nstep import NStepRing, Window, check_n_step, powers
 from shepherd.agents.placement import Placement, PlacementCache, as_view
 from shepherd.agents.shared_ids import SharedTable
-from shepherd.agents.tables import Table
+from shepherd.agents.tables import Table, Watched
 from shepherd.checks import finite_number, positive_int, probability
 from shepherd.env.rules import Rules
 
@@ -21,7 +21,7 @@ from shepherd.env.rules import Rules
 RED_SCALES = ("fixed", "green_share")
 
 
-class Shepherd(Agent):
+class Shepherd(Watched, Agent):
     """N x N Ids over the player's reachable box, one per cell, acting on their Q-field.
 
     The state is the player's cell on an N x N grid over [0, W - 2r]^2, the range its
@@ -80,6 +80,12 @@ class Shepherd(Agent):
         kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
     """
+
+    #: what a compiled stack packs or checks: assigning one makes it look again
+    WATCHED = frozenset(
+        {"alpha", "gamma", "target", "green_weight", "red_weight", "red_scale", "table"}
+        | {"attention"}
+    )
 
     def __init__(
         self,

@@ -15,6 +15,23 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+#: [n]: bumped whenever a `Watched` attribute is assigned anywhere in the process, so a
+#: compiled stack (`shepherd.agents.fast.fused.FusedStack`) re-reads what it packed only
+#: after a change, with one integer compare a step instead of every Shepherd's settings.
+CHANGES = [0]
+
+
+class Watched:
+    """An object whose assignments to the names in WATCHED bump CHANGES (a Shepherd's
+    learning settings and weights, a table's q)."""
+
+    WATCHED: frozenset = frozenset()
+
+    def __setattr__(self, name: str, value) -> None:
+        if name in self.WATCHED:
+            CHANGES[0] += 1
+        object.__setattr__(self, name, value)
+
 
 class KernelLayout(NamedTuple):
     """How the compiled kernels (`shepherd.agents.fast.fused`) find a table's columns.

@@ -33,7 +33,7 @@ def composition_name(spec: dict) -> str:
 
 
 def _learning_suffix(spec: dict) -> str:
-    """"" for one tiling and one-step targets; else _t<T> (per resolution: _t4_4_1) and
+    """ "" for one tiling and one-step targets; else _t<T> (per resolution: _t4_4_1) and
     _n<n> (_m<n>: the max over horizons 1..n), so that a tiled or n-step composition is not
     named as its plain twin: N7_t4_m5, multi_3_7_23_t4."""
     suffix = ""

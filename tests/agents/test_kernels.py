@@ -268,3 +268,25 @@ def test_kernels_are_chosen_by_name_or_environment(monkeypatch):
     assert Shepherd(3, rules).kernels == "numpy"
     with pytest.raises(ValueError, match=r"needs numba: pip install 'shepherd-rl\[fast\]'"):
         Shepherd(3, rules, kernels="numba")
+
+
+def test_the_fused_stack_sees_every_assignment_it_packed_and_only_then_looks_again():
+    # the stack re-reads its Shepherds only when a watched attribute was assigned: each
+    # kind of assignment must reach the packed arrays before the next step's kernels
+    agent = MultiShepherd.of([3, 7], Rules(num_creeps=4), 2, rng=0, kernels="numba")
+    fused = agent.execution.fused
+    first, second = agent.shepherds
+    assert fused.alphas.tolist() == [np.float32(0.2)] * 2
+    second.alpha = 0.5
+    assert fused.usable and fused.alphas[1] == np.float32(0.5)
+    first.red_weight = -2.0
+    assert fused.refresh().fparams[0, kernels.F_RED] == -2.0
+    new_q = np.ones_like(second.table.q)
+    second.table.q = new_q
+    assert fused.qs[1] is new_q
+    first.attention = np.ones(first.num_ids)
+    assert not fused.usable
+    first.attention = None
+    assert fused.usable
+    packed = fused.fparams
+    assert fused.usable and fused.fparams is packed  # nothing assigned: no repack

@@ -25,6 +25,7 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import EdgeGrid
+from shepherd.agents.tables import CHANGES
 
 #: a Shepherd's settings that the packed parameters are made from (the table's own q:
 #: `Shepherd.q` is a property)
@@ -54,6 +55,7 @@ class FusedStack:
         self._all_valid = np.ones(shepherds[0].num_runs, np.bool_)
         self._generation = -1  # of the packed parameters: placements' memo key
         self._pack()
+        self._look()
 
     def _settings(self) -> list[tuple]:
         """What the packed parameters were made from, per Shepherd (checked twice a step:
@@ -120,24 +122,35 @@ class FusedStack:
             for s in shepherds
         )
 
+    def _look(self) -> None:
+        """Read the Shepherds again: repack if a setting changed, the tables and whether
+        any has attention weights. Only after an assignment somewhere (CHANGES moved):
+        comparing every Shepherd's settings twice a step cost ~1 us a Shepherd."""
+        self._seen = CHANGES[0]
+        if self._settings() != self._packed_from:
+            self._pack()
+        self._qs = tuple(s.table.q for s in self.shepherds)
+        self._attention = any(s.attention is not None for s in self.shepherds)
+
     def refresh(self) -> FusedStack:
         """Repack if a setting changed (what `usable` does, without the attention check:
         the n-step learning path uses the stack whatever the attention)."""
-        if self._settings() != self._packed_from:
-            self._pack()
+        if CHANGES[0] != self._seen:
+            self._look()
         return self
 
     @property
     def usable(self) -> bool:
-        if any(s.attention is not None for s in self.shepherds):
-            return False
-        if self._settings() != self._packed_from:
-            self._pack()
-        return True
+        if CHANGES[0] != self._seen:
+            self._look()
+        return not self._attention
 
     @property
     def qs(self) -> tuple[np.ndarray, ...]:
-        return tuple(s.table.q for s in self.shepherds)
+        """Every Shepherd's q (E, rows, A, columns), as of the last look."""
+        if CHANGES[0] != self._seen:
+            self._look()
+        return self._qs
 
     def index(self, placement) -> tuple[np.ndarray, ...]:
         """rows (R, E), cells (R, E), cols (R, E, C), weights (R, E, C) of a Placement,
