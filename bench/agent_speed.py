@@ -1,12 +1,14 @@
 """Agent act+learn speed: Shepherds N3, N7, N23, N90 and MultiShepherd(3, 7, 23).
 
-Run: python bench/agent_speed.py [--steps 2000]. Observations are recorded first from the
-batched game (8 creeps, random actions), so only the agent is timed. Prints run-steps/s at
-E = 1 and E = 100, single-stream latency percentiles, Q memory, and the ratio to a naive
-reference measured here: one Python object and table per Id, as HRA's tabular code has it.
-Each agent runs on both kernels (`shepherd.agents.fast.kernels`: numpy, and numba when installed);
+Run: python bench/agent_speed.py [--steps 2000] [--agents N7 "Multi tiled"]. Observations
+are recorded first from the batched game (8 creeps, random actions), so only the agent is
+timed. Prints run-steps/s at E = 1 and E = 100, single-stream latency percentiles, Q
+memory, and the ratio to a naive reference measured here: one Python object and table per
+Id, as HRA's tabular code has it. Each agent runs on both kernels
+(`shepherd.agents.fast.kernels`: numpy, and numba when installed);
 "Multi tuned" is conf/agent/multi_3_7_23.yaml (shared Ids, five velocity bins, per-Shepherd
-red weights, lexicographic).
+red weights, lexicographic); "Multi tiled" is conf/agent/multi_tiled.yaml (the same on four
+offset tilings per resolution, learning from the max over 1- to 5-step targets).
 """
 
 from __future__ import annotations
@@ -31,8 +33,10 @@ AGENTS = {
     "N90": [90],
     "Multi(3,7,23)": [3, 7, 23],
     "Multi tuned": [3, 7, 23],
+    "Multi tiled": [3, 7, 23],
 }
-TUNED_CONFIG = CONF_DIR / "agent" / "multi_3_7_23.yaml"
+#: the agents built from a preset of conf/agent/
+PRESETS = {"Multi tuned": "multi_3_7_23", "Multi tiled": "multi_tiled"}
 KERNELS = ["numpy"] + (["numba"] if kernels.numba is not None else [])
 MEMORY_LIMIT = 8 * 2**30  # skip configurations whose Q alone would exceed this
 
@@ -49,12 +53,12 @@ def record(num_runs: int, steps: int, rules: Rules) -> np.ndarray:
     return np.stack(out)
 
 
-def tuned_settings() -> dict:
-    """MultiShepherd.of's arguments from conf/agent/multi_3_7_23.yaml (the resolutions are
-    AGENTS')."""
+def tuned_settings(name: str = "Multi tuned") -> dict:
+    """MultiShepherd.of's arguments from the agent's preset in conf/agent/ (the resolutions
+    are AGENTS')."""
     from omegaconf import OmegaConf
 
-    settings = OmegaConf.to_container(OmegaConf.load(TUNED_CONFIG))
+    settings = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "agent" / f"{PRESETS[name]}.yaml"))
     for key in ("kind", "resolutions"):
         settings.pop(key)
     return settings
@@ -63,15 +67,18 @@ def tuned_settings() -> dict:
 def make(name, resolutions, rules, num_runs, kernel):
     if len(resolutions) == 1:
         return Shepherd(resolutions[0], rules, num_runs, rng=0, kernels=kernel)
-    extra = tuned_settings() if name == "Multi tuned" else {}
+    extra = tuned_settings(name) if name in PRESETS else {}
     return MultiShepherd.of(resolutions, rules, num_runs, rng=0, kernels=kernel, **extra)
 
 
 def q_bytes(name, resolutions, num_runs) -> int:
     """The Q tables' bytes, from their shapes (without allocating them)."""
-    if name == "Multi tuned":  # shared: (E, 9 V^2 velocity contexts, A, (2N - 1)^2 offsets)
-        v = tuned_settings()["velocity_bins"]
-        return sum(num_runs * 9 * v * v * 5 * (2 * n - 1) ** 2 * 4 for n in resolutions)
+    if name in PRESETS:  # shared: (E, 9 V^2 velocity contexts, A, (2N - 1)^2 offsets)
+        settings = tuned_settings(name)
+        v, tilings = settings["velocity_bins"], settings.get("tilings", 1)
+        # tiling t > 0 has N + 1 bins per axis (shepherd.agents.grid.tiling_grid)
+        sides = [n + (t > 0) for n in resolutions for t in range(tilings)]
+        return sum(num_runs * 9 * v * v * 5 * (2 * n - 1) ** 2 * 4 for n in sides)
     return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in resolutions)
 
 
@@ -144,6 +151,7 @@ def main() -> None:
     parser.add_argument(
         "--naive-steps", type=int, default=200, help="steps for the naive reference"
     )
+    parser.add_argument("--agents", nargs="+", default=list(AGENTS), choices=list(AGENTS))
     args = parser.parse_args()
     rules = Rules(num_creeps=8)
     single = record(1, args.steps, rules)
@@ -153,6 +161,8 @@ def main() -> None:
         f"{'p50 us':>8s} {'p99 us':>8s} {'max us':>8s} {'Q bytes':>14s} {'x naive':>8s}"
     )
     for name, resolutions in AGENTS.items():
+        if name not in args.agents:
+            continue
         ids = sum(n * n for n in resolutions)
         naive_rate = None
         if name in ("N7", "Multi(3,7,23)"):
