@@ -103,9 +103,9 @@ class EdgeGrid:
         return f"EdgeGrid(edges={self.edges.tolist()}, dims={self.dims})"
 
 
-def tiling_grid(bins: int, low, high, shift: float = 0.0) -> Grid:
-    """The N x .. x N grid over [low, high] moved down by `shift` of a cell on every axis
-    (tile coding's offset tilings, Sutton & Barto 2018, 9.5.4).
+def tiling_grid(bins: int, low, high, shift=0.0) -> Grid:
+    """The N x .. x N grid over [low, high] moved down by `shift` of a cell on every axis,
+    or by shift[d] on axis d (tile coding's offset tilings, Sutton & Barto 2018, 9.5.4).
 
     shift 0 is `Grid(bins, low, high)` itself. A shifted grid gets one more bin per axis,
     N + 1 over [low - shift w, high + (1 - shift) w] (w the cell width), so that it covers
@@ -116,15 +116,23 @@ def tiling_grid(bins: int, low, high, shift: float = 0.0) -> Grid:
     Args:
         bins: N >= 1.
         low, high: (D,) the box.
-        shift: in [0, 1), the fraction of a cell.
+        shift: in [0, 1), the fraction of a cell; or (D,) one per axis.
     """
     grid = Grid(bins, low, high)
-    if not 0.0 <= shift < 1.0:
-        raise ValueError(f"a tiling's shift must be in [0, 1) of a cell, got {shift!r}")
-    if shift == 0.0:
+    shifts = np.asarray(shift, np.float64)
+    if (
+        shifts.ndim > 1
+        or shifts.size not in (1, grid.dims)
+        or not np.all((shifts >= 0.0) & (shifts < 1.0))
+    ):
+        raise ValueError(
+            f"a tiling's shift must be in [0, 1) of a cell, one for all {grid.dims} axes or "
+            f"one per axis, got {shift!r}"
+        )
+    if not shifts.any():
         return grid
     width = (grid.high - grid.low) / grid.bins
-    return Grid(grid.bins + 1, grid.low - shift * width, grid.high + (1.0 - shift) * width)
+    return Grid(grid.bins + 1, grid.low - shifts * width, grid.high + (1.0 - shifts) * width)
 
 
 class GridStack:

@@ -92,6 +92,7 @@ class MultiShepherd(Agent):
         kernels: str | None = None,
         red_weights=None,
         tilings=1,
+        tiling_offsets: str = "diagonal",
         **shepherd_args,
     ) -> MultiShepherd:
         """Build from resolutions, e.g. `MultiShepherd.of([3, 7, 23], rules)` (587 Ids).
@@ -99,7 +100,8 @@ class MultiShepherd(Agent):
         `red_weights`: one red weight per resolution instead of `red_weight` for all (e.g.
         [0, 0, -0.25]: the coarse Shepherds only pull, the fine one also dodges).
         `tilings`: T for all, or one per resolution (e.g. [1, 1, 4]); a resolution with
-        T > 1 is a `TiledShepherd` of T offset tilings, with T = 1 a plain Shepherd."""
+        T > 1 is a `TiledShepherd` of T offset tilings (offset as `tiling_offsets` says:
+        `shepherd.agents.tiles.TILING_OFFSETS`), with T = 1 a plain Shepherd."""
         resolutions = list(resolutions)
         tilings = _per_resolution("tilings", tilings, resolutions)
         red_weight = shepherd_args.pop("red_weight", -1.0)  # Shepherd's default
@@ -122,7 +124,16 @@ class MultiShepherd(Agent):
             )
             if t == 1
             else TiledShepherd(
-                n, rules, num_runs, 0, t, kernels, epsilon=epsilon, red_weight=red, **shepherd_args
+                n,
+                rules,
+                num_runs,
+                0,
+                t,
+                kernels,
+                tiling_offsets,
+                epsilon=epsilon,
+                red_weight=red,
+                **shepherd_args,
             )
             for n, red, t in zip(resolutions, red_weights, tilings)
         ]

@@ -73,8 +73,9 @@ class Shepherd(Watched, Agent):
             s_{t+n} is known, uncorrected off-policy. Not with target "combined".
         n_step_max: with n_step > 1, the target is the max over the horizons 1..n of the
             h-step targets instead of the n-step one (`shepherd.agents.nstep`).
-        shift: the grid moved down by this fraction of a cell, in [0, 1), with one more bin
-            per axis (`shepherd.agents.grid.tiling_grid`): one offset tiling of a
+        shift: the grid moved down by this fraction of a cell, in [0, 1), or by one such
+            fraction per axis, with one more bin per axis
+            (`shepherd.agents.grid.tiling_grid`): one offset tiling of a
             `shepherd.agents.tiles.TiledShepherd`. 0 (the default): the paper's grid.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
         kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
@@ -129,7 +130,10 @@ class Shepherd(Watched, Agent):
             raise ValueError(f"red_scale must be one of {RED_SCALES}, got {red_scale!r}")
         self.red_scale = red_scale
         d = rules.dims
-        self.shift = finite_number("shift", shift)
+        if isinstance(shift, list | tuple | np.ndarray):  # one per axis
+            self.shift = tuple(finite_number("shift", x) for x in shift)
+        else:
+            self.shift = finite_number("shift", shift)
         self.grid = tiling_grid(self.resolution, np.zeros(d), rules.player_max, self.shift)
         self.velocity_grid = None
         if velocity_edges is not None:

@@ -13,11 +13,24 @@ from shepherd.agents.shepherd import Shepherd
 from shepherd.checks import positive_int
 from shepherd.env.rules import Rules
 
+#: How the T tilings are offset: "diagonal", tiling t by t / T of a cell on every axis (all
+#: tilings on the diagonal); "uneven", by (2d + 1) t / T mod 1 on axis d, Sutton & Barto's
+#: displacement vector (1, 3, 5, ...) (2018, 9.5.4), which spreads them over the cell.
+TILING_OFFSETS = ("diagonal", "uneven")
 
-def tiling_shifts(tilings: int) -> list[float]:
-    """T -> [t / T for t in 0..T - 1]: how far tiling t's grid moves, in cells per axis."""
+
+def tiling_shifts(tilings: int, offsets: str = "diagonal", dims: int = 2) -> list:
+    """How far each tiling's grid moves, in cells: "diagonal" [t / T for t in 0..T - 1],
+    one number per tiling for every axis; "uneven" one (D,) tuple per tiling, axis d by
+    ((2d + 1) t mod T) / T (tiling 0: 0.0, the paper's grid)."""
     tilings = positive_int("tilings", tilings)
-    return [t / tilings for t in range(tilings)]
+    if offsets not in TILING_OFFSETS:
+        raise ValueError(f"tiling offsets must be one of {TILING_OFFSETS}, got {offsets!r}")
+    if offsets == "diagonal":
+        return [t / tilings for t in range(tilings)]
+    return [0.0] + [
+        tuple(((2 * d + 1) * t % tilings) / tilings for d in range(dims)) for t in range(1, tilings)
+    ]
 
 
 def tiles_of(member) -> list[Shepherd]:
@@ -43,6 +56,7 @@ class TiledShepherd(Agent):
         rules, num_runs, rng: as `Shepherd`'s (rng: the draws of acting alone; a
             Multi-Shepherd draws for its members).
         tilings: T >= 1.
+        offsets: one of TILING_OFFSETS.
         kernels: as `Shepherd`'s; the tilings are one fused stack on "numba".
         **shepherd_args: every tiling's other arguments (`Shepherd`'s, not shift).
     """
@@ -55,9 +69,11 @@ class TiledShepherd(Agent):
         rng=None,
         tilings: int = 2,
         kernels: str | None = None,
+        offsets: str = "diagonal",
         **shepherd_args,
     ):
-        shifts = tiling_shifts(tilings)
+        shifts = tiling_shifts(tilings, offsets, rules.dims)
+        self.offsets = offsets
         self.tilings = len(shifts)
         self.kernels = compiled.check_kernels(kernels)
         self.tiles = [  # their own draws are unused: the TiledShepherd draws for all

@@ -420,6 +420,16 @@ def _check_tilings(spec: dict, where: str) -> None:
             f"agent.tilings {where} cannot be combined with agent.events (a tiled Shepherd "
             f"takes no attention weights); got tilings {value!r}"
         )
+    from shepherd.agents.tiles import TILING_OFFSETS
+
+    offsets = _one_of(
+        f"agent.tiling_offsets {where}", spec.get("tiling_offsets", "diagonal"), TILING_OFFSETS
+    )
+    if offsets != "diagonal" and values == [1] * len(values):
+        raise ConfigError(
+            f"agent.tiling_offsets {where} {offsets} needs agent.tilings > 1 (one tiling "
+            "has no offsets)"
+        )
 
 
 def _check_numbers(spec: dict, where: str) -> None:

@@ -41,6 +41,8 @@ def _learning_suffix(spec: dict) -> str:
     per = tilings if isinstance(tilings, list | tuple) else [tilings]
     if _counts(per) and any(t > 1 for t in per):
         suffix += "_t" + "_".join(str(t) for t in per)
+        if spec.get("tiling_offsets", "diagonal") == "uneven":
+            suffix += "u"
     n_step = spec.get("n_step", 1)
     if _counts([n_step]) and n_step > 1:
         suffix += f"_{'m' if spec.get('n_step_max') else 'n'}{n_step}"

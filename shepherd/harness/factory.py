@@ -113,11 +113,14 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
 
     shepherd = _shepherd_args(spec)
     tilings = spec.get("tilings", 1)
+    offsets = spec.get("tiling_offsets", "diagonal")
     if spec["kind"] == "shepherd":
         if tilings != 1:
             from shepherd.agents.tiles import TiledShepherd
 
-            return TiledShepherd(spec["resolutions"][0], rules, e, rngs, tilings, **shepherd)
+            return TiledShepherd(
+                spec["resolutions"][0], rules, e, rngs, tilings, offsets=offsets, **shepherd
+            )
         return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
     shepherd.pop("epsilon")
     return MultiShepherd.of(
@@ -131,6 +134,7 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
         spec["epsilon"],
         red_weights=spec.get("red_weights"),
         tilings=tilings,
+        tiling_offsets=offsets,
         **shepherd,
     )
 

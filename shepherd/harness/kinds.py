@@ -51,6 +51,7 @@ UNSET = {
     "n_step": 1,
     "n_step_max": False,
     "tilings": 1,
+    "tiling_offsets": "diagonal",
 }
 
 

@@ -138,6 +138,7 @@ class AgentConfig:
     n_step_max: bool = False  # n_step > 1: the max over horizons 1..n_step as target
     # offset tilings (agents/tiles.py): T per Shepherd, or (multi) one per resolution
     tilings: Any = 1
+    tiling_offsets: str = "diagonal"  # or "uneven": Sutton & Barto's (1, 3) displacements
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None

@@ -26,6 +26,34 @@ def test_the_shifts_are_t_over_t():
             tiling_shifts(bad)
 
 
+def test_uneven_shifts_are_sutton_and_bartos_odd_displacements():
+    # axis d moves by (2d + 1) t / T mod 1: (1, 3) in two axes, (1, 3, 5) in three
+    assert tiling_shifts(4, "uneven") == [0.0, (0.25, 0.75), (0.5, 0.5), (0.75, 0.25)]
+    assert tiling_shifts(4, "uneven", 3)[1] == (0.25, 0.75, 0.25)
+    assert tiling_shifts(8, "uneven")[3] == (0.375, 0.125)  # 3/8, 9/8 - 1
+    assert tiling_shifts(1, "uneven") == [0.0]
+    assert tiling_shifts(4, "diagonal") == tiling_shifts(4)
+    with pytest.raises(ValueError, match="tiling offsets must be one of"):
+        tiling_shifts(4, "random")
+
+
+def test_a_grid_shifted_per_axis_moves_each_axis_by_its_own_fraction():
+    # N = 4 over [0, 8] (w = 2), shifted by (1/4, 3/4) of a cell: x edges at -0.5, 1.5, ..
+    # and y edges at -1.5, 0.5, 2.5, ..
+    grid = tiling_grid(4, [0, 0], [8, 8], (0.25, 0.75))
+    assert grid.bins == 5
+    assert np.array_equal(grid.low, [-0.5, -1.5]) and np.array_equal(grid.high, [9.5, 8.5])
+    points = np.array([[1.49, 0.49], [1.5, 0.5], [8.0, 8.0]])
+    assert grid.bin_indices(points).tolist() == [[0, 0], [1, 1], [4, 4]]
+    # the same shift on both axes is the diagonal tiling, to the bit
+    same = tiling_grid(4, [0, 0], [8, 8], (0.5, 0.5))
+    diagonal = tiling_grid(4, [0, 0], [8, 8], 0.5)
+    assert np.array_equal(same.low, diagonal.low) and np.array_equal(same.high, diagonal.high)
+    for bad in ((0.5,) * 3, (0.5, 1.0), [[0.5, 0.5]]):
+        with pytest.raises(ValueError, match="one for all 2 axes or one per axis"):
+            tiling_grid(4, [0, 0], [8, 8], bad)
+
+
 def test_a_shifted_grid_has_one_more_bin_and_cells_one_width_wide():
     plain = tiling_grid(4, [0, 0], [8, 8])
     assert plain.bins == 4 and np.array_equal(plain.low, [0, 0])
@@ -243,6 +271,29 @@ def test_the_config_refuses_bad_tilings(override):
         config("experiment=single", "agent=multi_3_7_23", override)
 
 
+@pytest.mark.parametrize(
+    "overrides,message",
+    [
+        (["agent.tilings=4", "agent.tiling_offsets=diagnal"], "must be one of diagonal, uneven"),
+        (["agent.tiling_offsets=uneven"], "uneven needs agent.tilings > 1"),
+    ],
+)
+def test_the_config_refuses_bad_tiling_offsets(overrides, message):
+    with pytest.raises(ConfigError, match=r"^agent\.tiling_offsets \(composition \w+\) " + message):
+        config("experiment=single", "agent=multi_3_7_23", *overrides)
+
+
+def test_uneven_offsets_are_named_and_leave_diagonal_specs_as_they_were():
+    from shepherd.harness.compose import compositions
+
+    diagonal = compositions(config("experiment=single", "agent=multi_tiled"))[0]
+    assert "tiling_offsets" not in diagonal  # so the diagonal runs keep their hashes
+    uneven = compositions(
+        config("experiment=single", "agent=multi_tiled", "agent.tiling_offsets=uneven")
+    )[0]
+    assert uneven["name"] == "multi_3_7_23_t4u_m5" and uneven["tiling_offsets"] == "uneven"
+
+
 def test_a_shepherd_takes_one_number_of_tilings():
     with pytest.raises(ConfigError, match="agent.tilings .* must be a positive integer"):
         config("experiment=single", "agent=shepherd", "agent.tilings=[2]")
@@ -308,6 +359,28 @@ def test_tilings_with_n_step_targets_are_the_same_on_both_kernels(n_step_max):
     assert np.array_equal(actions[0], actions[1])
     n23 = [a.shepherds[2].tiles[0].q for a in (agents[0], one_step)]
     assert not np.array_equal(*n23)  # from the same transitions: the n-step targets took effect
+    for m0, m1 in zip(*(a.shepherds for a in agents)):
+        for t0, t1 in zip(getattr(m0, "tiles", [m0]), getattr(m1, "tiles", [m1])):
+            assert t0.q.any() and np.array_equal(t0.q, t1.q)
+
+
+def test_uneven_tilings_act_and_learn_the_same_on_both_kernels_and_differ_from_diagonal():
+    pytest.importorskip("numba")
+    rules = WaterWorldVectorEnv(1).rules
+    args = dict(TUNED, tilings=[2, 4, 4], n_step=3, n_step_max=True)
+    agents = [
+        MultiShepherd.of([3, 7, 11], rules, 2, 5, kernels=k, tiling_offsets="uneven", **args)
+        for k in ("numpy", "numba")
+    ]
+    assert agents[1].execution.fused is not None
+    tile = agents[0].shepherds[1].tiles[1]  # N7's second tiling: (1/4, 3/4) of a cell
+    assert tile.shift == (0.25, 0.75)
+    width = (tile.grid.high - tile.grid.low) / tile.grid.bins
+    np.testing.assert_allclose(-tile.grid.low / width, [0.25, 0.75])
+    diagonal = MultiShepherd.of([3, 7, 11], rules, 2, 5, kernels="numpy", **args)
+    actions, _ = _play(agents + [diagonal], steps=250)
+    assert np.array_equal(actions[0], actions[1])
+    assert not np.array_equal(actions[0], actions[2])  # the offsets took effect
     for m0, m1 in zip(*(a.shepherds for a in agents)):
         for t0, t1 in zip(getattr(m0, "tiles", [m0]), getattr(m1, "tiles", [m1])):
             assert t0.q.any() and np.array_equal(t0.q, t1.q)

@@ -141,6 +141,7 @@ AFTER_ISSUE_15 = (
     "experiment=tuning_nstep",
     "experiment=tuning_tiles_nstep",
     "experiment=paper_tiled",
+    "experiment=tuning_offsets",
 )
 
 
