@@ -71,15 +71,20 @@ def make(name, resolutions, rules, num_runs, kernel):
     return MultiShepherd.of(resolutions, rules, num_runs, rng=0, kernels=kernel, **extra)
 
 
+def grid_sides(name, resolutions) -> list[int]:
+    """Every grid's bins per axis: one per resolution, or per tiling of the preset's (a
+    tiling t > 0 has N + 1, `shepherd.agents.grid.tiling_grid`)."""
+    tilings = tuned_settings(name).get("tilings", 1) if name in PRESETS else 1
+    return [n + (t > 0) for n in resolutions for t in range(tilings)]
+
+
 def q_bytes(name, resolutions, num_runs) -> int:
     """The Q tables' bytes, from their shapes (without allocating them)."""
+    sides = grid_sides(name, resolutions)
     if name in PRESETS:  # shared: (E, 9 V^2 velocity contexts, A, (2N - 1)^2 offsets)
-        settings = tuned_settings(name)
-        v, tilings = settings["velocity_bins"], settings.get("tilings", 1)
-        # tiling t > 0 has N + 1 bins per axis (shepherd.agents.grid.tiling_grid)
-        sides = [n + (t > 0) for n in resolutions for t in range(tilings)]
+        v = tuned_settings(name)["velocity_bins"]
         return sum(num_runs * 9 * v * v * 5 * (2 * n - 1) ** 2 * 4 for n in sides)
-    return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in resolutions)
+    return sum(num_runs * (n * n) ** 2 * 5 * 4 for n in sides)
 
 
 def time_agent(agent, trajectory: np.ndarray) -> np.ndarray:
@@ -163,7 +168,7 @@ def main() -> None:
     for name, resolutions in AGENTS.items():
         if name not in args.agents:
             continue
-        ids = sum(n * n for n in resolutions)
+        ids = sum(n * n for n in grid_sides(name, resolutions))
         naive_rate = None
         if name in ("N7", "Multi(3,7,23)"):
             naive_rate = time_naive(resolutions, rules, single, args.naive_steps)

@@ -1,14 +1,15 @@
 """Real-time control: the agent in a fixed-rate loop against the game, deadlines and latency.
 
-Run: python bench/realtime.py [--seconds 3] [--rates 1000 10000]. For Multi-Shepherd(3, 7,
-23) and N90 (8,100 Ids, Q 1.3 GB) at each rate, every period of a fixed schedule reads the
-observation, acts, steps the game (the single `WaterWorld`, 8 creeps, continuous) and
-learns, then waits for the next tick. Prints per agent and rate: the achieved loop rate,
-missed deadlines (an iteration that finished after the end of its period, for whatever
-reason: compute, the game, a late wake-up), the share whose act + learn alone exceeded the
-period ("over"), ticks skipped after misses, the compute
-latency of act + learn (p50, p90, p99, p99.9, max), the game step's, and how late the loop
-woke for its tick.
+Run: python bench/realtime.py [--seconds 3] [--rates 1000 10000] [--agents "Multi tiled"].
+For Multi-Shepherd(3, 7, 23), the tuned and the tiled presets (conf/agent/multi_3_7_23.yaml,
+multi_tiled.yaml) and N90 (8,100 Ids, Q 1.3 GB) at each rate, every period of a fixed
+schedule reads the observation, acts, steps the game (the single `WaterWorld`, 8 creeps,
+continuous) and learns, then waits for the next tick. Prints per agent and rate: the
+achieved loop rate, missed deadlines (an iteration that finished after the end of its
+period, for whatever reason: compute, the game, a late wake-up), the share whose act +
+learn alone exceeded the period ("over"), ticks skipped after misses, the compute latency
+of act + learn (p50, p90, p99, p99.9, max), the game step's, and how late the loop woke
+for its tick.
 
 Timing: `time.perf_counter_ns` throughout. Waiting sleeps (`time.sleep`, which overshoots
 by ~50-100 us on Linux: the kernel's timer slack plus the wake-up) until ~100 us before the
@@ -24,20 +25,37 @@ import argparse
 import time
 
 import numpy as np
+from shepherd.conf import CONF_DIR
 
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorld
 
-AGENTS = {"Multi(3,7,23)": [3, 7, 23], "N90": [90]}
+AGENTS = {
+    "Multi(3,7,23)": [3, 7, 23],
+    "Multi tuned": [3, 7, 23],
+    "Multi tiled": [3, 7, 23],
+    "N90": [90],
+}
+#: the agents built from a preset of conf/agent/
+PRESETS = {"Multi tuned": "multi_3_7_23", "Multi tiled": "multi_tiled"}
 SPIN_NS = 100_000  # busy-wait the last 100 us: sleep's overshoot is about that
 WARMUP_STEPS = 200  # untimed steps first: caches, allocator, the draws' first block
 
 
-def make(resolutions, rules: Rules):
+def make(name: str, resolutions, rules: Rules):
     if len(resolutions) == 1:
         return Shepherd(resolutions[0], rules, 1, rng=0)
-    return MultiShepherd.of(resolutions, rules, 1, rng=0)
+    settings = {}
+    if name in PRESETS:
+        from omegaconf import OmegaConf
+
+        settings = OmegaConf.to_container(
+            OmegaConf.load(CONF_DIR / "agent" / f"{PRESETS[name]}.yaml")
+        )
+        for key in ("kind", "resolutions"):
+            settings.pop(key)
+    return MultiShepherd.of(resolutions, rules, 1, rng=0, **settings)
 
 
 def wait_until(deadline_ns: int) -> None:
@@ -122,7 +140,7 @@ def main() -> None:
     for name, resolutions in AGENTS.items():
         if name not in args.agents:
             continue
-        agent = make(resolutions, rules)  # one agent learns on across the rates
+        agent = make(name, resolutions, rules)  # one agent learns on across the rates
         for rate in args.rates:
             env = WaterWorld(num_creeps=8, continuous=True)
             out = control_loop(agent, env, rate, args.seconds)
