@@ -10,6 +10,7 @@ defaults:
   - /agent@presets.shepherd: shepherd
   - /agent@presets.multi_3_7_23: multi_3_7_23
   - /agent@presets.multi_tiled: multi_tiled
+  - /agent@presets.multi_tiled_realtime: multi_tiled_realtime
   - /agent@presets.plain: plain
   - /agent@presets.random: random
   - /agent@presets.greedy: greedy

@@ -1,0 +1,24 @@
+# multi_tiled.yaml within the real-time budget: two offset tilings per resolution instead
+# of four, the same max over the 1- to 5-step targets. act + learn at one run: p50 ~48 us,
+# p99 71-77 us on the 2-core machine (bench/agent_speed.py), where four tilings take p99
+# 113-125 us. It keeps 0.913 of greedy-velocity against four tilings' 0.926 on the tuning
+# seeds (docs/tuning.md: tuning_realtime).
+kind: multi
+resolutions: [3, 7, 23]
+priorities: [0.25, 0.5, 1.0]
+mode: lexicographic
+tolerance: 0.01
+alpha: 0.3
+gamma: 0.8
+epsilon: 0.05
+target: max
+green_weight: 1.0
+red_weight: -0.25
+red_weights: [0, 0, -1]
+red_scale: green_share
+velocity_bins: 5
+velocity_edges: [-36, -12, 12, 36]
+shared: true
+tilings: 2    # T = 2 copies of each grid, the second shifted by half a cell
+n_step: 5     # every Id's target is the best of its 1- to 5-step returns:
+n_step_max: true  # a goal two steps away is credited at once, a detour is not
