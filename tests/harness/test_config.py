@@ -143,6 +143,7 @@ AFTER_ISSUE_15 = (
     "experiment=paper_tiled",
     "experiment=tuning_offsets",
     "experiment=tuning_realtime",
+    "experiment=tuning_tiled_epsilon",
 )
 
 
