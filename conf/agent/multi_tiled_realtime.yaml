@@ -10,7 +10,8 @@ mode: lexicographic
 tolerance: 0.01
 alpha: 0.3
 gamma: 0.8
-epsilon: 0.05
+epsilon: 0.0  # no random actions: every Id learns off-policy from every step anyway,
+              # and 5% random moves cost 0.02 of greedy's total (tuning_tiled_epsilon)
 target: max
 green_weight: 1.0
 red_weight: -0.25

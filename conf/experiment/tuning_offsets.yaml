@@ -9,9 +9,11 @@ experiment:
   compositions:
     - {preset: multi_3_7_23}
     - {kind: greedy}
-    - {preset: multi_tiled, name: t4_m5}
-    - {preset: multi_tiled, name: t4u_m5, tiling_offsets: uneven}
-    - {preset: multi_tiled, name: t8u_m5, tilings: 8, tiling_offsets: uneven}
+    # at epsilon 0.05, as the presets were when this ran (they act greedily since
+    # tuning_tiled_epsilon)
+    - {preset: multi_tiled, name: t4_m5, epsilon: 0.05}
+    - {preset: multi_tiled, name: t4u_m5, tiling_offsets: uneven, epsilon: 0.05}
+    - {preset: multi_tiled, name: t8u_m5, tilings: 8, tiling_offsets: uneven, epsilon: 0.05}
 seeds: 8
 first_seed: 1000
 steps: 150000

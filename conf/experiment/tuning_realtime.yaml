@@ -8,10 +8,12 @@ experiment:
   compositions:
     - {preset: multi_3_7_23}
     - {kind: greedy}
-    - {preset: multi_tiled, name: t4_m5}
-    - {preset: multi_tiled, name: t2_m5, tilings: 2}
-    - {preset: multi_tiled, name: t3_m3, tilings: 3, n_step: 3}
-    - {preset: multi_tiled, name: t4_m3, tilings: 4, n_step: 3}
+    # at epsilon 0.05, as the presets were when this ran (they act greedily since
+    # tuning_tiled_epsilon)
+    - {preset: multi_tiled, name: t4_m5, epsilon: 0.05}
+    - {preset: multi_tiled, name: t2_m5, tilings: 2, epsilon: 0.05}
+    - {preset: multi_tiled, name: t3_m3, tilings: 3, n_step: 3, epsilon: 0.05}
+    - {preset: multi_tiled, name: t4_m3, tilings: 4, n_step: 3, epsilon: 0.05}
 seeds: 8
 first_seed: 1000
 steps: 150000
