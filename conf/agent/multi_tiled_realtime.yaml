@@ -1,8 +1,8 @@
 # multi_tiled.yaml within the real-time budget: two offset tilings per resolution instead
-# of four, the same max over the 1- to 5-step targets. act + learn at one run: p50 ~48 us,
-# p99 71-77 us on the 2-core machine (bench/agent_speed.py), where four tilings take p99
-# 113-125 us. It keeps 0.913 of greedy-velocity against four tilings' 0.926 on the tuning
-# seeds (docs/tuning.md: tuning_realtime).
+# of four, the same max over the 1- to 5-step targets. act + learn at one run: p50 ~50 us,
+# p99 71-87 us on the 2-core machine when it is quiet (bench/agent_speed.py; up to 114 us
+# in noisy runs), where four tilings take p99 91-166 us. On the reported seeds it scores
+# as four tilings do (docs/reproduction.md: paper_tiled).
 kind: multi
 resolutions: [3, 7, 23]
 priorities: [0.25, 0.5, 1.0]

@@ -144,6 +144,7 @@ AFTER_ISSUE_15 = (
     "experiment=tuning_offsets",
     "experiment=tuning_realtime",
     "experiment=tuning_tiled_epsilon",
+    "experiment=tuning_tiled_e0",
 )
 
 
