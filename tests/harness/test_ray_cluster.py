@@ -3,6 +3,7 @@ one): both nodes run batches, the bytes are the local backend's, and a node kill
 runs a batch costs only that batch, which is sent again to the other node."""
 
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -90,6 +91,11 @@ def ray_start(temp: str, *args) -> None:
 ENV = {
     **os.environ,
     "RAY_USAGE_STATS_ENABLED": "0",
+    # Ray 2.61 and later refuse to start a cluster without a token (token authentication
+    # is on for every cluster): one for this cluster, given to its nodes and the driver
+    # alike, as on real machines; older Rays ignore both
+    "RAY_AUTH_MODE": "token",
+    "RAY_AUTH_TOKEN": secrets.token_hex(32),
     "SDL_VIDEODRIVER": "dummy",
     # a dead node is declared dead in a few seconds, not Ray's default half a minute; not
     # faster, or a live node whose raylet is slow to answer on loaded cores (CI runs two
