@@ -17,7 +17,7 @@ import argparse
 import time
 
 import numpy as np
-from shepherd.conf import CONF_DIR
+from shepherd.conf import multi_args
 
 from shepherd.agents.fast import kernels
 from shepherd.agents.grid import Grid
@@ -56,12 +56,7 @@ def record(num_runs: int, steps: int, rules: Rules) -> np.ndarray:
 def tuned_settings(name: str = "Multi tuned") -> dict:
     """MultiShepherd.of's arguments from the agent's preset in conf/agent/ (the resolutions
     are AGENTS')."""
-    from omegaconf import OmegaConf
-
-    settings = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "agent" / f"{PRESETS[name]}.yaml"))
-    for key in ("kind", "resolutions"):
-        settings.pop(key)
-    return settings
+    return multi_args(PRESETS[name])
 
 
 def make(name, resolutions, rules, num_runs, kernel):

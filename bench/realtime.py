@@ -25,7 +25,7 @@ import argparse
 import time
 
 import numpy as np
-from shepherd.conf import CONF_DIR
+from shepherd.conf import multi_args
 
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
@@ -46,15 +46,7 @@ WARMUP_STEPS = 200  # untimed steps first: caches, allocator, the draws' first b
 def make(name: str, resolutions, rules: Rules):
     if len(resolutions) == 1:
         return Shepherd(resolutions[0], rules, 1, rng=0)
-    settings = {}
-    if name in PRESETS:
-        from omegaconf import OmegaConf
-
-        settings = OmegaConf.to_container(
-            OmegaConf.load(CONF_DIR / "agent" / f"{PRESETS[name]}.yaml")
-        )
-        for key in ("kind", "resolutions"):
-            settings.pop(key)
+    settings = multi_args(PRESETS[name]) if name in PRESETS else {}
     return MultiShepherd.of(resolutions, rules, 1, rng=0, **settings)
 
 

@@ -10,7 +10,7 @@ import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from shepherd.cli.run import experiment_sweepers, installed
-from shepherd.conf import CONF_DIR
+from shepherd.conf import CONF_DIR, multi_args
 
 from shepherd.harness.checks import check
 
@@ -73,5 +73,4 @@ def shepherd_run(*args, cwd, **kwargs) -> subprocess.CompletedProcess:
 def tuned_multi() -> dict:
     """conf/agent/multi_3_7_23.yaml as `MultiShepherd.of`'s keyword arguments (all but
     its kind and resolutions), so agent tests build the tuned agent the preset ships."""
-    preset = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "agent" / "multi_3_7_23.yaml"))
-    return {k: v for k, v in preset.items() if k not in ("kind", "resolutions")}
+    return multi_args("multi_3_7_23")

@@ -58,8 +58,8 @@ class FusedStack:
         self._look()
 
     def _settings(self) -> list[tuple]:
-        """What the packed parameters were made from, per Shepherd (checked twice a step:
-        one C-level attrgetter per Shepherd)."""
+        """What the packed parameters were made from, per Shepherd (compared after any
+        `tables.Watched` assignment: one C-level attrgetter per Shepherd)."""
         return [_SETTINGS(s) for s in self.shepherds]
 
     def _pack(self) -> None:
