@@ -14,6 +14,18 @@ import numpy as np
 #: option or break the hive-style `key=value` folders.
 NAME_PATTERN = r"[A-Za-z0-9_+][A-Za-z0-9_.+-]{0,99}"
 NAME_RULE = "letters, digits, _ . + -, not starting with . or -, 1-100 characters"
+#: Words that dataset readers turn into values when they read a hive partition (`agent=<name>`):
+#: polars reads true/false as booleans and NaN as a float, DuckDB reads infinity and epoch as
+#: dates (any case). With digits first (7, 007, 1.5, 0x10, 2024-01-01) pyarrow, pandas,
+#: polars or DuckDB read numbers, dates or times, and pool 7 with 007. Measured on each reader
+#: the README shows (tests/harness/test_dataset.py).
+CODED_WORDS = ("true", "false", "nan", "inf", "infinity", "epoch")
+COMPOSITION_RULE = (
+    "a composition name must start with a letter and not be one of "
+    + ", ".join(CODED_WORDS)
+    + " (any case): dataset readers parse the partition agent=<name> of other names as "
+    "numbers, dates or booleans, and pool names such as 7 and 007"
+)
 
 
 def positive_int(name: str, value) -> int:
@@ -59,4 +71,19 @@ def safe_name(name: str, value) -> str:
     """`value` if it is a string matching NAME_PATTERN (a whole match), else ValueError."""
     if not isinstance(value, str) or re.fullmatch(NAME_PATTERN, value) is None:
         raise ValueError(f"{name} must match {NAME_PATTERN} ({NAME_RULE}), got {value!r}")
+    return value
+
+
+def reads_back(name: str) -> bool:
+    """Whether composition `name` (a safe name) reads back as itself, a string, from the
+    partition agent=<name> by every dataset reader (`CODED_WORDS`)."""
+    return name[:1].isascii() and name[:1].isalpha() and name.lower() not in CODED_WORDS
+
+
+def composition_name(name: str, value) -> str:
+    """`value` if it is a safe name (`safe_name`) that reads back from the store's dataset
+    as itself (`reads_back`), else ValueError naming the rule."""
+    safe_name(name, value)
+    if not reads_back(value):
+        raise ValueError(f"{name}: {COMPOSITION_RULE}; got {value!r}")
     return value

@@ -8,7 +8,14 @@ import re
 from dataclasses import fields
 
 from shepherd.agents.deep import DEEP_KINDS
-from shepherd.checks import finite_number, positive_int, positive_number, safe_name, share
+from shepherd.checks import (
+    composition_name,
+    finite_number,
+    positive_int,
+    positive_number,
+    safe_name,
+    share,
+)
 from shepherd.harness.compose import compositions, preset
 from shepherd.harness.kinds import AGENT_KINDS
 from shepherd.harness.schema import (
@@ -57,7 +64,7 @@ def check(cfg: dict) -> dict:
         _one_of(f"presets.{name}.kind", preset(cfg, name)["kind"], AGENT_KINDS)
     for index, spec in enumerate(compositions(cfg)):
         check_agent(spec)
-        _check_name(_name_key(cfg, index), spec["name"])
+        _check_name(_name_key(cfg, index), spec["name"], composition_name)
         goal_task = cfg["env"]["name"] in GOAL_ENV_NAMES
         if goal_task and spec["kind"] in WATERWORLD_ONLY_KINDS:
             raise ConfigError(
@@ -267,9 +274,9 @@ def _check_goal_env(env: dict) -> None:
             )
 
 
-def _check_name(key: str, value) -> None:
+def _check_name(key: str, value, rule=safe_name) -> None:
     try:
-        safe_name(key, value)
+        rule(key, value)
     except ValueError as err:
         raise ConfigError(str(err)) from None
 

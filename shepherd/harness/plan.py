@@ -160,6 +160,7 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
             batches.append(
                 {
                     "spec": spec,
+                    "experiment": cfg["experiment"]["name"],
                     "env": cfg["env"],
                     "steps": cfg["steps"],
                     "seeds": [s for s, _ in chunk],

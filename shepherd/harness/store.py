@@ -33,8 +33,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from shepherd.checks import NAME_PATTERN, safe_name
-from shepherd.harness.identity import config_identity
+from shepherd.checks import COMPOSITION_RULE, NAME_PATTERN, reads_back, safe_name
+from shepherd.harness.identity import config_identity, game_identity
 
 #: The per-step schema of steps.parquet.
 SCHEMA = pa.schema(
@@ -358,14 +358,55 @@ def parse_run_folder(directory: Path) -> tuple[str, int] | None:
     return agent, int(seed)
 
 
-def experiment_steps(out: Path) -> int | None:
-    """The run length experiment.json gives (None without one); StoreError if damaged."""
-    return ((read_experiment(out) or {}).get("config") or {}).get("steps")
+def folder_experiment(out: Path) -> dict | None:
+    """What every run of <out> must share, from its experiment.json (None without one):
+    the experiment's name, its game (`game_identity`) and run length. StoreError if
+    experiment.json is damaged."""
+    config = (read_experiment(out) or {}).get("config")
+    if not isinstance(config, dict):
+        return None
+    experiment = config.get("experiment") or {}
+    return {
+        "experiment": experiment.get("name") if isinstance(experiment, dict) else None,
+        "env": game_identity(config.get("env") or {}),
+        "steps": config.get("steps"),
+    }
 
 
-def scan(out: Path, steps: int | None = None) -> Scan:
+def foreign(meta: dict, folder: dict | None) -> str | None:
+    """Why the finished run of record `meta` does not belong in a folder whose experiment
+    is `folder` (`folder_experiment`): another game or another experiment, e.g. a run
+    folder copied in from elsewhere; None if it belongs (or the folder says nothing)."""
+    if folder is None:
+        return None
+    env = game_identity(meta["config"].get("env") or {})
+    if env != folder["env"]:
+        differs = config_difference({"env": env}, {"env": folder["env"]})
+        return (
+            f"a run of another game than the folder's experiment ({differs}; run vs "
+            "experiment.json): copied from another results folder?"
+        )
+    name = meta.get("experiment")
+    if name is not None and name != folder["experiment"]:
+        return (
+            f"a run of experiment {name!r} in the folder of experiment "
+            f"{folder['experiment']!r}: copied from another results folder?"
+        )
+    return None
+
+
+def scan_folder(out: Path) -> Scan:
+    """`scan` of a results folder as its readers see it: runs of the folder's run length,
+    and runs of another game or experiment than experiment.json's left out, with why."""
+    folder = folder_experiment(out)
+    return scan(out, None if folder is None else folder["steps"], folder)
+
+
+def scan(out: Path, steps: int | None = None, folder: dict | None = None) -> Scan:
     """Verify every run folder under <out>/runs (an absent folder scans as empty); `steps`,
-    if given, is the run length every run must have."""
+    if given, is the run length every run must have, and `folder` (`folder_experiment`) the
+    experiment each must belong to (the sweep does not pass it: it refuses a foreign run
+    under a name it plans, rather than redo it)."""
     found = Scan()
     runs = Path(out) / "runs"
     if not runs.is_dir():
@@ -388,6 +429,10 @@ def scan(out: Path, steps: int | None = None) -> Scan:
             if not isinstance(err, Unfinished):
                 found.damaged.append(found.left_out[-1])
             continue
+        why = foreign(meta, folder)
+        if why is not None:
+            found.left_out.append((str(directory), why))
+            continue
         found.runs.append(StoredRun(*names, directory, meta))
     found.strays = strays(out)
     return found
@@ -404,6 +449,10 @@ def strays(out: Path) -> list[tuple[str, str]]:
         for name in sorted(f for f in files if not f.startswith(("_", "."))):
             path = Path(root) / name
             in_run = Path(root).parent.parent == runs and parse_run_folder(Path(root))
+            if in_run and name == STEPS_FILE and not reads_back(in_run[0]):
+                why = f"{Path(root).parent.name}: {COMPOSITION_RULE}; rename the folder"
+                found.append((str(path), why))
+                continue
             if in_run and name == STEPS_FILE:
                 continue
             if in_run and name in old:
@@ -497,7 +546,7 @@ def read_results(out: Path, columns: list[str] | None = None):
     out = Path(out)
     if not (out / "runs").is_dir():
         raise StoreError(f"{out}: no runs/ folder here; is it a shepherd results folder?")
-    found = scan(out, experiment_steps(out))
+    found = scan_folder(out)
     if not found.runs:
         raise StoreError(
             f"{out}: no finished runs"

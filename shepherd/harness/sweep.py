@@ -97,6 +97,7 @@ def execute_batch(task: tuple, progress=None) -> dict:
             )
             meta = {
                 "hash": digest,
+                "experiment": batch.get("experiment"),  # the report leaves a copied run out
                 "config": {"env": batch["env"], "agent": spec, "steps": batch["steps"]},
                 "versions": versions,
                 "kernels": kernels,
@@ -104,6 +105,8 @@ def execute_batch(task: tuple, progress=None) -> dict:
                 "batch_seeds": seeds,
                 "worker": _worker(),
             }
+            if trace.compute is not None:  # machine-dependent: never in the identity or hash
+                meta["compute"] = trace.compute[i]
             events = run_events(meta["config"])
             write_run(
                 Path(out), spec["name"], seed, table, meta, events_table(events) if events else None

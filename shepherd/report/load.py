@@ -17,9 +17,8 @@ from shepherd.harness.store import (
     StoredRun,
     StoreError,
     check_one_config,
-    experiment_steps,
     is_goal_task,
-    scan,
+    scan_folder,
 )
 from shepherd.report.goals import GoalRun, reduce_goal
 from shepherd.report.stats import (
@@ -116,7 +115,7 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
     folder = Path(folder)
     if not (folder / "runs").is_dir():
         raise StoreError(f"{folder}: no runs here (expected runs/agent=<name>/seed=<s>/)")
-    found = scan(folder, experiment_steps(folder))
+    found = scan_folder(folder)
     if not found.runs:
         raise StoreError(
             f"{folder}: no valid runs"

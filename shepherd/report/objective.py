@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
-from shepherd.harness.store import scan
+from shepherd.harness.store import scan_folder
 from shepherd.report.reach import first_reach
 
 METRICS = ("reward", "final_rate", "steps_to")
@@ -86,7 +86,7 @@ def objective_value(out: Path, objective: dict, compositions: list[str], seeds: 
     name = objective_composition(objective, compositions)
     wanted = set(seeds)
     values = []
-    for run in scan(Path(out)).runs:
+    for run in scan_folder(Path(out)).runs:
         if run.agent != name or run.seed not in wanted:
             continue
         try:

@@ -423,8 +423,12 @@ BAD_NAMES = [
 @pytest.mark.slow
 def test_safe_names_pass(name):
     assert safe_name("n", name) == name and re.fullmatch(NAME_PATTERN, name)
-    check(single(kind="random", name=name))
     check(composed(f"experiment.name={name}"))
+    if name[0].isalpha():  # a composition's must also read back (tests/harness/test_dataset.py)
+        check(single(kind="random", name=name))
+    else:
+        with pytest.raises(ConfigError, match="must start with a letter"):
+            check(single(kind="random", name=name))
 
 
 @pytest.mark.parametrize("name", BAD_NAMES)

@@ -292,3 +292,67 @@ def test_the_readmes_one_liners_run(sweep, tmp_path, monkeypatch):
         frame = scope[name]
         frame = frame if isinstance(frame, pd.DataFrame) else frame.to_pandas()
         pd.testing.assert_frame_equal(tidy(frame), ours, obj=name)
+
+
+def runs_named(tmp_path: Path, names) -> Path:
+    """A bare runs/ folder: one two-step steps file per composition name, seed 0."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    runs = tmp_path / "runs"
+    for name in names:
+        directory = runs / f"agent={name}" / "seed=0"
+        directory.mkdir(parents=True)
+        pq.write_table(
+            pa.table({"step": pa.array([0, 1], pa.int64())}), directory / "steps.parquet"
+        )
+    return runs
+
+
+def agents_read(reader, runs: Path) -> list | str:
+    """The agent values `reader` reads from `runs`, or the error it raises."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            return sorted(reader(runs)["agent"].unique().tolist(), key=repr)
+        except Exception as err:  # e.g. pandas: "Categorical categories must be unique"
+            return f"{type(err).__name__}: {err}"
+
+
+#: names the rule lets through, alone or together, that a reader might mistake for values
+READ_BACK = [["N7"], ["a7", "a007"], ["e5"], ["T"], ["nan5", "Infinity5"], ["x2024-01-01"], ["n.5"]]
+#: names refused as compositions, with what some reader makes of them (measured)
+CODED = [["7", "007"], ["0x10"], ["1.5", "2"], ["2024-01-01"], ["true", "False"]]
+CODED += [["NaN"], ["Infinity"], ["epoch"], ["1e5"]]
+
+
+@pytest.mark.parametrize("names", READ_BACK, ids="+".join)
+@pytest.mark.parametrize("reader", READERS, ids=lambda r: r.__name__)
+def test_every_allowed_name_reads_back_as_itself_by_every_reader(tmp_path, reader, names):
+    from shepherd.checks import composition_name
+
+    assert all(composition_name("n", n) == n for n in names)
+    assert agents_read(reader, runs_named(tmp_path, names)) == sorted(names, key=repr)
+
+
+@pytest.mark.parametrize("names", CODED, ids="+".join)
+def test_names_a_reader_turns_into_values_are_refused_as_compositions(tmp_path, names):
+    from shepherd.checks import reads_back
+    from shepherd.harness.checks import ConfigError, check
+
+    runs = runs_named(tmp_path, names)
+    coerced = [r.__name__ for r in READERS if agents_read(r, runs) != sorted(names)]
+    assert coerced, "no reader mistakes these names: the rule refuses them for nothing"
+    assert not any(reads_back(n) for n in names)
+    cfg = config("experiment=single")
+    cfg["agent"]["name"] = names[0]
+    with pytest.raises(ConfigError, match=r"^agent\.name: a composition name must start with a"):
+        check(cfg)
+
+
+def test_a_stored_run_whose_name_a_reader_turns_into_a_value_is_named(tmp_path):
+    runs = runs_named(tmp_path, ["7", "007"])
+    assert {Path(p).parent.parent.name for p, _ in scan(runs.parent).strays} == {
+        "agent=7",
+        "agent=007",
+    }
