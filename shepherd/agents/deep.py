@@ -18,6 +18,7 @@ import inspect
 import gymnasium
 import numpy as np
 
+from shepherd.agents.compute import ComputeMeter
 from shepherd.env.rules import game_args
 from shepherd.env.view import StepEvents
 
@@ -213,16 +214,20 @@ class Recorder(gymnasium.Wrapper):
         self.green = np.zeros(steps, np.int8)
         self.red = np.zeros(steps, np.int8)
         self.redealt = np.zeros(steps, bool)
+        self.compute = ComputeMeter(steps)  # the learner's CPU time apart from the game's
         self._dealt = False
 
     def reset(self, *, seed=None, options=None):
         if self._dealt:
             raise RuntimeError("a continuous WaterWorld run is dealt once")
         self._dealt = True
+        self.compute.start()
         return self.env.reset(seed=self.game_seed, options=options)
 
     def step(self, action):
+        self.compute.env_started()
         obs, reward, terminated, truncated, info = self.env.step(action)
+        self.compute.env_stopped()
         if self.t < self.steps:
             events = StepEvents.from_info(info)  # catches and re-deal, as run_batch reads them
             self.reward[self.t], self.green[self.t], self.red[self.t], self.redealt[self.t] = (

@@ -35,10 +35,13 @@ Decisions:
 
 from __future__ import annotations
 
+import time
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from shepherd.agents.compute import ComputeMeter
 from shepherd.env.goals import forces
 
 
@@ -84,18 +87,24 @@ class GoalRecorder(gymnasium.Wrapper):
         self.red = np.zeros(steps, np.int8)  # a goal task has no bad goals
         self.redealt = np.zeros(steps, bool)
         self.success = np.zeros(steps, bool)
+        self.compute = ComputeMeter(steps)  # the learner's CPU time apart from the env's
         self._started = False
         self._inside = False  # within the goal region after the last step (or restart)
 
     def reset(self, *, seed=None, options=None):
         seed = None if self._started else self.game_seed
         self._started = True
+        self.compute.start()
+        began = time.process_time()
         obs, info = self.env.reset(seed=seed, options=options)
+        self.compute.env_reset(time.process_time() - began)
         self._inside = bool(info.get("success", False))
         return obs, info
 
     def step(self, action):
+        self.compute.env_started()
         obs, reward, terminated, truncated, info = self.env.step(action)
+        self.compute.env_stopped()
         success = bool(info["success"])
         if self.t < self.steps:
             self.reward[self.t], self.success[self.t] = reward, success

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shepherd.agents.base import Agent
+from shepherd.agents.compute import ComputeMeter
 from shepherd.env.goals import GoalVectorEnv
 from shepherd.env.waterworld import WaterWorldVectorEnv
 
@@ -23,6 +24,8 @@ class Trace:
     red: np.ndarray
     reset: np.ndarray
     success: np.ndarray | None = None
+    #: per run, the compute its learner spent (`shepherd.agents.compute.ComputeMeter.record`)
+    compute: list[dict] | None = None
 
 
 def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progress=None) -> Trace:
@@ -59,11 +62,15 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         trace.success = np.zeros((steps, e), bool)
     obs, _ = env.reset(seed=list(seeds))
     seen = see(obs)
+    meter = ComputeMeter(steps)  # the env's step and view on one side, act and learn on the other
+    meter.start()
     for t in range(steps):
         actions = agent.act(seen)
+        meter.env_started()
         next_obs, reward, _, _, info = env.step(actions)
         events = env.events(info)
         seen_next = see(next_obs)
+        meter.env_stopped()
         agent.learn(seen, actions, reward, seen_next, ~events.reset)
         agent.observe(reward, events.good, events.bad, events.reset)
         trace.reward[t], trace.green[t], trace.red[t], trace.reset[t] = (
@@ -77,6 +84,7 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         obs, seen = next_obs, seen_next
         if progress is not None and (t + 1) % 1000 == 0:
             progress(t + 1)
+    trace.compute = [meter.record(runs=e)] * e
     return trace
 
 
@@ -113,4 +121,5 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
     )
     if hasattr(runs[0], "success"):  # a goal task's GoalRecorder
         trace.success = np.stack([r.success for r in runs], axis=1)
+    trace.compute = [r.compute.record() for r in runs]
     return trace
