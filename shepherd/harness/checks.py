@@ -408,6 +408,27 @@ def check_agent(spec: dict) -> None:
         )
     _check_per_resolution(spec, where)
     _check_tilings(spec, where)
+    _check_replay(spec, where)
+
+
+#: the most transitions replayed per transition: each costs a learn step
+MAX_REPLAY = 1000
+
+
+def _check_replay(spec: dict, where: str) -> None:
+    """replay: an integer >= 0, one-step targets only (a replayed transition has no ring of
+    the steps after it)."""
+    value = spec.get("replay", 0)
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_REPLAY:
+        raise ConfigError(
+            f"agent.replay {where} must be an integer in [0, {MAX_REPLAY}] (past transitions "
+            f"learned again after each one; 0: none), got {value!r}"
+        )
+    if value and spec.get("n_step", 1) != 1:
+        raise ConfigError(
+            f"agent.replay {where} needs one-step targets (agent.n_step 1): a replayed "
+            f"transition has no steps after it to bootstrap from; got n_step {spec['n_step']}"
+        )
 
 
 def _check_tilings(spec: dict, where: str) -> None:

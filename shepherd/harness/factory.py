@@ -20,6 +20,11 @@ def make_agent(spec: dict, rules, seeds: list[int]):
             "lockstep Agent"
         )
     agent = core = _make_agent(spec, rules, seeds)
+    if spec.get("replay", 0):
+        from shepherd.agents.replay import ReplayedAgent, replay_seed_sequence
+
+        streams = [np.random.default_rng(replay_seed_sequence(s)) for s in seeds]
+        agent = ReplayedAgent(agent, spec["replay"], streams)
     from shepherd.lifelong.events import agent_events
 
     events = agent_events(spec)

@@ -44,6 +44,7 @@ UNSET = {
     "red_weights": None,
     "red_scale": "fixed",
     "hold": 1,
+    "replay": 0,
     "her": False,
     "weights": "given",
     "weight_rate": 0.5,

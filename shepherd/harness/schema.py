@@ -140,6 +140,7 @@ class AgentConfig:
     tilings: Any = 1
     tiling_offsets: str = "diagonal"  # or "uneven": Sutton & Barto's (1, 3) displacements
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
+    replay: int = 0  # past transitions learned again after each one (agents/replay.py)
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
