@@ -47,15 +47,30 @@ from shepherd.env.goals import forces
 
 class DiscreteForces(gymnasium.ActionWrapper):
     """The 2D + 1 discrete actions of the tabular agents as the env's (D,) force
-    (`shepherd.env.goals.forces`: D = 2: 0 is -y, 1 is -x, 2 is +x, 3 is +y, 4 none)."""
+    (`shepherd.env.goals.forces`: D = 2: 0 is -y, 1 is -x, 2 is +x, 3 is +y, 4 none), and
+    with `brake` the brake, 2D + 1, against the velocity of the last observation."""
 
-    def __init__(self, env: gymnasium.Env, force: float = 1.0):
+    def __init__(self, env: gymnasium.Env, force: float = 1.0, brake: bool = False):
         super().__init__(env)
-        self.dims, self.force = env.action_space.shape[0], float(force)
-        self.action_space = spaces.Discrete(2 * self.dims + 1)
+        self.dims, self.force, self.brake = env.action_space.shape[0], float(force), brake
+        self.action_space = spaces.Discrete(2 * self.dims + 1 + int(brake))
+        self._velocity = np.zeros((1, self.dims))
+
+    def _seen(self, obs):
+        self._velocity = np.asarray(obs["observation"][self.dims : 2 * self.dims])[None]
+        return obs
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        return self._seen(obs), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return self._seen(obs), reward, terminated, truncated, info
 
     def action(self, action):
-        push = forces(np.reshape(action, 1), self.dims, self.force)[0]  # (D,)
+        velocity = self._velocity if self.brake else None
+        push = forces(np.reshape(action, 1), self.dims, self.force, velocity)[0]  # (D,)
         return push.astype(self.env.action_space.dtype)
 
 
@@ -159,7 +174,7 @@ def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int, wrap=None):
     if wrap is not None:
         single = wrap(single)
     if spec["kind"] != "sac":
-        single = DiscreteForces(single, env["force"])
+        single = DiscreteForces(single, env["force"], bool(env.get("brake", False)))
     elif env["force"] != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
         single = ScaledForce(single, env["force"])
     recorder = GoalRecorder(single, seed, steps)

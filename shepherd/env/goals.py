@@ -45,15 +45,27 @@ class PointArena(AxisActions):
             (PointMaze: 5/3 m/s, so +-5 m/s, the ball's speed limit).
         maze: the `shepherd.env.mazes.MazeGeometry` of a maze task, None otherwise; only
             the scripted controller reads it (learners are not told where the walls are).
+        brake: one more action, 2D + 1, that pushes against the point's velocity on every
+            axis (`forces`); False: the 2D + 1 actions of WaterWorld's set.
     """
 
     size: tuple[float, ...]
     speed: float
     maze: object = field(default=None, compare=False, repr=False)
+    brake: bool = False
 
     @property
     def dims(self) -> int:
         return len(self.size)
+
+    @property
+    def num_actions(self) -> int:
+        """A = 2D + 1 (a push each way per axis, then none), + 1 with `brake`."""
+        return 2 * self.dims + 1 + int(self.brake)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        return super().action_names + (("brake",) if self.brake else ())
 
     @property
     def player_max(self) -> np.ndarray:
@@ -61,11 +73,21 @@ class PointArena(AxisActions):
         return np.array(self.size, float)
 
 
-def forces(actions: np.ndarray, dims: int = 2, force: float = 1.0) -> np.ndarray:
+def forces(actions: np.ndarray, dims: int = 2, force: float = 1.0, velocity=None) -> np.ndarray:
     """(E,) discrete actions -> (E, D) continuous forces: action a pushes with `force` along
     one axis, as WaterWorld's thrust table says (D = 2: 0 is -y, 1 is -x, 2 is +x, 3 is +y,
-    4 is no force), in the env's own coordinates."""
-    return force * thrust(dims)[np.asarray(actions, np.intp)]
+    4 is no force), in the env's own coordinates. With `velocity` (E, D), the brake action
+    2D + 1 pushes with `force` against the velocity on every axis (none on an axis at rest):
+    bang-bang braking, which stops the point within a push's velocity step and then holds
+    it there, reversing a step's worth of speed at most."""
+    actions = np.asarray(actions, np.intp)
+    table = thrust(dims)
+    if velocity is None:
+        return force * table[actions]
+    braking = actions == 2 * dims + 1
+    push = table[np.where(braking, 2 * dims, actions)]  # the brake's row: none, then below
+    push[braking] = -np.sign(np.asarray(velocity, np.float64)[braking])
+    return force * push
 
 
 class GoalVectorEnv:
@@ -130,7 +152,8 @@ class GoalVectorEnv:
         return self._stack(self._last), {"success": self._inside.copy()}
 
     def step(self, actions):
-        push = forces(actions, self.dims, self.force)
+        velocity = self._view_of(self.observe())[1] if self.arena.brake else None
+        push = forces(actions, self.dims, self.force, velocity)
         e = self.num_envs
         reward, terminated, truncated = np.zeros(e), np.zeros(e, bool), np.zeros(e, bool)
         success, restarted = np.zeros(e, bool), np.zeros(e, bool)

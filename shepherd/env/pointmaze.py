@@ -81,7 +81,7 @@ def make_goal_env(env: dict):
 def arena_of(env: dict) -> tuple[PointArena, MazeGeometry]:
     """The `PointArena` a goal-task config's agents play in, and its maze."""
     maze = MazeGeometry(resolve_map(env["maze"], env.get("maze_map"))[1])
-    return PointArena(maze.size, MAZE_SPEED, maze), maze
+    return PointArena(maze.size, MAZE_SPEED, maze, brake=bool(env.get("brake", False))), maze
 
 
 def make_goal_vector_env(env: dict, num_runs: int) -> GoalVectorEnv:

@@ -260,6 +260,8 @@ def _check_goal_env(env: dict) -> None:
         share("env.force", env["force"])
     except ValueError as err:
         raise ConfigError(str(err)) from None
+    if not isinstance(env.get("brake", False), bool):
+        raise ConfigError(f"env.brake must be true or false, got {env['brake']!r}")
     steps = env.get("episode_steps")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
         raise ConfigError(f"env.episode_steps must be an integer >= 1 or null, got {steps!r}")

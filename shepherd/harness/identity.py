@@ -18,11 +18,12 @@ def fingerprint(data: dict) -> str:
 def game_identity(env: dict) -> dict:
     """The env config keys that change the game: for WaterWorld `dims` only when not PLE's
     2, `depth` only when there is a z axis, so D = 2 runs keep the hashes they had before
-    `dims`; a goal task's keys all (they came together); `events` only when there are
+    `dims`; a goal task's keys all (they came together), but `brake` only when true;
+    `events` only when there are
     some, so runs without task events keep the hashes they had before events."""
     env = {k: v for k, v in env.items() if not (k == "events" and not v)}
-    if env.get("name") in GOAL_ENV_NAMES:
-        return env
+    if env.get("name") in GOAL_ENV_NAMES:  # `brake` only when on: it came after them
+        return {k: v for k, v in env.items() if not (k == "brake" and v is False)}
     dims = env.get("dims", 2)
     return {
         k: v

@@ -58,6 +58,8 @@ class GoalEnvConfig:
     - episode_steps: null is the map's standard length (UMaze 300, Open 300, Medium 600,
       Large 800; a user's map 300), none in the lifelong protocol.
     - force: the magnitude of an action's push (1, the full force).
+    - brake: a sixth discrete action pushing against the point's velocity on every axis;
+      false (the default) leaves no trace in a run's hash.
     """
 
     name: str = "pointmaze"
@@ -69,6 +71,7 @@ class GoalEnvConfig:
     protocol: str = "episodic"
     episode_steps: Optional[int] = None
     force: float = 1.0
+    brake: bool = False  # one more discrete action: push against the velocity (env/goals.py)
     events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 
