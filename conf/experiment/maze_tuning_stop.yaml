@@ -14,6 +14,9 @@ experiment:
     - {preset: maze_multi, name: t4, tilings: 4}
     - {preset: maze_multi, name: m5, n_step: 5, n_step_max: true}
     - {preset: maze_multi, name: v5, velocity_bins: 5, velocity_edges: [-1.5, -0.4, 0.4, 1.5]}
+    # decisions that end when the fine Shepherd's cell changes, at most 20 steps, gamma per
+    # 10 steps (the prototype's best lever)
+    - {preset: maze_multi, name: cell, hold: 20, hold_until: cell, hold_unit: 10}
 seeds: 16
 first_seed: 1000
 steps: 30000

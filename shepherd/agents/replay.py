@@ -42,7 +42,7 @@ class ReplayBuffer:
         self._kind = None
 
     def add(self, obs, actions, next_obs, valid) -> None:
-        parts = {**_parts(obs, "s_"), **_parts(next_obs, "t_")}
+        parts = {**obs_parts(obs, "s_"), **obs_parts(next_obs, "t_")}
         if self._kind is None:
             self._kind = type(obs)
         if self._valid is None or self.count == len(self._valid):
@@ -71,19 +71,19 @@ class ReplayBuffer:
         """The transitions at times (E,), one per run: (obs, actions, next_obs, valid)."""
         runs = np.arange(len(times))
         picked = {k: v[times, runs] for k, v in self._parts.items()}
-        obs = _rebuild(self._kind, picked, "s_")
-        next_obs = _rebuild(self._kind, picked, "t_")
+        obs = obs_from_parts(self._kind, picked, "s_")
+        next_obs = obs_from_parts(self._kind, picked, "t_")
         return obs, self._actions[times, runs], next_obs, self._valid[times, runs]
 
 
-def _parts(obs, prefix: str) -> dict[str, np.ndarray]:
+def obs_parts(obs, prefix: str) -> dict[str, np.ndarray]:
     """An observation's arrays by name: a dataclass's (a WorldView's) fields, or the array."""
     if is_dataclass(obs):
         return {prefix + f.name: np.asarray(getattr(obs, f.name)) for f in fields(obs)}
     return {prefix + "obs": np.asarray(obs)}
 
 
-def _rebuild(kind, parts: dict, prefix: str):
+def obs_from_parts(kind, parts: dict, prefix: str):
     if kind is np.ndarray:
         return parts[prefix + "obs"]
     return kind(**{f.name: parts[prefix + f.name] for f in fields(kind)})

@@ -411,6 +411,30 @@ def check_agent(spec: dict) -> None:
     _check_per_resolution(spec, where)
     _check_tilings(spec, where)
     _check_replay(spec, where)
+    _check_hold_until(spec, where)
+
+
+HOLD_UNTIL = ("steps", "cell")
+
+
+def _check_hold_until(spec: dict, where: str) -> None:
+    """hold_until: steps or cell; cell with one-step targets and no replay; hold_unit an
+    integer >= 1 (or null) with cell only."""
+    until, unit = spec.get("hold_until", "steps"), spec.get("hold_unit")
+    _one_of(f"agent.hold_until {where}", until, HOLD_UNTIL)
+    if unit is not None:
+        if until != "cell":
+            raise ConfigError(
+                f"agent.hold_unit {where} is the steps gamma discounts when decisions end on "
+                f"a cell change: it needs agent.hold_until=cell; got hold_until {until}"
+            )
+        _positive(f"agent.hold_unit {where}", unit)
+    if until == "cell" and (spec.get("n_step", 1) != 1 or spec.get("replay", 0)):
+        raise ConfigError(
+            f"agent.hold_until=cell {where} learns each decision once, with its own "
+            "discount: it takes neither agent.n_step > 1 nor agent.replay; got n_step "
+            f"{spec.get('n_step', 1)}, replay {spec.get('replay', 0)}"
+        )
 
 
 #: the most transitions replayed per transition: each costs a learn step

@@ -35,7 +35,11 @@ def make_agent(spec: dict, rules, seeds: list[int]):
         learned = spec.get("weights", "given") == "learned"
         agent = weights = GoalKindWeights(agent, rules.dims, learned, spec.get("weight_rate", 0.5))
     hold = spec.get("hold", 1)
-    if hold != 1:
+    if spec.get("hold_until", "steps") == "cell":
+        from shepherd.agents.decisions import CellDecisions
+
+        agent = CellDecisions(agent, hold, spec.get("hold_unit") or hold)
+    elif hold != 1:
         from shepherd.agents.hold import HeldActions
 
         agent = HeldActions(agent, hold)

@@ -45,6 +45,8 @@ UNSET = {
     "red_scale": "fixed",
     "hold": 1,
     "replay": 0,
+    "hold_until": "steps",
+    "hold_unit": None,
     "her": False,
     "weights": "given",
     "weight_rate": 0.5,

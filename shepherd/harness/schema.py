@@ -144,6 +144,10 @@ class AgentConfig:
     tiling_offsets: str = "diagonal"  # or "uneven": Sutton & Barto's (1, 3) displacements
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     replay: int = 0  # past transitions learned again after each one (agents/replay.py)
+    # "cell": a decision also ends when the point changes cell (agents/decisions.py); then
+    # `hold` is a decision's longest and gamma is per `hold_unit` steps (null: hold)
+    hold_until: str = "steps"
+    hold_unit: Optional[int] = None
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
