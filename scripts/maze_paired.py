@@ -82,8 +82,12 @@ def main() -> None:
     rng = np.random.default_rng(0)
     reference = scores[args.reference]
     spans = [f"{a // 1000}-{b // 1000}k" for a, b in zip(args.windows[:-1], args.windows[1:])]
-    print("| composition | seeds | " + " | ".join(spans) + f" | last window - {args.reference} |"
-          + (" touched |" if hits else ""))
+    print(
+        "| composition | seeds | "
+        + " | ".join(spans)
+        + f" | last window - {args.reference} |"
+        + (" touched |" if hits else "")
+    )
     print("|---" * (len(spans) + 3 + bool(hits)) + "|")
     for agent in sorted(scores, key=natural_key):
         seeds = sorted(set(scores[agent]) & set(reference))

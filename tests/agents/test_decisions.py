@@ -54,7 +54,7 @@ def test_a_decision_of_tau_steps_is_one_step_discounted_gamma_to_tau_over_unit()
 def test_a_decision_ends_after_its_longest_and_a_restart_ends_it_unlearned():
     agent = CellDecisions(shepherd(), longest=4, unit=4)
     still = view(0.5, 0.5)
-    for t in range(4):
+    for _ in range(4):
         agent.act(still)
         agent.learn(still, agent._actions, np.zeros(1), still)
     assert agent._deciding.all() and (agent.q != 0).any()  # learned after 4 steps
