@@ -66,6 +66,13 @@ def check(cfg: dict) -> dict:
         check_agent(spec)
         _check_name(_name_key(cfg, index), spec["name"], composition_name)
         goal_task = cfg["env"]["name"] in GOAL_ENV_NAMES
+        brake = spec.get("brake", False)
+        if not isinstance(brake, bool) or (brake and not goal_task):
+            raise ConfigError(
+                f"agent.brake (composition {spec['name']}) adds the brake action on a goal "
+                f"task (env.name one of {', '.join(GOAL_ENV_NAMES)}): true or false; got "
+                f"{brake!r} on env.name={cfg['env']['name']}"
+            )
         if goal_task and spec["kind"] in WATERWORLD_ONLY_KINDS:
             raise ConfigError(
                 f"agent.kind {spec['kind']} (composition {spec['name']}) plays WaterWorld "

@@ -160,6 +160,12 @@ def world_of(env: dict):
     return Rules(**game_args(env))
 
 
+def composition_env(spec: dict, env: dict) -> dict:
+    """The env config a composition's runs play: the experiment's, with the brake action
+    where the composition asks for it (agent.brake; `shepherd.env.goals.forces`)."""
+    return {**env, "brake": True} if spec.get("brake") else env
+
+
 def make_env(env: dict, num_runs: int):
     """The continuous batched game for one batch (or E real PLE games for name "ple", or E
     goal envs in lockstep for a goal task), its task changing at `env.events`' steps."""

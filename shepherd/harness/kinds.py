@@ -47,6 +47,7 @@ UNSET = {
     "replay": 0,
     "hold_until": "steps",
     "hold_unit": None,
+    "brake": False,
     "her": False,
     "weights": "given",
     "weight_rate": 0.5,

@@ -148,6 +148,9 @@ class AgentConfig:
     # `hold` is a decision's longest and gamma is per `hold_unit` steps (null: hold)
     hold_until: str = "steps"
     hold_unit: Optional[int] = None
+    # goal tasks: this composition's discrete actions gain the brake (env.brake for one
+    # composition: its game is the experiment's, its action set has the sixth action)
+    brake: bool = False
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
-from shepherd.harness.factory import make_agent, make_env, world_of
+from shepherd.harness.factory import composition_env, make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
 from shepherd.harness.pool import Interrupted, Pool
@@ -75,8 +75,9 @@ def execute_batch(task: tuple, progress=None) -> dict:
         if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
             trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress)
         else:
-            env = make_env(batch["env"], len(seeds))
-            agent = make_agent(spec, world_of(batch["env"]), seeds)
+            played = composition_env(spec, batch["env"])  # the recorded env stays the experiment's
+            env = make_env(played, len(seeds))
+            agent = make_agent(spec, world_of(played), seeds)
             kernels = getattr(agent, "kernels", None)
             report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
             trace = run_batch(agent, env, seeds, batch["steps"], progress=report)

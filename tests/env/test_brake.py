@@ -69,3 +69,31 @@ def test_deep_agents_on_discrete_forces_get_the_brake_too():
     for _ in range(20):
         obs, *_ = outer.step(5)
     assert abs(obs["observation"][3]) < 0.3
+
+
+def test_one_composition_brakes_while_the_others_play_the_experiments_game(tmp_path):
+    from helpers import config, quiet
+
+    from shepherd.harness.factory import composition_env, make_agent, world_of
+    from shepherd.harness.store import scan_folder
+    from shepherd.harness.sweep import run_sweep
+
+    comps = (
+        "experiment.compositions=[{preset: maze_multi, name: plain},"
+        " {preset: maze_multi, name: braking, brake: true}]"
+    )
+    cfg = config("env=pointmass", "steps=300", "seeds=1", "workers=1", "report=false", comps)
+    out = tmp_path / "out"
+    assert run_sweep({**cfg, "out": str(out)}, out, echo=quiet).finished
+    runs = {r.agent: r for r in scan_folder(out).runs}  # neither left out as another game
+    assert set(runs) == {"plain", "braking"}
+    assert runs["braking"].config["env"] == runs["plain"].config["env"] == cfg["env"]
+    assert runs["braking"].config["agent"]["brake"] is True
+    assert "brake" not in runs["plain"].config["agent"]
+    actions = {
+        name: make_agent(
+            r.config["agent"], world_of(composition_env(r.config["agent"], cfg["env"])), [0]
+        ).rules.num_actions
+        for name, r in runs.items()
+    }
+    assert actions == {"plain": 5, "braking": 6}
