@@ -17,6 +17,7 @@ defaults:
   - /agent@presets.scripted: scripted
   - /agent@presets.maze_shepherd: maze_shepherd
   - /agent@presets.maze_multi: maze_multi
+  - /agent@presets.maze_multi_fine: maze_multi_fine
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.dqn_tuned: dqn_tuned

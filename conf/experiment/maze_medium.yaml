@@ -13,6 +13,7 @@ experiment:
     - {preset: maze_shepherd, name: N8, resolutions: [8]}
     - {preset: maze_shepherd, name: N16, resolutions: [16]}
     - {preset: maze_multi, name: multi_8_16, resolutions: [8, 16]}
+    - {preset: maze_multi_fine, name: fine_8_16, resolutions: [8, 16]}
     - {kind: random}
     - {kind: scripted}
 seeds: 10

@@ -11,6 +11,7 @@ experiment:
     - {preset: maze_shepherd, name: N5, resolutions: [5]}
     - {preset: maze_shepherd, name: N10}
     - {preset: maze_multi, name: multi_5_10}
+    - {preset: maze_multi_fine, name: fine_5_10}
     - {kind: random}
     - {kind: scripted}
 seeds: 20

@@ -35,7 +35,9 @@ HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 #: Agent presets for goal tasks only (sac, HER, the scripted controller), pinned on the
 #: env they play.
-GOAL_PRESETS = {name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted")}
+GOAL_PRESETS = {
+    name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted", "maze_multi_fine")
+}
 
 
 def composed(*overrides) -> dict:
