@@ -2,7 +2,7 @@
 reference composition on the same seeds: the tuning tables of docs/maze.md.
 
 Run: python scripts/maze_paired.py outputs/maze_tuning_stop [--reference multi_5_10]
-     [--windows 0 10000 20000 30000] [--lifelong]
+     [--reference-folder outputs/other] [--windows 0 10000 20000 30000] [--lifelong]
 
 Per composition and window [a, b): the mean over seeds of the share of episodes ending in
 the window that end on the goal (success at their last step; lifelong: goals per 1,000
@@ -71,12 +71,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", type=Path)
     parser.add_argument("--reference", default="multi_5_10")
+    parser.add_argument(
+        "--reference-folder",
+        type=Path,
+        help="the folder the reference's runs are in (default: the folder itself), for a "
+        "reference of another experiment on the same seeds",
+    )
     parser.add_argument("--windows", type=int, nargs="+", default=[0, 10000, 20000, 30000])
     parser.add_argument("--lifelong", action="store_true", help="goals per 1,000 steps")
     args = parser.parse_args()
     frame = read_results(args.folder, columns=["step", "green", "reset", "success"])
     scores = per_seed(frame, args.windows, args.lifelong)
-    if args.reference not in scores:
+    if args.reference_folder is not None:
+        theirs = read_results(args.reference_folder, columns=["step", "green", "reset", "success"])
+        theirs = per_seed(theirs[theirs["agent"] == args.reference], args.windows, args.lifelong)
+        scores.setdefault(args.reference, theirs.get(args.reference, {}))
+    if not scores.get(args.reference):
         raise SystemExit(f"no composition {args.reference} in {args.folder}: {sorted(scores)}")
     hits = {} if args.lifelong else touched(frame)
     rng = np.random.default_rng(0)
@@ -95,7 +105,7 @@ def main() -> None:
         theirs = np.stack([reference[s] for s in seeds])
         cols = [cell(mine[:, w], rng) for w in range(len(spans))]
         diff = cell(mine[:, -1] - theirs[:, -1], rng, signed=True)
-        tail = f" {hits[agent]:.2f} |" if hits else ""
+        tail = f" {hits[agent]:.2f} |" if agent in hits else (" - |" if hits else "")
         print(f"| {agent} | {len(seeds)} | " + " | ".join(cols) + f" | {diff} |" + tail)
 
 
