@@ -14,7 +14,8 @@ A decision of tau steps is learned with the discount gamma^(tau / unit), so gamm
 the discount of `unit` steps (a preset's hold) whatever the decision's length, and the
 horizon in time is the preset's. Runs decide at their own steps: every step the inner agent
 acts for every run (so a run takes one row of its own draws per step, whatever its batch
-mates do), and a run takes the new action only when its decision ended. The learn step
+mates do), and a run takes the new action only when its decision ended; on a step where
+no run decides, only the draws are taken, which is all the inner act would change. The learn step
 groups the runs whose decisions ended by their length, one inner `learn` per length with
 that length's discount.
 """
@@ -24,9 +25,11 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd.agents.base import Agent
+from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.placement import as_view
 from shepherd.agents.replay import obs_from_parts, obs_parts
-from shepherd.agents.tiles import tiles_of
+from shepherd.agents.shepherd import Shepherd
+from shepherd.agents.tiles import TiledShepherd, tiles_of
 from shepherd.checks import positive_int
 
 
@@ -75,13 +78,20 @@ class CellDecisions(Agent):
         self._reward = np.zeros(self.num_runs)
         self._start: dict[str, np.ndarray] | None = None
         self._kind = None
+        # agents whose act is the field's argmax with one row of draws and nothing else
+        self._draws_only = type(agent) in (Shepherd, TiledShepherd, MultiShepherd)
 
     def __getattr__(self, name):  # kernels, q, shepherds, ...: the inner agent's
         return getattr(self.__dict__["agent"], name)
 
     def act(self, obs) -> np.ndarray:
-        fresh = self.agent.act(obs)  # every run, every step: its draws are its own
         new = self._deciding
+        if not new.any() and self._draws_only:
+            # no run decides: take the step's row of draws the inner act would take (its
+            # one side effect), not its field: the same bits at a fraction of the cost
+            self.agent.draws.next()
+            return self._actions.copy()
+        fresh = self.agent.act(obs)  # every run, every step: its draws are its own
         if new.any():
             parts = obs_parts(obs, "")
             if self._start is None:

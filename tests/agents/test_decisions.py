@@ -97,3 +97,27 @@ def test_numpy_and_numba_give_the_same_bits():
     a, b = play([1, 2], "numpy", 1200), play([1, 2], "numba", 1200)
     for key in ("reward", "green", "reset", "success"):
         np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+
+
+def test_a_step_without_a_decision_takes_the_draws_and_gives_the_same_bits(monkeypatch):
+    calls = []
+    original = CellDecisions.act
+
+    def every_step(self, obs):  # the rule as first written: the inner act on every step
+        self._draws_only = False
+        calls.append(1)
+        return original(self, obs)
+
+    from shepherd.agents.multi import MultiShepherd
+
+    inner, multi_act = [], MultiShepherd.act
+    monkeypatch.setattr(
+        MultiShepherd, "act", lambda self, obs: inner.append(1) or multi_act(self, obs)
+    )
+    skipping = play([5], steps=900)
+    assert 0 < len(inner) < 300  # one field per decision, not one per step
+    monkeypatch.setattr(CellDecisions, "act", every_step)
+    acting = play([5], steps=900)
+    assert len(calls) == 900
+    for key in ("reward", "green", "reset", "success"):
+        np.testing.assert_array_equal(getattr(skipping, key), getattr(acting, key))
