@@ -108,10 +108,13 @@ class CellDecisions(Agent):
     def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
         self._age += 1
         self._reward += rewards
-        restarted = np.zeros(self.num_runs, bool) if valid is None else ~np.asarray(valid)
-        self._valid &= ~restarted
-        moved = self.grid.cells(as_view(next_obs, self._dims).point) != self._cell
-        ended = moved | (self._age >= self.longest) | restarted
+        ended = self.grid.cells(as_view(next_obs, self._dims).point) != self._cell
+        ended |= self._age >= self.longest
+        if valid is not None:  # a restart ends the decision, unlearned
+            self._valid &= valid
+            ended |= ~np.asarray(valid)
+        if not ended.any():  # most steps: the decisions go on
+            return
         learned = ended & self._valid
         if learned.any():
             start = obs_from_parts(self._kind, self._start, "")
@@ -128,7 +131,7 @@ class CellDecisions(Agent):
         for shepherd in shepherds:  # one an agent event added since: its gamma as it came
             base = self._base_gamma.setdefault(id(shepherd), shepherd.gamma)
             shepherd.gamma = base if tau == self.unit else float(base ** (tau / self.unit))
-        try:
+        try:  # a fused stack re-reads only the gammas (`FusedStack._regamma`)
             self.agent.learn(start, self._actions, self._reward, next_obs, runs)
         finally:
             for shepherd in shepherds:

@@ -27,6 +27,12 @@ from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import EdgeGrid
 from shepherd.agents.tables import CHANGES
 
+
+def _without_gamma(settings: list[tuple]) -> list[tuple]:
+    """`_SETTINGS` tuples without gamma (their second item)."""
+    return [t[:1] + t[2:] for t in settings]
+
+
 #: a Shepherd's settings that the packed parameters are made from (the table's own q:
 #: `Shepherd.q` is a property)
 _SETTINGS = operator.attrgetter(
@@ -111,6 +117,13 @@ class FusedStack:
         self.targets = np.array([compiled.TARGET_CODES[s.target] for s in shepherds], np.intp)
         self.powers = np.stack([s.powers() for s in shepherds])  # (R, n + 1), n-step only
 
+    def _regamma(self, settings: list[tuple]) -> None:
+        """Only the discounts changed: the packed gammas (and n-step powers) anew, the rest
+        and the placements' memo (`_generation`) as they were."""
+        self._packed_from = settings
+        self.gammas = np.array([s.q.dtype.type(s.gamma) for s in self.shepherds])
+        self.powers = np.stack([s.powers() for s in self.shepherds])
+
     @staticmethod
     def fits(shepherds: list) -> bool:
         """Whether the Shepherds can share a FusedStack: one number of axes, one Q dtype
@@ -127,8 +140,12 @@ class FusedStack:
         any has attention weights. Only after an assignment somewhere (CHANGES moved):
         comparing every Shepherd's settings twice a step cost ~1 us a Shepherd."""
         self._seen = CHANGES[0]
-        if self._settings() != self._packed_from:
-            self._pack()
+        settings = self._settings()
+        if settings != self._packed_from:
+            if _without_gamma(settings) == _without_gamma(self._packed_from):
+                self._regamma(settings)  # a decision's own discount (agents/decisions.py)
+            else:
+                self._pack()
         self._qs = tuple(s.table.q for s in self.shepherds)
         self._attention = any(s.attention is not None for s in self.shepherds)
 
