@@ -19,6 +19,7 @@ import gymnasium
 import numpy as np
 
 from shepherd.agents.compute import ComputeMeter
+from shepherd.agents.egocentric import OBSERVATIONS, EgocentricObservation
 from shepherd.env.rules import game_args
 from shepherd.env.view import StepEvents
 
@@ -26,8 +27,9 @@ DEEP_KINDS = ("dqn", "ppo", "sac")
 #: The kinds with a replay buffer, so Hindsight Experience Replay (agent.her).
 HER_KINDS = ("dqn", "sac")
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes);
-#: `her` false leaves no trace (kinds.UNSET), so dqn/ppo specs made before it keep theirs.
-DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs", "her")
+#: `her` false and `observation` raw leave no trace (kinds.UNSET), so dqn/ppo specs made
+#: before them keep theirs.
+DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs", "her", "observation")
 #: All the keys a dqn/ppo spec keeps (the tabular agents' keys are dropped from it).
 DEEP_SPEC_KEYS = ("kind", "name", "gamma", "epsilon") + DEEP_KEYS
 #: A sac spec's keys: SAC explores by its entropy bonus, so it has no epsilon.
@@ -129,6 +131,12 @@ def check_deep(spec: dict, where: str) -> None:
         raise ValueError(
             f"agent.net_arch {where} must list positive layer widths, "
             f"e.g. [64, 64], or be null; got {arch!r}"
+        )
+    observation = spec.get("observation", "raw")
+    if observation not in OBSERVATIONS:
+        raise ValueError(
+            f"agent.observation {where} must be one of {', '.join(OBSERVATIONS)}; "
+            f"got {observation!r}"
         )
     if spec.get("her") and spec["kind"] not in HER_KINDS:
         raise ValueError(
@@ -304,21 +312,37 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=No
     given: its task events); the Recorder holds the steps (goal tasks:
     `shepherd.agents.deep_goal.run_goal`).
 
-    Observations are normalised by sb3's VecNormalize (running mean and variance per
-    feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
+    What the nets see is agent.observation's (`observed_env`).
     """
     import torch
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from shepherd.env.waterworld import WaterWorld
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    args = game_args(env)
-    game = WaterWorld(**args, continuous=True)
+    game = WaterWorld(**game_args(env), continuous=True)
     recorder = Recorder(game if wrap is None else wrap(game), seed, steps)
-    venv = VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
-    model = build_model(spec, venv, seed)
+    model = build_model(spec, observed_env(spec, recorder, game.rules), seed)
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
     return recorder
+
+
+def observed_env(spec: dict, recorder: Recorder, rules):
+    """The one-env VecEnv sb3 trains on, by agent.observation:
+
+    - raw (the default): the game's observation through sb3's VecNormalize (running mean
+      and variance per feature, clipped at 10; rewards left raw), as the raw Box mixes
+      pixels, px/s and 0/1 flags;
+    - egocentric, egocentric_velocity: `shepherd.agents.egocentric`'s encoding, already
+      of order one, so not normalised (a running normaliser would also move the inputs
+      under the replay buffer's stored ones). It wraps the Recorder, so the encoding
+      counts as the learner's compute, not the game's.
+    """
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    observation = spec.get("observation", "raw")
+    if observation == "raw":
+        return VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
+    seen = EgocentricObservation(recorder, rules, velocity=observation == "egocentric_velocity")
+    return DummyVecEnv([lambda: seen])

@@ -565,6 +565,13 @@ def _check_deep_env(spec: dict, env: dict) -> None:
         raise ConfigError(
             f"agent.kind {spec['kind']} {where} runs on env.name={names} only, got {env['name']!r}"
         )
+    observation = spec.get("observation", "raw")
+    if observation != "raw" and env["name"] in GOAL_ENV_NAMES:
+        raise ConfigError(
+            f"agent.observation {observation} {where} encodes WaterWorld's creeps; a goal "
+            f"task (env.name={env['name']}) gives its dict observation as it is: set "
+            "agent.observation=raw"
+        )
     if not spec.get("her"):
         return
     if env["name"] not in GOAL_ENV_NAMES:

@@ -46,6 +46,7 @@ UNSET = {
     "hold": 1,
     "replay": 0,
     "her": False,
+    "observation": "raw",
     "weights": "given",
     "weight_rate": 0.5,
     "events": [],

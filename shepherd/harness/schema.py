@@ -101,8 +101,8 @@ class AgentConfig:
 
     Kinds dqn, ppo and sac (stable-baselines3, `pip install '.[deep]'`,
     shepherd/agents/deep.py; sac on goal tasks only, shepherd/agents/deep_goal.py) read
-    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and four keys of their own;
-    their specs hold only these, and the other kinds' specs none of the four, so that
+    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and five keys of their own;
+    their specs hold only these, and the other kinds' specs none of the five, so that
     tuning one family changes no run hash of the other:
 
     - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
@@ -114,6 +114,12 @@ class AgentConfig:
     - her: Hindsight Experience Replay (sb3's HerReplayBuffer, n_sampled_goal 4, strategy
       future; sb3_kwargs.replay_buffer_kwargs overrides them), for dqn and sac on goal
       tasks; false leaves no trace in a spec, so specs made before the key keep their hashes.
+    - observation: what dqn and ppo see of WaterWorld: raw (the game's observation under
+      VecNormalize, the default, leaving no trace in a spec), egocentric (the player's
+      position and velocity, then each creep's kind and offset from the player, nearest
+      first, scaled by the board) or egocentric_velocity (and each creep's velocity);
+      shepherd/agents/egocentric.py. Goal tasks take raw only (their dict observation
+      already holds the goal).
     """
 
     kind: str = "shepherd"
@@ -150,6 +156,7 @@ class AgentConfig:
     # Hydra merges a dict override into the node, which a struct node refuses
     sb3_kwargs: dict[str, Any] = field(default_factory=open_dict_node)
     her: bool = False
+    observation: str = "raw"  # deep kinds on WaterWorld: raw, egocentric, egocentric_velocity
     weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
     weight_rate: float = 0.5  # the learned weights' step size
     events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)

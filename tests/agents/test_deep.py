@@ -51,9 +51,36 @@ def test_each_family_of_kinds_hashes_only_its_own_keys():
             "agent.red_weight=-3",
         )
     )
-    assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS) - {"her"}  # her=false: unset
+    # her false and observation raw leave no trace (kinds.UNSET)
+    assert dqn == again and set(dqn) == set(DEEP_SPEC_KEYS) - {"her", "observation"}
     env = config()["env"]
     assert run_hash(env, plain[0], 100, 3) == run_hash(env, tweaked[0], 100, 3)
+
+
+@pytest.mark.slow
+def test_the_raw_observation_leaves_no_trace_and_the_others_enter_the_hash():
+    # observation raw is the deep runs' old behaviour: their stored hashes stay
+    env = config()["env"]
+    specs = {
+        o: compositions(config("agent=dqn", "experiment=single", f"agent.observation={o}"))[0]
+        for o in ("raw", "egocentric", "egocentric_velocity")
+    }
+    (plain,) = compositions(config("agent=dqn", "experiment=single"))
+    assert specs["raw"] == plain and "observation" not in plain
+    assert specs["egocentric"] == {**plain, "observation": "egocentric"}
+    hashes = {run_hash(env, spec, 100, 0) for spec in specs.values()}
+    assert len(hashes) == 3
+
+
+def test_goal_tasks_refuse_an_egocentric_observation():
+    # the rule: the encoding is WaterWorld's creeps; a goal task takes raw only, refused
+    with pytest.raises(
+        ConfigError, match="agent.observation egocentric .* set agent.observation=raw"
+    ):
+        config(
+            "agent=dqn_maze", "env=pointmass", "experiment=single", "agent.observation=egocentric"
+        )
+    config("agent=dqn_maze", "env=pointmass", "experiment=single", "agent.observation=raw")
 
 
 def _without_sb3(monkeypatch):
@@ -131,6 +158,11 @@ def test_experiment_and_agent_groups_compose():
         ("+agent.sb3_kwargs.nosuch=1", r"\['nosuch'\] are not DQN arguments.*buffer_size"),
         ("+agent.sb3_kwargs.seed=1", r"\['seed'\] are not DQN arguments"),  # shepherd owns seeds
         ("env=ple", "runs on env.name=waterworld, pointmaze or pointmass only"),
+        (
+            "agent.observation=ego",
+            r"agent.observation \(composition dqn\) must be one of raw, egocentric, "
+            "egocentric_velocity; got 'ego'",
+        ),
     ],
 )
 @pytest.mark.slow
@@ -176,6 +208,50 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
     # torch's own compile cache (torchinductor_<user>) lands in $TMPDIR when this is the
     # first run of the process; it is torch's, shared by every torch program, not a run's
     assert not [p for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")]
+
+
+@pytest.mark.parametrize("kind", ["dqn", "ppo"])
+@pytest.mark.slow
+def test_an_egocentric_run_trains_and_repeats_bit_for_bit(kind, tmp_path):
+    # a few hundred steps with updates (DQN learning from step 100, PPO rollouts of 128)
+    # through the harness: composition -> spec -> run_deep -> the egocentric wrapper
+    learn = "learning_starts=100" if kind == "dqn" else "n_steps=128"
+    cfg = config(
+        f"agent={kind}",
+        "experiment=single",
+        "agent.observation=egocentric_velocity",
+        "agent.net_arch=[16]",
+        f"+agent.sb3_kwargs.{learn}",
+        "seeds=1",
+        "steps=400",
+        "workers=1",
+        "report=false",
+    )
+    outs = []
+    for name in ("a", "b"):
+        assert not run_sweep(cfg, tmp_path / name, echo=quiet).failed
+        outs.append(files_of(tmp_path / name))
+    assert outs[0] == outs[1] and len(outs[0]) == 1
+    raw = {**cfg, "agent": {**cfg["agent"], "observation": "raw"}}
+    assert not run_sweep(raw, tmp_path / "raw", echo=quiet).failed
+    (steps,) = outs[0].values()
+    assert steps != next(iter(files_of(tmp_path / "raw").values()))  # it saw another world
+
+
+def test_the_deep_runs_see_the_observation_asked_for():
+    from shepherd.agents.deep import observed_env
+    from shepherd.env.rules import Rules
+
+    rules = Rules(num_creeps=8)
+    for observation, size in (("raw", 28), ("egocentric", 28), ("egocentric_velocity", 44)):
+        recorder = Recorder(WaterWorld(num_creeps=8, continuous=True), game_seed=1, steps=5)
+        venv = observed_env({"observation": observation}, recorder, rules)
+        assert venv.observation_space.shape == (size,)
+        normalised = type(venv).__name__ == "VecNormalize"
+        assert normalised == (observation == "raw")  # the encodings are scaled already
+        obs = venv.reset()
+        if observation != "raw":
+            assert obs.dtype == np.float32 and np.all(np.abs(obs) <= 1.0)
 
 
 @pytest.mark.slow
