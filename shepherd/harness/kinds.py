@@ -49,6 +49,7 @@ UNSET = {
     "hold_unit": None,
     "brake": False,
     "her": False,
+    "observation": "raw",
     "weights": "given",
     "weight_rate": 0.5,
     "events": [],
