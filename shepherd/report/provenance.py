@@ -14,7 +14,8 @@ import numpy as np
 import pandas as pd
 
 from shepherd.harness.store import StoreError, read_experiment
-from shepherd.report.tables import frame_markdown, natural_key
+from shepherd.report import compute
+from shepherd.report.tables import frame_markdown, groups_of, natural_key
 
 NOT_RECORDED = "not recorded"
 CAPTION = (
@@ -194,6 +195,9 @@ def _facts(part: Part) -> tuple[list[tuple[str, str]], pd.DataFrame]:
         which = f" ({i + 1} of {len(versions)})" if len(versions) > 1 else ""
         lines.append((f"Packages{which}", _versions_line(v) or NOT_RECORDED))
         lines.append((f"Code{which}", _code_line(v)))
+    spent = compute.usable(groups_of(part.loaded.runs))
+    if spent.runs:  # the runs' own record of the CPU that timed them (_run.json's compute)
+        lines.append(("Compute measured on", f"{compute.machines_line(spent)}. {compute.VARIES}"))
     return lines, _compositions(part, starts_of(record.get("config") or {}, choices))
 
 

@@ -169,12 +169,16 @@ def options(folder: Path, given: dict | None) -> dict:
     return merged
 
 
+def title(reach: Reach) -> str:
+    return f"Steps to reach {reach.reference}'s rate at step {reach.step:,}"
+
+
 def section(reach: Reach, frame: pd.DataFrame) -> list[str]:
     """The report's markdown lines for the steps-to-reach table."""
     from shepherd.report.tables import frame_markdown
 
     return [
-        f"## Steps to reach {reach.reference}'s rate at step {reach.step:,}",
+        f"## {title(reach)}",
         "",
         frame_markdown(frame),
         "",
@@ -200,11 +204,14 @@ def sections(
     rng: np.random.Generator,
     resamples: int,
     out: Path,
+    beside=None,
 ) -> tuple[list[str], str]:
     """The report's markdown lines and HTML for the steps to reach (empty without a
     reference), writing out/reach.csv. A reference named in `reach` that cannot be used is
     a StoreError; one configured by the experiment (e.g. in a short smoke run of it) gives
-    a note instead."""
+    a note instead. `beside(stem, title, steps)` -> (lines, HTML) of a table to put right
+    after it (the core-seconds to reach, shepherd.report.compute), steps: composition ->
+    (S,) each seed's steps to reach (NaN: never)."""
     import html
 
     given = options(folder, reach)
@@ -221,4 +228,8 @@ def sections(
         )
     frame = table(result, rng, resamples)
     frame.to_csv(Path(out) / "reach.csv", index=False)
-    return section(result, frame), section_html(result, frame)
+    lines, page = section(result, frame), section_html(result, frame)
+    if beside is not None:
+        more, more_html = beside("reach", title(result), result.steps)
+        lines, page = lines + more, page + more_html
+    return lines, page

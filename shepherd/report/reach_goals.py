@@ -56,22 +56,26 @@ def _steps(folder: Path, agent: str, seed: int, key: str, bar: float, window: in
     return first_goals(green, bar, window), len(green)
 
 
-def table(
-    folder: Path,
-    seeds_of: dict[str, list[int]],
-    key: str,
-    bar: float,
-    window: int,
-    rng: np.random.Generator,
-    resamples: int,
-) -> pd.DataFrame:
-    """Per composition: reach.row's columns, with `never` (seeds that do not reach the bar)
-    and the median steps of the seeds that do."""
-    rows = []
+def steps_of(
+    folder: Path, seeds_of: dict[str, list[int]], key: str, bar: float, window: int
+) -> dict[str, tuple[np.ndarray, int]]:
+    """Per composition: (S,) each seed's steps to reach the bar (NaN: never), and the runs'
+    length."""
+    found = {}
     for name, seeds in seeds_of.items():
-        found = [_steps(folder, name, s, key, bar, window) for s in seeds]
-        steps = np.array([f[0] for f in found])
-        base = reaching.row(name, steps, found[0][1], rng, resamples)
+        each = [_steps(folder, name, s, key, bar, window) for s in seeds]
+        found[name] = np.array([f[0] for f in each]), each[0][1]
+    return found
+
+
+def table(
+    found: dict[str, tuple[np.ndarray, int]], rng: np.random.Generator, resamples: int
+) -> pd.DataFrame:
+    """Per composition (found: `steps_of`'s): reach.row's columns, with `never` (seeds that
+    do not reach the bar) and the median steps of the seeds that do."""
+    rows = []
+    for name, (steps, budget) in found.items():
+        base = reaching.row(name, steps, budget, rng, resamples)
         hit = steps[np.isfinite(steps)]
         rows.append(
             {
@@ -113,10 +117,12 @@ def sections(
     rng: np.random.Generator,
     resamples: int,
     out: Path,
+    beside=None,
 ) -> tuple[list[str], str]:
     """The report's markdown lines and HTML for the goal bars set in `given` (reach.options'
     merged keys), writing out/reach_success.csv and out/reach_goals.csv; StoreError if a
-    bar is set for a folder that is not a goal task's."""
+    bar is set for a folder that is not a goal task's. `beside` as in reach.sections,
+    called after each table with its CSV's stem."""
     lines, page = [], ""
     for key, name in FILES.items():
         bar = given.get(key)
@@ -127,7 +133,8 @@ def sections(
                 f"reach: experiment.reach.{key} scores a goal task (env=pointmaze or "
                 f"pointmass); {folder} holds no goal task's runs"
             )
-        frame = table(folder, seeds_of, key, float(bar), given["window"], rng, resamples)
+        found = steps_of(folder, seeds_of, key, float(bar), given["window"])
+        frame = table(found, rng, resamples)
         frame.to_csv(Path(out) / name, index=False)
         head, text = title(key, float(bar)), caption(key, float(bar), given["window"])
         lines += [f"## {head}", "", frame_markdown(frame), "", text, ""]
@@ -135,4 +142,7 @@ def sections(
             f"<h2>{html.escape(head)}</h2>{frame.round(2).to_html(index=False)}"
             f"<p>{html.escape(text)}</p>"
         )
+        if beside is not None:
+            more, more_html = beside(Path(name).stem, head, {k: v[0] for k, v in found.items()})
+            lines, page = lines + more, page + more_html
     return lines, page

@@ -7,7 +7,7 @@ import base64
 import html
 import os
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +17,8 @@ from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
 )
-from shepherd.report import goals, provenance
+from shepherd.report import compute, goals, provenance
+from shepherd.report.compute_figures import beside_each
 from shepherd.report.figures import plot, plot_series
 from shepherd.report.load import load
 from shepherd.report.provenance import Part
@@ -53,7 +54,10 @@ def write_report(
     (shepherd/report/reach_goals.py). Runs with events (env.events, agent.events) get
     markers on every curve, recovery.csv and a "Recovery after events" section (`recovery`
     {window, before, share, stride}; shepherd/report/lifelong.py). A Provenance section says
-    what ran (shepherd/report/provenance.py).
+    what ran (shepherd/report/provenance.py). Runs that recorded their compute (_run.json's
+    `compute`) get each figure also against the agent's core-seconds (`*_vs_compute.png`),
+    the core-seconds per 1,000 steps in summary.csv and, beside each steps-to-reach table,
+    the core-seconds to reach (`reach*_core_seconds.csv`; shepherd/report/compute.py).
 
     The report is built in a hidden temp folder and swapped in whole, so a full disk or a
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
@@ -132,7 +136,7 @@ def _write_files(
     table, found, rng = _tables(parts, resamples, seed, goal_task)
     if goal_task:
         notes = goals.caption(groups)
-        figures = _goal_figures(groups, points, rng, resamples, out, window)
+        curves = _goal_figures(groups, points, rng, resamples, out, window)
         figure_note = f"Curves over a trailing {window:,}-step window" + (
             " (success rates: the episodes ending in it, a window at least one episode long)."
             if goals.episodic(groups)
@@ -140,20 +144,36 @@ def _write_files(
         )
     else:
         notes, figure_note = [SUMMARY_NOTE], f"Per-step reward is smoothed over {window:,} steps."
-        figures = {
-            "cumulative_reward.png": ("cumulative", "cumulative reward (points)"),
-            "per_step_reward.png": ("rate", "reward per time step"),
-        }
-        for name, (key, ylabel) in figures.items():
+        curves = _water_figures(window)
+        for name, (key, ylabel) in WATER_FIGURES.items():
             plot(groups, points, rng, resamples, key, ylabel, out / name, window)
+    # the compute axis draws from its own generator: every number above stays as it was
+    spent, compute_rng = compute.usable(groups), np.random.default_rng(seed)
+    figures = beside_each(groups, spent, curves, points, compute_rng, resamples, out)
+    table = compute.add_summary_columns(table, spent)
     table.to_csv(out / "summary.csv", index=False)
-    extra, extra_html, around = [], "", []
+    extra, extra_html, around, after = [], "", [], []
     if len(parts) == 1 and not parts[0].label:  # a comparison leaves these to each folder
         folder = parts[0].folder
         seeds_of = {g: [r.seed for r in runs] for g, runs in groups.items()}
-        extra, extra_html = reaching.sections(folder, seeds_of, reach, rng, resamples, out)
+
+        def beside(stem: str, head: str, steps: dict) -> tuple[list[str], str]:
+            """The core-seconds to reach, after the steps-to-reach table `head`."""
+            path = out / f"{stem}_core_seconds.csv"
+            return compute.reach_section(
+                head, steps, spent, compute_rng, resamples, stem != "reach", path
+            )
+
+        extra, extra_html = reaching.sections(folder, seeds_of, reach, rng, resamples, out, beside)
         more, more_html = reach_goals.sections(
-            folder, seeds_of, reaching.options(folder, reach), goal_task, rng, resamples, out
+            folder,
+            seeds_of,
+            reaching.options(folder, reach),
+            goal_task,
+            rng,
+            resamples,
+            out,
+            beside,
         )
         after, after_html, around = lifelong.sections(
             folder, groups, goal_task, recovery, rng, resamples, out, window
@@ -165,6 +185,7 @@ def _write_files(
                 "coloured: one composition's)."
             )
     figures = list(figures) + around
+    figure_note += compute.figure_note(groups, spent, goal_task, bool(after))
     lines, provenance_html = provenance.sections(parts)
     page = Page(
         title=str(parts[0].folder) if len(parts) == 1 else ", ".join(str(p.folder) for p in parts),
@@ -175,8 +196,9 @@ def _write_files(
         extra_html=extra_html,
         provenance=lines,
         provenance_html=provenance_html,
+        compute=compute.summary_notes(spent),
     )
-    shown = marked(table)
+    shown = compute.shown(marked(table), compute.SUMMARY_COLUMNS)
     (out / "report.md").write_text(_markdown(page, shown, found, left_out, figures))
     (out / "report.html").write_text(_html(page, shown, found, left_out, out, figures, goal_task))
 
@@ -198,9 +220,29 @@ def few_seeds_notes(table: pd.DataFrame) -> list[str]:
     return notes
 
 
-def _goal_figures(groups, points, rng, resamples, out: Path, window: int) -> list[str]:
+#: WaterWorld's figures against steps: file -> (Run attribute, y label)
+WATER_FIGURES = {
+    "cumulative_reward.png": ("cumulative", "cumulative reward (points)"),
+    "per_step_reward.png": ("rate", "reward per time step"),
+}
+
+
+def _water_figures(window: int) -> dict:
+    """WaterWorld's figures as `_goal_figures` gives a goal task's: file -> (series, y
+    label, title), for the figures against compute."""
+    titles = {
+        "cumulative": "Cumulative reward",
+        "rate": f"Per-step reward (mean over the last {window:,} steps)",
+    }
+    return {
+        name: ([(lambda r, key=key: getattr(r, key), "", None)], ylabel, titles[key])
+        for name, (key, ylabel) in WATER_FIGURES.items()
+    }
+
+
+def _goal_figures(groups, points, rng, resamples, out: Path, window: int) -> dict:
     """A goal task's figures: success and touched rates (when there are episodes), goals
-    per 1,000 steps, per-step reward; returns their file names."""
+    per 1,000 steps, per-step reward; returns them, file -> (series, y label, title)."""
     curves = {}
     if goals.episodic(groups):
         curves["success_rate.png"] = (
@@ -220,7 +262,7 @@ def _goal_figures(groups, points, rng, resamples, out: Path, window: int) -> lis
     )
     for name, (series, ylabel, title) in curves.items():
         plot_series(groups, points, rng, resamples, series, ylabel, title, out / name)
-    return list(curves)
+    return curves
 
 
 def _comparison_lines(found: list[dict]) -> list[str]:
@@ -254,12 +296,14 @@ class Page:
     extra_html: str
     provenance: list
     provenance_html: str
+    compute: list = field(default_factory=list)  # notes on the summary's compute columns
 
 
 def _markdown(page: Page, table, found, left_out, figures) -> str:
     notes, few = page.notes, [n for note in page.few for n in (note, "")]
     lines = [f"# Report: {page.title}", "", "## Summary", "", frame_markdown(table), ""] + few
     lines += [notes[0], ""] + (list(notes[1:]) + [""] if notes[1:] else [])
+    lines += [n for note in page.compute for n in (note, "")]
     if found:
         lines += ["## Multi-Shepherds against the sum of their components", ""]
         lines += _comparison_lines(found) + [
@@ -306,6 +350,7 @@ def _html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> 
         f"{table.round(2).to_html(index=False)}"
         + few
         + caption
+        + "".join(f"<p>{html.escape(n)}</p>" for n in page.compute)
         + (
             f"<h2>Multi-Shepherds against the sum of their components</h2><ul>{comps}</ul>"
             if found
