@@ -366,9 +366,10 @@ def folder_experiment(out: Path) -> dict | None:
     if not isinstance(config, dict):
         return None
     experiment = config.get("experiment") or {}
-    return {
+    env = config.get("env")
+    return {  # what it does not say (a record written by hand, say) is not judged
         "experiment": experiment.get("name") if isinstance(experiment, dict) else None,
-        "env": game_identity(config.get("env") or {}),
+        "env": game_identity(env) if isinstance(env, dict) and env else None,
         "steps": config.get("steps"),
     }
 
@@ -380,14 +381,14 @@ def foreign(meta: dict, folder: dict | None) -> str | None:
     if folder is None:
         return None
     env = game_identity(meta["config"].get("env") or {})
-    if env != folder["env"]:
+    if folder["env"] is not None and env != folder["env"]:
         differs = config_difference({"env": env}, {"env": folder["env"]})
         return (
             f"a run of another game than the folder's experiment ({differs}; run vs "
             "experiment.json): copied from another results folder?"
         )
     name = meta.get("experiment")
-    if name is not None and name != folder["experiment"]:
+    if name is not None and folder["experiment"] is not None and name != folder["experiment"]:
         return (
             f"a run of experiment {name!r} in the folder of experiment "
             f"{folder['experiment']!r}: copied from another results folder?"
