@@ -22,6 +22,8 @@ that length's discount.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from shepherd.agents.base import Agent
@@ -78,6 +80,8 @@ class CellDecisions(Agent):
         self._reward = np.zeros(self.num_runs)
         self._start: dict[str, np.ndarray] | None = None
         self._kind = None
+        self._lows, self._scales = self.grid.low.tolist(), self.grid._scale.tolist()
+        self._one, self._none = np.ones(1, bool), np.zeros(1, bool)
         # agents whose act is the field's argmax with one row of draws and nothing else
         self._draws_only = type(agent) in (Shepherd, TiledShepherd, MultiShepherd)
 
@@ -86,7 +90,8 @@ class CellDecisions(Agent):
 
     def act(self, obs) -> np.ndarray:
         new = self._deciding
-        if not new.any() and self._draws_only:
+        quiet = not new[0] if self.num_runs == 1 else not new.any()
+        if quiet and self._draws_only:
             # no run decides: take the step's row of draws the inner act would take (its
             # one side effect), not its field: the same bits at a fraction of the cost
             self.agent.draws.next()
@@ -105,14 +110,38 @@ class CellDecisions(Agent):
             self._deciding = np.zeros(self.num_runs, bool)
         return self._actions.copy()
 
+    def _moved(self, next_obs) -> np.ndarray:
+        """(E,) whether each run's point is out of its decision's cell; for one run on
+        Python floats (the control loop: numpy's fixed cost per call is most of it), with
+        `Grid.cells`'s arithmetic."""
+        point = as_view(next_obs, self._dims).point
+        if self.num_runs != 1:
+            return self.grid.cells(point) != self._cell
+        grid, cell = self.grid, 0
+        for x, low, scale in zip(point[0].tolist(), self._lows, self._scales):
+            cell = cell * grid.bins + min(max(math.floor((x - low) * scale), 0), grid.bins - 1)
+        return self._one if cell != self._cell[0] else self._none
+
+    def _goes_on(self, next_obs, rewards, valid) -> bool:
+        """One run whose decision goes on (not moved, not at its longest, no restart),
+        counted on Python numbers; False leaves the step to `learn`'s array path."""
+        age = int(self._age[0]) + 1
+        if age >= self.longest or (valid is not None and not valid[0]) or self._moved(next_obs)[0]:
+            return False
+        self._age[0] = age
+        self._reward[0] += float(rewards[0])
+        return True
+
     def learn(self, obs, actions, rewards, next_obs, valid=None) -> None:
+        if self.num_runs == 1 and self._goes_on(next_obs, rewards, valid):
+            return  # the control loop's usual step
         self._age += 1
         self._reward += rewards
-        ended = self.grid.cells(as_view(next_obs, self._dims).point) != self._cell
-        ended |= self._age >= self.longest
+        ended = self._moved(next_obs)
+        ended = ended | (self._age >= self.longest)
         if valid is not None:  # a restart ends the decision, unlearned
             self._valid &= valid
-            ended |= ~np.asarray(valid)
+            ended = ended | ~np.asarray(valid)
         if not ended.any():  # most steps: the decisions go on
             return
         learned = ended & self._valid
