@@ -89,7 +89,22 @@ def check(cfg: dict) -> dict:
             f"experiment.reach.step ({reach['step']})"
         )
     _check_reach_bars(reach, cfg["env"])
+    _check_ple_installed(cfg["env"])
     return cfg
+
+
+def _check_ple_installed(env: dict) -> None:
+    """env=ple needs the real PLE's package: without it every batch would fail in the
+    workers, after experiment.json is written. Checked last, so that a config wrong for
+    the real PLE says so wherever it is not installed."""
+    if env["name"] != "ple":
+        return
+    from shepherd.env.ple_adapter import import_ple
+
+    try:
+        import_ple()
+    except ImportError as err:
+        raise ConfigError(f"env=ple: {err}") from None
 
 
 #: The modules each tracking backend needs, and the extra that installs them
@@ -121,6 +136,7 @@ def _check_tracking(cfg: dict) -> None:
 def _check_events(spec: dict, cfg: dict) -> None:
     """A composition's agent events and `weights`, and the task events it must play
     (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""
+    from shepherd.harness.factory import world_of
     from shepherd.lifelong.agent import check_plan
     from shepherd.lifelong.events import agent_events, task_events
     from shepherd.lifelong.weights import relabels
@@ -129,11 +145,16 @@ def _check_events(spec: dict, cfg: dict) -> None:
     try:
         tasks = task_events(env, cfg["steps"])
         events = agent_events(spec, cfg["steps"])
-        check_plan(spec, events)
+        check_plan(spec, events, world_of(env).dims)
     except ValueError as err:  # EventError among them
         raise ConfigError(f"{err} {where}") from None
     if "weights" in spec:
         _one_of(f"agent.weights {where}", spec["weights"], ("given", "learned"))
+    if spec.get("weights") == "learned":  # read by the learned weights only
+        try:
+            share(f"agent.weight_rate {where}", spec.get("weight_rate", 0.5))
+        except ValueError as err:
+            raise ConfigError(f"{err} (the learned weights' step size)") from None
     if relabels(spec, events) and env["name"] in GOAL_ENV_NAMES:
         raise ConfigError(
             f"agent.weights learned and agent swap events {where} read WaterWorld's two "

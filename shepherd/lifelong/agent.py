@@ -135,11 +135,11 @@ def set_attention(core, attention: dict) -> None:
         shepherd.attention = np.where(inside, current * attention["value"], current)
 
 
-def check_plan(spec: dict, events: list[Event]) -> None:
+def check_plan(spec: dict, events: list[Event], dims: int | None = None) -> None:
     """Replay the events on the composition's resolutions: ValueError naming the first
     event that cannot apply (removing a resolution not there, priorities or red_weights
-    of the wrong length, the last Shepherd removed, an attention box of the wrong axes is
-    checked at run time)."""
+    of the wrong length, the last Shepherd removed, an attention box of other than `dims`
+    axes, the game's; None: not checked)."""
     have = list(spec.get("resolutions") or [])
     if spec.get("kind") == "shepherd":
         have = have[:1]
@@ -155,6 +155,13 @@ def check_plan(spec: dict, events: list[Event]) -> None:
             if len(have) == 1:
                 raise ValueError(f"{where}: cannot remove the last Shepherd")
             have.remove(s["remove"])
+        elif event.what == "attention":
+            axes = len(s["attention"]["box"][0])
+            if dims is not None and axes != dims:
+                raise ValueError(
+                    f"{where}: attention.box's corners give {axes} number(s); the game has "
+                    f"{dims} axes, one number each"
+                )
         for key in ("priorities", "red_weights"):
             if key in s and len(s[key]) != len(have):
                 raise ValueError(

@@ -213,7 +213,7 @@ def test_env_ple_and_waterworld_give_the_same_runs_on_a_dead_first_deal(tmp_path
 
 @pytest.mark.slow
 def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
-    from helpers import config
+    from helpers import composed, config
 
     from shepherd.harness.compose import compositions
     from shepherd.harness.identity import run_hash
@@ -223,7 +223,7 @@ def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
     n7 = compositions(cfg)[0]
     assert run_hash(cfg["env"], n7, cfg["steps"], 16) == "b100d0e70573c213"  # kept
     assert run_hash(cfg["env"], n7, cfg["steps"], 17) not in ("beea12b2c82ec1c2", "")  # moved
-    ple = config("experiment=quick", "env=ple")["env"]
+    ple = composed("experiment=quick", "env=ple")["env"]  # its hash needs no 'ple' installed
     assert run_hash(ple, n7, cfg["steps"], 17) == "f5ed65098342cad1"  # the adapter always re-dealt
     cfg = config("experiment=dims3")
     n3 = compositions(cfg)[0]

@@ -407,6 +407,14 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     assert theirs.reward.sum() == mine.reward.sum()
 
 
+def test_env_ple_without_ple_is_refused_up_front(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ple", None)  # as where it is not installed
+    with pytest.raises(ConfigError, match=r"env=ple: .*'ple'\) is not installed"):
+        config("env=ple")
+    with pytest.raises(ConfigError, match="two axes"):  # what is wrong for PLE comes first
+        config("env=ple", "env.dims=3")
+
+
 def test_first_seed_shifts_the_seeds(tmp_path):
     outcome = run_sweep(
         small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"), tmp_path, echo=quiet

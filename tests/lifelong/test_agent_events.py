@@ -184,3 +184,38 @@ def test_events_that_cannot_apply_are_refused_before_the_run(events, message):
 def test_bad_agent_events_are_named(spec, message):
     with pytest.raises(EventError, match=message.replace("[", r"\[").replace("]", r"\]")):
         agent_events(spec)
+
+
+SINGLE = ("experiment=single", "agent=multi_3_7_23", "steps=1000")
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (
+            ["agent.events=[{step: 5, attention: {value: 0, box: [[0], [1]]}}]"],
+            "attention.box's corners give 1 number(s); the game has 2 axes",
+        ),
+        (
+            [
+                "env.dims=3",
+                "agent.events=[{step: 5, attention: {value: 0, box: [[0, 0], [1, 1]]}}]",
+            ],
+            "the game has 3 axes",
+        ),
+        (["agent.weights=learned", "agent.weight_rate=0"], "agent.weight_rate"),
+        (["agent.weights=learned", "agent.weight_rate=1.5"], "must be in (0, 1], got 1.5"),
+    ],
+)
+def test_events_and_weights_the_workers_would_refuse_are_refused_up_front(overrides, message):
+    from shepherd.harness.schema import ConfigError
+
+    with pytest.raises(ConfigError) as err:
+        config(*SINGLE, *overrides)
+    assert message in str(err.value)
+
+
+def test_an_attention_box_of_the_games_axes_and_a_rate_in_range_pass():
+    config(*SINGLE, "agent.events=[{step: 5, attention: {value: 0, box: [[0, 0], [1, 1]]}}]")
+    config(*SINGLE, "agent.weights=learned", "agent.weight_rate=1")
+    config(*SINGLE, "agent.weight_rate=2")  # read by learned weights only: given leaves it out
