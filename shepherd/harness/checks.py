@@ -454,8 +454,14 @@ def _check_replay(spec: dict, where: str) -> None:
         )
 
 
+#: the most offset tilings of a resolution: each is a whole Shepherd (T tilings cost T times
+#: one's memory and time, and numba compiles the stack's step anew for each count)
+MAX_TILINGS = 32
+
+
 def _check_tilings(spec: dict, where: str) -> None:
-    """tilings: a positive integer, or (multi) a list of one per resolution."""
+    """tilings: a positive integer up to MAX_TILINGS, or (multi) a list of one per
+    resolution."""
     value, resolutions = spec.get("tilings", 1), spec["resolutions"]
     many = isinstance(value, (list, tuple)) and spec["kind"] == "multi"
     values = list(value) if many else [value]
@@ -465,6 +471,12 @@ def _check_tilings(spec: dict, where: str) -> None:
         per = f", or a list of one per resolution {resolutions}" if spec["kind"] == "multi" else ""
         raise ConfigError(
             f"agent.tilings {where} must be a positive integer (offset tilings){per}; got {value!r}"
+        )
+    if max(values) > MAX_TILINGS:
+        raise ConfigError(
+            f"agent.tilings {where} must be at most {MAX_TILINGS} per resolution (each tiling "
+            f"is a whole Shepherd: T tilings cost T times its memory and time; the shipped "
+            f"experiments use up to 8); got {value!r}"
         )
     if values != [1] * len(values) and spec.get("events"):
         raise ConfigError(

@@ -173,15 +173,33 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
 
 
 def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
-    """The float32 Q-values one run of a Shepherd composition holds (0 for other kinds)."""
+    """The float32 Q-values one run of a Shepherd composition holds at most (0 for other
+    kinds): each resolution's tilings (a shifted tiling has N + 1 bins per axis) and every
+    Shepherd its agent events add (a removed one counted as held: its tables go when the
+    garbage collector next runs)."""
     if spec["kind"] not in ("shepherd", "multi"):
         return 0
+    from shepherd.lifelong.events import agent_events
+
+    resolutions = spec["resolutions"][:1] if spec["kind"] == "shepherd" else spec["resolutions"]
+    tilings = spec.get("tilings", 1)
+    per = list(tilings) if isinstance(tilings, (list, tuple)) else [tilings] * len(resolutions)
+    held = sum(
+        _table_bytes(spec, n, dims) + (t - 1) * _table_bytes(spec, n + 1, dims)
+        for n, t in zip(resolutions, per)
+    )
+    added = [e.spec["add"] for e in agent_events(spec) if e.what == "add"]
+    return held + sum(_table_bytes(spec, n, dims) for n in added)
+
+
+def _table_bytes(spec: dict, n: int, dims: int) -> int:
+    """One Shepherd's float32 Q-values on an n^D grid."""
     # D axes, A = 2D + 1 actions, V^D velocity cells
     d, a = dims, 2 * dims + 1
     v = spec.get("velocity_bins", 1) ** d
     if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
-        return sum(3**d * v * a * (2 * n - 1) ** d * 4 for n in spec["resolutions"])
-    return sum(n**d * v * a * n**d * 4 for n in spec["resolutions"])  # (N^D V^D, A, N^D)
+        return 3**d * v * a * (2 * n - 1) ** d * 4
+    return n**d * v * a * n**d * 4  # (N^D V^D, A, N^D)
 
 
 def run_bytes(spec: dict, dims: int, steps: int) -> int:
@@ -216,8 +234,9 @@ def check_run_fits(spec: dict, dims: int, steps: int, memory: int | None) -> Non
     if q > memory:
         raise ConfigError(
             f"composition {spec['name']}: one run's Q-values need {_gib(q)}, more than "
-            f"this machine's {_gib(memory)}; use agent.shared=true or fewer "
-            f"agent.velocity_bins, or a lower resolution"
+            f"this machine's {_gib(memory)} (its resolutions, their agent.tilings and the "
+            "Shepherds its agent.events add); use agent.shared=true or fewer "
+            "agent.velocity_bins, or lower resolutions or fewer tilings"
         )
     if q + log > memory:
         raise ConfigError(

@@ -482,6 +482,28 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
         check_run_fits({**n90, "shared": True}, 2, 10**12, memory=8 * 2**30)
 
 
+def test_the_memory_check_counts_tilings_and_the_shepherds_events_add():
+    from shepherd.harness.factory import make_agent, world_of
+    from shepherd.harness.plan import check_run_fits, q_bytes_per_run
+
+    def q_bytes(agent) -> int:  # what the built agent holds at step 0
+        core = getattr(agent, "core", agent)
+        members = core.shepherds + core.silent  # a silent Shepherd is made at step 0
+        return sum(t.table.q.nbytes for m in members for t in getattr(m, "tiles", [m]))
+
+    single = ("experiment=single", "agent=multi_3_7_23")
+    cfg = config(*single, "agent.tilings=[1,2,3]")
+    (spec,) = compositions(cfg)
+    assert q_bytes_per_run(spec) == q_bytes(make_agent(spec, world_of(cfg["env"]), [0]))
+    (silent,) = compositions(config(*single, "agent.events=[{step: 5, add: 11, silent: true}]"))
+    assert q_bytes_per_run(silent) == q_bytes(make_agent(silent, world_of(cfg["env"]), [0]))
+    (spec,) = compositions(config(*single, "agent.events=[{step: 5, add: 3000}]"))
+    with pytest.raises(ConfigError, match=r"Q-values need 150.8 GiB, .*agent.events add"):
+        check_run_fits(spec, 2, 1000, memory=8 * 2**30)
+    with pytest.raises(ConfigError, match=r"agent.tilings .* must be at most 32 .*got 33"):
+        config(*single, "agent.tilings=33")
+
+
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
 @pytest.mark.slow
 def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
