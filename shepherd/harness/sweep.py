@@ -22,7 +22,7 @@ from shepherd.harness.checks import check
 from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
-from shepherd.harness.pool import Interrupted, Pool
+from shepherd.harness.pool import GRACE_SECONDS, Interrupted, Pool
 from shepherd.harness.progress import ProgressLines
 from shepherd.harness.provenance import environment, invocation
 from shepherd.harness.schema import ConfigError
@@ -265,6 +265,41 @@ def _interruptible(on_second):
             signal.signal(s, handler)
 
 
+def _on_a_thread(task: tuple, progress) -> dict:
+    """execute_batch(task, progress) on a thread while this one waits, so that a Ctrl-C is
+    acted on at once: Python runs signal handlers on the main thread only, between
+    bytecodes, and a numba compile (tens of seconds for a stack of many tilings, compiled
+    anew for each count) keeps it in C until it returns. On Interrupted the batch stops at
+    its next progress call, before it writes a run; one already writing gets GRACE_SECONDS
+    to finish, and one still compiling is left to die with the process."""
+    stop, result = threading.Event(), {}
+
+    def report(steps: int) -> None:
+        if stop.is_set():
+            raise Interrupted("stopped")
+        progress(steps)
+
+    def work() -> None:
+        try:
+            result["value"] = execute_batch(task, report)
+        except Interrupted:
+            pass
+        except BaseException as err:  # execute_batch keeps Exceptions; SystemExit, say
+            runs = _names(task[0])
+            result["value"] = {"ok": False, "runs": runs, "error": f"{type(err).__name__}: {err}"}
+
+    thread = threading.Thread(target=work, name="shepherd-batch", daemon=True)
+    thread.start()
+    try:
+        while thread.is_alive():
+            thread.join(0.25)
+    except Interrupted:
+        stop.set()
+        thread.join(GRACE_SECONDS)
+        raise
+    return result["value"]
+
+
 def _record(result: dict, outcome: Outcome, echo=print, bar=None, batch=None, track=None) -> None:
     if not result["ok"]:
         for name in result["runs"]:
@@ -323,7 +358,7 @@ def _run_local(cfg, batches, out, versions, outcome) -> None:
         if workers == 1:  # in-process: no pool start-up for a single stream of batches
             with _interruptible(lambda: None):
                 for index, task in enumerate(tasks):
-                    record(index, execute_batch(task, bar.update))
+                    record(index, _on_a_thread(task, bar.update))
             return
         pool = Pool(execute_batch, workers)
 

@@ -17,7 +17,7 @@ from shepherd.agents.base import Agent
 from shepherd.harness.plan import plan
 from shepherd.harness.store import StoreError, read_results, run_dir
 from shepherd.harness.sweep import execute_batch
-from tests.helpers import small
+from tests.helpers import quiet, small
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
@@ -284,6 +284,35 @@ def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path,
             resumed.returncode == 0
             and f"{8 - kept} run(s) finished, {kept} already" in resumed.stdout
         )
+
+
+def test_ctrl_c_with_one_worker_stops_while_its_batch_is_stuck_in_c(tmp_path, monkeypatch):
+    """With workers=1 the batch runs in this process: a numba compile (tens of seconds for
+    many tilings) keeps a thread in C, where no Python signal handler runs. The stand-in
+    batch blocks SIGINT on its thread for as long, and Ctrl-C must still stop the sweep."""
+    import threading
+
+    import shepherd.harness.sweep as sweep
+
+    release, main = threading.Event(), threading.main_thread().ident
+
+    def stuck(task, progress=None):
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})  # as C code: no handler
+        try:
+            threading.Timer(0.3, signal.pthread_kill, (main, signal.SIGINT)).start()
+            release.wait(8)
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        return {"ok": False, "runs": [], "error": "not stopped"}
+
+    monkeypatch.setattr(sweep, "execute_batch", stuck)
+    began = time.time()
+    try:
+        outcome = sweep.run_sweep(small("experiment=single", "seeds=1"), tmp_path, echo=quiet)
+    finally:
+        release.set()
+    assert outcome.interrupted and not outcome.failed
+    assert time.time() - began < 5
 
 
 @pytest.mark.slow
