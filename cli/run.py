@@ -11,7 +11,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.conf import CONF_DIR
 
 from shepherd.harness.checks import check
@@ -220,10 +220,58 @@ def missing_sweeper(argv: list[str]) -> str | None:
     return None
 
 
+#: the multirun flags; any other flag (--config-name, ...) leaves the objective to each job
+MULTIRUN_FLAGS = ("-m", "--multirun")
+
+
+def multirun_objective_error(argv: list[str]) -> str | None:
+    """The one-line error of an objective that every job of a multirun would fail on (a
+    search's trials all failing end in Optuna's "No trials are completed yet"), checked
+    on the config without the swept values before the sweeper starts; None if there is
+    none, or it depends on a swept key, or this is no multirun."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from shepherd.harness.compose import NAME_KEYS, compositions
+    from shepherd.report.objective import ObjectiveError, check_objective
+
+    flags = [a for a in argv if a.startswith("-")]
+    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):
+        return None
+    try:
+        overrides = OverridesParser.create().parse_overrides([a for a in argv if a not in flags])
+        fixed = [o.input_line for o in overrides if not o.is_sweep_override()]
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=fixed, return_hydra_config=True)
+        sweeper = cfg.hydra.sweeper
+        swept = {o.key_or_group for o in overrides if o.is_sweep_override()}
+        swept |= set(sweeper.get("params") or {})
+        with open_dict(cfg):
+            del cfg["hydra"]  # its own interpolations need a running Hydra
+        data = OmegaConf.to_container(cfg, resolve=True)
+        names = [spec["name"] for spec in compositions(data)]
+    except Exception:  # Hydra or the jobs' own checks say what is wrong
+        return None
+    if any(key.split(".")[0] == "objective" for key in swept):
+        return None
+    renames = {"agent", "experiment", "presets"} | {f"agent.{k}" for k in NAME_KEYS}
+    if any(
+        key in renames or key.startswith(("experiment.", "presets.", "agent@")) for key in swept
+    ):
+        names = None  # the compositions' names may differ by job
+    searching = not str(sweeper.get("_target_", "")).endswith("BasicSweeper")
+    try:
+        check_objective(data["objective"], names, required=searching)
+    except ObjectiveError as err:
+        return f"{err} (checked before the first {'trial' if searching else 'job'})"
+    return None
+
+
 def main() -> None:
-    missing = missing_sweeper(sys.argv[1:])
-    if missing:
-        print(f"shepherd-run: error: {missing}", file=sys.stderr)
+    argv = sys.argv[1:]
+    error = missing_sweeper(argv) or multirun_objective_error(argv)
+    if error:
+        print(f"shepherd-run: error: {error}", file=sys.stderr)
         sys.exit(2)
     app()
     if FAILED_JOBS:  # a multirun: every job ran; say which failed and exit non-zero

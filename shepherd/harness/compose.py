@@ -14,6 +14,10 @@ AGENT_KEYS = tuple(AgentConfig.__dataclass_fields__)
 COMPOSITION_KEYS = AGENT_KEYS + ("preset",)
 
 
+#: The keys a composition's derived name reads (`composition_name`)
+NAME_KEYS = ("name", "kind", "resolutions", "tilings", "tiling_offsets", "n_step", "n_step_max")
+
+
 def composition_name(spec: dict) -> str:
     """The composition's `name`, or one derived from its kind and resolutions (N7,
     multi_3_7_23, random). Raises ConfigError if a Shepherd's name would need a resolution

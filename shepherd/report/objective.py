@@ -40,21 +40,25 @@ def objective_composition(objective: dict, compositions: list[str]) -> str | Non
     return compositions[0] if len(compositions) == 1 else None
 
 
-def check_objective(objective: dict, compositions: list[str], required: bool = False) -> None:
+def check_objective(
+    objective: dict, compositions: list[str] | None, required: bool = False
+) -> None:
     """Refuse a bad objective config before any run: the metric, the composition it
     reads (`required`: a sweeper needs a value, so an experiment of several compositions
-    must name one), its window and target."""
+    must name one; None: the names are not known yet, not checked), its window and
+    target."""
     metric = objective["metric"]
     if metric not in METRICS:
         raise ObjectiveError(f"objective.metric={metric!r} is not one of {list(METRICS)}")
     name = objective["composition"]
-    if required and objective_composition(objective, compositions) is None:
-        raise ObjectiveError(
-            f"objective.composition must name one of the experiment's compositions "
-            f"{compositions} (the objective reads one)"
-        )
-    if name is not None and name not in compositions:
-        raise ObjectiveError(f"objective.composition={name!r} is not one of {compositions}")
+    if compositions is not None:
+        if required and objective_composition(objective, compositions) is None:
+            raise ObjectiveError(
+                f"objective.composition must name one of the experiment's compositions "
+                f"{compositions} (the objective reads one)"
+            )
+        if name is not None and name not in compositions:
+            raise ObjectiveError(f"objective.composition={name!r} is not one of {compositions}")
     if not 0 < objective["window"] <= 1:
         raise ObjectiveError(
             f"objective.window={objective['window']} must be a share of the run in (0, 1]"

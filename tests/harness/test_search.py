@@ -53,6 +53,41 @@ def test_several_compositions_need_a_name_only_when_searching():
     check_objective(objective(), ["N7", "random"], required=False)  # a plain -m grid: fine
 
 
+TWO = "experiment.compositions=[{preset: shepherd}, {kind: random}]"
+
+
+@pytest.mark.parametrize(
+    "args, error",
+    [
+        (["objective.metric=rewards"], "objective.metric='rewards' is not one of"),
+        (["experiment=tune_dqn", "objective.metric=rewards"], "objective.metric='rewards'"),
+        (["objective.composition=N99"], "objective.composition='N99' is not one of ['N7']"),
+        ([TWO], "must name one of the experiment's compositions ['N7', 'random']"),
+        (["objective.metric=reward,rewards"], None),  # swept: each job checks its own
+        (["agent.n_step=1,3", "objective.composition=N7"], None),  # N7_n3: names vary
+        (["agent.n_step=1,3", "objective.metric=rewards"], "objective.metric='rewards'"),
+        ([TWO, "objective.composition=random"], None),
+    ],
+)
+def test_a_search_wide_objective_error_is_found_before_the_first_trial(args, error):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    from shepherd.cli.run import multirun_objective_error
+
+    found = multirun_objective_error(["-m", "experiment=tune_shepherd", *args])
+    assert (found is None) if error is None else (error in found), found
+    assert multirun_objective_error(["experiment=tune_shepherd", *args]) is None  # no -m
+
+
+def test_a_search_wide_objective_error_exits_2_before_any_trial(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    sweep = tmp_path / "sweep"
+    args = ("-m", "experiment=tune_ppo", "objective.metric=rewards", f"hydra.sweep.dir={sweep}")
+    result = shepherd_run(*args, cwd=tmp_path)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "objective.metric='rewards' is not one of" in result.stderr
+    assert not sweep.exists()
+
+
 def _results(folder):
     """(seed -> total reward) of a job folder's only composition."""
     import pandas as pd
