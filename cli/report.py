@@ -80,19 +80,10 @@ def main(argv: list[str] | None = None) -> int:
         help="runs with events: grid of the steps to recover, in steps (default 100)",
     )
     args = parser.parse_args(argv)
-    positive = ("window", "points", "resamples", "reach_step", "reach_window")
-    for name in positive + ("recovery_window", "recovery_before", "recovery_stride"):
-        if getattr(args, name) is not None and getattr(args, name) < 1:
-            parser.error(
-                f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
-            )
-    checks = (("reach_success", share), ("reach_goals", positive_number))
-    for name, check in checks + (("recovery_share", share),):
-        try:
-            if getattr(args, name) is not None:
-                check(f"--{name.replace('_', '-')}", getattr(args, name))
-        except ValueError as err:
-            parser.error(str(err))
+    bad = bad_value(args)
+    if bad:
+        print(f"shepherd-report: error: {bad}", file=sys.stderr)
+        return 2
     from shepherd.harness.lock import LOCK_NAME, folder_lock
     from shepherd.report import write_report
 
@@ -134,6 +125,26 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"report written to {out}")
     return 0
+
+
+def bad_value(args) -> str | None:
+    """The one-line error of the first option given a value out of its range, else None."""
+    positive = ("window", "points", "resamples", "reach_step", "reach_window")
+    for name in positive + ("recovery_window", "recovery_before", "recovery_stride"):
+        if getattr(args, name) is not None and getattr(args, name) < 1:
+            return (
+                f"--{name.replace('_', '-')} must be a positive integer, got {getattr(args, name)}"
+            )
+    if args.seed < 0:  # numpy's generators take seeds >= 0
+        return f"--seed must be an integer >= 0 (the bootstrap's seed), got {args.seed}"
+    checks = (("reach_success", share), ("reach_goals", positive_number))
+    for name, check in checks + (("recovery_share", share),):
+        try:
+            if getattr(args, name) is not None:
+                check(f"--{name.replace('_', '-')}", getattr(args, name))
+        except ValueError as err:
+            return str(err)
+    return None
 
 
 def _single(folder: Path) -> bool:

@@ -150,6 +150,21 @@ def test_a_folder_without_runs_is_an_error(tmp_path):
     )
 
 
+@pytest.mark.parametrize(
+    "args, error",
+    [
+        (["--seed", "-1"], "--seed must be an integer >= 0 (the bootstrap's seed), got -1"),
+        (["--window", "0"], "--window must be a positive integer, got 0"),
+    ],
+)
+def test_a_bad_option_is_one_line_and_exit_2(folder, capsys, args, error):
+    from shepherd.cli.report import main
+
+    assert main([str(folder), *args]) == 2
+    assert capsys.readouterr().err == f"shepherd-report: error: {error}\n"
+    assert not (folder / "report").exists()
+
+
 @pytest.mark.slow
 def test_cli_writes_the_report(folder):
     result = subprocess.run(
