@@ -133,6 +133,40 @@ def _check_tracking(cfg: dict) -> None:
         )
 
 
+#: where each tracking backend logs without tracking.dir, in the results folder
+DEFAULT_LOGS = {"tensorboard": "tensorboard", "mlflow": "mlruns"}
+
+
+def check_places(cfg: dict, out) -> None:
+    """`out` and `tracking.dir` (a folder, not a URI) must not lie inside a results folder's
+    runs/ (`out`'s own, for tracking.dir): what they hold would join that dataset, and
+    pandas or pyarrow would fail on it or add its rows."""
+    from pathlib import Path
+
+    from shepherd.harness.store import dataset_around
+
+    runs = dataset_around(out)
+    if runs is not None:
+        raise ConfigError(
+            f"out={out} lies inside {runs}, the runs/ of the results folder {runs.parent}: "
+            "its files would join that folder's dataset; choose a folder outside it"
+        )
+    tracking = cfg.get("tracking") or {}
+    where = tracking.get("dir")
+    if tracking.get("backend", "none") == "none" or where is None:
+        return
+    if re.match(r"^[A-Za-z][A-Za-z0-9+.-]+:", where):  # an MLflow tracking URI
+        return
+    own = (Path(out) / "runs").resolve()
+    runs = own if Path(where).resolve().is_relative_to(own) else dataset_around(where)
+    if runs is not None:
+        raise ConfigError(
+            f"tracking.dir={where} lies inside {runs}, the runs/ of the results folder "
+            f"{runs.parent}: its logs would join that folder's dataset; choose a folder "
+            f"outside it (by default they go to {Path(out) / DEFAULT_LOGS[tracking['backend']]})"
+        )
+
+
 def _check_events(spec: dict, cfg: dict) -> None:
     """A composition's agent events and `weights`, and the task events it must play
     (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""

@@ -438,6 +438,16 @@ def scan(out: Path, steps: int | None = None, folder: dict | None = None) -> Sca
     return found
 
 
+def dataset_around(path: Path) -> Path | None:
+    """The runs/ of a results folder (one with experiment.json) that `path` is or lies in,
+    resolved, else None: whatever is written there joins that folder's dataset."""
+    path = Path(path).resolve()
+    for folder in (path, *path.parents):
+        if folder.name == "runs" and (folder.parent / "experiment.json").is_file():
+            return folder
+    return None
+
+
 def strays(out: Path) -> list[tuple[str, str]]:
     """(path, why) of the files under <out>/runs that stop it reading as one dataset: any
     file but a run folder's steps.parquet whose path has no part starting with `_` or `.`

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shepherd.agents.deep import DEEP_KINDS
-from shepherd.harness.checks import check
+from shepherd.harness.checks import check, check_places
 from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.plan import Plan, experiment_identity, plan
@@ -144,6 +144,7 @@ def sweep_lock(cfg: dict, out: Path):
     A config refused by planning leaves no folder behind: a new folder is planned first."""
     out = Path(out)
     check(cfg)  # Python callers too: names and values are checked before anything is written
+    check_places(cfg, out)
     if not out.exists():
         plan(cfg, out)
     try:

@@ -231,3 +231,26 @@ def test_a_redone_run_replaces_its_tensorboard_run(tmp_path):
     assert len(files) == 1 and files[0].endswith(".shepherd-bbbb")
     points = accumulator(tmp_path / "N7" / "seed=3").Scalars("reward")
     assert [(p.step, p.value) for p in points] == [(10, 5.0), (20, 0.0)]
+
+
+def test_logs_or_runs_inside_a_results_folders_runs_are_refused(tmp_path):
+    from shepherd.harness.checks import check_places
+    from shepherd.harness.sweep import run_sweep
+    from tests.helpers import quiet
+
+    other = tmp_path / "other"
+    (other / "runs").mkdir(parents=True)
+    (other / "experiment.json").write_text("{}")
+    cfg = check(composed(*RUN))
+    for out in (other / "runs", other / "runs" / "agent=N7"):
+        with pytest.raises(ConfigError, match=r"out=.* lies inside .*other/runs, the runs/ of"):
+            run_sweep(cfg, out, echo=quiet)
+    assert sorted(p.name for p in other.rglob("*")) == ["experiment.json", "runs"]
+    tracked = check(composed(*RUN, "tracking=tensorboard", f"tracking.dir={other}/runs/tb"))
+    with pytest.raises(ConfigError, match=r"tracking.dir=.* lies inside .*other/runs"):
+        check_places(tracked, tmp_path / "mine")
+    own = check(composed(*RUN, "tracking=mlflow", f"tracking.dir={tmp_path}/mine/runs/ml"))
+    with pytest.raises(ConfigError, match=r"by default they go to .*mine/mlruns\)$"):
+        check_places(own, tmp_path / "mine")  # its own runs/, before it has experiment.json
+    check_places(own, tmp_path / "elsewhere")
+    check_places(check(composed(*RUN, "tracking=mlflow", "tracking.dir=sqlite:///x.db")), other)
