@@ -116,6 +116,11 @@ def compositions(cfg: dict) -> list[dict]:
                     f"agent.events: kind {values['kind']} takes no agent events; kinds "
                     f"{', '.join(EVENTFUL_KINDS)} do (task events go in env.events)"
                 )
+            if values.get("weights", "given") != "given" and values["kind"] not in EVENTFUL_KINDS:
+                raise ConfigError(  # spec_of would drop it: the agent would read no weights
+                    f"agent.weights {values['weights']}: kind {values['kind']} reads no goal "
+                    f"kind weights; kinds {', '.join(EVENTFUL_KINDS)} do"
+                )
             spec = spec_of(values)
             spec["name"] = composition_name(spec)
         except ConfigError as err:

@@ -139,7 +139,7 @@ def check_plan(spec: dict, events: list[Event], dims: int | None = None) -> None
     """Replay the events on the composition's resolutions: ValueError naming the first
     event that cannot apply (removing a resolution not there, priorities or red_weights
     of the wrong length, the last Shepherd removed, an attention box of other than `dims`
-    axes, the game's; None: not checked)."""
+    axes, the game's (None: not checked), or for a resolution that is no member)."""
     have = list(spec.get("resolutions") or [])
     if spec.get("kind") == "shepherd":
         have = have[:1]
@@ -161,6 +161,12 @@ def check_plan(spec: dict, events: list[Event], dims: int | None = None) -> None
                 raise ValueError(
                     f"{where}: attention.box's corners give {axes} number(s); the game has "
                     f"{dims} axes, one number each"
+                )
+            resolution = s["attention"].get("resolution")
+            if resolution is not None and resolution not in have:
+                raise ValueError(
+                    f"{where}: attention.resolution {resolution} is no member at its step "
+                    f"(members: {have})"
                 )
         for key in ("priorities", "red_weights"):
             if key in s and len(s[key]) != len(have):

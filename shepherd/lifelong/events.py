@@ -139,7 +139,20 @@ def task_events(env: dict, steps: int | None = None) -> list[Event]:
         if what == "maze_map":
             _check_switched_map(where, env, value)
         events.append(Event(step, "task", what, dict(item)))
-    return sorted(events, key=lambda e: e.step)  # stable: one step keeps the written order
+    events = sorted(events, key=lambda e: e.step)  # stable: one step keeps the written order
+    _one_swap_a_step("env.events", events)
+    return events
+
+
+def _one_swap_a_step(key: str, events: list[Event]) -> None:
+    """Two swaps on one step cancel: refused (a second swap at a later step swaps back)."""
+    steps = [e.step for e in events if e.what == "swap"]
+    twice = sorted({s for s in steps if steps.count(s) > 1})
+    if twice:
+        raise EventError(
+            f"{key}: two swaps at step {twice[0]} cancel each other; give one swap a step "
+            "(a later swap swaps back)"
+        )
 
 
 def _check_switched_map(where: str, env: dict, value) -> None:
@@ -178,7 +191,9 @@ def agent_events(spec: dict, steps: int | None = None) -> list[Event]:
             raise EventError(f"{where}: {', '.join(stray)} go(es) with add only")
         _check_agent_change(where, what, item, spec)
         events.append(Event(step, "agent", what, dict(item)))
-    return sorted(events, key=lambda e: e.step)
+    events = sorted(events, key=lambda e: e.step)
+    _one_swap_a_step("agent.events", events)
+    return events
 
 
 def _check_agent_change(where: str, what: str, item: dict, spec: dict) -> None:
@@ -238,6 +253,8 @@ def _check_attention(where: str, value) -> None:
         for x in corner:
             if not 0.0 <= _number(f"{where}.box", x) <= 1.0:
                 raise EventError(f"{where}.box's numbers must be in [0, 1], got {box!r}")
+    if any(lo > hi for lo, hi in zip(*box)):  # an empty box: no Id would change
+        raise EventError(f"{where}.box must give lo <= hi on every axis, got {box!r}")
     if "resolution" in value:
         _resolution(f"{where}.resolution", value["resolution"])
 

@@ -219,3 +219,53 @@ def test_an_attention_box_of_the_games_axes_and_a_rate_in_range_pass():
     config(*SINGLE, "agent.events=[{step: 5, attention: {value: 0, box: [[0, 0], [1, 1]]}}]")
     config(*SINGLE, "agent.weights=learned", "agent.weight_rate=1")
     config(*SINGLE, "agent.weight_rate=2")  # read by learned weights only: given leaves it out
+
+
+BOX = "box: [[0, 0], [1, 1]]"
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (
+            ["agent.events=[{step: 5, swap: true}, {step: 5, swap: true}]"],
+            "agent.events: two swaps at step 5 cancel each other",
+        ),
+        (
+            ["env.events=[{step: 5, swap: true}, {step: 5, swap: true}]"],
+            "env.events: two swaps at step 5 cancel each other",
+        ),
+        (
+            ["agent.events=[{step: 5, attention: {value: 0, box: [[0.5, 0], [0.2, 1]]}}]"],
+            "box must give lo <= hi on every axis",
+        ),
+        (
+            [f"agent.events=[{{step: 5, attention: {{value: 0, {BOX}, resolution: 5}}}}]"],
+            "attention.resolution 5 is no member at its step (members: [3, 7, 23])",
+        ),
+        (  # a silent Shepherd is no member before its step
+            [
+                f"agent.events=[{{step: 6, add: 5, silent: true}}, "
+                f"{{step: 5, attention: {{value: 0, {BOX}, resolution: 5}}}}]"
+            ],
+            "attention.resolution 5 is no member",
+        ),
+        (["agent=random", "agent.weights=learned"], "kind random reads no goal kind weights"),
+        (["agent=greedy", "agent.weights=learned"], "kind greedy reads no goal kind weights"),
+    ],
+)
+def test_events_and_weights_that_would_do_nothing_are_refused(overrides, message):
+    from shepherd.harness.schema import ConfigError
+
+    with pytest.raises(ConfigError) as err:
+        config(*SINGLE, *overrides)
+    assert message in str(err.value)
+
+
+def test_swaps_on_two_steps_and_attention_on_an_added_member_pass():
+    config(*SINGLE, "agent.events=[{step: 5, swap: true}, {step: 6, swap: true}]")
+    config(
+        *SINGLE,
+        f"agent.events=[{{step: 4, add: 5}}, {{step: 5, attention: {{value: 0, {BOX}, "
+        "resolution: 5}}]",
+    )
