@@ -164,6 +164,14 @@ class MazeGeometry:
         """Whether (2,) xy lies in a cell goals are drawn in (`goal_cells`)."""
         return bool((self.goal_cells == self.cell_of(xy)).all(axis=1).any())
 
+    def start_reaches_goal(self) -> bool:
+        """Whether some start cell has a path to a goal cell other than itself."""
+        for goal in self.goal_cells.tolist():
+            dist = self.distances_to(goal)
+            if any(dist[tuple(cell)] > 0 for cell in self.start_cells.tolist()):
+                return True
+        return False
+
     def distances_to(self, cell) -> np.ndarray:
         """(R, C) path lengths in cells from every free cell to `cell` (4-connected through
         free cells; -1 where unreachable or a wall)."""
@@ -187,7 +195,11 @@ def resolve_map(maze: str, maze_map=None) -> tuple[str, list[list]]:
     "custom"), else the standard map `maze` names (ValueError naming the allowed ones)."""
     if maze_map is not None:
         rows = check_map(maze_map)
-        MazeGeometry(rows)  # its goal and start cells too
+        if not MazeGeometry(rows).start_reaches_goal():  # its goal and start cells too
+            raise ValueError(
+                "maze_map: no start cell reaches a goal cell through free cells (walls cut "
+                "them apart: every episode would be lost); open a way between them"
+            )
         return "custom", rows
     if maze not in MAZES:
         raise ValueError(f"maze must be one of {', '.join(MAZE_NAMES)}; got {maze!r}")

@@ -59,7 +59,14 @@ def test_geometry_round_trips_cells_and_finds_paths():
         ([[1, 1, 1, 1], [1, 0, True, 1], [1, 1, 1, 1]], "True"),
         ("UMaze", "list of rows"),
         ([[1, 1, 1, 1], [1, "c", 0, 1], [1, 1, 1, 1]], "a start cell other than each goal"),
-        ([[1, 1, 1, 1], [1, "g", 1, 1], [1, 1, 0, 1], [1, 1, 1, 1]], None),
+        # corners touch, paths do not: a start diagonal to the goal cannot reach it
+        ([[1, 1, 1, 1], [1, "g", 1, 1], [1, 1, 0, 1], [1, 1, 1, 1]], "no start cell reaches"),
+        ([[1, 1, 1, 1, 1], [1, "g", 1, 0, 1], [1, 1, 1, 0, 1], [1, 1, 1, 1, 1]], "no start"),
+        ([[1, 1, 1, 1, 1], [1, "g", 1, "r", 1], [1, 0, 1, 0, 1], [1, 1, 1, 1, 1]], "no start"),
+        ([[1, 1, 1, 1, 1], [1, "c", 1, "c", 1], [1, 0, 1, 0, 1], [1, 1, 1, 1, 1]], "no start"),
+        ([[1, 1, 1, 1], [1, "g", 0, 1], [1, 1, 0, 1], [1, 1, 1, 1]], None),
+        ([[1, 1, 1, 1, 1], [1, "c", 1, "c", 1], [1, 0, 0, 0, 1], [1, 1, 1, 1, 1]], None),
+        ([[1, 1, 1, 1, 1], [1, "g", 1, "r", 1], [1, "r", 1, 0, 1], [1, 1, 1, 1, 1]], None),
     ],
 )
 def test_bad_maps_are_named(bad, message):

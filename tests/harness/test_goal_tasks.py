@@ -48,6 +48,10 @@ def test_a_goal_env_carries_its_own_keys_only():
     [
         (["env.maze=Umaze"], "env.maze: maze must be one of UMaze, Open, Medium, Large"),
         (["env.maze_map=[[1,1,1],[1,0,1],[1,1,1]]"], "env.maze_map: maze_map needs at least two"),
+        (  # the goal's room is walled off from the starts'
+            ["env.maze_map=[[1,1,1,1,1],[1,g,1,r,1],[1,1,1,0,1],[1,1,1,1,1]]"],
+            "env.maze_map: maze_map: no start cell reaches a goal cell through free cells",
+        ),
         (["env.protocol=forever"], "env.protocol must be one of episodic, lifelong"),
         (["env.protocol=lifelong"], "needs continuing_task=true, reset_target=true"),
         (["env.force=2.0"], "env.force must be in (0, 1]"),
