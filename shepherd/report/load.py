@@ -111,7 +111,8 @@ def _lacks_success(stored: StoredRun) -> bool:
 
 def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
     """Reduce every finished run of a results folder (`shepherd.harness.store.scan`, the same
-    runs `read_results` reads); list what was left out and why."""
+    runs `read_results` reads); list what was left out and why, the stray files under
+    runs/ (`shepherd.harness.store.strays`) among them."""
     folder = Path(folder)
     if not (folder / "runs").is_dir():
         raise StoreError(f"{folder}: no runs here (expected runs/agent=<name>/seed=<s>/)")
@@ -133,6 +134,7 @@ def load(folder: Path, window: int = 1000, points: int = 500) -> Loaded:
         for r, lacks in zip(found.runs, lacking)
         if lacks
     ]
+    left_out += found.strays  # files no run holds, which other tools would read (or fail on)
     if not usable:
         raise StoreError(f"{folder}: no valid runs; left out: {left_out}")
     kept = [_reduce(stored, window, points) for stored in usable]

@@ -132,6 +132,17 @@ def test_bad_files_are_left_out_with_their_reason(folder):
     assert "## Left out" in md and "agent=N23/seed=0" in md
 
 
+def test_a_foreign_file_under_runs_is_listed(folder):
+    import shutil
+
+    foreign = folder / "runs" / "foreign.parquet"  # directly under runs/, in no run folder
+    shutil.copy(run_dir(folder, "N7", 0) / "steps.parquet", foreign)
+    reasons = dict(load(folder, 100, 50).left_out)
+    assert reasons[str(foreign)].startswith("not a run's steps file")
+    md = (write_report(folder, resamples=100) / "report.md").read_text()
+    assert f"- `{foreign}`: not a run's steps file" in md.split("## Left out")[1]
+
+
 def test_a_changed_or_swapped_steps_file_fails_its_checksum(folder):
     n7 = run_dir(folder, "N7", 1) / "steps.parquet"
     n7.write_bytes((run_dir(folder, "N7", 2) / "steps.parquet").read_bytes())  # swapped
