@@ -55,6 +55,7 @@ def check(cfg: dict) -> dict:
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
+    _check_ray(cfg["backend"])
     _check_tracking(cfg)
     _check_env(cfg["env"])
     _check_name("experiment.name", cfg["experiment"]["name"])
@@ -105,6 +106,15 @@ def _check_ple_installed(env: dict) -> None:
         import_ple()
     except ImportError as err:
         raise ConfigError(f"env=ple: {err}") from None
+
+
+def _check_ray(backend: str) -> None:
+    """backend=ray needs Ray installed: refused here, before the folder and its lock are
+    made, not when the sweep starts its batches."""
+    import importlib.util
+
+    if backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise ConfigError("backend=ray needs Ray: python -m pip install 'shepherd-rl[ray]'")
 
 
 #: The modules each tracking backend needs, and the extra that installs them

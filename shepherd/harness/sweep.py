@@ -445,7 +445,9 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
     try:
         import ray
     except ImportError:
-        raise ConfigError("backend=ray needs Ray: python -m pip install -e '.[ray]'") from None
+        raise ConfigError(
+            "backend=ray needs Ray: python -m pip install 'shepherd-rl[ray]'"
+        ) from None
     _join_ray(ray, cfg["ray"]["address"])
     out = Path(out).resolve()  # the workers write here: the same path on every node
     mark = out / f"{SHARED_MARK}{uuid.uuid4().hex}"

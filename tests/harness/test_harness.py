@@ -548,6 +548,17 @@ def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
     assert [len(b["seeds"]) for b in batches] == [2, 2, 2]  # 3 each would need 6 at once
 
 
+def test_backend_ray_without_ray_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    from helpers import composed
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as where it is not installed
+    out = tmp_path / "out"
+    out.mkdir()  # a folder the sweep would lock and write experiment.json into
+    with pytest.raises(ConfigError, match="backend=ray needs Ray"):
+        run_sweep(composed("backend=ray", "seeds=1", "steps=100"), out, echo=quiet)
+    assert list(out.iterdir()) == []
+
+
 def test_a_refused_sweep_leaves_no_folder(tmp_path, monkeypatch):
     import shepherd.harness.plan
 
