@@ -31,6 +31,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     for where, why in done.strays:  # left as they are: the user's files
         print(f"shepherd-migrate: warning: {where}: {why}", file=sys.stderr)
+    for where, why in done.damaged:  # left as they are: a sweep redoes a damaged run
+        print(f"shepherd-migrate: warning: {where}: {why}", file=sys.stderr)
     for where, why in done.refused:
         print(f"shepherd-migrate: error: refused {where}: {why}", file=sys.stderr)
     if done.refused:

@@ -27,6 +27,7 @@ from shepherd.harness.store import (
     RUN_META,
     StoreError,
     parse_run_folder,
+    read_experiment,
     scan,
     write_json,
 )
@@ -62,13 +63,16 @@ OLD_OPTIONAL = ("velocity_edges", "red_weights", "red_scale")
 @dataclass
 class Migration:
     """What a migration did: run folders whose sidecars it renamed, runs re-hashed, already
-    current, and refused (why); and the stray files left under runs/ (`store.strays`)."""
+    current, and refused (why); the stray files left under runs/ (`store.strays`); and
+    what is damaged and left as it is (why): experiment.json, and run folders whose record
+    or files do not read (`store.scan`'s damaged, which a sweep redoes)."""
 
     renamed: list[str] = field(default_factory=list)
     migrated: list[str] = field(default_factory=list)
     current: list[str] = field(default_factory=list)
     refused: list[tuple[str, str]] = field(default_factory=list)
     strays: list[tuple[str, str]] = field(default_factory=list)
+    damaged: list[tuple[str, str]] = field(default_factory=list)
 
 
 def rename_sidecars(directory: Path) -> bool:
@@ -136,6 +140,23 @@ def migrate(out: Path) -> Migration:
         found = scan(out)
         refused = {where for where, _ in done.refused}
         done.strays = [(p, why) for p, why in found.strays if str(Path(p).parent) not in refused]
+        try:
+            read_experiment(out)
+        except StoreError as err:
+            path = out / "experiment.json"
+            why = str(err).removeprefix(f"{path} is ").removeprefix(f"{path}: ")
+            done.damaged.append(
+                (
+                    str(path),
+                    f"{why}; left as it is (shepherd-run refuses the folder until it "
+                    "is repaired; overwrite=true starts it afresh)",
+                )
+            )
+        done.damaged += [
+            (p, f"{why}; left as it is (shepherd-run redoes the run)")
+            for p, why in found.damaged
+            if p not in refused
+        ]
         for run in found.runs:
             spec = run.config.get("agent")
             if not isinstance(spec, dict) or spec.get("kind") not in MOVED_KINDS:

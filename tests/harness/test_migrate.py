@@ -133,3 +133,25 @@ def test_a_busy_or_foreign_folder_is_refused(tmp_path):
     with folder_lock(tmp_path, "a test"):
         result = _migrate(tmp_path)
     assert result.returncode == 2 and "is in use by a test" in result.stderr
+
+
+def test_a_damaged_record_or_experiment_json_is_named(tmp_path, capsys):
+    from shepherd.cli.migrate import main
+
+    out = tmp_path / "out"
+    cfg = check(composed("experiment=single", "seeds=2", "steps=100", "workers=1"))
+    run_sweep(cfg, out, echo=quiet)
+    record = out / "runs/agent=N7/seed=1/_run.json"
+    record.write_text("not JSON")
+    (out / "experiment.json").write_text('{"config": ')
+    assert main([str(out)]) == 0  # left as they are: a sweep redoes the run
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2, err
+    assert err[0].startswith(f"shepherd-migrate: warning: {out}/experiment.json: damaged (not")
+    assert err[0].endswith(
+        "left as it is (shepherd-run refuses the folder until it is repaired; "
+        "overwrite=true starts it afresh)"
+    )
+    assert err[1].startswith(f"shepherd-migrate: warning: {record.parent}: _run.json: not a JSON")
+    assert err[1].endswith("; left as it is (shepherd-run redoes the run)")
+    assert record.read_text() == "not JSON"
