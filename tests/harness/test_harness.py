@@ -252,9 +252,9 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize(
     "args,rc,message",
     [
-        (["nosuchkey=1"], 1, "nosuchkey"),
-        (["agent=nosuch"], 1, "agent/nosuch"),
-        (["agent.alpha=fast"], 1, "alpha"),
+        (["nosuchkey=1"], 2, "nosuchkey"),
+        (["agent=nosuch"], 2, "agent/nosuch"),
+        (["agent.alpha=fast"], 2, "alpha"),
         (["steps=0"], 2, "steps must be a positive integer"),
         (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
     ],
@@ -265,6 +265,40 @@ def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, 
     assert result.returncode == rc, result.stderr
     assert message in result.stderr + result.stdout
     assert "Traceback" not in result.stderr
+    assert result.stderr.startswith("shepherd-run: error: ") and result.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "override, line",
+    [
+        (
+            "agent.n_step=2.5",
+            "Error merging override agent.n_step=2.5 (Value '2.5' of type 'float' could not be "
+            "converted to Integer)",
+        ),
+        (
+            "agent.tiling_offsets=[1,3]",
+            "Error merging override agent.tiling_offsets=[1,3] (Cannot convert 'list' to "
+            "string: '[1, 3]')",
+        ),
+        (
+            "nosuchkey=1",
+            "Could not override 'nosuchkey'. To append to your config use +nosuchkey=1 (Key "
+            "'nosuchkey' not in 'Config')",
+        ),
+        ("agent=nosuch", "In 'config': Could not find 'agent/nosuch'; Available options in "),
+    ],
+)
+def test_hydras_refusals_are_one_line(override, line):
+    from helpers import composed
+    from hydra.errors import HydraException
+    from shepherd.cli.run import hydra_error_line
+
+    with pytest.raises(HydraException) as err:
+        composed(override)
+    text = hydra_error_line(err.value)
+    assert text.startswith(line) and "\n" not in text, text
+    assert "search path" not in text  # the options' list ends where Hydra's next section starts
 
 
 @pytest.mark.slow
