@@ -11,7 +11,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.conf import CONF_DIR
 
 from shepherd.harness.checks import check
@@ -220,11 +220,105 @@ def missing_sweeper(argv: list[str]) -> str | None:
     return None
 
 
+#: the multirun flags; any other flag (--config-name, ...) leaves the objective to each job
+MULTIRUN_FLAGS = ("-m", "--multirun")
+
+
+def multirun_objective_error(argv: list[str]) -> str | None:
+    """The one-line error of an objective that every job of a multirun would fail on (a
+    search's trials all failing end in Optuna's "No trials are completed yet"), checked
+    on the config without the swept values before the sweeper starts; None if there is
+    none, or it depends on a swept key, or this is no multirun."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from shepherd.harness.compose import NAME_KEYS, compositions
+    from shepherd.report.objective import ObjectiveError, check_objective
+
+    flags = [a for a in argv if a.startswith("-")]
+    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):
+        return None
+    try:
+        overrides = OverridesParser.create().parse_overrides([a for a in argv if a not in flags])
+        fixed = [o.input_line for o in overrides if not o.is_sweep_override()]
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=fixed, return_hydra_config=True)
+        sweeper = cfg.hydra.sweeper
+        swept = {o.key_or_group for o in overrides if o.is_sweep_override()}
+        swept |= set(sweeper.get("params") or {})
+        with open_dict(cfg):
+            del cfg["hydra"]  # its own interpolations need a running Hydra
+        data = OmegaConf.to_container(cfg, resolve=True)
+        names = [spec["name"] for spec in compositions(data)]
+    except Exception:  # Hydra or the jobs' own checks say what is wrong
+        return None
+    if any(key.split(".")[0] == "objective" for key in swept):
+        return None
+    renames = {"agent", "experiment", "presets"} | {f"agent.{k}" for k in NAME_KEYS}
+    if any(
+        key in renames or key.startswith(("experiment.", "presets.", "agent@")) for key in swept
+    ):
+        names = None  # the compositions' names may differ by job
+    searching = not str(sweeper.get("_target_", "")).endswith("BasicSweeper")
+    try:
+        check_objective(data["objective"], names, required=searching)
+    except ObjectiveError as err:
+        return f"{err} (checked before the first {'trial' if searching else 'job'})"
+    return None
+
+
+def hydra_error_line(err: Exception) -> str:
+    """One line of a Hydra composition error (a value its schema refuses, an unknown key or
+    group option, an override it cannot parse): its message and its OmegaConf cause's
+    first line; a list Hydra prints one item a line ("Available options in 'agent':")
+    comma-joined."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
+    text, listing = (lines or [type(err).__name__])[0], False
+    for line in lines[1:]:
+        if listing and line.endswith(":"):  # the next section (the config search path)
+            break
+        if listing:
+            text += ", " + line
+        elif text.endswith(":"):
+            text, listing = f"{text} {line}", True
+        else:
+            text += (" " if text.endswith(".") else "; ") + line
+    cause = err.__cause__
+    if cause is not None and str(cause).strip() and not isinstance(err, OSError):
+        text += f" ({str(cause).strip().splitlines()[0]})"
+    return text
+
+
+def refuse_config_errors_in_one_line() -> None:
+    """Make Hydra's refusals of a bad value (agent.n_step=2.5, agent.tiling_offsets=[1,3],
+    an unknown key or group option) one line and exit 2, as shepherd's own are: Hydra
+    reports them in several lines and exits 1. Hydra 1.3 has no public hook for it, so its
+    reporter (hydra._internal.utils.run_and_report) is wrapped; any other error it reports
+    as it did."""
+    from hydra._internal import utils as hydra_utils
+    from hydra.errors import ConfigCompositionException, OverrideParseException
+
+    report = hydra_utils.run_and_report
+
+    def in_one_line(func):
+        try:
+            return func()
+        except (ConfigCompositionException, OverrideParseException) as err:
+            if os.environ.get("HYDRA_FULL_ERROR") == "1":
+                raise
+            print(f"shepherd-run: error: {hydra_error_line(err)}", file=sys.stderr)
+            sys.exit(2)
+
+    hydra_utils.run_and_report = lambda func: report(lambda: in_one_line(func))
+
+
 def main() -> None:
-    missing = missing_sweeper(sys.argv[1:])
-    if missing:
-        print(f"shepherd-run: error: {missing}", file=sys.stderr)
+    argv = sys.argv[1:]
+    error = missing_sweeper(argv) or multirun_objective_error(argv)
+    if error:
+        print(f"shepherd-run: error: {error}", file=sys.stderr)
         sys.exit(2)
+    refuse_config_errors_in_one_line()
     app()
     if FAILED_JOBS:  # a multirun: every job ran; say which failed and exit non-zero
         jobs = ", ".join(job for job, _ in FAILED_JOBS)

@@ -55,6 +55,7 @@ def check(cfg: dict) -> dict:
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
+    _check_ray(cfg["backend"])
     _check_tracking(cfg)
     _check_env(cfg["env"])
     _check_name("experiment.name", cfg["experiment"]["name"])
@@ -96,7 +97,31 @@ def check(cfg: dict) -> dict:
             f"experiment.reach.step ({reach['step']})"
         )
     _check_reach_bars(reach, cfg["env"])
+    _check_ple_installed(cfg["env"])
     return cfg
+
+
+def _check_ple_installed(env: dict) -> None:
+    """env=ple needs the real PLE's package: without it every batch would fail in the
+    workers, after experiment.json is written. Checked last, so that a config wrong for
+    the real PLE says so wherever it is not installed."""
+    if env["name"] != "ple":
+        return
+    from shepherd.env.ple_adapter import import_ple
+
+    try:
+        import_ple()
+    except ImportError as err:
+        raise ConfigError(f"env=ple: {err}") from None
+
+
+def _check_ray(backend: str) -> None:
+    """backend=ray needs Ray installed: refused here, before the folder and its lock are
+    made, not when the sweep starts its batches."""
+    import importlib.util
+
+    if backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise ConfigError("backend=ray needs Ray: python -m pip install 'shepherd-rl[ray]'")
 
 
 #: The modules each tracking backend needs, and the extra that installs them
@@ -125,9 +150,44 @@ def _check_tracking(cfg: dict) -> None:
         )
 
 
+#: where each tracking backend logs without tracking.dir, in the results folder
+DEFAULT_LOGS = {"tensorboard": "tensorboard", "mlflow": "mlruns"}
+
+
+def check_places(cfg: dict, out) -> None:
+    """`out` and `tracking.dir` (a folder, not a URI) must not lie inside a results folder's
+    runs/ (`out`'s own, for tracking.dir): what they hold would join that dataset, and
+    pandas or pyarrow would fail on it or add its rows."""
+    from pathlib import Path
+
+    from shepherd.harness.store import dataset_around
+
+    runs = dataset_around(out)
+    if runs is not None:
+        raise ConfigError(
+            f"out={out} lies inside {runs}, the runs/ of the results folder {runs.parent}: "
+            "its files would join that folder's dataset; choose a folder outside it"
+        )
+    tracking = cfg.get("tracking") or {}
+    where = tracking.get("dir")
+    if tracking.get("backend", "none") == "none" or where is None:
+        return
+    if re.match(r"^[A-Za-z][A-Za-z0-9+.-]+:", where):  # an MLflow tracking URI
+        return
+    own = (Path(out) / "runs").resolve()
+    runs = own if Path(where).resolve().is_relative_to(own) else dataset_around(where)
+    if runs is not None:
+        raise ConfigError(
+            f"tracking.dir={where} lies inside {runs}, the runs/ of the results folder "
+            f"{runs.parent}: its logs would join that folder's dataset; choose a folder "
+            f"outside it (by default they go to {Path(out) / DEFAULT_LOGS[tracking['backend']]})"
+        )
+
+
 def _check_events(spec: dict, cfg: dict) -> None:
     """A composition's agent events and `weights`, and the task events it must play
     (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""
+    from shepherd.harness.factory import world_of
     from shepherd.lifelong.agent import check_plan
     from shepherd.lifelong.events import agent_events, task_events
     from shepherd.lifelong.weights import relabels
@@ -136,11 +196,16 @@ def _check_events(spec: dict, cfg: dict) -> None:
     try:
         tasks = task_events(env, cfg["steps"])
         events = agent_events(spec, cfg["steps"])
-        check_plan(spec, events)
+        check_plan(spec, events, world_of(env).dims)
     except ValueError as err:  # EventError among them
         raise ConfigError(f"{err} {where}") from None
     if "weights" in spec:
         _one_of(f"agent.weights {where}", spec["weights"], ("given", "learned"))
+    if spec.get("weights") == "learned":  # read by the learned weights only
+        try:
+            share(f"agent.weight_rate {where}", spec.get("weight_rate", 0.5))
+        except ValueError as err:
+            raise ConfigError(f"{err} (the learned weights' step size)") from None
     if relabels(spec, events) and env["name"] in GOAL_ENV_NAMES:
         raise ConfigError(
             f"agent.weights learned and agent swap events {where} read WaterWorld's two "
@@ -464,8 +529,14 @@ def _check_replay(spec: dict, where: str) -> None:
         )
 
 
+#: the most offset tilings of a resolution: each is a whole Shepherd (T tilings cost T times
+#: one's memory and time, and numba compiles the stack's step anew for each count)
+MAX_TILINGS = 32
+
+
 def _check_tilings(spec: dict, where: str) -> None:
-    """tilings: a positive integer, or (multi) a list of one per resolution."""
+    """tilings: a positive integer up to MAX_TILINGS, or (multi) a list of one per
+    resolution."""
     value, resolutions = spec.get("tilings", 1), spec["resolutions"]
     many = isinstance(value, (list, tuple)) and spec["kind"] == "multi"
     values = list(value) if many else [value]
@@ -475,6 +546,12 @@ def _check_tilings(spec: dict, where: str) -> None:
         per = f", or a list of one per resolution {resolutions}" if spec["kind"] == "multi" else ""
         raise ConfigError(
             f"agent.tilings {where} must be a positive integer (offset tilings){per}; got {value!r}"
+        )
+    if max(values) > MAX_TILINGS:
+        raise ConfigError(
+            f"agent.tilings {where} must be at most {MAX_TILINGS} per resolution (each tiling "
+            f"is a whole Shepherd: T tilings cost T times its memory and time; the shipped "
+            f"experiments use up to 8); got {value!r}"
         )
     if values != [1] * len(values) and spec.get("events"):
         raise ConfigError(

@@ -14,6 +14,10 @@ AGENT_KEYS = tuple(AgentConfig.__dataclass_fields__)
 COMPOSITION_KEYS = AGENT_KEYS + ("preset",)
 
 
+#: The keys a composition's derived name reads (`composition_name`)
+NAME_KEYS = ("name", "kind", "resolutions", "tilings", "tiling_offsets", "n_step", "n_step_max")
+
+
 def composition_name(spec: dict) -> str:
     """The composition's `name`, or one derived from its kind and resolutions (N7,
     multi_3_7_23, random). Raises ConfigError if a Shepherd's name would need a resolution
@@ -111,6 +115,11 @@ def compositions(cfg: dict) -> list[dict]:
                 raise ConfigError(
                     f"agent.events: kind {values['kind']} takes no agent events; kinds "
                     f"{', '.join(EVENTFUL_KINDS)} do (task events go in env.events)"
+                )
+            if values.get("weights", "given") != "given" and values["kind"] not in EVENTFUL_KINDS:
+                raise ConfigError(  # spec_of would drop it: the agent would read no weights
+                    f"agent.weights {values['weights']}: kind {values['kind']} reads no goal "
+                    f"kind weights; kinds {', '.join(EVENTFUL_KINDS)} do"
                 )
             spec = spec_of(values)
             spec["name"] = composition_name(spec)
