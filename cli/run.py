@@ -180,8 +180,11 @@ def _exit_at_once(signum=None, frame=None) -> None:
 
 
 #: Hydra sweeper plugins the shipped searches use: the override that picks each, its module
-#: and the extra that installs it
-SWEEPERS = {"optuna": ("hydra_plugins.hydra_optuna_sweeper", "tune")}
+#: and the extra that installs it (shepherd_optuna: Optuna's, resumable; hydra_plugins/)
+SWEEPERS = {
+    "optuna": ("hydra_plugins.hydra_optuna_sweeper", "tune"),
+    "shepherd_optuna": ("hydra_plugins.hydra_optuna_sweeper", "tune"),
+}
 
 
 def installed(module: str) -> bool:

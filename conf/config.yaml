@@ -24,9 +24,11 @@ defaults:
   - /agent@presets.ppo: ppo
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze
+  # this file's own keys (hydra:) before the experiment's, so that an experiment's
+  # hydra.sweep.dir (a tune_* search's) wins over the default below
+  - _self_
   - experiment: quick
   - tracking: none  # or tensorboard, mlflow (shepherd/harness/tracking.py)
-  - _self_
   - override hydra/job_logging: shepherd
   - override hydra/hydra_logging: shepherd
 

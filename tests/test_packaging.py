@@ -76,7 +76,10 @@ def wheel(tmp_path_factory) -> zipfile.ZipFile:
 def test_the_wheel_ships_configs_and_commands_inside_the_package(wheel):
     names = set(wheel.namelist())
     tops = {n.split("/")[0] for n in names}
-    assert tops == {"shepherd", next(t for t in tops if t.endswith(".dist-info"))}
+    # and the resumable Optuna sweeper, where Hydra looks for plugins
+    assert tops == {"shepherd", "hydra_plugins", next(t for t in tops if t.endswith(".dist-info"))}
+    assert "hydra_plugins/shepherd_optuna/study_sweeper.py" in names
+    assert "hydra_plugins/__init__.py" not in names  # a namespace, shared with other plugins
     shipped = {n.removeprefix("shepherd/conf/") for n in names if n.endswith(".yaml")}
     in_repo = {str(p.relative_to(ROOT / "conf")) for p in (ROOT / "conf").rglob("*.yaml")}
     assert shipped == in_repo

@@ -4,9 +4,11 @@
 # Each trial is one job, a sweep of the `agent` group's Shepherd (N7, the tuned default)
 # with the trial's values on tuning seeds 1000 and up; the job returns the objective (here
 # the reward rate over the last 25% of the run, mean over the seeds) to the sweeper. The
-# trials land in hydra.sweep.dir/<trial>/, the best values in optimization_results.yaml.
+# trials land in hydra.sweep.dir/<trial>/ (outputs/tune_shepherd/<n>), the study in
+# study.db beside them (the same command resumes it), the best values in
+# optimization_results.yaml.
 defaults:
-  - override /hydra/sweeper: optuna
+  - override /hydra/sweeper: shepherd_optuna  # Optuna's, resumable (hydra_plugins/shepherd_optuna)
   - override /hydra/sweeper/sampler: tpe
 
 experiment:
@@ -22,9 +24,12 @@ objective:
 
 hydra:
   sweep:
-    dir: outputs/${experiment.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/${experiment.name}  # fixed, so that the same command resumes the study
   sweeper:
     direction: maximize
+    # the study in the sweep folder: a stopped search resumes with the same command, and
+    # optuna.load_study(study_name=..., storage=...) or optuna-dashboard reads it
+    storage: sqlite:///${hydra.sweep.dir}/study.db
     study_name: ${experiment.name}
     n_trials: 20
     n_jobs: 1

@@ -205,9 +205,12 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch, absent):
         "find_spec",
         lambda name, *a: absent(name) if name.startswith("hydra_plugins.") else real(name, *a),
     )
-    need = "hydra/sweeper=optuna needs its Hydra plugin: python -m pip install 'shepherd-rl[tune]'"
-    assert missing_sweeper(["-m", "experiment=tune_dqn"]) == need
-    assert missing_sweeper(["-m", "hydra/sweeper=optuna", "seeds=2"]) == need
+    need = "needs its Hydra plugin: python -m pip install 'shepherd-rl[tune]'"
+    # the shipped searches pick shepherd's resumable Optuna sweeper (hydra_plugins/)
+    assert missing_sweeper(["-m", "experiment=tune_dqn"]) == f"hydra/sweeper=shepherd_optuna {need}"
+    assert (
+        missing_sweeper(["-m", "hydra/sweeper=optuna", "seeds=2"]) == f"hydra/sweeper=optuna {need}"
+    )
     assert missing_sweeper(["-m", "experiment=quick", "seeds=2,4"]) is None
     assert missing_sweeper(["experiment=no_such"]) is None  # Hydra names a missing one itself
 
@@ -216,3 +219,108 @@ def test_sb3_kwargs_stay_a_mapping(tmp_path):
     result = shepherd_run("experiment=single", "agent=dqn", "agent.sb3_kwargs=3", cwd=tmp_path)
     assert result.returncode != 0 and "sb3_kwargs" in result.stderr
     assert not list(tmp_path.iterdir())  # refused before anything is written
+
+
+SEARCHES = ("tune_shepherd", "tune_dqn", "tune_ppo")
+
+
+@pytest.mark.parametrize("name", SEARCHES)
+def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from tests.helpers import CONF
+
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(
+            config_name="config", overrides=[f"experiment={name}"], return_hydra_config=True
+        )
+    # conf/config.yaml's own hydra.sweep.dir (outputs/multirun/<date>) does not win
+    assert OmegaConf.select(cfg, "hydra.sweep.dir") == f"outputs/{name}"
+    assert OmegaConf.select(cfg, "hydra.sweeper.storage") == f"sqlite:///outputs/{name}/study.db"
+    assert OmegaConf.select(cfg, "hydra.sweeper.study_name") == name
+    assert OmegaConf.select(cfg, "hydra.sweeper._target_").endswith("StudySweeper")
+
+
+def _study(sweep, name="tune_shepherd"):
+    import optuna
+
+    return optuna.load_study(study_name=name, storage=f"sqlite:///{sweep}/study.db")
+
+
+def _alpha(job) -> float:
+    overrides = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text())
+    return next(float(o.split("=")[1]) for o in overrides if o.startswith("agent.alpha="))
+
+
+def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    from optuna.trial import TrialState
+
+    sweep = tmp_path / "sweep"
+    search = (
+        "-m",
+        "experiment=tune_shepherd",
+        "steps=300",
+        "seeds=1",
+        "workers=1",
+        f"hydra.sweep.dir={sweep}",
+    )
+    first = shepherd_run(*search, "hydra.sweeper.n_trials=2", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    assert "\x1b[" not in first.stdout + first.stderr  # no colour codes in a redirected log
+    frame = _study(sweep).trials_dataframe()
+    assert list(frame.number) == [0, 1] and set(frame.state) == {"COMPLETE"}
+    # a search stopped in the middle of trial 2 (its process killed): RUNNING for ever
+    stopped = _study(sweep).ask()
+    stopped_alpha = stopped.suggest_float("agent.alpha", 0.05, 0.6)
+    again = shepherd_run(*search, "hydra.sweeper.n_trials=3", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    trials = _study(sweep).get_trials()
+    assert [t.state for t in trials] == [TrialState.COMPLETE] * 2 + [
+        TrialState.FAIL,
+        TrialState.COMPLETE,
+    ]
+    assert trials[2].user_attrs == {"stopped": True}
+    # the stopped trial's values again, as trial 3: n_trials=3 counts the study's trials
+    assert trials[3].params["agent.alpha"] == pytest.approx(stopped_alpha)
+    # each job folder is its trial's: <sweep>/<n> ran trial n's values
+    assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1", "3"]
+    for trial in (trials[0], trials[1], trials[3]):
+        assert _alpha(sweep / str(trial.number)) == pytest.approx(trial.params["agent.alpha"])
+    # the same command once more: the study has its 3 trials, nothing runs
+    done = shepherd_run(*search, "hydra.sweeper.n_trials=3", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert len(_study(sweep).trials) == 4 and "Launching" not in done.stdout
+
+
+def test_a_second_search_of_a_sweep_folder_is_refused_in_one_line(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    from shepherd.harness.lock import folder_lock
+
+    sweep = tmp_path / "sweep"
+    with folder_lock(sweep, "shepherd-run -m (a search)"):
+        result = shepherd_run(
+            "-m", "experiment=tune_shepherd", f"hydra.sweep.dir={sweep}", cwd=tmp_path
+        )
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stderr.startswith("shepherd-run: error: ") and str(sweep) in result.stderr
+    assert not (sweep / "study.db").exists() and not (sweep / "0").exists()
+
+
+def test_a_resumed_search_does_not_draw_its_first_trials_again():
+    optuna = pytest.importorskip("optuna")
+    sweeper = pytest.importorskip("hydra_plugins.shepherd_optuna.study_sweeper")
+
+    def draws(reseed_at):
+        sampler = optuna.samplers.TPESampler(seed=0)
+        if reseed_at is not None:
+            sweeper.reseed(sampler, 0, reseed_at)
+        study = optuna.create_study(sampler=sampler)
+        return [study.ask().suggest_float("x", 0, 1) for _ in range(3)]
+
+    fresh = draws(None)
+    assert draws(0) == fresh  # a new study: seeded as configured
+    assert draws(5) != fresh and draws(5) == draws(5)  # resumed: new, and reproducible

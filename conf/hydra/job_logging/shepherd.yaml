@@ -18,4 +18,6 @@ loggers:
     level: INFO
   hydra_plugins:
     level: INFO
+  optuna:  # a study's creation or loading (its own coloured handler is off)
+    level: INFO
 disable_existing_loggers: false
