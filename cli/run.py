@@ -92,9 +92,12 @@ def run(data: dict) -> float | None:
             if (done or outcome.skipped) and not outcome.interrupted:
                 print(summary(out))
                 if data["report"]:
+                    from shepherd.harness.tracking import log_report
                     from shepherd.report import write_report
 
-                    print(f"report written to {write_report(out)}")
+                    report = write_report(out)
+                    print(f"report written to {report}")
+                    log_report(data, out, Path(report))  # tracking=mlflow: as artifacts
             value, objective = None, data["objective"]
             reads = objective_composition(objective, names)
             if _multirun() and reads and not outcome.failed and not outcome.interrupted:

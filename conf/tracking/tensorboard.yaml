@@ -1,4 +1,4 @@
-# Each finished run's curves as a TensorBoard run: tensorboard --logdir <out>/tensorboard
+# Each run's curves as a TensorBoard run, live: tensorboard --logdir <out>/tensorboard
 # (pip install 'shepherd-rl[tensorboard]').
 defaults:
   - schema

@@ -240,15 +240,18 @@ class Recorder(gymnasium.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def _stop_callback(recorder: Recorder, progress):
+def _stop_callback(recorder: Recorder, progress, watch=None):
     """An sb3 callback that ends learning once the run's T steps are recorded (PPO would
-    otherwise finish its rollout past T) and reports progress every 1,000 steps."""
+    otherwise finish its rollout past T), reports progress every 1,000 steps and calls
+    `watch(recorder)` every `watch.every` recorded steps (live tracking)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Stop(BaseCallback):
         def _on_step(self) -> bool:
             if progress is not None and recorder.t % 1000 == 0:
                 progress(1000)
+            if watch is not None and recorder.t % watch.every == 0:
+                watch(recorder)
             return recorder.t < recorder.steps
 
     return Stop()
@@ -299,10 +302,12 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
     return model
 
 
-def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None) -> Recorder:
+def run_one(
+    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None, watch=None
+) -> Recorder:
     """Train one dqn/ppo run for `steps` steps on its board (wrapped by `wrap(env)` if
     given: its task events); the Recorder holds the steps (goal tasks:
-    `shepherd.agents.deep_goal.run_goal`).
+    `shepherd.agents.deep_goal.run_goal`); `watch` as `_stop_callback`'s.
 
     Observations are normalised by sb3's VecNormalize (running mean and variance per
     feature, clipped at 10; rewards left raw): the raw Box mixes pixels, px/s and 0/1 flags.
@@ -318,7 +323,7 @@ def run_one(spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=No
     recorder = Recorder(game if wrap is None else wrap(game), seed, steps)
     venv = VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
     model = build_model(spec, venv, seed)
-    model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))
+    model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
     return recorder

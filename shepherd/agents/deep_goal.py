@@ -183,11 +183,11 @@ def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int, wrap=None):
 
 
 def run_goal(
-    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None
+    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None, watch=None
 ) -> GoalRecorder:
     """Train one dqn/ppo/sac run for `steps` steps of goal task `env` (unnormalised dict
     observations, see the module; `wrap` as `make_goal_recorder`'s); the GoalRecorder
-    holds the steps."""
+    holds the steps; `watch` as `shepherd.agents.deep._stop_callback`'s."""
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -196,7 +196,7 @@ def run_goal(
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
     outer, recorder = make_goal_recorder(spec, env, seed, steps, wrap)
     model = build_model(spec, DummyVecEnv([lambda: outer]), seed, policy="MultiInputPolicy")
-    model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress))
+    model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
     return recorder

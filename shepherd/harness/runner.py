@@ -28,7 +28,9 @@ class Trace:
     compute: list[dict] | None = None
 
 
-def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progress=None) -> Trace:
+def run_batch(
+    agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progress=None, watch=None
+) -> Trace:
     """Play `steps` steps of continuous play, the agent acting and learning on every step.
 
     Args:
@@ -39,6 +41,8 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         seeds: E ints, the game seeds.
         steps: T.
         progress: optional callable(steps_done) called now and then.
+        watch: optional callable(trace, steps_done) called every `watch.every` steps
+            with the trace so far (live tracking, `shepherd.harness.tracking.LiveBatch`).
 
     The step's catches and re-deals are read through `env.events(info)`
     (`shepherd.env.view.StepEvents`). A
@@ -84,6 +88,8 @@ def run_batch(agent: Agent, env: WaterWorldVectorEnv, seeds, steps: int, progres
         obs, seen = next_obs, seen_next
         if progress is not None and (t + 1) % 1000 == 0:
             progress(t + 1)
+        if watch is not None and (t + 1) % watch.every == 0:
+            watch(trace, t + 1)
     trace.compute = [meter.record(runs=e)] * e
     return trace
 
@@ -92,7 +98,7 @@ def _as_is(obs):
     return obs
 
 
-def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
+def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None, watch=None) -> Trace:
     """Train E dqn/ppo/sac runs one after the other (sb3 owns its loop); the (T, E) Trace
     that `run_batch` gives the lockstep agents, with a goal task's success column.
 
@@ -102,6 +108,7 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
         seeds: E game seeds; each run's learner seed is `learner_seed(seed)`.
         steps: T.
         progress: optional callable(steps_done_now), called every 1,000 steps of a run.
+        watch: optional LiveBatch; `watch.run(i)` watches the i-th seed's run as it trains.
     """
     from shepherd.agents.deep import run_one
     from shepherd.agents.deep_goal import run_goal
@@ -112,7 +119,10 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None) -> Trace:
     run = run_goal if env["name"] in GOAL_ENVS else run_one
     events = task_events(env)
     wrap = (lambda game: ScheduledEnv(game, events)) if events else None
-    runs = [run(spec, env, s, steps, progress, wrap) for s in seeds]
+    runs = [
+        run(spec, env, s, steps, progress, wrap, None if watch is None else watch.run(i))
+        for i, s in enumerate(seeds)
+    ]
     trace = Trace(
         *(
             np.stack([getattr(r, k) for r in runs], axis=1)

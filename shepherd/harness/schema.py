@@ -218,8 +218,8 @@ class RayConfig:
 
 @dataclass
 class TrackingConfig:
-    """Where the sweep also logs each finished run's curves (shepherd/harness/tracking.py),
-    read back from its steps.parquet; in no run's identity. Off while backend is none.
+    """Where the sweep also logs each run's curves as it runs (shepherd/harness/tracking.py),
+    the stored steps' window sums; in no run's identity. Off while backend is none.
 
     - backend: none, tensorboard (the `tensorboard` extra) or mlflow (the `mlflow` extra).
     - dir: TensorBoard's log folder (default <out>/tensorboard); MLflow's tracking URI, or a

@@ -38,7 +38,7 @@ from shepherd.harness.store import (
     write_run,
     write_text,
 )
-from shepherd.harness.tracking import tracker
+from shepherd.harness.tracking import LiveBatch, tracker
 
 
 @dataclass
@@ -66,20 +66,24 @@ def execute_batch(task: tuple, progress=None) -> dict:
     from shepherd.harness.runner import run_batch, run_deep
     from shepherd.lifelong.events import run_events
 
-    batch, out, versions = task
+    batch, out, versions = task[:3]
     spec, seeds = batch["spec"], batch["seeds"]
     names = [f"agent={spec['name']}/seed={s}" for s in seeds]
     start = time.time()
+    # live tracking (task[3], the Tracker's spec): never fails the batch, see LiveBatch
+    live = LiveBatch(task[3], batch) if len(task) > 3 and task[3] else None
     try:
         kernels = None  # which of shepherd.agents.fast.kernels ran (the same bytes either way)
         if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
-            trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress)
+            trace = run_deep(
+                spec, batch["env"], seeds, batch["steps"], progress=progress, watch=live
+            )
         else:
             env = make_env(batch["env"], len(seeds))
             agent = make_agent(spec, world_of(batch["env"]), seeds)
             kernels = getattr(agent, "kernels", None)
             report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
-            trace = run_batch(agent, env, seeds, batch["steps"], progress=report)
+            trace = run_batch(agent, env, seeds, batch["steps"], progress=report, watch=live)
             # An agent holds reference cycles (a Shepherd and its execution plan point at
             # each other), and a stepping loop allocates too few objects to trigger
             # Python's cyclic collector: a worker grew by one batch's tables per batch
@@ -112,8 +116,14 @@ def execute_batch(task: tuple, progress=None) -> dict:
                 Path(out), spec["name"], seed, table, meta, events_table(events) if events else None
             )
         error_log(out, spec["name"], seeds).unlink(missing_ok=True)  # an old failure's
-        return {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
+        done = {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
+        if live is not None:  # after the runs are stored: a tracked run is a stored one
+            live.finish(trace)
+            done.update(tracked=live.tracked, tracking_error=live.error)
+        return done
     except Exception as err:  # reported with its runs; the sweep goes on
+        if live is not None:
+            live.abort()
         error = f"{type(err).__name__}: {err}"
         text = traceback.format_exc()
         log = error_log(out, spec["name"], seeds)
@@ -178,10 +188,14 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
             f"{len(todo.batches)} batch(es) -> {out}"
         )
         start = time.time()
+        versions = environment()
+        track = tracker(cfg, out, echo, versions)
+        if track is not None and todo.done:  # e.g. tracking= added to a finished folder
+            _catch_up(track, todo.done, echo)
         if todo.batches:
             runner = _run_ray if cfg["backend"] == "ray" else _run_local
             try:
-                runner(cfg, todo.batches, out, environment(), outcome)
+                runner(cfg, todo.batches, out, versions, outcome, track)
             except Interrupted:
                 outcome.interrupted = True
             clean_temp(out)  # what terminated or killed workers were writing
@@ -191,6 +205,21 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
             record["invocation"]["wall_seconds"] = round(outcome.wall, 3)
             write_json(out / "experiment.json", record)
         return outcome
+
+
+def _catch_up(track, done: list[str], echo) -> None:
+    """Log the finished runs `done` (agent=<n>/seed=<s>) that are not tracked yet."""
+    runs = []
+    for name in done:
+        agent, seed = name.split("/seed=")
+        runs.append((agent.removeprefix("agent="), int(seed)))
+    logged = track.catch_up(runs)
+    if logged:
+        echo(
+            f"tracking: logged {logged} finished run(s) that were not tracked yet to "
+            f"{track.sink.where}",
+            file=sys.stderr,
+        )
 
 
 def _previous_invocation(out: Path) -> dict | None:
@@ -273,7 +302,8 @@ def _record(result: dict, outcome: Outcome, echo=print, bar=None, batch=None, tr
     else:
         outcome.finished.extend(result["runs"])
         if track is not None and batch is not None:  # its runs are on disk now
-            track.record(batch)
+            track.echo = echo
+            track.record(batch, result)
     if bar is not None:
         bar.set_postfix_str(
             f"runs done {len(outcome.finished)}/{bar.runs}"
@@ -310,14 +340,16 @@ def _echo(bar):
     return echo
 
 
-def _run_local(cfg, batches, out, versions, outcome) -> None:
+def _run_local(cfg, batches, out, versions, outcome, track=None) -> None:
     workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
     bar = _progress_bar(batches, cfg.get("progress_every", 0))
-    track = tracker(cfg, out, _echo(bar))
-    tasks = [(b, str(out), versions) for b in batches]
+    live = track.spec() if track is not None else None
+    tasks = [(b, str(out), versions, live) for b in batches]
 
     def record(index, result):
         _record(result, outcome, _echo(bar), bar, batches[index], track)
+        if track is not None and track.broken:  # the batches not sent yet go untracked
+            tasks[:] = [task[:3] + (None,) for task in tasks]
 
     try:
         if workers == 1:  # in-process: no pool start-up for a single stream of batches
@@ -364,7 +396,7 @@ def _names(batch: dict) -> list[str]:
 def _ray_batch(task: tuple, mark: str) -> dict:
     """execute_batch on a Ray worker, once it sees the driver's results folder: a node
     without it would write its runs into a folder of its own, lost to the sweep."""
-    batch, out, _ = task
+    batch, out = task[:2]
     if not (Path(out) / mark).is_file():
         return {
             "ok": False,
@@ -403,7 +435,7 @@ def _join_ray(ray, address) -> None:
         raise ConfigError(f"ray.address={address}: no Ray cluster to join ({err})") from None
 
 
-def _run_ray(cfg, batches, out, versions, outcome) -> None:
+def _run_ray(cfg, batches, out, versions, outcome, track=None) -> None:
     """The sweep's batches on Ray (a local instance, or the cluster `ray.address` names),
     recorded into `outcome` as they end; the results folder must be shared by every node."""
     try:
@@ -415,8 +447,8 @@ def _run_ray(cfg, batches, out, versions, outcome) -> None:
     mark = out / f"{SHARED_MARK}{uuid.uuid4().hex}"
     mark.write_text("the Ray workers of a running sweep look for this file\n")
     bar = _progress_bar(batches, cfg.get("progress_every", 0))
-    track = tracker(cfg, out, _echo(bar))
-    results = _ray_results(ray, batches, (str(out), versions, mark.name), _echo(bar))
+    live = track.spec() if track is not None else None
+    results = _ray_results(ray, batches, (str(out), versions, mark.name, live), _echo(bar))
     try:
         with _interruptible(lambda: None):
             for batch, result in results:
@@ -434,11 +466,11 @@ def _ray_results(ray, batches, where, echo):
     """(batch, result) of each batch as it ends; a batch lost with its worker or node is
     sent again (RAY_RETRIES), in one line on the console. Closing it cancels the rest."""
     remote = ray.remote(_ray_batch).options(max_retries=0)  # resent here: see RAY_RETRIES
-    out, versions, mark = where
+    out, versions, mark, live = (*where, None)[:4]  # live: the Tracker's spec, or None
     refs, sent = {}, [0] * len(batches)
 
     def send(index: int) -> None:
-        refs[remote.remote((batches[index], out, versions), mark)] = index
+        refs[remote.remote((batches[index], out, versions, live), mark)] = index
         sent[index] += 1
 
     for index in range(len(batches)):
