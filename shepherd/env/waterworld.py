@@ -187,13 +187,23 @@ class WaterWorld(gymnasium.Env):
             self._renderer.close()
 
 
+def with_masks(info: dict, num_envs: int) -> dict:
+    """A vector env's info as Gymnasium's vector envs build it (`VectorEnv._add_info`):
+    each key followed by its mask `_key`, (E,) bool, True where board b has the key; every
+    board has every key on every step, so the masks are all True."""
+    out = {}
+    for key, value in info.items():
+        out[key], out[f"_{key}"] = value, np.ones(num_envs, bool)
+    return out
+
+
 class WaterWorldVectorEnv(VectorEnv):
     """E WaterWorld boards stepped in lockstep by numpy; board b is bit-identical to a
     `WaterWorld` reset with the same seed and given the same actions.
 
     Takes `num_envs` and then the keyword arguments of `WaterWorld`. Observations are
     (E, 4 + 3C) in `WaterWorld`'s layout ((E, 2D + (1 + D)C) with `dims`); info holds the
-    same keys with a leading E axis.
+    same keys with a leading E axis, each with its Gymnasium mask `_key` (`with_masks`).
     `reset(seed=s)` seeds board b with s + b (Gymnasium's convention; a list gives one seed
     per board); `options={"reset_mask": mask}` deals only the masked boards. Without
     `continuous`, a finished board is dealt again on the next step (Gymnasium's
@@ -335,15 +345,18 @@ class WaterWorldVectorEnv(VectorEnv):
         """`WaterWorld`'s info keys with a leading E axis; `game_over` (E,) is, as there, the
         step's game over (kept when continuous play re-dealt) or a board over now."""
         d = self.rules.dims
-        return {
-            "player": obs[:, : 2 * d],
-            "creeps": obs[:, 2 * d :].reshape(self.num_envs, -1, 1 + d),
-            "green": green,
-            "red": red,
-            "game_over": game_over | self.boards.over,
-            "redealt": redealt,
-            "score": self.boards.score.copy(),
-        }
+        return with_masks(
+            {
+                "player": obs[:, : 2 * d],
+                "creeps": obs[:, 2 * d :].reshape(self.num_envs, -1, 1 + d),
+                "green": green,
+                "red": red,
+                "game_over": game_over | self.boards.over,
+                "redealt": redealt,
+                "score": self.boards.score.copy(),
+            },
+            self.num_envs,
+        )
 
     def render(self):
         if self._renderer is None:

@@ -28,6 +28,31 @@ def test_make_vec_uses_the_batched_game():
     assert env.observation_space.contains(obs)
 
 
+@pytest.mark.parametrize("continuous", [False, True])
+def test_vector_info_is_gymnasiums_sync_info_with_its_masks(continuous):
+    # Gymnasium's own SyncVectorEnv of single games builds info with VectorEnv._add_info:
+    # each key, then its mask `_key`; the batched game gives the same keys, dtypes and
+    # values on every step (episode ends and NEXT_STEP autoresets included)
+    def make(mode):
+        return gymnasium.make_vec(
+            shepherd.ENV_ID, num_envs=3, vectorization_mode=mode, continuous=continuous
+        )
+
+    sync, batched = make("sync"), make("vector_entry_point")
+    pairs = [(sync.reset(seed=5)[1], batched.reset(seed=5)[1])]
+    rng = np.random.default_rng(0)
+    for _ in range(400):  # three creeps: boards clear and are dealt again
+        actions = rng.integers(0, 4, 3)
+        pairs.append((sync.step(actions)[4], batched.step(actions)[4]))
+    for want, got in pairs:
+        assert list(got) == list(want)
+        assert "_green" in got and got["_green"].dtype == bool and got["_green"].all()
+        for key, value in want.items():
+            assert got[key].dtype == value.dtype and got[key].shape == value.shape, key
+            np.testing.assert_array_equal(got[key], value, err_msg=key)
+    assert any(info["redealt"].any() or info["game_over"].any() for info, _ in pairs)
+
+
 def test_reset_seed_matches_ple_construction_and_continues_stream():
     env = WaterWorld(num_creeps=3)
     obs, info = env.reset(seed=24)
