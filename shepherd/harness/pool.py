@@ -4,7 +4,10 @@ parent, and surviving the death of one of them (OOM killer, segfault).
 `concurrent.futures.ProcessPoolExecutor` does none of these: a dead worker breaks the whole
 pool, Ctrl-C leaves queued tasks running, and its workers outlive a killed parent. Here
 each worker has its own pipe, so the parent always knows which task a worker holds, and
-waits on the pipes and the processes' sentinels together.
+waits on the pipes and the processes' sentinels together. loky (joblib's executor)
+detects a dead worker but then fails every running and queued task, the live workers'
+too (loky 3.7, measured by bench/loky_pool.py): one OOM kill would cost every batch in
+flight, so it is not used.
 """
 
 from __future__ import annotations
