@@ -20,8 +20,11 @@ def game_identity(env: dict) -> dict:
     2, `depth` only when there is a z axis, so D = 2 runs keep the hashes they had before
     `dims`; a goal task's keys all (they came together), but `brake` only when true;
     `events` only when there are
-    some, so runs without task events keep the hashes they had before events."""
+    some, so runs without task events keep the hashes they had before events, and in step
+    order (they are played so), so that one schedule written in two orders is one game."""
     env = {k: v for k, v in env.items() if not (k == "events" and not v)}
+    if env.get("events"):
+        env["events"] = _by_step(env["events"])
     if env.get("name") in GOAL_ENV_NAMES:  # `brake` only when on: it came after them
         return {k: v for k, v in env.items() if not (k == "brake" and v is False)}
     dims = env.get("dims", 2)
@@ -30,6 +33,15 @@ def game_identity(env: dict) -> dict:
         for k, v in env.items()
         if not (k == "dims" and dims == 2) and not (k == "depth" and dims != 3)
     }
+
+
+def _by_step(events: list) -> list:
+    """Events sorted by step, stably: events of one step keep their written order (it is
+    the order they are applied in), so events already in order are left as they are."""
+    steps = [e.get("step") if isinstance(e, dict) else None for e in events]
+    if not all(isinstance(s, int) for s in steps):  # malformed: the checks name it
+        return list(events)
+    return [e for _, e in sorted(zip(steps, events), key=lambda pair: pair[0])]
 
 
 def config_identity(config: dict) -> dict:

@@ -32,6 +32,25 @@ def test_events_enter_the_hash_and_no_events_leaves_it():
     assert "events" in told and "events" not in spec and "weights" not in spec
 
 
+def test_task_events_in_another_order_are_the_same_game(monkeypatch):
+    import shepherd.harness.identity
+
+    events = [{"step": 900, "num_creeps": 4}, {"step": 600, "swap": True}]
+    env = config(*SMALL)["env"]
+    spec = compositions(config(*SMALL))[0]
+    written, ordered = {**env, "events": events}, {**env, "events": events[::-1]}
+    digest = run_hash(ordered, spec, 1500, 0)
+    assert run_hash(written, spec, 1500, 0) == digest
+    # in step order they hash as they always have, as written (pinned hashes stay)
+    monkeypatch.setattr(shepherd.harness.identity, "_by_step", list)
+    assert run_hash(ordered, spec, 1500, 0) == digest
+    monkeypatch.undo()
+    # one step's events keep their order: it is the order they are applied in
+    maps = [{"step": 5, "swap": True}, {"step": 5, "num_creeps": 4}]
+    one, other = {**env, "events": maps}, {**env, "events": maps[::-1]}
+    assert run_hash(one, spec, 1500, 0) != run_hash(other, spec, 1500, 0)
+
+
 def test_a_sweep_with_events_records_them_and_gives_the_same_bytes_twice(tmp_path):
     cfg = config(*SMALL, COMPS, SWAP)
     folders = [tmp_path / "a", tmp_path / "b"]
