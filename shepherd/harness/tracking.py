@@ -600,8 +600,8 @@ def tracker(cfg: dict, out: Path, echo=print, versions: dict | None = None) -> T
     out = Path(out)
     invocation = (read_experiment(out) or {}).get("invocation") if out.exists() else None
     tags = source_tags(versions, invocation)
-    if backend == "tensorboard":
-        sink = TensorBoardSink(Path(tracking.get("dir") or out / "tensorboard"))
+    if backend == "tensorboard":  # absolute: a Ray node's worker has another folder
+        sink = TensorBoardSink(Path(tracking.get("dir") or out / "tensorboard").absolute())
     else:
         mlflow_limits()
         where = tracking.get("dir") or str(out / "mlruns")
