@@ -34,6 +34,7 @@ def test_a_goal_env_carries_its_own_keys_only():
         protocol="episodic",
         episode_steps=None,
         force=1.0,
+        brake=False,
         events=[],
     )
     lifelong = composed("env=pointmaze_lifelong", "env.maze=Medium", "experiment=single")["env"]
