@@ -9,7 +9,7 @@ import yaml
 
 from shepherd.harness.compose import compositions
 from shepherd.report.objective import ObjectiveError, check_objective, run_value
-from tests.helpers import composed, shepherd_run
+from tests.helpers import composed, is_search, shepherd_run, shipped_experiments
 
 OBJECTIVE = {"metric": "reward", "composition": None, "window": 0.1, "target": None}
 OBJECTIVE["reach_window"] = 10000
@@ -221,7 +221,9 @@ def test_sb3_kwargs_stay_a_mapping(tmp_path):
     assert not list(tmp_path.iterdir())  # refused before anything is written
 
 
-SEARCHES = ("tune_shepherd", "tune_dqn", "tune_ppo")
+#: every shipped search (conf/experiment/tune_*.yaml picking a sweeper): each must keep its
+#: sweep dir and store its study there
+SEARCHES = [name for name in shipped_experiments() if is_search(name)]
 
 
 @pytest.mark.parametrize("name", SEARCHES)
