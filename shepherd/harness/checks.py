@@ -55,6 +55,7 @@ def check(cfg: dict) -> dict:
     allowed and what was given, before anything is written."""
     _check_counts(cfg)
     _one_of("backend", cfg["backend"], BACKENDS)
+    _check_ray(cfg["backend"])
     _check_tracking(cfg)
     _check_env(cfg["env"])
     _check_name("experiment.name", cfg["experiment"]["name"])
@@ -66,6 +67,13 @@ def check(cfg: dict) -> dict:
         check_agent(spec)
         _check_name(_name_key(cfg, index), spec["name"], composition_name)
         goal_task = cfg["env"]["name"] in GOAL_ENV_NAMES
+        brake = spec.get("brake", False)
+        if not isinstance(brake, bool) or (brake and not goal_task):
+            raise ConfigError(
+                f"agent.brake (composition {spec['name']}) adds the brake action on a goal "
+                f"task (env.name one of {', '.join(GOAL_ENV_NAMES)}): true or false; got "
+                f"{brake!r} on env.name={cfg['env']['name']}"
+            )
         if goal_task and spec["kind"] in WATERWORLD_ONLY_KINDS:
             raise ConfigError(
                 f"agent.kind {spec['kind']} (composition {spec['name']}) plays WaterWorld "
@@ -89,7 +97,31 @@ def check(cfg: dict) -> dict:
             f"experiment.reach.step ({reach['step']})"
         )
     _check_reach_bars(reach, cfg["env"])
+    _check_ple_installed(cfg["env"])
     return cfg
+
+
+def _check_ple_installed(env: dict) -> None:
+    """env=ple needs the real PLE's package: without it every batch would fail in the
+    workers, after experiment.json is written. Checked last, so that a config wrong for
+    the real PLE says so wherever it is not installed."""
+    if env["name"] != "ple":
+        return
+    from shepherd.env.ple_adapter import import_ple
+
+    try:
+        import_ple()
+    except ImportError as err:
+        raise ConfigError(f"env=ple: {err}") from None
+
+
+def _check_ray(backend: str) -> None:
+    """backend=ray needs Ray installed: refused here, before the folder and its lock are
+    made, not when the sweep starts its batches."""
+    import importlib.util
+
+    if backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise ConfigError("backend=ray needs Ray: python -m pip install 'shepherd-rl[ray]'")
 
 
 #: The modules each tracking backend needs, and the extra that installs them
@@ -118,9 +150,44 @@ def _check_tracking(cfg: dict) -> None:
         )
 
 
+#: where each tracking backend logs without tracking.dir, in the results folder
+DEFAULT_LOGS = {"tensorboard": "tensorboard", "mlflow": "mlruns"}
+
+
+def check_places(cfg: dict, out) -> None:
+    """`out` and `tracking.dir` (a folder, not a URI) must not lie inside a results folder's
+    runs/ (`out`'s own, for tracking.dir): what they hold would join that dataset, and
+    pandas or pyarrow would fail on it or add its rows."""
+    from pathlib import Path
+
+    from shepherd.harness.store import dataset_around
+
+    runs = dataset_around(out)
+    if runs is not None:
+        raise ConfigError(
+            f"out={out} lies inside {runs}, the runs/ of the results folder {runs.parent}: "
+            "its files would join that folder's dataset; choose a folder outside it"
+        )
+    tracking = cfg.get("tracking") or {}
+    where = tracking.get("dir")
+    if tracking.get("backend", "none") == "none" or where is None:
+        return
+    if re.match(r"^[A-Za-z][A-Za-z0-9+.-]+:", where):  # an MLflow tracking URI
+        return
+    own = (Path(out) / "runs").resolve()
+    runs = own if Path(where).resolve().is_relative_to(own) else dataset_around(where)
+    if runs is not None:
+        raise ConfigError(
+            f"tracking.dir={where} lies inside {runs}, the runs/ of the results folder "
+            f"{runs.parent}: its logs would join that folder's dataset; choose a folder "
+            f"outside it (by default they go to {Path(out) / DEFAULT_LOGS[tracking['backend']]})"
+        )
+
+
 def _check_events(spec: dict, cfg: dict) -> None:
     """A composition's agent events and `weights`, and the task events it must play
     (shepherd/lifelong/events.py); ConfigError naming the bad event or key."""
+    from shepherd.harness.factory import world_of
     from shepherd.lifelong.agent import check_plan
     from shepherd.lifelong.events import agent_events, task_events
     from shepherd.lifelong.weights import relabels
@@ -129,11 +196,16 @@ def _check_events(spec: dict, cfg: dict) -> None:
     try:
         tasks = task_events(env, cfg["steps"])
         events = agent_events(spec, cfg["steps"])
-        check_plan(spec, events)
+        check_plan(spec, events, world_of(env).dims)
     except ValueError as err:  # EventError among them
         raise ConfigError(f"{err} {where}") from None
     if "weights" in spec:
         _one_of(f"agent.weights {where}", spec["weights"], ("given", "learned"))
+    if spec.get("weights") == "learned":  # read by the learned weights only
+        try:
+            share(f"agent.weight_rate {where}", spec.get("weight_rate", 0.5))
+        except ValueError as err:
+            raise ConfigError(f"{err} (the learned weights' step size)") from None
     if relabels(spec, events) and env["name"] in GOAL_ENV_NAMES:
         raise ConfigError(
             f"agent.weights learned and agent swap events {where} read WaterWorld's two "
@@ -411,6 +483,30 @@ def check_agent(spec: dict) -> None:
     _check_per_resolution(spec, where)
     _check_tilings(spec, where)
     _check_replay(spec, where)
+    _check_hold_until(spec, where)
+
+
+HOLD_UNTIL = ("steps", "cell")
+
+
+def _check_hold_until(spec: dict, where: str) -> None:
+    """hold_until: steps or cell; cell with one-step targets and no replay; hold_unit an
+    integer >= 1 (or null) with cell only."""
+    until, unit = spec.get("hold_until", "steps"), spec.get("hold_unit")
+    _one_of(f"agent.hold_until {where}", until, HOLD_UNTIL)
+    if unit is not None:
+        if until != "cell":
+            raise ConfigError(
+                f"agent.hold_unit {where} is the steps gamma discounts when decisions end on "
+                f"a cell change: it needs agent.hold_until=cell; got hold_until {until}"
+            )
+        _positive(f"agent.hold_unit {where}", unit)
+    if until == "cell" and (spec.get("n_step", 1) != 1 or spec.get("replay", 0)):
+        raise ConfigError(
+            f"agent.hold_until=cell {where} learns each decision once, with its own "
+            "discount: it takes neither agent.n_step > 1 nor agent.replay; got n_step "
+            f"{spec.get('n_step', 1)}, replay {spec.get('replay', 0)}"
+        )
 
 
 #: the most transitions replayed per transition: each costs a learn step
@@ -433,8 +529,14 @@ def _check_replay(spec: dict, where: str) -> None:
         )
 
 
+#: the most offset tilings of a resolution: each is a whole Shepherd (T tilings cost T times
+#: one's memory and time, and numba compiles the stack's step anew for each count)
+MAX_TILINGS = 32
+
+
 def _check_tilings(spec: dict, where: str) -> None:
-    """tilings: a positive integer, or (multi) a list of one per resolution."""
+    """tilings: a positive integer up to MAX_TILINGS, or (multi) a list of one per
+    resolution."""
     value, resolutions = spec.get("tilings", 1), spec["resolutions"]
     many = isinstance(value, (list, tuple)) and spec["kind"] == "multi"
     values = list(value) if many else [value]
@@ -444,6 +546,12 @@ def _check_tilings(spec: dict, where: str) -> None:
         per = f", or a list of one per resolution {resolutions}" if spec["kind"] == "multi" else ""
         raise ConfigError(
             f"agent.tilings {where} must be a positive integer (offset tilings){per}; got {value!r}"
+        )
+    if max(values) > MAX_TILINGS:
+        raise ConfigError(
+            f"agent.tilings {where} must be at most {MAX_TILINGS} per resolution (each tiling "
+            f"is a whole Shepherd: T tilings cost T times its memory and time; the shipped "
+            f"experiments use up to 8); got {value!r}"
         )
     if values != [1] * len(values) and spec.get("events"):
         raise ConfigError(
@@ -564,6 +672,13 @@ def _check_deep_env(spec: dict, env: dict) -> None:
         names = ", ".join(allowed[:-1]) + " or " + allowed[-1]
         raise ConfigError(
             f"agent.kind {spec['kind']} {where} runs on env.name={names} only, got {env['name']!r}"
+        )
+    observation = spec.get("observation", "raw")
+    if observation != "raw" and env["name"] in GOAL_ENV_NAMES:
+        raise ConfigError(
+            f"agent.observation {observation} {where} encodes WaterWorld's creeps; a goal "
+            f"task (env.name={env['name']}) gives its dict observation as it is: set "
+            "agent.observation=raw"
         )
     if not spec.get("her"):
         return

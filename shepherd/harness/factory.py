@@ -35,7 +35,11 @@ def make_agent(spec: dict, rules, seeds: list[int]):
         learned = spec.get("weights", "given") == "learned"
         agent = weights = GoalKindWeights(agent, rules.dims, learned, spec.get("weight_rate", 0.5))
     hold = spec.get("hold", 1)
-    if hold != 1:
+    if spec.get("hold_until", "steps") == "cell":
+        from shepherd.agents.decisions import CellDecisions
+
+        agent = CellDecisions(agent, hold, spec.get("hold_unit") or hold)
+    elif hold != 1:
         from shepherd.agents.hold import HeldActions
 
         agent = HeldActions(agent, hold)
@@ -154,6 +158,12 @@ def world_of(env: dict):
     from shepherd.env.rules import Rules, game_args
 
     return Rules(**game_args(env))
+
+
+def composition_env(spec: dict, env: dict) -> dict:
+    """The env config a composition's runs play: the experiment's, with the brake action
+    where the composition asks for it (agent.brake; `shepherd.env.goals.forces`)."""
+    return {**env, "brake": True} if spec.get("brake") else env
 
 
 def make_env(env: dict, num_runs: int):

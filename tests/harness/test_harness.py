@@ -252,9 +252,9 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize(
     "args,rc,message",
     [
-        (["nosuchkey=1"], 1, "nosuchkey"),
-        (["agent=nosuch"], 1, "agent/nosuch"),
-        (["agent.alpha=fast"], 1, "alpha"),
+        (["nosuchkey=1"], 2, "nosuchkey"),
+        (["agent=nosuch"], 2, "agent/nosuch"),
+        (["agent.alpha=fast"], 2, "alpha"),
         (["steps=0"], 2, "steps must be a positive integer"),
         (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
     ],
@@ -265,6 +265,40 @@ def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, 
     assert result.returncode == rc, result.stderr
     assert message in result.stderr + result.stdout
     assert "Traceback" not in result.stderr
+    assert result.stderr.startswith("shepherd-run: error: ") and result.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "override, line",
+    [
+        (
+            "agent.n_step=2.5",
+            "Error merging override agent.n_step=2.5 (Value '2.5' of type 'float' could not be "
+            "converted to Integer)",
+        ),
+        (
+            "agent.tiling_offsets=[1,3]",
+            "Error merging override agent.tiling_offsets=[1,3] (Cannot convert 'list' to "
+            "string: '[1, 3]')",
+        ),
+        (
+            "nosuchkey=1",
+            "Could not override 'nosuchkey'. To append to your config use +nosuchkey=1 (Key "
+            "'nosuchkey' not in 'Config')",
+        ),
+        ("agent=nosuch", "In 'config': Could not find 'agent/nosuch'; Available options in "),
+    ],
+)
+def test_hydras_refusals_are_one_line(override, line):
+    from helpers import composed
+    from hydra.errors import HydraException
+    from shepherd.cli.run import hydra_error_line
+
+    with pytest.raises(HydraException) as err:
+        composed(override)
+    text = hydra_error_line(err.value)
+    assert text.startswith(line) and "\n" not in text, text
+    assert "search path" not in text  # the options' list ends where Hydra's next section starts
 
 
 @pytest.mark.slow
@@ -407,6 +441,14 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     assert theirs.reward.sum() == mine.reward.sum()
 
 
+def test_env_ple_without_ple_is_refused_up_front(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ple", None)  # as where it is not installed
+    with pytest.raises(ConfigError, match=r"env=ple: .*'ple'\) is not installed"):
+        config("env=ple")
+    with pytest.raises(ConfigError, match="two axes"):  # what is wrong for PLE comes first
+        config("env=ple", "env.dims=3")
+
+
 def test_first_seed_shifts_the_seeds(tmp_path):
     outcome = run_sweep(
         small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"), tmp_path, echo=quiet
@@ -474,6 +516,28 @@ def test_a_composition_too_big_for_memory_is_refused_before_any_run():
         check_run_fits({**n90, "shared": True}, 2, 10**12, memory=8 * 2**30)
 
 
+def test_the_memory_check_counts_tilings_and_the_shepherds_events_add():
+    from shepherd.harness.factory import make_agent, world_of
+    from shepherd.harness.plan import check_run_fits, q_bytes_per_run
+
+    def q_bytes(agent) -> int:  # what the built agent holds at step 0
+        core = getattr(agent, "core", agent)
+        members = core.shepherds + core.silent  # a silent Shepherd is made at step 0
+        return sum(t.table.q.nbytes for m in members for t in getattr(m, "tiles", [m]))
+
+    single = ("experiment=single", "agent=multi_3_7_23")
+    cfg = config(*single, "agent.tilings=[1,2,3]")
+    (spec,) = compositions(cfg)
+    assert q_bytes_per_run(spec) == q_bytes(make_agent(spec, world_of(cfg["env"]), [0]))
+    (silent,) = compositions(config(*single, "agent.events=[{step: 5, add: 11, silent: true}]"))
+    assert q_bytes_per_run(silent) == q_bytes(make_agent(silent, world_of(cfg["env"]), [0]))
+    (spec,) = compositions(config(*single, "agent.events=[{step: 5, add: 3000}]"))
+    with pytest.raises(ConfigError, match=r"Q-values need 150.8 GiB, .*agent.events add"):
+        check_run_fits(spec, 2, 1000, memory=8 * 2**30)
+    with pytest.raises(ConfigError, match=r"agent.tilings .* must be at most 32 .*got 33"):
+        config(*single, "agent.tilings=33")
+
+
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
 @pytest.mark.slow
 def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
@@ -516,6 +580,17 @@ def test_batches_shrink_to_what_fits_workers_at_a_time(monkeypatch):
     monkeypatch.setattr(shepherd.harness.plan, "machine_memory", lambda: 4 * one)
     batches = shepherd.harness.plan.batches_of(cfg, [(n23, [(s, str(s)) for s in range(6)])])
     assert [len(b["seeds"]) for b in batches] == [2, 2, 2]  # 3 each would need 6 at once
+
+
+def test_backend_ray_without_ray_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    from helpers import composed
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as where it is not installed
+    out = tmp_path / "out"
+    out.mkdir()  # a folder the sweep would lock and write experiment.json into
+    with pytest.raises(ConfigError, match="backend=ray needs Ray"):
+        run_sweep(composed("backend=ray", "seeds=1", "steps=100"), out, echo=quiet)
+    assert list(out.iterdir()) == []
 
 
 def test_a_refused_sweep_leaves_no_folder(tmp_path, monkeypatch):
