@@ -12,7 +12,7 @@
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:
   - override /agent: ppo
-  - override /hydra/sweeper: optuna
+  - override /hydra/sweeper: shepherd_optuna  # Optuna's, resumable (hydra_plugins/shepherd_optuna)
   - override /hydra/sweeper/sampler: tpe
 
 agent:
@@ -30,9 +30,12 @@ objective:
 
 hydra:
   sweep:
-    dir: outputs/${experiment.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/${experiment.name}  # fixed, so that the same command resumes the study
   sweeper:
     direction: maximize
+    # the study in the sweep folder: a stopped search resumes with the same command, and
+    # optuna.load_study(study_name=..., storage=...) or optuna-dashboard reads it
+    storage: sqlite:///${hydra.sweep.dir}/study.db
     study_name: ${experiment.name}
     n_trials: 40
     n_jobs: 1
