@@ -14,12 +14,26 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.conf import CONF_DIR
 
+import hydra_plugins
 from shepherd.harness.checks import check
 from shepherd.harness.schema import ConfigError, register
 from shepherd.harness.store import StoreError, read_results
 from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
+
+
+def _checkout_plugins() -> None:
+    """Let Hydra find the repository's own sweeper (hydra_plugins/shepherd_optuna) in an
+    editable install: setuptools' editable finder gives the hydra_plugins namespace a path
+    entry that Hydra's plugin scan cannot list. A wheel installs the plugin beside Hydra's
+    own, where this adds nothing."""
+    beside = Path(__file__).resolve().parent.parent / "hydra_plugins"
+    if (beside / "shepherd_optuna").is_dir() and str(beside) not in list(hydra_plugins.__path__):
+        hydra_plugins.__path__.append(str(beside))
+
+
+_checkout_plugins()
 
 
 def summary(out: Path) -> str:

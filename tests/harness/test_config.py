@@ -260,7 +260,8 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_shepherd, monolithic, "
+            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_multi_fine, maze_shepherd, "
+            "monolithic, "
             "multi_3_7_23, multi_tiled, multi_tiled_realtime, plain, ppo, ppo_tuned, random, "
             "sac_her, scripted, shepherd",
         ),
