@@ -294,25 +294,29 @@ def test_ctrl_c_with_one_worker_stops_while_its_batch_is_stuck_in_c(tmp_path, mo
 
     import shepherd.harness.sweep as sweep
 
-    release, main = threading.Event(), threading.main_thread().ident
+    release, main, sent = threading.Event(), threading.main_thread().ident, []
+
+    def ctrl_c():
+        sent.append(time.time())
+        signal.pthread_kill(main, signal.SIGINT)
 
     def stuck(task, progress=None):
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})  # as C code: no handler
         try:
-            threading.Timer(0.3, signal.pthread_kill, (main, signal.SIGINT)).start()
-            release.wait(8)
+            threading.Timer(0.3, ctrl_c).start()
+            release.wait(10)
         finally:
             signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
         return {"ok": False, "runs": [], "error": "not stopped"}
 
     monkeypatch.setattr(sweep, "execute_batch", stuck)
-    began = time.time()
+    cfg = small("experiment=single", "seeds=1")
     try:
-        outcome = sweep.run_sweep(small("experiment=single", "seeds=1"), tmp_path, echo=quiet)
+        outcome = sweep.run_sweep(cfg, tmp_path, echo=quiet)
     finally:
         release.set()
     assert outcome.interrupted and not outcome.failed
-    assert time.time() - began < 5
+    assert time.time() - sent[0] < 5  # the batch's thread gets GRACE_SECONDS, 2
 
 
 @pytest.mark.slow
