@@ -17,7 +17,7 @@ from shepherd.conf import CONF_DIR
 import hydra_plugins
 from shepherd.harness.checks import check
 from shepherd.harness.schema import ConfigError, register
-from shepherd.harness.store import StoreError, read_results
+from shepherd.harness.store import StoreError
 from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
@@ -37,22 +37,10 @@ _checkout_plugins()
 
 
 def summary(out: Path) -> str:
-    """Total reward per run, mean and spread over seeds, per composition."""
-    frame = read_results(out, ["reward", "green", "red"])
-    totals = frame.groupby(["agent", "seed"], observed=True)[["reward", "green", "red"]].sum()
-    totals = totals.astype(float)
-    table = totals.groupby("agent", observed=True).agg(
-        seeds=("reward", "size"),
-        reward=("reward", "mean"),
-        sd=("reward", "std"),
-        green=("green", "mean"),
-        red=("red", "mean"),
-    )
-    from shepherd.report import natural_key
+    """The table printed after a sweep (shepherd/report/console.py)."""
+    from shepherd.report.console import console_summary
 
-    table = table.loc[sorted(table.index, key=natural_key)]
-    left = [f"left out {path}: {why}" for path, why in frame.attrs.get("left_out", [])]
-    return "\n".join([table.round(1).to_string()] + left)
+    return console_summary(out)
 
 
 def _out(cfg: dict) -> Path:

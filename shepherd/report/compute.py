@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from shepherd.report.goals import mean_ci
-from shepherd.report.tables import components_of, frame_markdown
+from shepherd.report.tables import CSV_FLOATS, components_of, frame_markdown
 
 #: the summary table's compute columns (added only when some composition has a record)
 SUMMARY_COLUMNS = ("agent_core_s_per_1000", "env_core_s_per_1000")
@@ -281,7 +281,7 @@ def reach_section(
     if not found.runs:
         return [], ""
     frame = reach_table(steps_of, found, rng, resamples, goal)
-    frame.to_csv(path, index=False)
+    frame.to_csv(path, index=False, float_format=CSV_FLOATS)
     title = "Core-seconds" + head[len("Steps") :]
     text, table = reach_caption(found), shown(frame, REACH_COLUMNS)
     lines = [f"## {title}", "", frame_markdown(table), "", text, ""]

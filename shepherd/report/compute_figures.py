@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from shepherd.report.compute import Usable
-from shepherd.report.figures import _ordered, _style, colours_of, save
+from shepherd.report.figures import _ordered, _style, colours_of, save, set_title
 from shepherd.report.stats import bootstrap_mean_ci, seeds_label
 
 
@@ -114,10 +114,7 @@ def plot_compute(
     ax.grid(alpha=0.3, which="both")
     if ax.lines:
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
-    ax.set_title(
-        f"{title}\nagainst the agent's core-seconds; bands: 95% bootstrap CI over seeds",
-        fontsize=10,
-    )
+    set_title(ax, f"{title}\nagainst the agent's core-seconds", groups, width=64)
     fig.tight_layout()
     save(fig, path)
     plt.close(fig)

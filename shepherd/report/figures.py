@@ -3,6 +3,7 @@ over seeds with bootstrap bands."""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ import numpy as np
 from shepherd.harness.store import StoreError
 from shepherd.lifelong.events import Event, EventError, run_events
 from shepherd.report.stats import (
+    bands_note,
     bootstrap_mean_ci,
     seeds_label,
 )
@@ -79,6 +81,15 @@ def draw_events(ax, marks: list[tuple[int, str, str]]) -> list:
             color=colour,
         )
     return lines
+
+
+def set_title(ax, title: str, groups, width: int = 72, fontsize: float = 10) -> None:
+    """`title` with what its bands are for these compositions' seed counts (as the legend
+    says: none for 1 seed, min to max for 2-3), each line wrapped at `width` characters: a
+    title wider than its axes is clipped in the saved figure."""
+    text = f"{title}; {bands_note(len(runs) for runs in groups.values())}"
+    lines = [w for line in text.split("\n") for w in textwrap.wrap(line, width)]
+    ax.set_title("\n".join(lines), fontsize=fontsize)
 
 
 def save(fig, path: Path) -> None:
@@ -151,7 +162,7 @@ def plot(groups, points, rng, resamples, key: str, ylabel: str, path: Path, wind
         if key == "cumulative"
         else f"Per-step reward (mean over the last {window:,} steps)"
     )
-    ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
+    set_title(ax, title, groups, width=80)
     fig.tight_layout()
     save(fig, path)
     plt.close(fig)
@@ -198,7 +209,7 @@ def plot_series(groups, points, rng, resamples, series, ylabel: str, title: str,
     ax.grid(alpha=0.3)
     # beside the axes: inside, it hid the curves near 1 (a solved task's touched rate)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
-    ax.set_title(title + "; bands: 95% bootstrap CI over seeds", fontsize=10)
+    set_title(ax, title, groups, width=64)
     fig.tight_layout()
     save(fig, path)
     plt.close(fig)

@@ -25,8 +25,8 @@ from shepherd.harness.store import StoreError, run_dir
 from shepherd.lifelong.events import Event
 from shepherd.report.figures import events_of
 from shepherd.report.goals import mean_ci
-from shepherd.report.stats import bootstrap_mean_ci
-from shepherd.report.tables import frame_markdown
+from shepherd.report.stats import bootstrap_mean_ci, seeds_label
+from shepherd.report.tables import CSV_FLOATS, frame_markdown
 
 DEFAULTS = {"window": 2000, "before": 10000, "share": 0.9, "stride": 100}
 FIGURE = "rate_around_events.png"
@@ -200,6 +200,7 @@ def plot_around(found: Found, groups, opts: dict, smooth: int, rng, resamples, p
         draw_events,
         event_marks_of,
         save,
+        set_title,
     )
 
     fig, ax = plt.subplots(figsize=(8, 4.8), dpi=110)
@@ -208,7 +209,7 @@ def plot_around(found: Found, groups, opts: dict, smooth: int, rng, resamples, p
         at, rates = found.curves[name]
         mean, low, high = bootstrap_mean_ci(rates, rng, resamples)
         style = _style(groups[name], colours[name])
-        ax.plot(at, mean, label=f"{name} ({len(rates)} seeds)", **style)
+        ax.plot(at, mean, label=f"{name} ({seeds_label(len(rates))})", **style)
         if len(rates) > 1:
             ax.fill_between(at, low, high, color=style["color"], alpha=0.18, lw=0)
     lo, hi = ax.get_xlim()
@@ -218,11 +219,9 @@ def plot_around(found: Found, groups, opts: dict, smooth: int, rng, resamples, p
     ax.set_ylabel("reward per time step")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower left")
-    ax.set_title(
-        f"Per-step reward around {found.first.label} (mean over the last {smooth:,} "
-        "steps); bands: 95% bootstrap CI over seeds",
-        fontsize=9,
-    )
+    drawn = {n: rates for n, (_, rates) in found.curves.items()}  # (S, P) each: S seeds
+    title = f"Per-step reward around {found.first.label} (mean over the last {smooth:,} steps)"
+    set_title(ax, title, drawn, width=88, fontsize=9)
     fig.tight_layout()
     save(fig, path)
     plt.close(fig)
@@ -273,7 +272,7 @@ def sections(
     found = compute(folder, groups, goal_task, opts, rng, resamples, smooth)
     if found.first is None:
         return [], "", []
-    found.table.to_csv(Path(out) / "recovery.csv", index=False)
+    found.table.to_csv(Path(out) / "recovery.csv", index=False, float_format=CSV_FLOATS)
     figures = []
     if found.curves:
         plot_around(found, groups, opts, smooth, rng, resamples, Path(out) / FIGURE)

@@ -133,6 +133,7 @@ def _compositions(part: Part, starts: dict) -> pd.DataFrame:
             {
                 "composition": runs[0].agent,
                 "seeds": len(runs),
+                "seed_ids": seed_ranges(r.seed for r in runs),
                 "kernels": ", ".join(str(k) if k else "none" for k in kernels),
                 "wall_s_sum": walls.sum() if len(walls) else np.nan,
                 "wall_s_max": walls.max() if len(walls) else np.nan,
@@ -144,6 +145,43 @@ def _compositions(part: Part, starts: dict) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
+
+
+def seed_ranges(seeds) -> str:
+    """[0, 1, 2, 5, 7, 8] -> "0-2, 5, 7-8": the seeds a composition holds, compactly."""
+    spans: list[list[int]] = []
+    for seed in sorted(set(int(s) for s in seeds)):
+        if spans and seed == spans[-1][1] + 1:
+            spans[-1][1] = seed
+        else:
+            spans.append([seed, seed])
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
+
+
+def _run_lines(cfg: dict) -> list[tuple[str, str]]:
+    """What every run was asked for, from the sweep's config: steps and seeds, and the env's
+    settings (the game and each of its keys; events counted, their steps are in the
+    config). Nothing when the folder has no config (written by hand)."""
+    lines = []
+    steps, seeds, first = cfg.get("steps"), cfg.get("seeds"), cfg.get("first_seed", 0)
+    if all(isinstance(v, int) for v in (steps, seeds, first)):
+        lines.append(
+            (
+                "Runs",
+                f"{steps:,} steps each; seed{'s' if seeds > 1 else ''} "
+                f"{seed_ranges(range(first, first + seeds))} per composition (the table: "
+                "the seeds each holds)",
+            )
+        )
+    env = cfg.get("env")
+    if isinstance(env, dict):
+        settings = [
+            f"{k}={len(v) if k == 'events' and isinstance(v, list) else _value(v)}"
+            for k, v in sorted(env.items())
+            if k != "name"
+        ]
+        lines.append(("Env", f"{env.get('name')}: {', '.join(settings)}"))
+    return lines
 
 
 def _facts(part: Part) -> tuple[list[tuple[str, str]], pd.DataFrame]:
@@ -190,6 +228,7 @@ def _facts(part: Part) -> tuple[list[tuple[str, str]], pd.DataFrame]:
                 + (f"; the sweep took {wall:,.1f} s" if wall is not None else ""),
             )
         )
+    lines += _run_lines(record.get("config") or {})
     versions = _distinct([r.meta.get("versions") or {} for r in part.loaded.runs])
     for i, v in enumerate(versions):
         which = f" ({i + 1} of {len(versions)})" if len(versions) > 1 else ""

@@ -19,6 +19,7 @@ import pyarrow.parquet as pq
 
 from shepherd.harness.store import StoreError, run_dir
 from shepherd.report.stats import bootstrap_mean_ci
+from shepherd.report.tables import CSV_FLOATS
 
 
 @dataclass
@@ -227,7 +228,7 @@ def sections(
             f"<h2>Steps to reach</h2><p>Not computed: {html.escape(str(err))}</p>",
         )
     frame = table(result, rng, resamples)
-    frame.to_csv(Path(out) / "reach.csv", index=False)
+    frame.to_csv(Path(out) / "reach.csv", index=False, float_format=CSV_FLOATS)
     lines, page = section(result, frame), section_html(result, frame)
     if beside is not None:
         more, more_html = beside("reach", title(result), result.steps)

@@ -20,7 +20,7 @@ import pyarrow.parquet as pq
 from shepherd.harness.store import StoreError, run_dir
 from shepherd.report import reach as reaching
 from shepherd.report.goals import episode_marks
-from shepherd.report.tables import frame_markdown
+from shepherd.report.tables import CSV_FLOATS, frame_markdown
 
 #: bar key -> the CSV file its table is written to
 FILES = {"success": "reach_success.csv", "goals": "reach_goals.csv"}
@@ -135,7 +135,7 @@ def sections(
             )
         found = steps_of(folder, seeds_of, key, float(bar), given["window"])
         frame = table(found, rng, resamples)
-        frame.to_csv(Path(out) / name, index=False)
+        frame.to_csv(Path(out) / name, index=False, float_format=CSV_FLOATS)
         head, text = title(key, float(bar)), caption(key, float(bar), given["window"])
         lines += [f"## {head}", "", frame_markdown(frame), "", text, ""]
         page += (

@@ -45,6 +45,19 @@ def seeds_label(n: int) -> str:
     }.get(n, f"{n} seeds (!): few")
 
 
+def bands_note(seed_counts) -> str:
+    """What a figure's bands are, for compositions of these seed counts: a title's tail
+    that agrees with the legend's `seeds_label` (1 seed: no band; 2-3: min to max)."""
+    counts = set(int(n) for n in seed_counts)
+    if counts <= {1}:
+        return "no bands (1 seed each)"
+    if counts <= {2, 3}:
+        return "bands: the seeds' min to max"
+    caveats = ["min to max with 2-3 seeds"] if counts & {2, 3} else []
+    caveats += ["none with 1"] if 1 in counts else []
+    return "bands: 95% bootstrap CI over seeds" + (f" ({', '.join(caveats)})" if caveats else "")
+
+
 def moving_average(values: np.ndarray, window: int) -> np.ndarray:
     """(..., T) -> (..., T) trailing mean over the last `window` steps (fewer at the start)."""
     if window < 1:

@@ -18,6 +18,10 @@ from shepherd.report.stats import (
 
 REFERENCE_KINDS = ("random", "greedy")  # drawn as reference lines, not learners
 
+#: The report's CSV numbers: 10 significant digits, so float noise (40.849999999999994) is
+#: written as the value it stands for (40.85)
+CSV_FLOATS = "%.10g"
+
 
 def natural_key(name: str) -> list:
     """Sort key that puts N3 before N23 (numbers compared as numbers)."""
@@ -72,7 +76,9 @@ def summary_table(
                 "steps_to_first_reset": np.nanmean([r.first_reset for r in runs])
                 if any(np.isfinite(r.first_reset) for r in runs)
                 else np.nan,
-                "wall_seconds": np.nanmean([r.wall for r in runs]),
+                "wall_seconds": np.nanmean([r.wall for r in runs])
+                if any(np.isfinite(r.wall) for r in runs)
+                else np.nan,
             }
         )
     return pd.DataFrame(rows)

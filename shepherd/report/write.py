@@ -24,6 +24,7 @@ from shepherd.report.load import load
 from shepherd.report.provenance import Part
 from shepherd.report.stats import FEW_SEEDS, few_seeds
 from shepherd.report.tables import (
+    CSV_FLOATS,
     comparisons,
     frame_markdown,
     groups_of,
@@ -151,7 +152,7 @@ def _write_files(
     spent, compute_rng = compute.usable(groups), np.random.default_rng(seed)
     figures = beside_each(groups, spent, curves, points, compute_rng, resamples, out)
     table = compute.add_summary_columns(table, spent)
-    table.to_csv(out / "summary.csv", index=False)
+    table.to_csv(out / "summary.csv", index=False, float_format=CSV_FLOATS)
     extra, extra_html, around, after = [], "", [], []
     if len(parts) == 1 and not parts[0].label:  # a comparison leaves these to each folder
         folder = parts[0].folder
@@ -312,7 +313,7 @@ def _markdown(page: Page, table, found, left_out, figures) -> str:
             "",
         ]
     lines += list(page.extra)
-    lines += ["## Figures", ""] + few + [f"![{f}]({f})" for f in figures] + [""]
+    lines += ["## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     lines += [page.figure_note, f"Each figure is also an SVG: {', '.join(svg_of(figures))}.", ""]
     lines += list(page.provenance)
     if left_out:
@@ -321,8 +322,17 @@ def _markdown(page: Page, table, found, left_out, figures) -> str:
 
 
 def _html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> str:
-    """The page; a goal task's caption (a paragraph, then "- " items) under the summary
-    table."""
+    """The page, each table in a box that scrolls when wider than the page; a goal task's
+    caption (a paragraph, then "- " items) under the summary table."""
+    return boxed(_page_html(page, table, found, left_out, out, figures, goal_task))
+
+
+def boxed(page: str) -> str:
+    """Every <table> of an HTML page inside a <div class="wide">."""
+    return page.replace("<table", "<div class='wide'><table").replace("</table>", "</table></div>")
+
+
+def _page_html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> str:
     notes = page.notes if goal_task else ()
     items = "".join(f"<li>{html.escape(n[2:])}</li>" for n in notes[1:])
     caption = (f"<p>{html.escape(notes[0])}</p>" if notes else "") + (
@@ -342,8 +352,11 @@ def _html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> 
     return (
         f"<!doctype html><html><head><meta charset='utf-8'><title>Report: "
         f"{title}</title><style>body{{font-family:sans-serif;"
-        f"max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}"
+        f"max-width:1200px;margin:2em auto;padding:0 1em}}table{{border-collapse:collapse}}"
         f"td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}"
+        # a long column name breaks (at any character), and a table wider than the page
+        # scrolls in its box instead of running off the page
+        f"th{{overflow-wrap:anywhere}}.wide{{overflow-x:auto;max-width:100%}}"
         f".warn{{color:#a33;font-weight:bold}}"
         f"img{{max-width:100%}}</style></head><body><h1>Report: "
         f"{title}</h1><h2>Summary</h2>"
@@ -357,7 +370,7 @@ def _html(page: Page, table, found, left_out, out, figures, goal_task: bool) -> 
             else ""
         )
         + page.extra_html
-        + f"<h2>Figures</h2>{few}{images}"
+        + f"<h2>Figures</h2>{images}"
         + page.provenance_html
         + (f"<h2>Left out</h2><ul>{left}</ul>" if left_out else "")
         + "</body></html>"

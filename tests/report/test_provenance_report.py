@@ -81,7 +81,7 @@ def test_a_folder_without_an_invocation_says_not_recorded(tmp_path):
     md = (write_report(fake_folder(tmp_path, {"N7": 5}), resamples=50) / "report.md").read_text()
     section = md[md.index("## Provenance") :]
     assert "- Command line and overrides: not recorded" in section
-    assert re.search(r"N7\s+5\s+numba\s+2.0\s+2.0\s+not recorded\s+not recorded", section)
+    assert re.search(r"N7\s+5\s+0-4\s+numba\s+2.0\s+2.0\s+not recorded\s+not recorded", section)
 
 
 def test_every_figure_is_also_an_svg_that_parses(tmp_path):
@@ -102,7 +102,7 @@ def test_few_seeds_are_flagged_with_what_their_interval_is(tmp_path):
     warning = (
         "(!) 3 seeds: the 95% interval is the seeds' min to max, not a confidence interval: A."
     )
-    assert md.count(warning) == 2  # under the table and above the figures
+    assert md.count(warning) == 1  # under the table (the figures' legends say it too)
     assert "A (!)" in md and "B (!)" not in md and "5 seeds" not in md
     assert warning in (out / "report.html").read_text().replace("&#x27;", "'")
     assert pd.read_csv(out / "summary.csv")["composition"].tolist() == ["A", "B"]  # data as is
