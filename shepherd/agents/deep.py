@@ -46,15 +46,17 @@ DEFAULT_NET_ARCH = [64, 64]
 INSTALL_HINT = "pip install torch==2.13.0 stable-baselines3 (CPU build), or pip install '.[deep]'"
 
 
-def require_sb3():
-    """The stable_baselines3 module, or ValueError naming the install command (config.py
-    turns the checks' ValueErrors into ConfigErrors)."""
+def require_sb3(kind: str = "dqn, ppo and sac", where: str = ""):
+    """The stable_baselines3 module, or ValueError naming the kind, the composition
+    (`where`, e.g. "(composition sac_her)") and the install command (the checks turn
+    ValueErrors into ConfigErrors)."""
     try:
         import stable_baselines3
         import torch  # noqa: F401
     except ImportError:
         raise ValueError(
-            f"agent.kind dqn, ppo and sac need the deep extra: {INSTALL_HINT}"
+            f"agent.kind {kind} {where}{' ' if where else ''}needs the deep extra (torch and "
+            f"stable-baselines3): {INSTALL_HINT}"
         ) from None
     return stable_baselines3
 
@@ -110,9 +112,9 @@ def _non_finite(value, key: str):
         yield key, value
 
 
-def sb3_class(kind: str):
+def sb3_class(kind: str, where: str = ""):
     """sb3's class of a deep kind."""
-    sb3 = require_sb3()
+    sb3 = require_sb3(kind, where)
     return {"dqn": sb3.DQN, "ppo": sb3.PPO, "sac": sb3.SAC}[kind]
 
 
@@ -144,7 +146,8 @@ def check_deep(spec: dict, where: str) -> None:
             f"{spec['kind']} is on-policy (set agent.her=false)"
         )
     check_sb3_kwargs(spec, where)
-    cls = sb3_class(spec["kind"])  # the checks above need no sb3: they name a bad key without it
+    # the checks above need no sb3: they name a bad key without it
+    cls = sb3_class(spec["kind"], where)
     allowed = (
         set(inspect.signature(cls.__init__).parameters)
         - {"self", "policy", "env"}

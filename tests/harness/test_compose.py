@@ -42,7 +42,7 @@ def missing_extra(cfg: dict) -> str | None:
     if cfg["env"]["name"] == "pointmaze" and not HAVE_ROBOTICS:
         return r"pip install 'shepherd-rl\[maze\]'"
     if not HAVE_SB3 and any(s["kind"] in DEEP_KINDS for s in compositions(cfg)):
-        return "need the deep extra: pip install torch==2.13.0"
+        return r"needs the deep extra \(torch and stable-baselines3\): pip install torch==2.13.0"
     return None
 
 
@@ -171,3 +171,12 @@ def test_a_users_config_dir_brings_its_own_presets(tmp_path):
     assert result.returncode == 0, result.stderr
     runs = sorted(p.parent.name for p in (tmp_path / "out" / "runs").glob("*/seed=0"))
     assert runs == ["agent=multi_3_5", "agent=random"]
+
+
+def test_a_deep_composition_without_the_deep_extra_is_named(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # as where it is not installed
+    cfg = composed("experiment=paper_vs_deep")
+    with pytest.raises(ConfigError) as err:
+        check(cfg)
+    assert str(err.value).startswith("agent.kind dqn (composition dqn) needs the deep extra")
+    assert "pip install torch==2.13.0" in str(err.value)
