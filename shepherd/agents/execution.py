@@ -1,92 +1,32 @@
-"""Which path Shepherds compute on: numpy, numba per Shepherd, or one fused numba stack.
+"""How Shepherds compute their field and learn: one fused numba stack, or each Shepherd on
+its own through `shepherd.agents.backend` (which runs numpy or numba, by `kernels`).
 
-The one place that chooses. Every path gives the same bits (`shepherd.agents.fast.kernels`
-says how), so the choice changes the speed only:
-- fused (`FusedStack`): numba, and the Shepherds fit one stack (one number of axes and Q dtype);
-  not while any Shepherd has attention weights, which only the per-Shepherd paths apply;
-- numba per Shepherd: the field by `kernels.add_field`, the update by `kernels.td_update`;
-- numpy: the reference.
-`ShepherdExecution` serves one Shepherd; `StackExecution` a MultiShepherd's, which falls
-back on each Shepherd's own when it cannot fuse.
+Every path gives the same bits (`shepherd.agents.fast.kernels` says how), so the choice
+changes the speed only:
+- fused (`FusedStack`): numba, and the Shepherds fit one stack (one number of axes and Q
+  dtype); not while any Shepherd has attention weights, which only the per-Shepherd paths
+  apply (an n-step stack learns fused whatever the attention: learning does not read it);
+- each Shepherd on its own: the field by `backend.field`, the update by `backend.td_update`.
+
+The learn step is three calls deep, each with one job: the agent's `learn` places s and
+s' (`Shepherd.learn`, `MultiShepherd.learn`, `TiledShepherd.learn`); `learn` here picks the
+path and bundles each table's transitions (`tables.Transitions`) and settings
+(`tables.Rule`); `backend.td_update` runs the table's numpy reference or the compiled
+kernel (a fused stack's `learn` is one compiled call for every Shepherd).
+`ShepherdExecution` serves one Shepherd; `StackExecution` a MultiShepherd's or a
+TiledShepherd's Shepherds.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from shepherd.agents.fast import kernels as compiled
+from shepherd.agents import backend
+from shepherd.agents.backend import mean_fields, weighted_sum  # noqa: F401 (their home before)
 from shepherd.agents.fast.fused import FusedStack
-from shepherd.agents.nstep import NStepRing
+from shepherd.agents.nstep import NStepRing, Window
 from shepherd.agents.placement import Placement
-
-
-def weighted_sum(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:
-    """w (E, C) and q_s (E, C, A) -> (E, A) float64 sum over c of w_c q_c, added left to
-    right (numpy adds a non-innermost axis in order; a BLAS matmul would not say in which
-    order): the sum `shepherd.agents.fast.kernels.add_field` computes, bit for bit."""
-    return (w[:, :, None] * q_s).sum(axis=1)
-
-
-def mean_fields(fields: np.ndarray, sizes, kernels: str = "numpy", starts=None) -> np.ndarray:
-    """(E, R', A) the fields of every tiling of R members, member r's `sizes[r]` side by
-    side -> (E, R, A) each member's mean field: its tilings' fields added in order, / T_r
-    (`kernels.mean_groups` computes the same, bit for bit). starts: the (R + 1,) cumulative
-    sizes from 0, if the caller keeps them."""
-    out = np.empty((fields.shape[0], len(sizes), fields.shape[2]))
-    if kernels == "numba":
-        compiled.mean_groups(fields, np.cumsum([0, *sizes]) if starts is None else starts, out)
-        return out
-    start = 0
-    for r, size in enumerate(sizes):  # R resolutions, a handful
-        total = fields[:, start].copy()
-        for t in range(start + 1, start + size):  # in order: no pairwise sum at T >= 8
-            total += fields[:, t]
-        out[:, r] = total / size
-        start += size
-    return out
-
-
-def _fused_stack(shepherds: list, kernels: str) -> FusedStack | None:
-    fits = kernels == "numba" and FusedStack.fits(shepherds)
-    return FusedStack(shepherds) if fits else None
-
-
-class ShepherdExecution:
-    """One Shepherd's field and update, on the path its `kernels` pick."""
-
-    def __init__(self, shepherd):
-        self.shepherd = shepherd
-        self._fused = _fused_stack([shepherd], shepherd.kernels)
-        self._unit_priority = np.ones(1)
-        self.ring = _ring([shepherd])
-
-    @property
-    def fused(self) -> FusedStack | None:
-        """The fused stack when it can run now, else None."""
-        return self._fused if self._fused is not None and self._fused.usable else None
-
-    def field(self, placement: Placement) -> np.ndarray:
-        """(E, A) the Shepherd's Q-field."""
-        fused, shepherd = self.fused, self.shepherd
-        if fused is not None:
-            return fused.field(placement, self._unit_priority)
-        if shepherd.kernels == "numba":
-            out = compiled.empty_field(shepherd.num_runs, shepherd.rules.num_actions)
-            add_field(out, shepherd, placement, 1.0)
-            return out
-        return weighted_sum(*shepherd.field_terms(placement))
-
-    def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
-        """Every Id from (s, a, s') of the runs where `valid` (None: all)."""
-        if self.ring is not None:
-            learn_n(self.ring, [self.shepherd], self._fused, before, after, actions, valid)
-            return
-        fused = self.fused
-        if fused is not None:
-            runs = None if valid is None or np.all(valid) else np.flatnonzero(valid)
-            fused.learn(before, after, actions, runs, a_star)
-            return
-        self.shepherd.update(before, after, actions, valid, a_star)
+from shepherd.agents.tables import Rule, Transitions
 
 
 def _ring(shepherds: list) -> NStepRing | None:
@@ -100,35 +40,117 @@ def _ring(shepherds: list) -> NStepRing | None:
     return None if n == 1 else NStepRing(n, len(shepherds), shepherds[0].num_runs)
 
 
-def learn_n(ring: NStepRing, shepherds: list, fused, before, after, actions, valid) -> None:
-    """n-step learning: record (s, a, s') of every Shepherd in the ring, then update the
-    windows due. On the fused stack whenever there is one, attention or not (learning does
-    not read it), so a run's windows always go through one path."""
-    if fused is not None:  # the ring and the updates in one compiled call
-        fused.refresh().push_learn(ring, before, after, actions, valid)
-        return
-    entries = [s.ring_entries(p) for p in (before, after) for s in shepherds]
-    r = len(shepherds)
-    rows_tm1, cells_tm1 = (np.stack(x) for x in zip(*entries[:r]))
-    rows_t, cells_t = (np.stack(x) for x in zip(*entries[r:]))
-    for window in ring.push(rows_tm1, cells_tm1, np.asarray(actions), rows_t, cells_t, valid):
-        for r, shepherd in enumerate(shepherds):
-            shepherd.update_n(ring, window, r)
+def listed(valid) -> np.ndarray | None:
+    """(E,) bool or None -> the runs to learn from, (B,), or None for all of them."""
+    return None if valid is None or np.all(valid) else np.flatnonzero(valid)
 
 
-def add_field(out: np.ndarray, shepherd, placement: Placement, priority: float) -> None:
-    """out (E, A) += priority x the Shepherd's field, compiled (`kernels.add_field`)."""
-    w, rows, cols = shepherd.field_index(placement)
-    compiled.add_field(out, shepherd.q, rows, cols, w, priority)
+def transitions(shepherd, before, after, actions, runs, a_star, everyone) -> Transitions:
+    """The Shepherd's one-step bundle of the listed runs (None: all, `everyone` (E,)):
+    its table's rows and the player's cells at s and s' (`Placement`s), the actions (E,)."""
+    grid = shepherd.grid
+    parts = (
+        shepherd.rows(before),
+        actions,
+        shepherd.rows(after),
+        after.cells(grid)[:, 0],
+        before.cells(grid)[:, 0],
+    )
+    if runs is None:
+        return Transitions(*parts, everyone, a_star)
+    a_star = None if a_star is None else a_star[runs]
+    return Transitions(*(p[runs] for p in parts), runs, a_star)
 
 
-class StackExecution:
+def window_transitions(ring: NStepRing, window: Window, table: int) -> Transitions:
+    """The n-step bundle of one window of the ring, for table `table` of it."""
+    rows_tm1, cells_tm1, actions, rows_after, reached = ring.gather(window, table)
+    return Transitions(rows_tm1, actions, rows_after, reached, cells_tm1, window.runs)
+
+
+def rule(shepherd) -> Rule:
+    """The Shepherd's learning settings as they are now (a decision's discount changes
+    gamma between calls, `shepherd.agents.decisions`)."""
+    return Rule(shepherd.alpha, shepherd.gamma, shepherd.target)
+
+
+def n_step_rule(shepherd) -> Rule:
+    return Rule(
+        shepherd.alpha, shepherd.gamma, shepherd.target, shepherd.powers(), shepherd.n_step_max
+    )
+
+
+class _Execution:
+    """What both executions share: the Shepherds, their ring and fused stack, and learning."""
+
+    def __init__(self, shepherds: list, kernels: str):
+        self.shepherds = shepherds
+        self.ring = _ring(shepherds)  # first: it checks the Shepherds have one n_step
+        self._fused = backend.fused_stack(shepherds, kernels)
+        self._everyone = np.arange(shepherds[0].num_runs)
+
+    @property
+    def fused(self) -> FusedStack | None:
+        """The fused stack when it can run now, else None."""
+        return self._fused if self._fused is not None and self._fused.usable else None
+
+    def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
+        """Every Id of every Shepherd from (s, a, s') of the runs where `valid` (None: all).
+        a_star: the combined agent's greedy action at s' (target "combined")."""
+        actions = np.asarray(actions, np.intp)
+        ring, fused = self.ring, self._fused
+        if ring is not None and fused is not None:  # the ring and the updates in one call
+            fused.refresh().push_learn(ring, before, after, actions, valid)
+            return
+        if ring is not None:  # record (s, a, s') of every Shepherd, update the windows due
+            s_tm1, s_t = self._ring_entries(before), self._ring_entries(after)
+            for window in ring.push(s_tm1[0], s_tm1[1], actions, s_t[0], s_t[1], valid):
+                for r, shepherd in enumerate(self.shepherds):
+                    batch = window_transitions(ring, window, r)
+                    backend.td_update_n(
+                        shepherd.table, batch, n_step_rule(shepherd), shepherd.kernels
+                    )
+            return
+        runs, fused = listed(valid), self.fused
+        if fused is not None:
+            fused.learn(before, after, actions, runs, a_star)
+            return
+        for shepherd in self.shepherds:
+            own = a_star
+            if own is None and shepherd.target == "combined":  # its own greedy action
+                own = shepherd.field_at(after).argmax(axis=1)
+            batch = transitions(shepherd, before, after, actions, runs, own, self._everyone)
+            backend.td_update(shepherd.table, batch, rule(shepherd), shepherd.kernels)
+
+    def _ring_entries(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
+        """(R, E) every Shepherd's rows and cells of a Placement, as the ring keeps them."""
+        rows = np.stack([s.rows(placement) for s in self.shepherds])
+        return rows, np.stack([placement.cells(s.grid)[:, 0] for s in self.shepherds])
+
+
+class ShepherdExecution(_Execution):
+    """One Shepherd's field and update, on the path its `kernels` pick."""
+
+    def __init__(self, shepherd):
+        super().__init__([shepherd], shepherd.kernels)
+        self.shepherd = shepherd
+        self._unit_priority = np.ones(1)
+
+    def field(self, placement: Placement) -> np.ndarray:
+        """(E, A) the Shepherd's Q-field."""
+        fused = self.fused
+        if fused is not None:
+            return fused.field(placement, self._unit_priority)
+        return backend.field(self.shepherds, None, placement, self.shepherd.kernels)
+
+
+class StackExecution(_Execution):
     """A MultiShepherd's Shepherds (with their priorities, fixed until the next add or
     remove): their fields, combined or side by side, and their updates.
 
     Args:
         shepherds: the Shepherds; where the stack does not fuse, each computes on its own
-            path (`field_at`, `learn_at`).
+            kernels.
         priorities: (R,) float64.
         kernels: how the combined field is summed when the stack does not fuse.
         groups: (R,) how many Shepherds in turn are the tilings of one member
@@ -136,16 +158,11 @@ class StackExecution:
     """
 
     def __init__(self, shepherds: list, priorities: np.ndarray, kernels: str, groups=None):
-        self.shepherds, self.priorities, self.kernels = shepherds, priorities, kernels
-        self.ring = _ring(shepherds)  # first: it checks the stack has one n_step
+        super().__init__(shepherds, kernels)
+        self.priorities, self.kernels = priorities, kernels
         self.groups = groups
         self._group_starts = None if groups is None else np.cumsum([0, *groups])
-        self._fused = _fused_stack(shepherds, kernels)
         self._priority_rows: tuple = (None, None)
-
-    @property
-    def fused(self) -> FusedStack | None:
-        return self._fused if self._fused is not None and self._fused.usable else None
 
     def combined(self, placement: Placement) -> np.ndarray:
         """(E, A) the prioritized sum of the fields: one sum over every Shepherd's creeps in
@@ -153,17 +170,9 @@ class StackExecution:
         fused = self.fused
         if fused is not None:
             return fused.field(placement, self.priorities)
-        first = self.shepherds[0]
-        if self.kernels == "numba":
-            out = compiled.empty_field(first.num_runs, first.rules.num_actions)
-            for shepherd, priority in zip(self.shepherds, self.priorities.tolist()):
-                add_field(out, shepherd, placement, priority)
-            return out
-        terms = [s.field_terms(placement) for s in self.shepherds]
-        # the Shepherds' creeps side by side, weights x priority
-        w = np.concatenate([t[0] for t in terms], axis=1)
-        w *= self._priority_row(terms[0][0].shape[1])
-        return weighted_sum(w, np.concatenate([t[1] for t in terms], axis=1))
+        return backend.field(
+            self.shepherds, self.priorities, placement, self.kernels, self._priority_row
+        )
 
     def _priority_row(self, num_creeps: int) -> np.ndarray:
         """(R C,) each Shepherd's priority repeated over its creeps, made once per C."""
@@ -181,7 +190,7 @@ class StackExecution:
             fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
         if self.groups is None:
             return fields
-        kernels = "numpy" if fused is None else "numba"
+        kernels = "numpy" if fused is None else "numba"  # the path the fields took
         return mean_fields(fields, self.groups, kernels, self._group_starts)
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
@@ -191,24 +200,5 @@ class StackExecution:
         if fused is not None and self.groups is None:
             return fused.lexicographic(placement, order, tolerance)
         fields = self.fields(placement)  # with groups: each member's mean field
-        candidates = np.ones(fields[:, 0].shape, bool)
-        if fused is not None:
-            compiled.lexicographic(fields, order, float(tolerance), candidates)
-            return candidates
-        for r in order:
-            f = np.where(candidates, fields[:, r], -np.inf)
-            candidates &= f >= f.max(axis=1, keepdims=True) - tolerance
-        return candidates
-
-    def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
-        """Every Id of every Shepherd from (s, a, s') of the runs where `valid` (None: all)."""
-        if self.ring is not None:
-            learn_n(self.ring, self.shepherds, self._fused, before, after, actions, valid)
-            return
-        fused = self.fused
-        if fused is not None:
-            runs = None if valid is None else np.flatnonzero(valid)
-            fused.learn(before, after, actions, runs, a_star)
-            return
-        for shepherd in self.shepherds:
-            shepherd.learn_at(before, actions, after, valid, a_star)
+        kernels = "numpy" if fused is None else "numba"
+        return backend.lexicographic(fields, order, tolerance, kernels)

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from shepherd.agents.fast import kernels as compiled
+from shepherd.agents import backend
 from shepherd.checks import positive_int
 
 
@@ -140,8 +138,8 @@ class GridStack:
     tilings of one), placing points on all in one pass.
 
     `cells(points)` equals `[grid.cells(points) for grid in grids]`, computed with the same
-    products, in a dozen numpy calls whatever R is, or one compiled call (kernels "numba",
-    `shepherd.agents.fast.kernels`).
+    products, in a dozen numpy calls whatever R is (`reference_cells`), or one compiled
+    call (`shepherd.agents.backend.grid_cells` picks by `kernels`).
     """
 
     def __init__(self, grids: list[Grid], kernels: str = "numpy"):
@@ -151,37 +149,31 @@ class GridStack:
         if not all(g.dims == first.dims for g in grids[1:]):
             raise ValueError("a GridStack needs grids on the same number of axes")
         self.grids, self.kernels = list(grids), kernels
-        self._dims = first.dims
-        self._flat_lows = np.stack([g.low for g in grids])  # (R, D)
-        self._lows = self._flat_lows[:, :, None]  # (R, D, 1) to broadcast over M points
-        self._flat_bins = np.array([g.bins for g in grids], np.float64)  # (R,)
-        self._flat_scales = np.stack([g._scale for g in grids])  # (R, D)
+        self.dims = first.dims
+        self.flat_lows = np.stack([g.low for g in grids])  # (R, D)
+        self._lows = self.flat_lows[:, :, None]  # (R, D, 1) to broadcast over M points
+        self.flat_bins = np.array([g.bins for g in grids], np.float64)  # (R,)
+        self.flat_scales = np.stack([g._scale for g in grids])  # (R, D)
         # the same, shaped to broadcast over (R, D, M) in the numpy path
-        self._bins, self._scales = self._flat_bins[:, None], self._flat_scales[:, :, None]
+        self._bins, self._scales = self.flat_bins[:, None], self.flat_scales[:, :, None]
         self._top = (self._bins - 1)[:, :, None]  # (R, 1, 1), the last bin per grid
 
     def cells(self, points: np.ndarray) -> list[np.ndarray]:
         """(..., D) points -> one (...) intp array of cells per grid."""
+        return backend.grid_cells(self, points, self.kernels)
+
+    def reference_cells(self, points: np.ndarray) -> list[np.ndarray]:
+        """`cells` in numpy."""
         lead = points.shape[:-1]
-        if self.kernels == "numba":  # the same arithmetic in one compiled pass
-            out = np.empty((len(self.grids), math.prod(lead)), np.intp)
-            compiled.grid_cells(
-                points.reshape(-1, self._dims),
-                self._flat_lows,
-                self._flat_scales,
-                self._flat_bins,
-                out,
-            )
-            return list(out.reshape((len(self.grids),) + lead))
         # the points along the last axis, (D, M): numpy's loops then run over M points,
         # not over D = 2 coordinates at a time (5x faster at 900 points)
-        along = np.ascontiguousarray(points.reshape(-1, self._dims).T)
+        along = np.ascontiguousarray(points.reshape(-1, self.dims).T)
         scaled = along[None] - self._lows  # (R, D, M): Grid.cells' arithmetic, own low each
         scaled *= self._scales
         np.floor(scaled, out=scaled)
         np.maximum(scaled, 0.0, out=scaled)
         np.minimum(scaled, self._top, out=scaled)
         index = scaled[:, 0]
-        for d in range(1, self._dims):
+        for d in range(1, self.dims):
             index = index * self._bins + scaled[:, d]
         return list(index.astype(np.intp).reshape((len(self.grids),) + lead))

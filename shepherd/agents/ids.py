@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import Grid
-from shepherd.agents.tables import KernelLayout, Watched
+from shepherd.agents.tables import KernelLayout, Rule, Transitions, Watched
 
 #: Bootstrap targets: `max` (Q-learning, the paper's equation), `mean` (HRA's choice, an
 #: average over actions), `combined` (the action the combined agent would take at s':
@@ -63,57 +62,25 @@ def bootstrap(q_t: np.ndarray, target: str, a_star=None) -> np.ndarray:
     raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
 
 
-def td_update(
-    q: np.ndarray,
-    s_tm1: np.ndarray,
-    a_tm1: np.ndarray,
-    s_t: np.ndarray,
-    goal_t: np.ndarray,
-    alpha: float,
-    gamma: float,
-    target: str = "max",
-    a_star: np.ndarray | None = None,
-    runs: np.ndarray | None = None,
-    kernels: str = "numpy",
-) -> None:
-    """Update every Id of every run from one transition per run, in place.
+def td_update(q: np.ndarray, batch: Transitions, rule: Rule) -> None:
+    """Update every Id of every listed run from one transition per run, in place (the
+    numpy reference; `shepherd.agents.backend` runs it or the compiled kernel).
 
     For Id k of run e:  y_k = c_k + d_k * boot_k(s_t),  with c_k = 1, d_k = 0 if k is the
-    Id whose goal s_t reaches (goal_t[e]) and c_k = 0, d_k = gamma otherwise; then
+    Id whose goal s_t reaches (cells_t[b]) and c_k = 0, d_k = gamma otherwise; then
     q[e, s_tm1, a_tm1, k] += alpha * (y_k - q[e, s_tm1, a_tm1, k]).
 
     Args:
         q: (E, S, A, K) Q-values, updated in place.
-        s_tm1, a_tm1, s_t: (B,) the transitions of the updated runs.
-        goal_t: (B,) the Id whose goal cell s_t is in (for a Shepherd, the cell of s_t).
-        alpha, gamma: learning rate and discount.
-        target: bootstrap, one of TARGETS; a_star: (B,) actions for "combined".
-        runs: (B,) which runs of q the transitions belong to (default: all E, in order).
-        kernels: "numpy" (this code, the reference) or "numba" (`shepherd.agents.fast.kernels`, the
-            same arithmetic compiled).
+        batch: (B,) states s (rows_tm1), actions, states s' (rows_t) and the Id whose goal
+            cell s' is in (cells_t: for a Shepherd, the cell of s'); runs (default all E,
+            in order); a_star for target "combined".
+        rule: alpha, gamma and the target, one of TARGETS.
     """
+    s_tm1, a_tm1, s_t, goal_t, _, runs, a_star = batch
+    alpha, gamma, target = rule.alpha, rule.gamma, rule.target
     if runs is None:
         runs = np.arange(q.shape[0])
-    if kernels == "numba":  # one run of K goal columns from column 0 (`kernels.td_update`)
-        num_ids, zero = q.shape[3], zeros_for(len(runs))
-        compiled.td_update(
-            q,
-            runs,
-            s_tm1,
-            a_tm1,
-            s_t,
-            zero,
-            goal_t,
-            zero[:1],
-            num_ids,
-            zeros_for(num_ids),
-            0,
-            q.dtype.type(alpha),
-            q.dtype.type(gamma),
-            compiled.TARGET_CODES[target],
-            zero if a_star is None else a_star,
-        )
-        return
     if len(runs) == 1:  # one run: basic indexing on views is several times cheaper
         a = None if a_star is None else int(a_star[0])
         td_update_run(
@@ -160,56 +127,28 @@ def td_update_run(
     q_tm1 += y
 
 
-def td_update_n(
-    q: np.ndarray,
-    s_tm1: np.ndarray,
-    a_tm1: np.ndarray,
-    s_after: np.ndarray,
-    reached: np.ndarray,
-    alpha: float,
-    powers: np.ndarray,
-    target: str = "max",
-    runs: np.ndarray | None = None,
-    kernels: str = "numpy",
-    best: bool = False,
-) -> None:
+def td_update_n(q: np.ndarray, batch: Transitions, rule: Rule) -> None:
     """`td_update` with an m-step target (`shepherd.agents.nstep`), in place.
 
     For Id k, the h-step target G_k^h = powers[i] for the first i < h with reached[i] ==
     k (its goal reached at s_{t+i+1}), else powers[h] * boot_k(s_after[h - 1]); y_k is
-    G_k^m, or with `best` max over h = 1..m of G_k^h.
+    G_k^m, or with `rule.best` max over h = 1..m of G_k^h.
 
     Args:
-        q: (E, S, A, K); s_tm1, a_tm1: (B,) the state and action m steps back.
-        s_after: (m, B) the states s_{t+1..t+m}; reached: (m, B) their goal cells.
-        powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
+        q: (E, S, A, K).
+        batch: rows_tm1, actions (B,) the state and action m steps back; rows_t (m, B)
+            the states s_{t+1..t+m} (s_after), cells_t (m, B) their goal cells (reached).
+        rule: alpha, powers (>= m + 1,) gamma^i in q's dtype (`nstep.powers`), the
+            target (not "combined") and best.
     """
-    s_after, reached = np.asarray(s_after), np.asarray(reached)
+    s_tm1, a_tm1 = batch.rows_tm1, batch.actions
+    s_after, reached = np.asarray(batch.rows_t), np.asarray(batch.cells_t)
+    runs, powers, target = batch.runs, rule.powers, rule.target
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:
         return
     m = len(reached)
-    if kernels == "numba":
-        num_ids, zero = q.shape[3], zeros_for(len(runs))
-        compiled.td_update_n(
-            q,
-            runs,
-            s_tm1,
-            a_tm1,
-            s_after,
-            zero,
-            reached,
-            zero[:1],
-            num_ids,
-            zeros_for(num_ids),
-            0,
-            q.dtype.type(alpha),
-            powers,
-            compiled.TARGET_CODES[target],
-            bool(best),
-        )
-        return
     rows = np.arange(len(runs))
 
     def horizon(h: int) -> np.ndarray:  # (B, K) the h-step targets
@@ -220,24 +159,13 @@ def td_update_n(
         return y
 
     y = horizon(m)
-    for h in range(1, m) if best else ():
+    for h in range(1, m) if rule.best else ():
         np.maximum(y, horizon(h), out=y)
     q_tm1 = q[runs, s_tm1, a_tm1]  # (B, K)
     y -= q_tm1
-    y *= q.dtype.type(alpha)
+    y *= q.dtype.type(rule.alpha)
     q_tm1 += y
     q[runs, s_tm1, a_tm1] = q_tm1
-
-
-_ZEROS: dict[int, np.ndarray] = {}
-
-
-def zeros_for(length: int) -> np.ndarray:
-    """(length,) intp zeros, made once per length (read-only)."""
-    if length not in _ZEROS:
-        _ZEROS[length] = np.zeros(length, np.intp)
-        _ZEROS[length].flags.writeable = False
-    return _ZEROS[length]
 
 
 class DenseTable(Watched):
@@ -252,12 +180,16 @@ class DenseTable(Watched):
     """
 
     WATCHED = frozenset({"q"})
+    reference = staticmethod(td_update)
+    reference_n = staticmethod(td_update_n)
 
     def __init__(self, grid: Grid, velocity_cells, num_runs, num_actions, value, dtype):
         k = grid.num_cells
         self.num_rows, self.num_columns = k * velocity_cells, k
         self.velocity_cells = velocity_cells
         self.q = init_q(num_runs, self.num_rows, num_actions, k, value, np.dtype(dtype))
+        zeros = np.zeros(k, np.intp)
+        self._layout = KernelLayout(False, 0, k, zeros, zeros, np.zeros(1, np.intp))
 
     def rows(self, cells: np.ndarray, velocity_cells: np.ndarray | None) -> np.ndarray:
         """(B,) the state: the cell, times V plus the velocity cell."""
@@ -269,38 +201,6 @@ class DenseTable(Watched):
         """(B, C) each goal's own Id: its cell."""
         return goal_cells
 
-    def update(
-        self,
-        rows_tm1,
-        cells_tm1,
-        actions,
-        rows_t,
-        cells_t,
-        alpha,
-        gamma,
-        target,
-        a_star,
-        runs,
-        kernels,
-    ) -> None:
-        """`td_update`: the states s, s' and the Id whose goal is s' cell."""
-        td_update(
-            self.q, rows_tm1, actions, rows_t, cells_t, alpha, gamma, target, a_star, runs, kernels
-        )
-
-    def update_n(
-        self, rows_tm1, cells_tm1, actions, rows_after, reached, alpha, powers, target, runs,
-        kernels, best,
-    ):  # fmt: skip
-        """`td_update_n`: the state m steps back, the states and goal cells after it."""
-        td_update_n(
-            self.q, rows_tm1, actions, rows_after, reached, alpha, powers, target, runs,
-            kernels, best,
-        )  # fmt: skip
-
     def layout(self) -> KernelLayout:
         """One window of all K columns from column 0, no offsets."""
-        k = self.num_columns
-        return KernelLayout(
-            False, 0, k, np.zeros(k, np.intp), np.zeros(k, np.intp), np.zeros(1, np.intp)
-        )
+        return self._layout

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd.agents import backend
 from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.agents.execution import StackExecution
-from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import GridStack
 from shepherd.agents.placement import PlacementCache
 from shepherd.agents.shepherd import Shepherd
@@ -62,7 +62,7 @@ class MultiShepherd(Agent):
                 f"{len(priorities)} for {len(shepherds)} Shepherds"
             )
         self.mode = mode
-        self.kernels = compiled.check_kernels(kernels)
+        self.kernels = backend.choose(kernels)
         self.tolerance = finite_number("tolerance", tolerance)
         if self.tolerance < 0:  # then no action is near the best and the agent acts at random
             raise ValueError(f"tolerance must be a finite number >= 0, got {tolerance!r}")

@@ -18,12 +18,13 @@ offset from s to k is P(k) - P(s) + P(centre): one subtraction on flat indices.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import Grid
-from shepherd.agents.ids import bootstrap, init_q, zeros_for
-from shepherd.agents.tables import KernelLayout, Watched
+from shepherd.agents.ids import bootstrap, init_q
+from shepherd.agents.tables import KernelLayout, Rule, Transitions, Watched
 
 
 class OffsetIndex:
@@ -84,22 +85,9 @@ class OffsetIndex:
         return tuple(slice(n - 1 - b, 2 * n - 1 - b) for b in self._bins[cell].tolist())
 
 
-def shared_td_update(
-    q: np.ndarray,
-    index: OffsetIndex,
-    cell: np.ndarray,
-    vel: np.ndarray,
-    actions: np.ndarray,
-    next_cell: np.ndarray,
-    next_vel: np.ndarray,
-    alpha: float,
-    gamma: float,
-    target: str = "max",
-    a_star=None,
-    runs: np.ndarray | None = None,
-    kernels: str = "numpy",
-) -> None:
-    """`shepherd.agents.ids.td_update` for K Ids stored by offset, in place.
+def shared_td_update(q: np.ndarray, batch: Transitions, rule: Rule, index: OffsetIndex) -> None:
+    """`shepherd.agents.ids.td_update` for K Ids stored by offset, in place (the numpy
+    reference; `shepherd.agents.backend` runs it or the compiled kernel).
 
     For goal k of run e (o = offset of k from the cell of s, o' = from the cell of s'):
         y_k = 1 if k is the cell of s' else gamma * boot(q[e, v', :, o']),
@@ -107,35 +95,17 @@ def shared_td_update(
 
     Args:
         q: (E, V, A, O) shared tables, updated in place.
+        batch: (B,) ints: the player's velocity row v (rows_tm1) and cell (cells_tm1) at
+            s, the action, the same at s' (rows_t, cells_t); runs (default all, in order);
+            a_star for target "combined".
+        rule: alpha, gamma and the target.
         index: the grid's offsets.
-        cell, vel, actions, next_cell, next_vel: (B,) ints: the player's cell and velocity
-            cell at s, the action, the same at s'.
-        runs: (B,) the runs of q these transitions belong to (default: all, in order).
-        kernels: "numpy" (this code, the reference) or "numba" (the same arithmetic
-            compiled, `shepherd.agents.fast.kernels`).
     """
+    vel, actions, next_vel, next_cell, cell, runs, a_star = batch
+    alpha, gamma, target = rule.alpha, rule.gamma, rule.target
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:  # every transition masked out (e.g. all boards were re-dealt)
-        return
-    if kernels == "numba":
-        compiled.td_update(
-            q,
-            runs,
-            vel,
-            actions,
-            next_vel,
-            cell,
-            next_cell,
-            index.row_starts,
-            index.bins,
-            index.padded,
-            index.centre,
-            q.dtype.type(alpha),
-            q.dtype.type(gamma),
-            compiled.TARGET_CODES[target],
-            zeros_for(len(runs)) if a_star is None else a_star,
-        )
         return
     if len(runs) == 1:
         e, c, c_next = int(runs[0]), int(cell[0]), int(next_cell[0])
@@ -164,57 +134,28 @@ def shared_td_update(
     win[at] = old.reshape(win[at].shape)
 
 
-def shared_td_update_n(
-    q: np.ndarray,
-    index: OffsetIndex,
-    cell: np.ndarray,
-    vel: np.ndarray,
-    actions: np.ndarray,
-    reached: np.ndarray,
-    vel_after: np.ndarray,
-    alpha: float,
-    powers: np.ndarray,
-    target: str = "max",
-    runs: np.ndarray | None = None,
-    kernels: str = "numpy",
-    best: bool = False,
-) -> None:
+def shared_td_update_n(q: np.ndarray, batch: Transitions, rule: Rule, index: OffsetIndex) -> None:
     """`shared_td_update` with an m-step target (`shepherd.agents.nstep`), in place.
 
     For goal k, the h-step target G_k^h = powers[i] for the first i < h with reached[i]
     == k, else powers[h] * boot(q[e, vel_after[h - 1], :, offset of k from
-    reached[h - 1]]); y_k is G_k^m, or with `best` max over h = 1..m of G_k^h.
+    reached[h - 1]]); y_k is G_k^m, or with `rule.best` max over h = 1..m of G_k^h.
 
     Args:
-        cell, vel, actions: (B,) the cell, velocity row and action m steps back.
-        reached, vel_after: (m, B) the cells and velocity rows of the m states after.
-        powers: (>= m + 1,) gamma^i in q's dtype (`nstep.powers`).
+        batch: cells_tm1, rows_tm1, actions (B,) the cell, velocity row and action m
+            steps back; cells_t (reached), rows_t (vel_after) (m, B) the cells and
+            velocity rows of the m states after.
+        rule: alpha, powers (>= m + 1,) gamma^i in q's dtype (`nstep.powers`), the
+            target and best.
     """
-    reached, vel_after = np.asarray(reached), np.asarray(vel_after)
+    cell, vel, actions, runs = batch.cells_tm1, batch.rows_tm1, batch.actions, batch.runs
+    reached, vel_after = np.asarray(batch.cells_t), np.asarray(batch.rows_t)
+    powers, target = rule.powers, rule.target
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 0:
         return
     m = len(reached)
-    if kernels == "numba":
-        compiled.td_update_n(
-            q,
-            runs,
-            vel,
-            actions,
-            vel_after,
-            cell,
-            reached,
-            index.row_starts,
-            index.bins,
-            index.padded,
-            index.centre,
-            q.dtype.type(alpha),
-            powers,
-            compiled.TARGET_CODES[target],
-            bool(best),
-        )
-        return
     win = index.windows(q)  # (E, V, A, N^D window starts, N^D window cells), a view
     b = np.arange(len(runs))
 
@@ -228,12 +169,12 @@ def shared_td_update_n(
         return y
 
     y = horizon(m)
-    for h in range(1, m) if best else ():
+    for h in range(1, m) if rule.best else ():
         np.maximum(y, horizon(h), out=y)
     at = (runs, vel, actions) + index.window_starts(cell)
     old = win[at].reshape(len(runs), -1)
     y -= old
-    y *= q.dtype.type(alpha)
+    y *= q.dtype.type(rule.alpha)
     old += y
     win[at] = old.reshape(win[at].shape)
 
@@ -260,6 +201,12 @@ class SharedTable(Watched):
         self.q = init_q(
             num_runs, self.num_rows, num_actions, self.num_columns, value, np.dtype(dtype)
         )
+        index = self.index  # the numpy updates of this index (`tables.Table`)
+        self.reference = functools.partial(shared_td_update, index=index)
+        self.reference_n = functools.partial(shared_td_update_n, index=index)
+        self._layout = KernelLayout(
+            True, index.centre, index.bins, self.context, index.padded, index.row_starts
+        )
 
     def rows(self, cells: np.ndarray, velocity_cells: np.ndarray | None) -> np.ndarray:
         """(B,) the velocity cell plus the wall context of the player's cell."""
@@ -271,49 +218,5 @@ class SharedTable(Watched):
         """(B, C) each goal's offset from the player's cell."""
         return self.index.offsets(goal_cells, cells)
 
-    def update(
-        self,
-        rows_tm1,
-        cells_tm1,
-        actions,
-        rows_t,
-        cells_t,
-        alpha,
-        gamma,
-        target,
-        a_star,
-        runs,
-        kernels,
-    ) -> None:
-        """`shared_td_update`: the rows are the velocity contexts of s and s'."""
-        shared_td_update(
-            self.q,
-            self.index,
-            cells_tm1,
-            rows_tm1,
-            actions,
-            cells_t,
-            rows_t,
-            alpha,
-            gamma,
-            target,
-            a_star,
-            runs,
-            kernels,
-        )
-
-    def update_n(
-        self, rows_tm1, cells_tm1, actions, rows_after, reached, alpha, powers, target, runs,
-        kernels, best,
-    ):  # fmt: skip
-        """`shared_td_update_n`: the rows are the velocity contexts of s and those after."""
-        shared_td_update_n(
-            self.q, self.index, cells_tm1, rows_tm1, actions, reached, rows_after, alpha,
-            powers, target, runs, kernels, best,
-        )  # fmt: skip
-
     def layout(self) -> KernelLayout:
-        index = self.index
-        return KernelLayout(
-            True, index.centre, index.bins, self.context, index.padded, index.row_starts
-        )
+        return self._layout

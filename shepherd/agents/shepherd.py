@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd.agents import backend
+from shepherd.agents.backend import weighted_sum
 from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
-from shepherd.agents.execution import ShepherdExecution, weighted_sum
-from shepherd.agents.fast import kernels as compiled
+from shepherd.agents.execution import ShepherdExecution
 from shepherd.agents.grid import EdgeGrid, Grid, tiling_grid
 from shepherd.agents.ids import DenseTable, check_target
-from shepherd.agents.nstep import NStepRing, Window, check_n_step, powers
+from shepherd.agents.nstep import check_n_step, powers
 from shepherd.agents.placement import Placement, PlacementCache, as_view
 from shepherd.agents.shared_ids import SharedTable
 from shepherd.agents.tables import Table, Watched
@@ -78,7 +79,7 @@ class Shepherd(Watched, Agent):
             (`shepherd.agents.grid.tiling_grid`): one offset tiling of a
             `shepherd.agents.tiles.TiledShepherd`. 0 (the default): the paper's grid.
         dtype: Q's dtype; float32 halves memory and traffic, float64 for exact checks.
-        kernels: "numpy" or "numba" (`shepherd.agents.fast.kernels`: the same arithmetic compiled,
+        kernels: "numpy" or "numba" (`shepherd.agents.backend`: the same arithmetic compiled,
             so the choice changes the speed, never a result); None: numba if installed.
     """
 
@@ -113,7 +114,7 @@ class Shepherd(Watched, Agent):
         n_step_max: bool = False,
     ):
         self.resolution = positive_int("resolution", resolution)
-        self.kernels = compiled.check_kernels(kernels)
+        self.kernels = backend.choose(kernels)
         self.rules = rules
         self.num_runs = positive_int("num_runs", num_runs)
         self.alpha = probability("alpha", alpha)
@@ -248,7 +249,10 @@ class Shepherd(Watched, Agent):
         """Update all Ids from (s, a, s'); the game's reward is not used (each Id has its
         own cumulant). `a_star`: the combined agent's greedy action at s' (target
         "combined"; default: this Shepherd's own, ties to the lowest action)."""
-        self.learn_at(self._place(obs), actions, self._place(next_obs), valid, a_star)
+        before, after = self._place(obs), self._place(next_obs)
+        if self.target == "combined" and a_star is None:
+            a_star = self.field_at(after).argmax(axis=1)
+        self.execution.learn(before, after, actions, valid, a_star)
 
     def learn_at(self, before: Placement, actions, after: Placement, valid=None, a_star=None):
         """`learn` from the Placements of s and s'."""
@@ -262,58 +266,6 @@ class Shepherd(Watched, Agent):
         if self._powers[0] != key:
             self._powers = (key, powers(self.gamma, self.n_step, self.q.dtype))
         return self._powers[1]
-
-    def ring_entries(self, placement: Placement) -> tuple[np.ndarray, np.ndarray]:
-        """(E,) rows and cells of a Placement, as an `NStepRing` keeps them."""
-        return self.rows(placement), placement.cells(self.grid)[:, 0]
-
-    def update_n(self, ring: NStepRing, window: Window, table: int = 0) -> None:
-        """The n-step update of one window of the ring (table `table` of it is this
-        Shepherd's), on this Shepherd's kernels."""
-        rows_tm1, cells_tm1, actions, rows_after, reached = ring.gather(window, table)
-        self.table.update_n(
-            rows_tm1,
-            cells_tm1,
-            actions,
-            rows_after,
-            reached,
-            self.alpha,
-            self.powers(),
-            self.target,
-            window.runs,
-            self.kernels,
-            self.n_step_max,
-        )
-
-    def update(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
-        """The table's TD update of the runs where `valid` (None: all), on this Shepherd's
-        kernels (`ShepherdExecution` picks this path when it does not fuse)."""
-        parts = [
-            self.rows(before),
-            before.cells(self.grid)[:, 0],
-            self.rows(after),
-            after.cells(self.grid)[:, 0],
-        ]
-        runs, actions = self._runs, np.asarray(actions, np.intp)
-        if valid is not None and not np.all(valid):
-            runs = np.flatnonzero(valid)
-            parts = [p[runs] for p in parts]
-            actions = actions[runs]
-            a_star = None if a_star is None else a_star[runs]
-        rows_tm1, cells_tm1, rows_t, cells_t = parts
-        self.table.update(
-            rows_tm1,
-            cells_tm1,
-            actions,
-            rows_t,
-            cells_t,
-            self.alpha,
-            self.gamma,
-            self.target,
-            a_star,
-            runs,
-            self.kernels,
-        )
 
 
 def weighted_sum_rows(w: np.ndarray, q_s: np.ndarray) -> np.ndarray:

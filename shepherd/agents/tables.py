@@ -11,26 +11,67 @@ velocity and wall context and the goal's offset from the player.
 
 from __future__ import annotations
 
+import weakref
 from typing import NamedTuple, Protocol
 
 import numpy as np
 
-#: [n]: bumped whenever a `Watched` attribute is assigned anywhere in the process, so a
-#: compiled stack (`shepherd.agents.fast.fused.FusedStack`) re-reads what it packed only
-#: after a change, with one integer compare a step instead of every Shepherd's settings.
-CHANGES = [0]
-
 
 class Watched:
-    """An object whose assignments to the names in WATCHED bump CHANGES (a Shepherd's
-    learning settings and weights, a table's q)."""
+    """An object whose assignments to the names in WATCHED mark its watchers stale (a
+    Shepherd's learning settings and weights, a table's q), so that a compiled stack
+    (`shepherd.agents.fast.fused.FusedStack`) re-reads what it packed only after a change
+    to one of its own Shepherds, with one flag test a step instead of every setting."""
 
     WATCHED: frozenset = frozenset()
 
     def __setattr__(self, name: str, value) -> None:
         if name in self.WATCHED:
-            CHANGES[0] += 1
+            for watcher in self.__dict__.get("_watchers", ()):
+                watcher.stale = True
         object.__setattr__(self, name, value)
+
+    def watch(self, watcher) -> None:
+        """Set `watcher.stale = True` at every later assignment of a WATCHED name; the
+        watcher is held weakly (a stack rebuilt on add or remove is let go)."""
+        if "_watchers" not in self.__dict__:
+            object.__setattr__(self, "_watchers", weakref.WeakSet())
+        self._watchers.add(watcher)
+
+
+class Transitions(NamedTuple):
+    """B transitions (s, a, s') to update every Id from, as a table indexes them.
+
+    rows_tm1, actions: (B,) the table row of s (dense: the state; shared: the velocity
+        context) and the action taken there;
+    rows_t, cells_t: (B,) the row of s' and the player's cell at s' (the Id whose goal s'
+        reaches); for an n-step update (m, B), those of s_{t+1..t+m};
+    cells_tm1: (B,) the player's cell at s (None: all 0, for a dense table, which does
+        not read it);
+    runs: (B,) which runs of q (E, ...) they belong to (None: all E, in order);
+    a_star: (B,) the combined agent's greedy action at s' (target "combined"), else None.
+    """
+
+    rows_tm1: np.ndarray
+    actions: np.ndarray
+    rows_t: np.ndarray
+    cells_t: np.ndarray
+    cells_tm1: np.ndarray | None = None
+    runs: np.ndarray | None = None
+    a_star: np.ndarray | None = None
+
+
+class Rule(NamedTuple):
+    """How the Ids learn from `Transitions`: the learning rate alpha, the discount gamma and
+    the bootstrap target (`shepherd.agents.ids.TARGETS`); for an n-step update also
+    powers, (>= m + 1,) gamma^i in Q's dtype (`shepherd.agents.nstep.powers`), and best:
+    the target is the max over the horizons 1..m."""
+
+    alpha: float
+    gamma: float
+    target: str = "max"
+    powers: np.ndarray | None = None
+    best: bool = False
 
 
 class KernelLayout(NamedTuple):
@@ -51,11 +92,19 @@ class KernelLayout(NamedTuple):
 
 
 class Table(Protocol):
-    """K Ids' Q-values, q (E, num_rows, A, num_columns)."""
+    """K Ids' Q-values, q (E, num_rows, A, num_columns).
+
+    `reference` and `reference_n` are the numpy updates of this layout, functions of
+    (q, Transitions, Rule) that update q in place (`shepherd.agents.ids.td_update`,
+    `shepherd.agents.shared_ids.shared_td_update` and their n-step forms); the compiled
+    ones read `layout()` instead (`shepherd.agents.backend` picks which runs).
+    """
 
     q: np.ndarray
     num_rows: int
     num_columns: int
+    reference: object
+    reference_n: object
 
     def rows(self, cells: np.ndarray, velocity_cells: np.ndarray | None) -> np.ndarray:
         """(B,) the player's cells and velocity cells (None: no velocity bins) -> (B,)
@@ -64,22 +113,5 @@ class Table(Protocol):
     def columns(self, goal_cells: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """(B, C) goals' cells seen from the player's cells (B,) -> (B, C) their columns."""
 
-    def update(
-        self,
-        rows_tm1: np.ndarray,
-        cells_tm1: np.ndarray,
-        actions: np.ndarray,
-        rows_t: np.ndarray,
-        cells_t: np.ndarray,
-        alpha: float,
-        gamma: float,
-        target: str,
-        a_star: np.ndarray | None,
-        runs: np.ndarray,
-        kernels: str,
-    ) -> None:
-        """Update every Id of runs `runs` (B,) from (s, a, s'), given as (B,) rows and
-        cells of s and s' and the actions, in place (`shepherd.agents.ids.td_update`)."""
-
     def layout(self) -> KernelLayout:
-        """The compiled kernels' description of the columns."""
+        """The compiled kernels' description of the columns (made once)."""

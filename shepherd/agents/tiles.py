@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shepherd.agents import backend
 from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_generators
 from shepherd.agents.execution import StackExecution
-from shepherd.agents.fast import kernels as compiled
 from shepherd.agents.grid import GridStack
 from shepherd.agents.placement import Placement, PlacementCache
 from shepherd.agents.shepherd import Shepherd
@@ -75,7 +75,7 @@ class TiledShepherd(Agent):
         shifts = tiling_shifts(tilings, offsets, rules.dims)
         self.offsets = offsets
         self.tilings = len(shifts)
-        self.kernels = compiled.check_kernels(kernels)
+        self.kernels = backend.choose(kernels)
         self.tiles = [  # their own draws are unused: the TiledShepherd draws for all
             Shepherd(
                 resolution, rules, num_runs, 0, kernels=self.kernels, shift=shift, **shepherd_args
@@ -123,13 +123,15 @@ class TiledShepherd(Agent):
 
     def learn(self, obs, actions, rewards, next_obs, valid=None, a_star=None) -> None:
         """Every tiling's Ids from (s, a, s'), each on its own cells (`Shepherd.learn`)."""
-        self.learn_at(self._place(obs), actions, self._place(next_obs), valid, a_star)
+        before, after = self._place(obs), self._place(next_obs)
+        self.execution.learn(before, after, actions, valid, self._a_star(after, a_star))
 
     def learn_at(self, before: Placement, actions, after: Placement, valid=None, a_star=None):
         """`learn` from the Placements of s and s'; a_star (target "combined") defaults to
         the greedy action of the mean field at s', ties to the lowest."""
-        if valid is not None and np.all(valid):
-            valid = None
+        self.execution.learn(before, after, actions, valid, self._a_star(after, a_star))
+
+    def _a_star(self, after: Placement, a_star):
         if self.target == "combined" and a_star is None:
-            a_star = self.field_at(after).argmax(axis=1)
-        self.execution.learn(before, after, actions, valid, a_star)
+            return self.field_at(after).argmax(axis=1)
+        return a_star

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from shepherd.agents.ids import TARGETS, init_q, td_update, td_update_run
+from shepherd.agents.tables import Rule, Transitions
 
 
 def tiny_q():
@@ -18,7 +19,9 @@ def test_hand_computed_max_update():
     # q[s'=2] = [[1.2, 1.3, 1.4], [1.5, 1.6, 1.7]] -> max over actions [1.5, 1.6, 1.7]
     # Id 2 reached its goal: y_2 = 1; Ids 0, 1: y = 0.9 * [1.5, 1.6] = [1.35, 1.44]
     # q[0, 1] = [0.3, 0.4, 0.5] -> + 0.5 * (y - q) = [0.825, 0.92, 0.75]
-    td_update(q, np.array([0]), np.array([1]), np.array([2]), np.array([2]), 0.5, 0.9)
+    td_update(
+        q, Transitions(np.array([0]), np.array([1]), np.array([2]), np.array([2])), Rule(0.5, 0.9)
+    )
     np.testing.assert_allclose(q[0, 0, 1], [0.825, 0.92, 0.75])
     untouched = tiny_q()
     untouched[0, 0, 1] = q[0, 0, 1]
@@ -27,27 +30,20 @@ def test_hand_computed_max_update():
 
 def test_hand_computed_mean_and_combined_targets():
     q = tiny_q()
-    td_update(q, np.array([0]), np.array([0]), np.array([1]), np.array([1]), 1.0, 0.5, "mean")
+    one = Transitions(np.array([0]), np.array([0]), np.array([1]), np.array([1]))
+    td_update(q, one, Rule(1.0, 0.5, "mean"))
     # q[s'=1] = [[0.6, 0.7, 0.8], [0.9, 1.0, 1.1]] -> mean [0.75, 0.85, 0.95]; alpha 1
     np.testing.assert_allclose(q[0, 0, 0], [0.375, 1.0, 0.475])
     q = tiny_q()
-    td_update(
-        q,
-        np.array([0]),
-        np.array([0]),
-        np.array([1]),
-        np.array([1]),
-        1.0,
-        0.5,
-        "combined",
-        a_star=np.array([0]),
-    )
+    td_update(q, one._replace(a_star=np.array([0])), Rule(1.0, 0.5, "combined"))
     np.testing.assert_allclose(q[0, 0, 0], [0.3, 1.0, 0.4])
 
 
 def test_goal_reached_in_the_same_state():
     q = init_q(1, 2, 2, 2, value=0.5, dtype=np.float64)
-    td_update(q, np.array([1]), np.array([0]), np.array([1]), np.array([1]), 0.1, 0.9)
+    td_update(
+        q, Transitions(np.array([1]), np.array([0]), np.array([1]), np.array([1])), Rule(0.1, 0.9)
+    )
     np.testing.assert_allclose(q[0, 1, 0], [0.5 + 0.1 * (0.45 - 0.5), 0.5 + 0.1 * (1 - 0.5)])
 
 
@@ -62,7 +58,7 @@ def test_batched_equals_loop_of_single_updates(target):
         s_t[:3] = s_t[0]  # several runs in the same cell at once
         s_tm1[:2] = s_tm1[0]
         a_star = rng.integers(0, a, e)
-        td_update(q, s_tm1, a_tm1, s_t, s_t, 0.3, 0.8, target, a_star)
+        td_update(q, Transitions(s_tm1, a_tm1, s_t, s_t, a_star=a_star), Rule(0.3, 0.8, target))
         for run in range(e):
             td_update_run(
                 looped[run],
@@ -82,29 +78,19 @@ def test_subset_of_runs_leaves_the_others():
     rng = np.random.default_rng(1)
     q = rng.normal(size=(4, 3, 2, 3))
     before = q.copy()
-    td_update(
-        q,
+    batch = Transitions(
         np.array([0, 2]),
         np.array([1, 0]),
         np.array([2, 2]),
         np.array([2, 2]),
-        0.5,
-        0.9,
         runs=np.array([1, 3]),
     )
+    td_update(q, batch, Rule(0.5, 0.9))
     np.testing.assert_array_equal(q[[0, 2]], before[[0, 2]])
     assert not np.array_equal(q[1], before[1]) and not np.array_equal(q[3], before[3])
 
 
 def test_unknown_target_is_refused():
     with pytest.raises(ValueError, match=r"target must be one of \('max', 'mean', 'combined'\)"):
-        td_update(
-            tiny_q(),
-            np.array([0]),
-            np.array([0]),
-            np.array([1]),
-            np.array([1]),
-            0.1,
-            0.9,
-            "softmax",
-        )
+        one = Transitions(np.array([0]), np.array([0]), np.array([1]), np.array([1]))
+        td_update(tiny_q(), one, Rule(0.1, 0.9, "softmax"))

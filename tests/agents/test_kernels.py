@@ -1,9 +1,14 @@
 """The compiled kernels (numba) against the numpy reference: the same actions, the same
 tables, bit for bit, so a run's results do not depend on whether numba is installed."""
 
+import functools
+import inspect
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
+from shepherd.agents import backend
 from shepherd.agents.execution import weighted_sum
 from shepherd.agents.fast import kernels
 from shepherd.agents.grid import Grid, GridStack
@@ -12,10 +17,27 @@ from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.placement import Placement
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
 from shepherd.agents.shepherd import Shepherd
+from shepherd.agents.tables import KernelLayout, Rule, Transitions
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.env.spaces import waterworld_view
 
 pytest.importorskip("numba")
+
+
+def dense(q):
+    """q (E, S, A, K) as a dense table (`tables.Table`) for `backend.td_update`."""
+    k, zeros = q.shape[3], np.zeros(q.shape[3], np.intp)
+    layout = KernelLayout(False, 0, k, zeros, zeros, np.zeros(1, np.intp))
+    return SimpleNamespace(q=q, reference=td_update, layout=lambda: layout)
+
+
+def shared(q, index):
+    """q (E, V, A, O) as a shared table over `index` for `backend.td_update`."""
+    zeros = np.zeros(len(index.padded), np.intp)  # contexts: placement's, not the update's
+    layout = KernelLayout(True, index.centre, index.bins, zeros, index.padded, index.row_starts)
+    reference = functools.partial(shared_td_update, index=index)
+    return SimpleNamespace(q=q, reference=reference, layout=lambda: layout)
+
 
 TUNED = dict(
     priorities=[0.25, 0.5, 1.0],
@@ -179,9 +201,11 @@ def test_td_update_kernel_equals_numpy(target, dtype):
         s, a, s2 = (rng.integers(0, n, len(which)) for n in (states, 5, states))
         s[0] = s2[0]  # s == s': the bootstrap is read before the write
         goal, a_star = rng.integers(0, ids, len(which)), rng.integers(0, 5, len(which))
-        args = (s, a, s2, goal, 0.3, 0.8, target, a_star if target == "combined" else None, which)
-        td_update(q, *args)
-        td_update(fast, *args, kernels="numba")
+        a_star = a_star if target == "combined" else None
+        batch = Transitions(s, a, s2, goal, runs=which, a_star=a_star)
+        rule = Rule(0.3, 0.8, target)
+        backend.td_update(dense(q), batch, rule, "numpy")
+        backend.td_update(dense(fast), batch, rule, "numba")
         assert np.array_equal(q, fast)
 
 
@@ -197,21 +221,11 @@ def test_shared_td_update_kernel_equals_numpy(target):
         vel, next_vel = rng.integers(0, contexts, len(which)), rng.integers(0, contexts, len(which))
         next_vel[0], next_cell[0] = vel[0], cell[0]  # the same row: reads before writes
         a, a_star = rng.integers(0, 5, len(which)), rng.integers(0, 5, len(which))
-        args = (
-            index,
-            cell,
-            vel,
-            a,
-            next_cell,
-            next_vel,
-            0.2,
-            0.9,
-            target,
-            a_star if target == "combined" else None,
-            which,
-        )
-        shared_td_update(q, *args)
-        shared_td_update(fast, *args, kernels="numba")
+        a_star = a_star if target == "combined" else None
+        batch = Transitions(vel, a, next_vel, next_cell, cell, which, a_star)
+        rule = Rule(0.2, 0.9, target)
+        backend.td_update(shared(q, index), batch, rule, "numpy")
+        backend.td_update(shared(fast, index), batch, rule, "numba")
         assert np.array_equal(q, fast)
 
 
@@ -264,7 +278,7 @@ def test_kernels_are_chosen_by_name_or_environment(monkeypatch):
     monkeypatch.delenv("SHEPHERD_KERNELS")
     with pytest.raises(ValueError, match="kernels must be one of"):
         Shepherd(3, rules, kernels="fast")
-    monkeypatch.setattr(kernels, "numba", None)  # as without the fast extra
+    monkeypatch.setattr(backend, "numba", None)  # as without the fast extra
     assert Shepherd(3, rules).kernels == "numpy"
     with pytest.raises(ValueError, match=r"needs numba: pip install 'shepherd-rl\[fast\]'"):
         Shepherd(3, rules, kernels="numba")
@@ -290,3 +304,54 @@ def test_the_fused_stack_sees_every_assignment_it_packed_and_only_then_looks_aga
     assert fused.usable
     packed = fused.fparams
     assert fused.usable and fused.fparams is packed  # nothing assigned: no repack
+
+
+def test_a_stack_looks_again_only_after_its_own_shepherds_change(monkeypatch):
+    # no process-wide counter: another agent's assignments leave this stack as it was
+    rules = Rules(num_creeps=4)
+    agent = MultiShepherd.of([3, 7], rules, 2, rng=0, kernels="numba")
+    other = MultiShepherd.of([3], rules, 2, rng=0, kernels="numba")
+    fused = agent.execution.fused
+    looks = []
+    monkeypatch.setattr(type(fused), "_look", lambda self: looks.append(self))
+    other.shepherds[0].alpha = 0.5
+    other.shepherds[0].table.q = np.ones_like(other.shepherds[0].table.q)
+    assert fused.usable and looks == []
+    first = agent.shepherds[0]
+    first.table = type(first.table)(first.grid, 1, 2, 5, 0.0, "float32")  # a new table
+    assert fused.usable and looks == [fused]
+    monkeypatch.undo()
+    fused._look()  # watches the new table from now on
+    first.table.q = np.zeros_like(first.table.q)
+    assert fused.stale
+
+
+def _hops_to(kernel_name: str, shepherd, monkeypatch) -> int:
+    """How many calls deep `kernels.<kernel_name>` runs below the Shepherd's `learn`."""
+    depth = []
+    original = getattr(kernels, kernel_name)
+
+    def spy(*args):
+        frames = inspect.stack()
+        depth.append(
+            next(
+                i
+                for i, f in enumerate(frames)
+                if f.function == "learn" and f.frame.f_locals.get("self") is shepherd
+            )
+        )
+        return original(*args)
+
+    monkeypatch.setattr(kernels, kernel_name, spy)
+    obs = WaterWorldVectorEnv(2, num_creeps=3).reset(seed=0)[0]
+    shepherd.learn(obs, np.zeros(2, np.intp), np.zeros(2), obs)
+    return depth[0]
+
+
+def test_a_learn_step_reaches_its_kernel_in_three_calls(monkeypatch):
+    rules = Rules(num_creeps=3)
+    fused = Shepherd(3, rules, 2, rng=0, kernels="numba")
+    assert _hops_to("td_updates", fused, monkeypatch) == 3  # learn -> execution -> stack
+    alone = Shepherd(3, rules, 2, rng=0, kernels="numba")
+    alone.attention = np.ones(alone.num_ids)  # not fused: the table on its own
+    assert _hops_to("td_update", alone, monkeypatch) == 3  # learn -> execution -> backend

@@ -14,6 +14,7 @@ from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.nstep import NStepRing, Window, powers
 from shepherd.agents.placement import Placement, as_view
 from shepherd.agents.shepherd import Shepherd
+from shepherd.agents.tables import Rule, Transitions
 from shepherd.env import Rules, WaterWorldVectorEnv
 from tests.helpers import tuned_multi
 
@@ -86,13 +87,18 @@ def test_two_and_three_step_targets_by_hand():
     start = q[0, 0, 1].copy()
     # 2 steps: s_{t+1} reaches goal 1, s_{t+2} goal 2, goal 0 bootstraps: 0.25 * 0.4
     two = powers(gamma, 2, np.float64)
-    td_update_n(q, [0], [1], np.array([[2], [3]]), np.array([[1], [2]]), alpha, two)
+    td_update_n(
+        q,
+        Transitions([0], [1], np.array([[2], [3]]), np.array([[1], [2]])),
+        Rule(alpha, gamma, powers=two),
+    )
     np.testing.assert_allclose(q[0, 0, 1], [0.3 + 0.5 * (0.1 - 0.3), 0.8, 0.25])
     # 3 steps: goal 2 reached at s_{t+1} (1) and again at s_{t+3}: the first reach counts;
     # goal 1 at s_{t+2} (gamma); goal 0 bootstraps at gamma^3
     q[0, 0, 1] = start
     three = powers(gamma, 3, np.float64)
-    td_update_n(q, [0], [1], np.array([[1], [2], [3]]), np.array([[2], [1], [2]]), alpha, three)
+    window = Transitions([0], [1], np.array([[1], [2], [3]]), np.array([[2], [1], [2]]))
+    td_update_n(q, window, Rule(alpha, gamma, powers=three))
     np.testing.assert_allclose(
         q[0, 0, 1], [0.3 + 0.5 * (0.125 * 0.4 - 0.3), 0.6 + 0.5 * (0.5 - 0.6), 0.5]
     )
@@ -101,7 +107,11 @@ def test_two_and_three_step_targets_by_hand():
     q[0, 0, 1] = start
     q[0, 1, :, 0], q[0, 1, :, 2] = [0.5, 0.9], [0.2, 0.4]
     after = np.array([[1], [3]])
-    td_update_n(q, [0], [1], after, np.array([[1], [2]]), alpha, two, best=True)
+    td_update_n(
+        q,
+        Transitions([0], [1], after, np.array([[1], [2]])),
+        Rule(alpha, gamma, powers=two, best=True),
+    )
     np.testing.assert_allclose(q[0, 0, 1], [0.3 + 0.5 * (0.45 - 0.3), 0.8, 0.25])
 
 

@@ -8,6 +8,7 @@ from shepherd.agents.ids import td_update
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
 from shepherd.agents.shepherd import Shepherd
+from shepherd.agents.tables import Rule, Transitions
 from shepherd.env import Rules, WaterWorldVectorEnv
 from shepherd.harness.factory import make_agent
 from shepherd.harness.runner import run_batch
@@ -65,8 +66,9 @@ def test_shared_update_is_the_absolute_update_of_the_tied_ids(target):
     cell, nxt = rng.integers(0, k, e), rng.integers(0, k, e)
     vel, nvel, act = rng.integers(0, v, e), rng.integers(0, v, e), rng.integers(0, 5, e)
     a_star = rng.integers(0, 5, e) if target == "combined" else None
-    shared_td_update(shared, index, cell, vel, act, nxt, nvel, 0.3, 0.9, target, a_star)
-    td_update(absolute, cell * v + vel, act, nxt * v + nvel, nxt, 0.3, 0.9, target, a_star)
+    rule = Rule(0.3, 0.9, target)
+    shared_td_update(shared, Transitions(vel, act, nvel, nxt, cell, a_star=a_star), rule, index)
+    td_update(absolute, Transitions(cell * v + vel, act, nxt * v + nvel, nxt, a_star=a_star), rule)
     for run in range(e):  # the one row every Id updated, seen through the offsets
         goals = index.all_goals(cell[run : run + 1])[0]
         np.testing.assert_allclose(
@@ -80,17 +82,9 @@ def test_shared_update_by_hand_on_a_2x2_grid():
     q = np.zeros((1, 1, 5, 9))
     q[0, 0, :, 3] = [0.5, 0.2, 0, 0, 0]  # offset (0, -1): goal one cell left along axis 1
     # from cell 0 = (0, 0), action 2, to cell 1 = (0, 1): goal 0 is now at offset (0, -1)
-    shared_td_update(
-        q,
-        index,
-        np.array([0]),
-        np.array([0]),
-        np.array([2]),
-        np.array([1]),
-        np.array([0]),
-        0.5,
-        0.9,
-    )
+    # cell 0, velocity row 0, action 2, to cell 1, velocity row 0
+    batch = Transitions(np.array([0]), np.array([2]), np.array([0]), np.array([1]), np.array([0]))
+    shared_td_update(q, batch, Rule(0.5, 0.9), index)
     row = q[0, 0, 2]
     # goals 0..3 seen from cell 0 are offsets 4, 5, 7, 8
     assert row[4] == pytest.approx(0.5 * 0.9 * 0.5)  # goal 0: gamma max Q(offset 3) = 0.45
@@ -104,12 +98,12 @@ def test_batched_shared_update_equals_one_run_at_a_time():
     index = OffsetIndex(Grid(5, [0, 0], [1, 1]))
     q = rng.normal(size=(4, 3, 5, index.num_offsets))
     looped = q.copy()
-    args = [rng.integers(0, n, 4) for n in (25, 3, 5, 25, 3)]
-    shared_td_update(q, index, *args, 0.2, 0.9)
+    cell, vel, act, nxt, nvel = [rng.integers(0, n, 4) for n in (25, 3, 5, 25, 3)]
+    parts = (vel, act, nvel, nxt, cell)  # Transitions' order: rows, actions, rows', cells'
+    shared_td_update(q, Transitions(*parts), Rule(0.2, 0.9), index)
     for run in range(4):
-        shared_td_update(
-            looped, index, *[a[run : run + 1] for a in args], 0.2, 0.9, runs=np.array([run])
-        )
+        one = Transitions(*[a[run : run + 1] for a in parts], runs=np.array([run]))
+        shared_td_update(looped, one, Rule(0.2, 0.9), index)
     np.testing.assert_array_equal(q, looped)
 
 

@@ -13,7 +13,7 @@ import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from helpers import config, files_of, quiet, shepherd_run, small
 
-from shepherd.agents.fast import kernels
+from shepherd.agents import backend
 from shepherd.harness.compose import compositions
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import read_results, run_dir
@@ -102,7 +102,7 @@ def test_rerun_skips_done_runs_and_redoes_unfinished(tmp_path):
     first = run_sweep(cfg, tmp_path, echo=quiet)
     assert len(first.finished) == 12
     meta = json.loads((run_dir(tmp_path, "N7", 1) / "_run.json").read_text())
-    assert meta["kernels"] == kernels.check_kernels(None)  # which path ran, for the record
+    assert meta["kernels"] == backend.choose(None)  # which path ran, for the record
     assert "numba" in meta["versions"]
     assert json.loads((run_dir(tmp_path, "random", 1) / "_run.json").read_text())["kernels"] is None
     before = files_of(tmp_path)

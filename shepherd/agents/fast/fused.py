@@ -24,8 +24,6 @@ import operator
 import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
-from shepherd.agents.grid import EdgeGrid
-from shepherd.agents.tables import CHANGES
 
 
 def _without_gamma(settings: list[tuple]) -> list[tuple]:
@@ -60,12 +58,13 @@ class FusedStack:
         self._no_a_star = np.zeros(shepherds[0].num_runs, np.intp)
         self._all_valid = np.ones(shepherds[0].num_runs, np.bool_)
         self._generation = -1  # of the packed parameters: placements' memo key
+        self.stale = True  # set by the Shepherds and tables at a watched assignment
         self._pack()
         self._look()
 
     def _settings(self) -> list[tuple]:
-        """What the packed parameters were made from, per Shepherd (compared after any
-        `tables.Watched` assignment: one C-level attrgetter per Shepherd)."""
+        """What the packed parameters were made from, per Shepherd (compared after a
+        `tables.Watched` assignment to one of them: one C-level attrgetter per Shepherd)."""
         return [_SETTINGS(s) for s in self.shepherds]
 
     def _pack(self) -> None:
@@ -86,7 +85,7 @@ class FusedStack:
             i = np.zeros(compiled.NUM_IPARAMS, np.intp)
             i[compiled.I_RED_SCALE] = s.red_scale == "green_share"
             i[compiled.I_VCELLS] = 1 if vgrid is None else vgrid.num_cells
-            if isinstance(vgrid, EdgeGrid):
+            if hasattr(vgrid, "edges"):  # `shepherd.agents.grid.EdgeGrid`
                 i[compiled.I_VKIND] = compiled.VKIND_EDGES
                 i[compiled.I_EDGES] = sum(len(x) for x in edges)
                 i[compiled.I_EDGES_END] = i[compiled.I_EDGES] + len(vgrid.edges)
@@ -137,9 +136,13 @@ class FusedStack:
 
     def _look(self) -> None:
         """Read the Shepherds again: repack if a setting changed, the tables and whether
-        any has attention weights. Only after an assignment somewhere (CHANGES moved):
-        comparing every Shepherd's settings twice a step cost ~1 us a Shepherd."""
-        self._seen = CHANGES[0]
+        any has attention weights. Only after an assignment to a Shepherd or its table
+        (`stale`, set by `tables.Watched`): comparing every Shepherd's settings twice a
+        step cost ~1 us a Shepherd."""
+        self.stale = False
+        for shepherd in self.shepherds:  # again: a table may have been replaced
+            shepherd.watch(self)
+            shepherd.table.watch(self)
         settings = self._settings()
         if settings != self._packed_from:
             if _without_gamma(settings) == _without_gamma(self._packed_from):
@@ -152,20 +155,20 @@ class FusedStack:
     def refresh(self) -> FusedStack:
         """Repack if a setting changed (what `usable` does, without the attention check:
         the n-step learning path uses the stack whatever the attention)."""
-        if CHANGES[0] != self._seen:
+        if self.stale:
             self._look()
         return self
 
     @property
     def usable(self) -> bool:
-        if CHANGES[0] != self._seen:
+        if self.stale:
             self._look()
         return not self._attention
 
     @property
     def qs(self) -> tuple[np.ndarray, ...]:
         """Every Shepherd's q (E, rows, A, columns), as of the last look."""
-        if CHANGES[0] != self._seen:
+        if self.stale:
             self._look()
         return self._qs
 
