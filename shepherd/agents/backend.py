@@ -48,8 +48,10 @@ def choose(kernels: str | None) -> str:
 
 
 def fused_stack(shepherds: list, kernels: str) -> FusedStack | None:
-    """The Shepherds' compiled stack, when they are on numba and fit one (`FusedStack.fits`)."""
-    return FusedStack(shepherds) if kernels == "numba" and FusedStack.fits(shepherds) else None
+    """The Shepherds' compiled stack, when the stack and every Shepherd are on numba and
+    they fit one (`FusedStack.fits`); None: each Shepherd computes on its own."""
+    compiled_all = kernels == "numba" and all(s.kernels == "numba" for s in shepherds)
+    return FusedStack(shepherds) if compiled_all and FusedStack.fits(shepherds) else None
 
 
 def _zeros(length: int) -> np.ndarray:

@@ -190,8 +190,7 @@ class StackExecution(_Execution):
             fields = np.stack([s.field_at(placement) for s in self.shepherds], axis=1)
         if self.groups is None:
             return fields
-        kernels = "numpy" if fused is None else "numba"  # the path the fields took
-        return mean_fields(fields, self.groups, kernels, self._group_starts)
+        return mean_fields(fields, self.groups, self.kernels, self._group_starts)
 
     def candidates(self, placement: Placement, order: np.ndarray, tolerance: float) -> np.ndarray:
         """(E, A) bool: the actions left after each Shepherd in `order` keeps those within
@@ -200,5 +199,4 @@ class StackExecution(_Execution):
         if fused is not None and self.groups is None:
             return fused.lexicographic(placement, order, tolerance)
         fields = self.fields(placement)  # with groups: each member's mean field
-        kernels = "numpy" if fused is None else "numba"
-        return backend.lexicographic(fields, order, tolerance, kernels)
+        return backend.lexicographic(fields, order, tolerance, self.kernels)

@@ -126,13 +126,11 @@ class FusedStack:
     @staticmethod
     def fits(shepherds: list) -> bool:
         """Whether the Shepherds can share a FusedStack: one number of axes, one Q dtype
-        and rank (the tables go to numba as one tuple), all on the numba kernels. Their
-        boxes may differ (offset tilings, `shepherd.agents.tiles`)."""
+        and rank (the tables go to numba as one tuple). Their boxes may differ (offset
+        tilings, `shepherd.agents.tiles`). Whether they run on numba at all is
+        `shepherd.agents.backend.fused_stack`'s to say."""
         first = shepherds[0]
-        return all(
-            s.kernels == "numba" and s.grid.dims == first.grid.dims and s.q.dtype == first.q.dtype
-            for s in shepherds
-        )
+        return all(s.grid.dims == first.grid.dims and s.q.dtype == first.q.dtype for s in shepherds)
 
     def _look(self) -> None:
         """Read the Shepherds again: repack if a setting changed, the tables and whether
