@@ -14,6 +14,7 @@ or built, so the core install stays light (`pip install '.[deep]'` adds them).
 from __future__ import annotations
 
 import inspect
+from dataclasses import dataclass, field
 
 import gymnasium
 import numpy as np
@@ -23,9 +24,40 @@ from shepherd.agents.egocentric import OBSERVATIONS, EgocentricObservation
 from shepherd.env.rules import game_args
 from shepherd.env.view import StepEvents
 
-DEEP_KINDS = ("dqn", "ppo", "sac")
+
+@dataclass(frozen=True)
+class DeepKind:
+    """One sb3 algorithm as an agent kind: what `build_model` and the checks decide by kind."""
+
+    sb3: str  # its stable_baselines3 class
+    learning_rate: float  # Adam's step size while agent.learning_rate is null
+    replay: bool  # off-policy, with a replay buffer: takes Hindsight Experience Replay
+    discrete: bool  # discrete actions: on goal tasks the tabular agents' pushes (DiscreteForces)
+    defaults: dict = field(default_factory=dict)  # shepherd's constructor arguments over sb3's
+    epsilon: str | None = None  # the constructor argument agent.epsilon sets, if any
+
+
+#: shepherd's DQN settings under agent.sb3_kwargs: a replay buffer and target net sized
+#: for 10^5-step runs; exploration anneals to the tabular agents' epsilon over the first
+#: 10% of the run, as sb3's default
+DQN_DEFAULTS = dict(
+    buffer_size=100_000,
+    learning_starts=1000,
+    batch_size=64,
+    train_freq=4,
+    gradient_steps=1,
+    target_update_interval=1000,
+    exploration_fraction=0.1,
+)
+#: The deep kinds (sac on goal tasks only: its continuous push, shepherd/agents/deep_goal.py)
+DEEP = {
+    "dqn": DeepKind("DQN", 1e-3, True, True, DQN_DEFAULTS, epsilon="exploration_final_eps"),
+    "ppo": DeepKind("PPO", 3e-4, False, True),
+    "sac": DeepKind("SAC", 3e-4, True, False),
+}
+DEEP_KINDS = tuple(DEEP)
 #: The kinds with a replay buffer, so Hindsight Experience Replay (agent.her).
-HER_KINDS = ("dqn", "sac")
+HER_KINDS = tuple(k for k, deep in DEEP.items() if deep.replay)
 #: AgentConfig keys that only deep kinds read (left out of other kinds' specs and hashes);
 #: `her` false and `observation` raw leave no trace (kinds.UNSET), so dqn/ppo specs made
 #: before them keep theirs.
@@ -34,7 +66,7 @@ DEEP_KEYS = ("learning_rate", "net_arch", "sb3_kwargs", "her", "observation")
 DEEP_SPEC_KEYS = ("kind", "name", "gamma", "epsilon") + DEEP_KEYS
 #: A sac spec's keys: SAC explores by its entropy bonus, so it has no epsilon.
 SAC_SPEC_KEYS = ("kind", "name", "gamma") + DEEP_KEYS
-DEFAULT_LEARNING_RATE = {"dqn": 1e-3, "ppo": 3e-4, "sac": 3e-4}
+DEFAULT_LEARNING_RATE = {k: deep.learning_rate for k, deep in DEEP.items()}
 #: HER's settings unless agent.sb3_kwargs.replay_buffer_kwargs overrides them (sb3's own
 #: defaults, and those of the HER paper and RL Zoo's goal tasks).
 HER_DEFAULTS = {"n_sampled_goal": 4, "goal_selection_strategy": "future"}
@@ -112,8 +144,7 @@ def _non_finite(value, key: str):
 
 def sb3_class(kind: str):
     """sb3's class of a deep kind."""
-    sb3 = require_sb3()
-    return {"dqn": sb3.DQN, "ppo": sb3.PPO, "sac": sb3.SAC}[kind]
+    return getattr(require_sb3(), DEEP[kind].sb3)
 
 
 def check_deep(spec: dict, where: str) -> None:
@@ -192,8 +223,8 @@ def learning_starts(spec: dict) -> int:
     kwargs = spec["sb3_kwargs"] or {}
     if "learning_starts" in kwargs:
         return kwargs["learning_starts"]  # as written: the checks name a non-integer
-    if spec["kind"] == "dqn":
-        return DQN_DEFAULTS["learning_starts"]
+    if "learning_starts" in DEEP[spec["kind"]].defaults:
+        return DEEP[spec["kind"]].defaults["learning_starts"]
     default = inspect.signature(sb3_class(spec["kind"]).__init__).parameters["learning_starts"]
     return int(default.default)
 
@@ -265,20 +296,6 @@ def _stop_callback(recorder: Recorder, progress, watch=None):
     return Stop()
 
 
-#: shepherd's DQN settings under agent.sb3_kwargs: a replay buffer and target net sized
-#: for 10^5-step runs; exploration anneals to the tabular agents' epsilon over the first
-#: 10% of the run, as sb3's default
-DQN_DEFAULTS = dict(
-    buffer_size=100_000,
-    learning_starts=1000,
-    batch_size=64,
-    train_freq=4,
-    gradient_steps=1,
-    target_update_interval=1000,
-    exploration_fraction=0.1,
-)
-
-
 def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
     """The sb3 model of a deep spec on `venv` (defaults: see AgentConfig); policy
     "MultiInputPolicy" for the dict observations of goal tasks. With agent.her, a
@@ -296,8 +313,9 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
         policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)),
     )
     kwargs = dict(spec["sb3_kwargs"] or {})
-    if kind == "dqn":
-        kwargs = {**DQN_DEFAULTS, "exploration_final_eps": spec["epsilon"], **kwargs}
+    deep = DEEP[kind]  # shepherd's defaults (DQN's), then the config's over them
+    explores = {deep.epsilon: spec["epsilon"]} if deep.epsilon else {}
+    kwargs = {**deep.defaults, **explores, **kwargs}
     if spec.get("her"):
         from stable_baselines3 import HerReplayBuffer
 

@@ -173,7 +173,9 @@ def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int, wrap=None):
     single = make_goal_env(env)
     if wrap is not None:
         single = wrap(single)
-    if spec["kind"] != "sac":
+    from shepherd.agents.deep import DEEP
+
+    if DEEP[spec["kind"]].discrete:
         single = DiscreteForces(single, env["force"], bool(env.get("brake", False)))
     elif env["force"] != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
         single = ScaledForce(single, env["force"])

@@ -5,16 +5,18 @@ from __future__ import annotations
 import numpy as np
 
 from shepherd.agents.base import agent_seed_sequence
-from shepherd.agents.deep import DEEP_KINDS
-from shepherd.harness.kinds import AGENT_KINDS
+from shepherd.harness.kinds import kind_of
+from shepherd.harness.kinds.tabular import shepherd_args
 from shepherd.harness.schema import GOAL_ENV_NAMES, ConfigError
+
+_shepherd_args = shepherd_args  # the name tests/lifelong build Shepherds by
 
 
 def make_agent(spec: dict, rules, seeds: list[int]):
     """The agent of one composition for runs `seeds`, each run with its own generator (its
     decisions held for `spec["hold"]` steps when that is over 1)."""
     kind = spec["kind"]
-    if kind in DEEP_KINDS:
+    if kind_of(kind).build is None:
         raise ConfigError(
             f"agent.kind {kind} trains through shepherd.harness.runner.run_deep, not as a "
             "lockstep Agent"
@@ -49,7 +51,7 @@ def make_agent(spec: dict, rules, seeds: list[int]):
         def make_shepherd(resolution: int, red_weight):
             from shepherd.agents.shepherd import Shepherd
 
-            args = _shepherd_args(spec)
+            args = shepherd_args(spec)
             if red_weight is not None:
                 args["red_weight"] = red_weight
             # a member's own draws are unused: the Multi-Shepherd draws for all
@@ -60,92 +62,14 @@ def make_agent(spec: dict, rules, seeds: list[int]):
 
 
 def _make_agent(spec: dict, rules, seeds: list[int]):
-    from shepherd.agents.baselines import (
-        GreedyVelocityAgent,
-        MonolithicQ,
-        PathFollowAgent,
-        RandomAgent,
-    )
-
-    kind = spec["kind"]
-    e = len(seeds)
+    """The kind's agent for runs `seeds` (its builder in the registry), each with its own
+    generator."""
+    build = kind_of(spec["kind"]).build
     rngs = [np.random.default_rng(agent_seed_sequence(s)) for s in seeds]
     try:
-        if kind in ("shepherd", "multi"):
-            return _shepherds(spec, rules, e, rngs)
-        if kind == "random":
-            return RandomAgent(e, rngs, rules.num_actions)
-        if kind == "greedy":
-            return GreedyVelocityAgent(rules, e, spec["gain"])
-        if kind == "scripted":
-            return PathFollowAgent(rules, e, spec["gain"])
-        if kind == "monolithic":
-            return MonolithicQ(
-                rules,
-                e,
-                spec["resolutions"][0],
-                spec["offset_resolution"],
-                rng=rngs,
-                **_learner(spec),
-            )
+        return build(spec, rules, len(seeds), rngs)
     except ValueError as err:
         raise ConfigError(f"composition {spec['name']}: {err}") from None
-    raise ConfigError(f"agent.kind must be one of {', '.join(AGENT_KINDS)}; got {kind!r}")
-
-
-def _learner(spec: dict) -> dict:
-    """The tabular Q-learners' arguments."""
-    return {k: spec[k] for k in ("alpha", "gamma", "epsilon", "q_init")}
-
-
-def _shepherd_args(spec: dict) -> dict:
-    """A Shepherd's arguments from a composition's spec."""
-    return dict(
-        _learner(spec),
-        target=spec["target"],
-        green_weight=spec["green_weight"],
-        red_weight=spec["red_weight"],
-        red_scale=spec.get("red_scale", "fixed"),
-        velocity_bins=spec["velocity_bins"],
-        velocity_scale=spec["velocity_scale"],
-        velocity_edges=spec.get("velocity_edges"),
-        shared=spec["shared"],
-        n_step=spec.get("n_step", 1),
-        n_step_max=spec.get("n_step_max", False),
-    )
-
-
-def _shepherds(spec: dict, rules, e: int, rngs: list):
-    """A Shepherd, or a Multi-Shepherd of one per resolution."""
-    from shepherd.agents.multi import MultiShepherd
-    from shepherd.agents.shepherd import Shepherd
-
-    shepherd = _shepherd_args(spec)
-    tilings = spec.get("tilings", 1)
-    offsets = spec.get("tiling_offsets", "diagonal")
-    if spec["kind"] == "shepherd":
-        if tilings != 1:
-            from shepherd.agents.tiles import TiledShepherd
-
-            return TiledShepherd(
-                spec["resolutions"][0], rules, e, rngs, tilings, offsets=offsets, **shepherd
-            )
-        return Shepherd(spec["resolutions"][0], rules, e, rngs, **shepherd)
-    shepherd.pop("epsilon")
-    return MultiShepherd.of(
-        spec["resolutions"],
-        rules,
-        e,
-        rngs,
-        spec["priorities"],
-        spec["mode"],
-        spec["tolerance"],
-        spec["epsilon"],
-        red_weights=spec.get("red_weights"),
-        tilings=tilings,
-        tiling_offsets=offsets,
-        **shepherd,
-    )
 
 
 def world_of(env: dict):

@@ -91,36 +91,12 @@ def open_dict_node():
 
 
 @dataclass
-class AgentConfig:
-    """One composition's agent. `kind` picks the class; the other keys are its arguments
-    (a kind's spec keeps only its own keys, `shepherd.harness.kinds.KINDS`). `name` labels
-    results (default: derived, e.g. N7 or multi_3_7_23) and names the runs' folders
-    (`runs/agent=<name>`), so it must match NAME_PATTERN: letters, digits, `_ . + -`, not
-    starting with `.` or `-`, 1-100 characters (no `/` or `=`). Float keys must be finite;
-    `tolerance` >= 0.
-
-    Kinds dqn, ppo and sac (stable-baselines3, `pip install '.[deep]'`,
-    shepherd/agents/deep.py; sac on goal tasks only, shepherd/agents/deep_goal.py) read
-    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and five keys of their own;
-    their specs hold only these, and the other kinds' specs none of the five, so that
-    tuning one family changes no run hash of the other:
-
-    - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
-    - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
-    - sb3_kwargs: any further constructor arguments of sb3's DQN or PPO, e.g.
-      {buffer_size: 50000} or {n_steps: 1024, ent_coef: 0.01}; they override shepherd's
-      DQN defaults (buffer 100,000, learning_starts 1,000, batch 64, train_freq 4,
-      target_update_interval 1,000, exploration_fraction 0.1); PPO and SAC keep sb3's.
-    - her: Hindsight Experience Replay (sb3's HerReplayBuffer, n_sampled_goal 4, strategy
-      future; sb3_kwargs.replay_buffer_kwargs overrides them), for dqn and sac on goal
-      tasks; false leaves no trace in a spec, so specs made before the key keep their hashes.
-    - observation: what dqn and ppo see of WaterWorld: raw (the game's observation under
-      VecNormalize, the default, leaving no trace in a spec), egocentric (the player's
-      position and velocity, then each creep's kind and offset from the player, nearest
-      first, scaled by the board) or egocentric_velocity (and each creep's velocity);
-      shepherd/agents/egocentric.py. Goal tasks take raw only (their dict observation
-      already holds the goal).
-    """
+class TabularAgentConfig:
+    """Kinds shepherd and multi (shepherd/agents/shepherd.py, multi.py): a Shepherd of Ids
+    at each of `resolutions` (one for shepherd), combined by `priorities` and `mode` within
+    `tolerance`. A Shepherd's spec holds every key here, those it reads not (priorities,
+    mode, tolerance, gain, offset_resolution) among them: dropping them would give every
+    stored Shepherd run another hash. Float keys must be finite; `tolerance` >= 0."""
 
     kind: str = "shepherd"
     name: str | None = None
@@ -157,6 +133,59 @@ class AgentConfig:
     # goal tasks: this composition's discrete actions gain the brake (env.brake for one
     # composition: its game is the experiment's, its action set has the sixth action)
     brake: bool = False
+    weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
+    weight_rate: float = 0.5  # the learned weights' step size
+    events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)
+
+
+@dataclass
+class BaselineAgentConfig:
+    """The simple baselines (shepherd/agents/baselines.py): random (reads `hold`), greedy
+    and scripted (a steering `gain`) and monolithic (one Q-learner over its own cell and the
+    nearest green's and red's offsets at `offset_resolution`). Each kind's spec holds only
+    the keys it reads (`shepherd.harness.kinds.KINDS`)."""
+
+    kind: str = "random"
+    name: str | None = None
+    resolutions: list[int] = field(default_factory=lambda: [7])
+    alpha: float = 0.2
+    gamma: float = 0.9
+    epsilon: float = 0.05
+    q_init: float = 0.0
+    offset_resolution: int = 5
+    gain: float = 5.0
+    hold: int = 1
+
+
+@dataclass
+class DeepAgentConfig:
+    """Kinds dqn, ppo and sac (stable-baselines3, `pip install '.[deep]'`,
+    shepherd/agents/deep.py; sac on goal tasks only, shepherd/agents/deep_goal.py): `gamma`,
+    `epsilon` (DQN's final exploration rate; not sac) and five keys of their own; their specs
+    hold only these, and the other kinds' specs none of the five, so that tuning one family
+    changes no run hash of the other:
+
+    - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
+    - net_arch: hidden layer widths of the MLP (policy and value nets); null is [64, 64].
+    - sb3_kwargs: any further constructor arguments of sb3's DQN or PPO, e.g.
+      {buffer_size: 50000} or {n_steps: 1024, ent_coef: 0.01}; they override shepherd's
+      DQN defaults (buffer 100,000, learning_starts 1,000, batch 64, train_freq 4,
+      target_update_interval 1,000, exploration_fraction 0.1); PPO and SAC keep sb3's.
+    - her: Hindsight Experience Replay (sb3's HerReplayBuffer, n_sampled_goal 4, strategy
+      future; sb3_kwargs.replay_buffer_kwargs overrides them), for dqn and sac on goal
+      tasks; false leaves no trace in a spec, so specs made before the key keep their hashes.
+    - observation: what dqn and ppo see of WaterWorld: raw (the game's observation under
+      VecNormalize, the default, leaving no trace in a spec), egocentric (the player's
+      position and velocity, then each creep's kind and offset from the player, nearest
+      first, scaled by the board) or egocentric_velocity (and each creep's velocity);
+      shepherd/agents/egocentric.py. Goal tasks take raw only (their dict observation
+      already holds the goal).
+    """
+
+    kind: str = "dqn"
+    name: str | None = None
+    gamma: float = 0.9
+    epsilon: float = 0.05
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
@@ -164,10 +193,57 @@ class AgentConfig:
     sb3_kwargs: dict[str, Any] = field(default_factory=open_dict_node)
     her: bool = False
     observation: str = "raw"  # deep kinds on WaterWorld: raw, egocentric, egocentric_velocity
-    weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
-    weight_rate: float = 0.5  # the learned weights' step size
-    events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)
 
+
+#: The agent schemas, one per kind family; `shepherd.harness.kinds.KINDS` gives each kind
+#: its family. The first one's `kind` default is AgentConfig's.
+AGENT_FAMILIES = (TabularAgentConfig, BaselineAgentConfig, DeepAgentConfig)
+
+
+def union_schema(name: str, families: tuple, doc: str) -> type:
+    """One dataclass with every family's keys (in family order), for the config node that
+    may hold any kind: a key two families share must have one type and one default there
+    (else TypeError at import), so a spec's value does not depend on the family it came by."""
+    from dataclasses import MISSING, make_dataclass
+
+    merged: dict[str, Any] = {}  # key: (its first family's field, that field's default)
+    for family in families:
+        for f in fields(family):
+            default = _plain(f.default if f.default_factory is MISSING else f.default_factory())
+            if f.name not in merged:
+                merged[f.name] = (f, default)
+            elif f.name != "kind" and (merged[f.name][0].type, merged[f.name][1]) != (
+                f.type,
+                default,
+            ):
+                raise TypeError(f"{family.__name__}.{f.name} differs from {name}'s")
+    specs = [
+        (n, f.type, field(default=f.default, default_factory=f.default_factory))
+        for n, (f, _) in merged.items()
+    ]
+    return make_dataclass(name, specs, namespace={"__doc__": doc, "__module__": __name__})
+
+
+def _plain(value):
+    """A default as plain data (an OmegaConf node's contents), to compare two families'."""
+    if isinstance(value, type(None) | bool | int | float | str | list):
+        return value
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(value)
+
+
+AgentConfig = union_schema(
+    "AgentConfig",
+    AGENT_FAMILIES,
+    """One composition's agent: `kind` picks the class (`shepherd.harness.kinds.KINDS`),
+    the other keys are its arguments, the union of the kind families' schemas
+    (TabularAgentConfig, BaselineAgentConfig, DeepAgentConfig): `agent` may be switched to
+    any kind on the command line (`agent.kind=dqn`), and a kind's spec keeps only its own
+    keys. `name` labels results (default: derived, e.g. N7 or multi_3_7_23) and names the
+    runs' folders (`runs/agent=<name>`), so it must match NAME_PATTERN: letters, digits,
+    `_ . + -`, not starting with `.` or `-`, 1-100 characters (no `/` or `=`).""",
+)
 
 #: AgentConfig's keys that hold floats (alone, optional or in lists): all must be finite.
 FLOAT_KEYS = tuple(f.name for f in fields(AgentConfig) if "float" in f.type)

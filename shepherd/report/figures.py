@@ -7,13 +7,14 @@ from pathlib import Path
 
 import numpy as np
 
+from shepherd.harness.kinds import REFERENCE_KINDS
 from shepherd.harness.store import StoreError
 from shepherd.lifelong.events import Event, EventError, run_events
 from shepherd.report.stats import (
     bootstrap_mean_ci,
     seeds_label,
 )
-from shepherd.report.tables import REFERENCE_KINDS, _summed_components, components_of
+from shepherd.report.tables import _summed_components, components_of
 
 
 def _ordered(groups) -> list[str]:

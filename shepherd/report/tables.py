@@ -16,8 +16,6 @@ from shepherd.report.stats import (
     stratified_bootstrap_ci,
 )
 
-REFERENCE_KINDS = ("random", "greedy")  # drawn as reference lines, not learners
-
 
 def natural_key(name: str) -> list:
     """Sort key that puts N3 before N23 (numbers compared as numbers)."""
