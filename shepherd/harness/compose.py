@@ -23,8 +23,10 @@ def composition_name(spec: dict) -> str:
     would need a resolution and there is none."""
     if spec.get("name"):
         return str(spec["name"])
-    name_of = KINDS[spec["kind"]].name_of
-    return spec["kind"] if name_of is None else name_of(spec)
+    kind = KINDS.get(spec["kind"]) if isinstance(spec["kind"], str) else None
+    if kind is None or kind.name_of is None:  # an unknown kind: its check names it
+        return spec["kind"]
+    return kind.name_of(spec)
 
 
 def preset(cfg: dict, name, why: str = "preset") -> dict:
