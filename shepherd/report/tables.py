@@ -16,8 +16,6 @@ from shepherd.report.stats import (
     stratified_bootstrap_ci,
 )
 
-REFERENCE_KINDS = ("random", "greedy")  # drawn as reference lines, not learners
-
 #: The report's CSV numbers: 10 significant digits, so float noise (40.849999999999994) is
 #: written as the value it stands for (40.85)
 CSV_FLOATS = "%.10g"
