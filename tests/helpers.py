@@ -1,15 +1,23 @@
 """Helpers several test modules share: a composed and checked config, quiet progress,
-a results folder's step logs, shepherd-run in a subprocess."""
+a results folder's step logs, the commands in this process (their refusals) and in a
+subprocess (their exit paths)."""
 
+import contextlib
+import copy
+import functools
+import importlib
+import io
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
-from shepherd.cli.run import experiment_sweepers, installed
+from shepherd.cli.run import JobError, experiment_sweepers, installed, run
 from shepherd.conf import CONF_DIR, multi_args
 
 from shepherd.harness.checks import check
@@ -32,7 +40,13 @@ def shipped_experiments() -> list[str]:
 
 
 def composed(*overrides) -> dict:
-    """The resolved config of `shepherd-run <overrides>`, not checked."""
+    """The resolved config of `shepherd-run <overrides>`, not checked: a fresh copy of the
+    first composition of these overrides (Hydra takes half a second a compose)."""
+    return copy.deepcopy(_composed(overrides))
+
+
+@functools.cache
+def _composed(overrides: tuple) -> dict:
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfg = compose(config_name="config", overrides=list(overrides))
     return OmegaConf.to_container(cfg, resolve=True)
@@ -56,17 +70,91 @@ def files_of(out: Path) -> dict:
     }
 
 
-def shepherd_run(*args, cwd, **kwargs) -> subprocess.CompletedProcess:
-    """`shepherd-run *args` in a subprocess from `cwd`, headless, output captured."""
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+@contextlib.contextmanager
+def working_dir(path: Path | None):
+    """`path` as the working directory for the block (contextlib.chdir is Python 3.11's)."""
+    before = os.getcwd()
+    os.chdir(path or before)
+    try:
+        yield
+    finally:
+        os.chdir(before)
+
+
+def refused(*overrides, cwd: Path) -> str:
+    """The one-line error `shepherd-run <overrides>` exits 2 with, from `cwd`, in this
+    process: the composed config through the command's own `run` (the checks, the
+    objective's, the folder's lock and plan), with no Hydra app and no subprocess. Fails
+    if it runs, or errs in another way."""
+    with working_dir(cwd), pytest.raises(JobError) as caught:
+        run(composed(*overrides))
+    assert caught.value.code == 2, caught.value
+    return str(caught.value)
+
+
+class Ran:
+    """A command run in this process: its exit status and what it printed."""
+
+    def __init__(self, returncode: int, stdout: str, stderr: str):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def in_process(command: str, *args, cwd: Path | None = None) -> Ran:
+    """`shepherd-<command> *args` (report, migrate, watch: a `main(argv)` that returns the
+    exit status) in this process from `cwd`, its output captured; argparse's own exits give
+    their status. An exception that leaves main fails the test (a traceback, in a shell)."""
+    main = importlib.import_module(f"shepherd.cli.{command}").main
+    out, err = io.StringIO(), io.StringIO()
+    with working_dir(cwd):
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as stop:
+                code = stop.code
+    return Ran(code, out.getvalue(), err.getvalue())
+
+
+def _command(command: str, args) -> list[str]:
+    return [sys.executable, "-m", f"shepherd.cli.{command}", *map(str, args)]
+
+
+HEADLESS = {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+
+
+def shepherd(command: str, *args, cwd, timeout=300, **kwargs) -> subprocess.CompletedProcess:
+    """`shepherd-<command> *args` (run, report, migrate, watch) in a subprocess from `cwd`,
+    headless, output captured: for a command's exit paths (its refusals are tested in
+    process, through `refused` and `in_process`)."""
+    env = {**os.environ, **HEADLESS, **kwargs.pop("env", {})}
     return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", *args],
+        _command(command, args),
         cwd=cwd,
         env=env,
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=timeout,
         **kwargs,
+    )
+
+
+def shepherd_run(*args, cwd, **kwargs) -> subprocess.CompletedProcess:
+    """`shepherd-run *args` in a subprocess from `cwd`, headless, output captured."""
+    return shepherd("run", *args, cwd=cwd, **kwargs)
+
+
+def shepherd_start(*args, cwd, **kwargs) -> subprocess.Popen:
+    """`shepherd-run *args` started from `cwd` in its own process group with Ctrl-C's default
+    disposition (a shell starts background jobs with SIGINT ignored, and children inherit
+    that), as a terminal runs it; stdout and stderr piped as text unless given."""
+    env = {**os.environ, **HEADLESS, **kwargs.pop("env", {})}
+    options = dict(stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) | kwargs
+    return subprocess.Popen(
+        _command("run", args),
+        cwd=cwd,
+        env=env,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        **options,
     )
 
 
