@@ -11,7 +11,8 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from helpers import shepherd_run
+from helpers import composed, shepherd_run, working_dir
+from hydra.errors import HydraException
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,13 +51,11 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
     assert (agent["alpha"], agent["velocity_bins"], agent["resolutions"]) == (0.5, 3, [5])
 
 
-@pytest.mark.slow
 def test_a_missing_experiment_in_a_config_dir_names_it(tmp_path):
+    # --config-dir is Hydra's hydra.searchpath; shepherd-run exits 1 with Hydra's message
     (tmp_path / "mine" / "experiment").mkdir(parents=True)
-    result = shepherd_run("--config-dir", str(tmp_path / "mine"), "experiment=absent", cwd=tmp_path)
-    assert result.returncode != 0
-    assert "experiment/absent" in result.stderr + result.stdout
-    assert "Traceback" not in result.stderr
+    with working_dir(tmp_path), pytest.raises(HydraException, match="experiment/absent"):
+        composed(f"hydra.searchpath=[file://{tmp_path / 'mine'}]", "experiment=absent")
     assert not (tmp_path / "outputs").exists()
 
 

@@ -1,20 +1,16 @@
 """DQN and PPO through the harness: configs, the recorded steps, repeatability, bad input."""
 
-import os
-import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import config, files_of, quiet
+from helpers import config, files_of, quiet, refused
 
 from shepherd.agents.deep import DEEP_KEYS, DEEP_SPEC_KEYS
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import ConfigError
 
-ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(
     name="waterworld",
     width=48,
@@ -67,24 +63,12 @@ def test_a_missing_extra_is_a_config_error_naming_the_install(monkeypatch):
     config("experiment=quick")  # the other kinds do not need it
 
 
-@pytest.mark.slow
-def test_cli_without_the_extra_exits_2_before_running(tmp_path):
-    code = (
-        "import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
-        "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
-        "from shepherd.cli.run import main; main()"
-    )
-    result = subprocess.run(
-        [sys.executable, "-c", code, str(tmp_path / "o")],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
-    )
-    assert result.returncode == 2, result.stderr
-    assert "pip install '.[deep]'" in result.stderr and "Traceback" not in result.stderr
-    assert not (tmp_path / "o").exists()
+def test_cli_without_the_extra_exits_2_before_running(tmp_path, monkeypatch):
+    _without_sb3(monkeypatch)
+    out = tmp_path / "o"
+    message = refused("experiment=paper_vs_deep", "steps=50", f"out={out}", cwd=tmp_path)
+    assert "pip install '.[deep]'" in message
+    assert not out.exists()
 
 
 sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra

@@ -2,10 +2,6 @@
 targets are the hand-computed ones, a re-deal cuts the windows, batched equals looped and
 numpy equals numba."""
 
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -15,7 +11,7 @@ from shepherd.agents.nstep import NStepRing, Window, powers
 from shepherd.agents.placement import Placement, as_view
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from tests.helpers import tuned_multi
+from tests.helpers import refused, tuned_multi
 
 TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
 
@@ -277,16 +273,6 @@ def test_window_is_what_the_ring_gathers():
     ],
 )
 def test_cli_refuses_a_bad_n_step(args, message, tmp_path):
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
     out = tmp_path / "out"
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", "seeds=1", "steps=50", f"out={out}", *args],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 2, result.stderr
-    assert message in result.stderr and "Traceback" not in result.stderr
+    assert message in refused("seeds=1", "steps=50", f"out={out}", *args, cwd=tmp_path)
     assert not out.exists()

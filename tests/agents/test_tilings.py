@@ -4,7 +4,7 @@ against numba, and agent.tilings' checks."""
 
 import numpy as np
 import pytest
-from helpers import config, shepherd_run, tuned_multi
+from helpers import config, refused, tuned_multi
 
 from shepherd.agents.execution import mean_fields
 from shepherd.agents.grid import tiling_grid
@@ -175,6 +175,7 @@ def test_a_hand_computed_two_tiling_field():
     assert tiled.act(obs).tolist() == [4] or tiled.epsilon > 0
 
 
+@pytest.mark.slow
 def test_batched_tilings_equal_one_run_at_a_time():
     rules = WaterWorldVectorEnv(1).rules
     seeds = (11, 12, 13)
@@ -300,9 +301,8 @@ def test_a_shepherd_takes_one_number_of_tilings():
     assert config("experiment=single", "agent=shepherd", "agent.tilings=2")
 
 
-@pytest.mark.slow
 def test_the_cli_refuses_bad_tilings_in_one_line(tmp_path):
-    result = shepherd_run(
+    message = refused(
         "seeds=1",
         "steps=50",
         "experiment=single",
@@ -310,10 +310,8 @@ def test_the_cli_refuses_bad_tilings_in_one_line(tmp_path):
         "agent.tilings=[1,2]",
         cwd=tmp_path,
     )
-    assert result.returncode == 2, result.stderr
-    assert "Traceback" not in result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "agent.tilings" in lines[0] and "[3, 7, 23]" in lines[0]
+    assert "\n" not in message and "agent.tilings" in message and "[3, 7, 23]" in message
+    assert not list(tmp_path.iterdir())
 
 
 def test_the_mean_of_tilings_fields_is_the_same_on_both_kernels():
@@ -364,6 +362,7 @@ def test_tilings_with_n_step_targets_are_the_same_on_both_kernels(n_step_max):
             assert t0.q.any() and np.array_equal(t0.q, t1.q)
 
 
+@pytest.mark.slow
 def test_uneven_tilings_act_and_learn_the_same_on_both_kernels_and_differ_from_diagonal():
     pytest.importorskip("numba")
     rules = WaterWorldVectorEnv(1).rules

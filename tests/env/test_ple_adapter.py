@@ -107,39 +107,15 @@ def test_a_collision_rule_the_installed_pygame_does_not_play_is_refused(monkeypa
     assert PLEWaterWorld(collision=rule).rules.collision == rule
 
 
-@pytest.mark.slow
 def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tmp_path):
-    import os
-    import subprocess
-    from pathlib import Path
+    from helpers import refused
 
     from shepherd.env.ple_adapter import installed_collision
 
     other = {"round": "trunc", "trunc": "round"}[installed_collision()]
-    env = {
-        **os.environ,
-        "SDL_VIDEODRIVER": "dummy",
-        "PYTHONPATH": str(Path(__file__).resolve().parents[2]),
-    }
     out = tmp_path / "x"
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "shepherd.cli.run",
-            "env=ple",
-            f"env.collision={other}",
-            "seeds=1",
-            "steps=10",
-            f"out={out}",
-        ],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
+    message = refused(
+        "env=ple", f"env.collision={other}", "seeds=1", "steps=10", f"out={out}", cwd=tmp_path
     )
-    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and f"env.collision='{other}'" in lines[0], result.stderr
+    assert "\n" not in message and f"env.collision='{other}'" in message, message
     assert not out.exists()

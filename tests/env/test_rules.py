@@ -6,11 +6,7 @@ draw never ends (shepherd.env.rules, `board_fault`). These tests hold the rule t
 edges: the largest refused boards are refused, the smallest allowed ones deal and play.
 """
 
-import os
 import signal
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -161,23 +157,12 @@ def test_error_lists_every_working_height():
             WaterWorld(**args)
 
 
-@pytest.mark.slow
 def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
-    root = Path(__file__).resolve().parents[2]
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(root)}
+    from helpers import refused
+
     out = tmp_path / "x"
     for args in (["env.width=2", "env.height=2"], ["env.dims=1", "env.width=3"]):
-        result = subprocess.run(
-            [sys.executable, "-m", "shepherd.cli.run", *args, "seeds=1", "steps=10", f"out={out}"],
-            cwd=tmp_path,
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert result.returncode == 2, result.stderr
-        assert "Traceback" not in result.stderr
-        message = [line for line in result.stderr.splitlines() if line.strip()]
-        assert len(message) == 1 and "too small" in message[0], result.stderr
-        assert message[0].count("env.") >= 1 and ("height" in message[0] or "width" in message[0])
+        message = refused(*args, "seeds=1", "steps=10", f"out={out}", cwd=tmp_path)
+        assert "\n" not in message and "too small" in message, message
+        assert message.count("env.") >= 1 and ("height" in message or "width" in message)
         assert not out.exists()

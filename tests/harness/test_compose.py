@@ -3,16 +3,10 @@ experiment composes and passes the checks, each kind's spec holds only its keys,
 composition of another kind starts from that kind's preset."""
 
 import importlib.util
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 import yaml
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
 from shepherd.agents.deep import DEEP_KINDS
@@ -21,19 +15,12 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
-from tests.helpers import shipped_experiments
+from tests.helpers import composed, shipped_experiments
 
 EXPERIMENTS = shipped_experiments()
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
-ROOT = Path(__file__).resolve().parents[2]
 STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
-
-
-def composed(*overrides, config_dir: Path = CONF_DIR) -> dict:
-    with initialize_config_dir(config_dir=str(config_dir), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    return OmegaConf.to_container(cfg, resolve=True)
 
 
 def missing_extra(cfg: dict) -> str | None:
@@ -147,9 +134,9 @@ def test_a_bad_preset_is_refused_naming_it():
         check(cfg)
 
 
-@pytest.mark.slow
 def test_a_users_config_dir_brings_its_own_presets(tmp_path):
-    # shepherd-run --config-dir: the user's agent/ and experiment/ beside the shipped ones
+    # shepherd-run --config-dir (Hydra's hydra.searchpath): the user's agent/ and
+    # experiment/ beside the shipped ones (tests/test_packaging.py runs one from a shell)
     (tmp_path / "agent").mkdir()
     (tmp_path / "agent" / "mine.yaml").write_text("kind: multi\nresolutions: [3, 5]\n")
     (tmp_path / "experiment").mkdir()
@@ -158,16 +145,5 @@ def test_a_users_config_dir_brings_its_own_presets(tmp_path):
         "defaults:\n  - /agent@presets.mine: mine\n"
         "experiment:\n  name: mine\n  compositions:\n    - {preset: mine}\n    - {kind: random}\n"
     )
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    args = ["--config-dir", str(tmp_path), "experiment=mine", "seeds=1", "steps=40"]
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", *args, "report=false", "out=out"],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr
-    runs = sorted(p.parent.name for p in (tmp_path / "out" / "runs").glob("*/seed=0"))
-    assert runs == ["agent=multi_3_5", "agent=random"]
+    cfg = check(composed(f"hydra.searchpath=[file://{tmp_path}]", "experiment=mine"))
+    assert [spec["name"] for spec in compositions(cfg)] == ["multi_3_5", "random"]

@@ -1,20 +1,14 @@
 """The harness config (schema, kinds, compose, checks): bad values are refused up front, by
 name; valid configs keep their run hashes."""
 
-import copy
-import functools
 import importlib.util
 import json
-import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
 from shepherd.agents.deep import DEEP_KINDS
@@ -24,7 +18,14 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import FLOAT_KEYS, MAX_SEED, ConfigError
 from shepherd.harness.sweep import run_sweep
-from tests.helpers import HAVE_OPTUNA, is_search, shipped_experiments
+from tests.helpers import (
+    HAVE_OPTUNA,
+    composed,
+    is_search,
+    refused,
+    shepherd_run,
+    shipped_experiments,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF = CONF_DIR
@@ -36,18 +37,6 @@ HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 #: Agent presets for goal tasks only (sac, HER, the scripted controller), pinned on the
 #: env they play.
 GOAL_PRESETS = {name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted")}
-
-
-def composed(*overrides) -> dict:
-    """The resolved config of `shepherd-run <overrides>`, not yet checked (a fresh copy)."""
-    return copy.deepcopy(_composed(overrides))
-
-
-@functools.cache
-def _composed(overrides: tuple) -> dict:
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    return OmegaConf.to_container(cfg, resolve=True)
 
 
 def run_hashes() -> dict:
@@ -176,18 +165,6 @@ def test_exactly_the_kinds_that_record_fewer_keys_moved():
     assert all(before[e][r] != now[e][r] for e, r in expected)
 
 
-def _cli(*args, cwd):
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", "seeds=1", "steps=50", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-
-
 ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> would write
 
 
@@ -289,16 +266,21 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         ),
     ],
 )
-@pytest.mark.slow
 def test_cli_refuses_bad_values_before_writing_anything(args, message, tmp_path):
-    result = _cli(*args, cwd=tmp_path)
-    assert result.returncode == 2, result.stderr
-    assert "Traceback" not in result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("shepherd-run: error: "), result.stderr
-    assert message in lines[0]
+    assert message in refused("seeds=1", "steps=50", *args, cwd=tmp_path)
     assert not list(tmp_path.iterdir())  # no outputs/, no results folder
-    assert not (tmp_path.parent / ESCAPED).exists()
+    assert not (tmp_path.parent / ESCAPED).exists()  # nor beside it
+
+
+@pytest.mark.slow
+def test_a_refusal_exits_2_in_one_line_without_a_traceback(tmp_path):
+    # the exit path every refusal above takes from the command line
+    result = shepherd_run("seeds=1", "steps=50", "agent.q_init=inf", cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == (
+        "shepherd-run: error: agent.q_init (composition N7) must be a finite number, got inf\n"
+    )
+    assert not list(tmp_path.iterdir())  # no outputs/, no results folder
 
 
 def single(**agent) -> dict:

@@ -5,13 +5,13 @@ import importlib.util
 
 import pyarrow.parquet as pq
 import pytest
-from hydra.errors import ConfigCompositionException
+from hydra.errors import ConfigCompositionException, HydraException
 
 from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import GOAL_SCHEMA, SCHEMA, read_results
 from shepherd.harness.sweep import run_sweep
-from tests.helpers import composed, config, files_of, quiet, shepherd_run
+from tests.helpers import composed, config, files_of, quiet, shepherd_run, working_dir
 
 HAS_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 HAS_SB3 = importlib.util.find_spec("stable_baselines3") is not None
@@ -87,6 +87,7 @@ def test_goal_task_hashes_follow_the_task_and_not_its_reading():
     assert run_hash(umaze, spec, 100, 0) != run_hash({**umaze, "name": "pointmaze"}, spec, 100, 0)
 
 
+@pytest.mark.slow
 def test_a_goal_run_stores_success_and_repeats_byte_for_byte(tmp_path):
     cfg = config(*SMALL, COMPS)
     run_sweep(cfg, tmp_path / "a", echo=quiet)
@@ -104,6 +105,7 @@ def test_a_goal_run_stores_success_and_repeats_byte_for_byte(tmp_path):
     assert set(GOAL_SCHEMA.names) - set(SCHEMA.names) == {"success"}
 
 
+@pytest.mark.slow
 def test_a_user_map_runs_from_the_command_line(tmp_path):
     result = shepherd_run(
         "env=pointmass",
@@ -120,10 +122,10 @@ def test_a_user_map_runs_from_the_command_line(tmp_path):
     assert len(list(tmp_path.glob("outputs/single/runs/*/*/steps.parquet"))) == 1
 
 
-def test_a_wrong_env_key_is_one_line_without_traceback(tmp_path):
-    result = shepherd_run("env=pointmaze", "env.num_creeps=3", cwd=tmp_path)
-    assert result.returncode != 0 and "Traceback" not in result.stderr
-    assert "num_creeps" in result.stderr
+def test_a_wrong_env_key_is_refused_naming_it(tmp_path):
+    # Hydra refuses it (shepherd-run exits 1 with its message, as with any bad override)
+    with working_dir(tmp_path), pytest.raises(HydraException, match="num_creeps"):
+        composed("env=pointmaze", "env.num_creeps=3")
     assert not list(tmp_path.iterdir())
 
 

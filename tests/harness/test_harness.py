@@ -5,13 +5,21 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
-from helpers import config, files_of, quiet, shepherd_run, small
+from helpers import (
+    composed,
+    config,
+    files_of,
+    quiet,
+    refused,
+    shepherd_run,
+    shepherd_start,
+    small,
+)
+from hydra.errors import HydraException
 
 from shepherd.agents.fast import kernels
 from shepherd.harness.compose import compositions
@@ -217,7 +225,6 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
         ("agent.red_scale=greens", "agent.red_scale .* one of fixed, green_share"),
     ],
 )
-@pytest.mark.slow
 def test_bad_agent_and_env_values_are_refused_before_running(override, match):
     with pytest.raises(ConfigError, match=match):
         config(*override.split())
@@ -246,56 +253,49 @@ def test_red_weights_join_a_spec_only_when_set():
     assert spec["red_scale"] == "green_share"
 
 
-ROOT = Path(__file__).resolve().parents[2]
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["nosuchkey=1"], "nosuchkey"),
+        (["agent=nosuch"], "agent/nosuch"),
+        (["agent.alpha=fast"], "alpha"),
+    ],
+)
+def test_overrides_hydra_cannot_compose_are_refused_naming_them(args, message):
+    # Hydra's own errors: shepherd-run exits 1 with them (test_a_bad_override_exits_1_...)
+    with pytest.raises(HydraException) as caught:
+        composed("seeds=1", "steps=50", *args)
+    assert message in f"{caught.value} {caught.value.__cause__}"
 
 
 @pytest.mark.parametrize(
-    "args,rc,message",
+    "args,message",
     [
-        (["nosuchkey=1"], 1, "nosuchkey"),
-        (["agent=nosuch"], 1, "agent/nosuch"),
-        (["agent.alpha=fast"], 1, "alpha"),
-        (["steps=0"], 2, "steps must be a positive integer"),
-        (["out=/proc/shepherd-cannot-write"], 2, "not a writable folder"),
+        (["steps=0"], "steps must be a positive integer"),
+        (["out=/proc/shepherd-cannot-write"], "not a writable folder"),
     ],
 )
+def test_cli_bad_values_are_refused_with_a_message(args, message, tmp_path):
+    assert message in refused("seeds=1", "steps=50", *args, cwd=tmp_path)
+    assert not list(tmp_path.iterdir())
+
+
 @pytest.mark.slow
-def test_cli_bad_input_exits_with_a_message_and_no_traceback(args, rc, message, tmp_path):
-    result = shepherd_run("seeds=1", "steps=50", *args, cwd=tmp_path)
-    assert result.returncode == rc, result.stderr
-    assert message in result.stderr + result.stdout
+def test_a_bad_override_exits_1_with_hydras_message_and_no_traceback(tmp_path):
+    result = shepherd_run("seeds=1", "steps=50", "nosuchkey=1", cwd=tmp_path)
+    assert result.returncode == 1, result.stderr
+    assert "Could not override 'nosuchkey'" in result.stderr
     assert "Traceback" not in result.stderr
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow
 def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    one = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", "seeds=2", "steps=300", "workers=2"],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    one = shepherd_run("seeds=2", "steps=300", "workers=2", cwd=tmp_path)
     assert one.returncode == 0, one.stderr
     assert len(list((tmp_path / "outputs/quick/runs").glob("*/*/steps.parquet"))) == 8
-    multi = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "shepherd.cli.run",
-            "-m",
-            "seeds=1,2",
-            "steps=200",
-            "experiment=single",
-            "workers=1",
-        ],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
+    multi = shepherd_run(
+        "-m", "seeds=1,2", "steps=200", "experiment=single", "workers=1", cwd=tmp_path
     )
     assert multi.returncode == 0, multi.stderr
     jobs = sorted((tmp_path / "outputs/multirun").glob("*/[0-9]*"))
@@ -304,22 +304,10 @@ def test_cli_runs_and_multirun_gives_each_job_its_folder(tmp_path):
 
 @pytest.mark.slow
 def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that the kill lands with runs left to do
-    args = [
-        sys.executable,
-        "-m",
-        "shepherd.cli.run",
-        "experiment=single",
-        "seeds=5",
-        f"steps={steps}",
-        "batch_size=1",
-        "workers=1",
-        f"out={tmp_path}",
-    ]
-    proc = subprocess.Popen(
-        args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
-    )
+    args = ["experiment=single", "seeds=5", f"steps={steps}", "batch_size=1", "workers=1"]
+    args.append(f"out={tmp_path}")
+    proc = shepherd_start(*args, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/_run.json"))) < 2:
         time.sleep(0.05)
@@ -329,7 +317,7 @@ def test_sigkill_leaves_nothing_that_reads_as_finished(tmp_path):
     assert 2 <= len(done) < 5 and all(d["status"] == "done" for d in done)
     frame = read_results(tmp_path, ["step"])
     assert len(frame) == len(done) * steps
-    rerun = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    rerun = shepherd_run(*args, cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert len(read_results(tmp_path, ["step"])) == 5 * steps
 
@@ -356,31 +344,9 @@ def test_ray_backend_gives_the_local_bytes(tmp_path):
 
 @pytest.mark.slow
 def test_ctrl_c_in_process_stops_cleanly_and_keeps_what_finished(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     steps = 10000  # long enough a run that Ctrl-C lands with runs left to do
-    args = [
-        sys.executable,
-        "-m",
-        "shepherd.cli.run",
-        "experiment=single",
-        "seeds=6",
-        f"steps={steps}",
-        "batch_size=1",
-        "workers=1",
-        f"out={tmp_path}",
-    ]
-    # a shell starts background jobs with SIGINT ignored, and children inherit that: the
-    # sweep gets Ctrl-C's default disposition back, as in a terminal, however pytest ran
-    proc = subprocess.Popen(
-        args,
-        cwd=tmp_path,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    args = ["experiment=single", "seeds=6", f"steps={steps}", "batch_size=1", "workers=1"]
+    proc = shepherd_start(*args, f"out={tmp_path}", cwd=tmp_path)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(tmp_path.glob("runs/*/*/_run.json"))) < 1:
         time.sleep(0.05)
@@ -407,6 +373,7 @@ def test_env_ple_runs_through_the_adapter(tmp_path, monkeypatch):
     assert theirs.reward.sum() == mine.reward.sum()
 
 
+@pytest.mark.slow
 def test_first_seed_shifts_the_seeds(tmp_path):
     outcome = run_sweep(
         small("workers=1", "seeds=2", "first_seed=1000", "experiment=single"), tmp_path, echo=quiet

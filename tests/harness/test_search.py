@@ -6,10 +6,11 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hydra.errors import HydraException
 
 from shepherd.harness.compose import compositions
 from shepherd.report.objective import ObjectiveError, check_objective, run_value
-from tests.helpers import composed, shepherd_run
+from tests.helpers import composed, shepherd_run, working_dir
 
 OBJECTIVE = {"metric": "reward", "composition": None, "window": 0.1, "target": None}
 OBJECTIVE["reach_window"] = 10000
@@ -63,6 +64,7 @@ def _results(folder):
     return totals
 
 
+@pytest.mark.slow
 def test_optuna_search_returns_each_jobs_objective(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     sweep = tmp_path / "sweep"
@@ -96,6 +98,7 @@ def test_optuna_search_returns_each_jobs_objective(tmp_path):
     assert best["best_params"]["agent.alpha"] == pytest.approx(alpha)
 
 
+@pytest.mark.slow
 def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     # a search whose space holds a value the checks refuse (a user's own experiment, from
@@ -130,6 +133,7 @@ def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_pa
     assert best["best_params"]["agent.velocity_bins"] == 3  # failures are not "best"
 
 
+@pytest.mark.slow
 def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
     sweep = tmp_path / "sweep"
     result = shepherd_run(
@@ -154,6 +158,7 @@ def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_a_single_run_leaves_no_hydra_folder(tmp_path):
     result = shepherd_run("seeds=1", "steps=50", "report=false", "out=res", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -175,6 +180,7 @@ def test_sb3_kwargs_take_a_dict_override():
         composed("agent.alpa=0.3")
 
 
+@pytest.mark.slow
 def test_sb3_kwargs_dict_override_from_the_command_line(tmp_path):
     result = shepherd_run(
         "experiment=single",
@@ -213,6 +219,7 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch, absent):
 
 
 def test_sb3_kwargs_stay_a_mapping(tmp_path):
-    result = shepherd_run("experiment=single", "agent=dqn", "agent.sb3_kwargs=3", cwd=tmp_path)
-    assert result.returncode != 0 and "sb3_kwargs" in result.stderr
+    # Hydra refuses it (shepherd-run exits 1 with its message, as with any bad override)
+    with working_dir(tmp_path), pytest.raises(HydraException, match="sb3_kwargs"):
+        composed("experiment=single", "agent=dqn", "agent.sb3_kwargs=3")
     assert not list(tmp_path.iterdir())  # refused before anything is written

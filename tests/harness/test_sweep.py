@@ -1,5 +1,6 @@
-"""The results store's guarantees, through `shepherd-run` and `shepherd-report` subprocesses:
-one config per name, one sweep per folder, verified finished runs, clean stops."""
+"""The results store's guarantees, through `shepherd-run` and `shepherd-report` (their
+refusals in this process, their runs, stops and kills in subprocesses): one config per name,
+one sweep per folder, verified finished runs, clean stops."""
 
 import gc
 import json
@@ -7,7 +8,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -17,41 +17,11 @@ from shepherd.agents.base import Agent
 from shepherd.harness.plan import plan
 from shepherd.harness.store import StoreError, read_results, run_dir
 from shepherd.harness.sweep import execute_batch
-from tests.helpers import small
+from tests.helpers import in_process, refused, shepherd, shepherd_start, small
 
-ROOT = Path(__file__).resolve().parents[2]
-ENV = {**os.environ, "PYTHONPATH": str(ROOT), "SDL_VIDEODRIVER": "dummy"}
 SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
 STEPS = 10000  # half a second a run: signals land with runs left to do
 LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")
-
-
-def shepherd(command, *args, cwd, **kwargs):
-    module = {"run": "shepherd.cli.run", "report": "shepherd.cli.report"}[command]
-    return subprocess.run(
-        [sys.executable, "-m", module, *map(str, args)],
-        cwd=cwd,
-        env=ENV,
-        capture_output=True,
-        text=True,
-        timeout=600,
-        **kwargs,
-    )
-
-
-def start(*args, cwd):
-    """A sweep in its own process group with Ctrl-C's default disposition (a shell starts
-    background jobs with SIGINT ignored, and children inherit that)."""
-    return subprocess.Popen(
-        [sys.executable, "-m", "shepherd.cli.run", *args],
-        cwd=cwd,
-        env=ENV,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
 
 
 def wait_for(condition, timeout=180.0):
@@ -117,14 +87,10 @@ def stored_alphas(out: Path) -> dict[int, float]:
 @pytest.mark.slow
 def test_a_second_config_under_one_name_is_refused_and_nothing_moves(folder, tmp_path):
     before = {p: p.read_bytes() for p in folder.glob("runs/*/*/*")}
-    other = shepherd(
-        "run", *SMALL, "seeds=3", "first_seed=4", "agent.alpha=0.9", f"out={folder}", cwd=tmp_path
+    other = refused(
+        *SMALL, "seeds=3", "first_seed=4", "agent.alpha=0.9", f"out={folder}", cwd=tmp_path
     )
-    assert other.returncode == 2 and "Traceback" not in other.stderr
-    assert (
-        "agent=N7 holds 4 run(s) of another config (seeds 0-3; agent.alpha: 0.2 vs 0.9"
-        in other.stderr
-    )
+    assert "agent=N7 holds 4 run(s) of another config (seeds 0-3; agent.alpha: 0.2 vs 0.9" in other
     assert {p: p.read_bytes() for p in folder.glob("runs/*/*/*")} == before
 
 
@@ -150,12 +116,11 @@ def test_readers_refuse_a_folder_that_pools_two_configs(folder, tmp_path):
         r"\(seeds 0-1, 3 vs 2 differ in agent.alpha: 0.2 vs 0.9",
     ):
         read_results(folder)
-    report = shepherd("report", folder, cwd=tmp_path)
+    report = in_process("report", folder, cwd=tmp_path)
     assert report.returncode == 2 and "agent.alpha: 0.2 vs 0.9" in report.stderr
-    assert "Traceback" not in report.stderr
     # planning checks every run of the name, not only the seeds asked for
-    again = shepherd("run", *SMALL, "seeds=1", f"out={folder}", cwd=tmp_path)
-    assert again.returncode == 2 and "seeds 2; agent.alpha: 0.9 vs 0.2" in again.stderr
+    again = refused(*SMALL, "seeds=1", f"out={folder}", cwd=tmp_path)
+    assert "seeds 2; agent.alpha: 0.9 vs 0.2" in again
 
 
 @pytest.mark.slow
@@ -164,7 +129,7 @@ def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
     frame = read_results(folder)
     assert sorted(frame.seed.unique()) == [0, 2, 3]
     assert [p for p, _ in frame.attrs["left_out"]] == [str(run_dir(folder, "N7", 1))]
-    report = shepherd("report", folder, "--resamples", 50, cwd=tmp_path)
+    report = in_process("report", folder, "--resamples", 50, cwd=tmp_path)
     assert report.returncode == 0, report.stderr
     assert "N7,3," in (folder / "report" / "summary.csv").read_text()  # composition, seeds
     md = (folder / "report" / "report.md").read_text()
@@ -176,15 +141,14 @@ def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
 @pytest.mark.slow
 def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
     out = tmp_path / "x"
-    first = start(*LONG, "workers=1", f"out={out}", cwd=tmp_path)
+    first = shepherd_start(*LONG, "workers=1", f"out={out}", cwd=tmp_path)
     try:
         wait_for(lambda: (out / ".lock").exists() and b"pid" in (out / ".lock").read_bytes())
         began = time.time()
-        other = shepherd("run", *LONG, "workers=1", *second, f"out={out}", cwd=tmp_path)
+        other = refused(*LONG, "workers=1", *second, f"out={out}", cwd=tmp_path)
         assert time.time() - began < 30  # refused at once, not after waiting
-        assert other.returncode == 2 and "Traceback" not in other.stderr
-        assert f"{out} is in use by shepherd-run (pid {first.pid} on host " in other.stderr
-        report = shepherd("report", out, cwd=tmp_path)
+        assert f"{out} is in use by shepherd-run (pid {first.pid} on host " in other
+        report = in_process("report", out, cwd=tmp_path)
         assert report.returncode == 2 and f"pid {first.pid}" in report.stderr
     finally:
         first.send_signal(signal.SIGKILL)
@@ -236,12 +200,11 @@ def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path
     out = folder
     (out / "experiment.json").write_text(content)
     runs = {p: p.read_bytes() for p in out.glob("runs/*/*/*")}
-    for result in (
-        shepherd("run", *SMALL, "seeds=2", f"out={out}", cwd=tmp_path),
-        shepherd("report", out, cwd=tmp_path),
-    ):
-        assert result.returncode == 2 and "Traceback" not in result.stderr
-        assert f"{out}/experiment.json is damaged" in result.stderr
+    assert f"{out}/experiment.json is damaged" in refused(
+        *SMALL, "seeds=2", f"out={out}", cwd=tmp_path
+    )
+    report = in_process("report", out, cwd=tmp_path)
+    assert report.returncode == 2 and f"{out}/experiment.json is damaged" in report.stderr
     assert {p: p.read_bytes() for p in out.glob("runs/*/*/*")} == runs
     if content == "[]":  # overwrite=true starts the folder afresh
         fresh = shepherd("run", *SMALL, "seeds=2", "overwrite=true", f"out={out}", cwd=tmp_path)
@@ -254,7 +217,7 @@ def test_a_damaged_experiment_json_is_named_and_nothing_is_lost(folder, tmp_path
 @pytest.mark.slow
 def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path, how):
     out = tmp_path / "x"
-    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    proc = shepherd_start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
     wait_for(lambda: done_runs(out) >= 1 and len(workers_of(proc.pid)) == 2)
     workers = workers_of(proc.pid)
     began = time.time()
@@ -289,7 +252,7 @@ def test_an_interrupted_sweep_stops_at_once_and_counts_what_is_on_disk(tmp_path,
 @pytest.mark.slow
 def test_workers_die_with_a_killed_sweep(tmp_path):
     out = tmp_path / "x"
-    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    proc = shepherd_start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
     wait_for(lambda: len(workers_of(proc.pid)) == 2)
     workers = workers_of(proc.pid)
     proc.send_signal(signal.SIGKILL)
@@ -303,7 +266,7 @@ def test_workers_die_with_a_killed_sweep(tmp_path):
 @pytest.mark.slow
 def test_a_worker_killed_mid_sweep_fails_its_batch_and_the_sweep_goes_on(tmp_path):
     out = tmp_path / "x"
-    proc = start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
+    proc = shepherd_start(*LONG, "workers=2", f"out={out}", cwd=tmp_path)
     wait_for(lambda: done_runs(out) >= 1 and len(workers_of(proc.pid)) == 2)
     victim = workers_of(proc.pid)[0]
     os.kill(victim, signal.SIGKILL)  # as the OOM killer would
@@ -350,12 +313,11 @@ def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
         out.chmod(0o555)
         undo = ["chmod", "755", str(out)]
     try:
-        result = shepherd("report", out, "--resamples", 50, cwd=tmp_path)
+        result = in_process("report", out, "--resamples", 50, cwd=tmp_path)
     finally:
         subprocess.run(undo, check=True)
     assert result.returncode == 2, result.stderr
     assert f"cannot write the report to {out}/report" in result.stderr
-    assert "Traceback" not in result.stderr
     assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == before
 
 
@@ -369,15 +331,13 @@ def test_a_report_on_a_read_only_folder_is_one_line(folder, tmp_path):
         ),
     ],
 )
-@pytest.mark.slow
 def test_what_cannot_run_is_refused_before_anything_is_written(tmp_path, args, message):
-    result = shepherd(
-        "run", "experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}", cwd=tmp_path
-    )
-    assert result.returncode == 2 and message in result.stderr, result.stderr
-    assert "Traceback" not in result.stderr and list(tmp_path.iterdir()) == []
+    result = refused("experiment=single", "seeds=1", *args, f"out={tmp_path / 'x'}", cwd=tmp_path)
+    assert message in result
+    assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_a_finished_batch_leaves_no_agent_behind(tmp_path):
     """A worker runs batch after batch: the last batch's agent (and its Q-values, which
     reference cycles would keep until Python's cyclic collector happens to run) must be

@@ -14,7 +14,7 @@ from shepherd.harness.checks import check
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import run_dir
 from shepherd.harness.tracking import tracker
-from tests.helpers import composed, files_of, shepherd_run
+from tests.helpers import composed, files_of, refused, shepherd_run
 
 STEPS, EVERY = 350, 100  # a last window of 50 steps
 RUN = ("experiment=single", "seeds=2", f"steps={STEPS}", "workers=1", "report=false")
@@ -57,6 +57,7 @@ def accumulator(folder: Path):
     return events
 
 
+@pytest.mark.slow
 def test_tensorboard_has_one_run_per_seed_with_the_stored_sums(tensorboard_out):
     root = tensorboard_out / "tensorboard"
     assert sorted(str(p.relative_to(root)) for p in root.glob("*/*")) == [
@@ -78,6 +79,7 @@ def test_tensorboard_has_one_run_per_seed_with_the_stored_sums(tensorboard_out):
         assert f"steps: {STEPS}" in text
 
 
+@pytest.mark.slow
 def test_a_resumed_sweep_logs_only_the_runs_it_finishes(tensorboard_out, tmp_path):
     out = tmp_path / "tb"
     import shutil
@@ -105,6 +107,7 @@ def test_a_resumed_sweep_logs_only_the_runs_it_finishes(tensorboard_out, tmp_pat
     ]
 
 
+@pytest.mark.slow
 def test_tracking_changes_no_stored_byte_and_none_writes_nothing(tensorboard_out, tmp_path):
     plain = sweep(tmp_path, "plain")  # tracking=none, the default
     assert files_of(plain) == files_of(tensorboard_out)
@@ -117,6 +120,7 @@ def test_tracking_changes_no_stored_byte_and_none_writes_nothing(tensorboard_out
     assert sorted(p.name for p in plain.iterdir()) == [".lock", "experiment.json", "runs"]
 
 
+@pytest.mark.slow
 def test_a_tracking_failure_is_one_line_and_keeps_the_results(tmp_path):
     pytest.importorskip("tensorboard")
     blocker = tmp_path / "a-file"
@@ -180,9 +184,8 @@ def test_mlflow_has_one_run_per_seed_with_params_and_the_stored_sums(tmp_path):
     ],
 )
 def test_a_bad_tracking_value_exits_2_before_anything_is_written(tmp_path, args, message):
-    result = shepherd_run(*RUN, *args, f"out={tmp_path / 'x'}", cwd=tmp_path)
-    assert result.returncode == 2 and message in result.stderr, result.stderr
-    assert "Traceback" not in result.stderr and list(tmp_path.iterdir()) == []
+    assert message in refused(*RUN, *args, f"out={tmp_path / 'x'}", cwd=tmp_path)
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("backend,module", [("tensorboard", "tensorboard"), ("mlflow", "mlflow")])

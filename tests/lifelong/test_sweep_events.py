@@ -5,7 +5,7 @@ import json
 
 import pyarrow.parquet as pq
 import pytest
-from helpers import config, files_of, quiet, shepherd_run
+from helpers import config, files_of, quiet, refused
 
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
@@ -32,6 +32,7 @@ def test_events_enter_the_hash_and_no_events_leaves_it():
     assert "events" in told and "events" not in spec and "weights" not in spec
 
 
+@pytest.mark.slow
 def test_a_sweep_with_events_records_them_and_gives_the_same_bytes_twice(tmp_path):
     cfg = config(*SMALL, COMPS, SWAP)
     folders = [tmp_path / "a", tmp_path / "b"]
@@ -56,6 +57,7 @@ def test_a_sweep_with_events_records_them_and_gives_the_same_bytes_twice(tmp_pat
     assert (first["given"] == first["told"]).all() and (first["given"] == first["learned"]).all()
 
 
+@pytest.mark.slow
 def test_a_damaged_events_file_is_named_and_its_run_redone(tmp_path):
     cfg = {**config(*SMALL, COMPS, SWAP), "out": str(tmp_path)}
     run_sweep(cfg, tmp_path, echo=quiet)
@@ -85,6 +87,5 @@ def test_bad_events_are_refused_before_anything_is_written(tmp_path, override, m
     with pytest.raises(ConfigError) as err:
         config(*SMALL, override)
     assert message in str(err.value)
-    done = shepherd_run(*SMALL, override, f"out={tmp_path / 'x'}", cwd=tmp_path)
-    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+    assert message in refused(*SMALL, override, f"out={tmp_path / 'x'}", cwd=tmp_path)
     assert not (tmp_path / "x").exists()
