@@ -4,14 +4,12 @@ events.parquet) is still read and resumed, and `shepherd-migrate` makes it a dat
 
 import os
 import shutil
-import subprocess
-import sys
 import warnings
 from pathlib import Path
 
 import pandas as pd
 import pytest
-from helpers import config, files_of, quiet
+from helpers import config, files_of, in_process, quiet
 
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.migrate import migrate
@@ -102,17 +100,11 @@ def make_old(out: Path) -> None:
                 os.replace(directory / new, directory / old)
 
 
-def shepherd_migrate(out: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.migrate", str(out)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+def shepherd_migrate(out: Path):
+    return in_process("migrate", out)
 
 
+@pytest.mark.slow
 def test_the_sweep_writes_the_dataset_layout(sweep):
     _, out = sweep
     told = run_dir(out, "told", 0)

@@ -3,13 +3,11 @@ greedy and monolithic specs dropped the keys those kinds never read is re-hashed
 so a sweep of the same config finds its runs done."""
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from test_config import MOVED, composed
+from helpers import composed, in_process, shepherd
+from test_config import MOVED
 
 from shepherd.agents.deep import DEEP_KEYS
 from shepherd.harness.checks import check
@@ -20,8 +18,6 @@ from shepherd.harness.migrate import MOVED_KINDS
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import write_json
 from shepherd.harness.sweep import run_sweep
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def quiet(*args, **kwargs):
@@ -75,14 +71,7 @@ def _old_folder(out: Path, *overrides) -> tuple[dict, dict]:
 
 
 def _migrate(*args):
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.migrate", *map(str, args)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    return in_process("migrate", *args)
 
 
 @pytest.mark.slow
@@ -92,7 +81,7 @@ def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
     assert len(written) == 6
     with pytest.raises(ConfigError, match=f"of another config.*`shepherd-migrate {out}` re-hashes"):
         run_sweep(cfg, out, echo=quiet)  # why a migration is needed, and the refusal says so
-    result = _migrate(out)
+    result = shepherd("migrate", out, cwd=tmp_path)  # the command's exit 0, in a shell
     assert result.returncode == 0, result.stderr
     assert f"6 run(s) re-hashed, 0 already current in {out}" in result.stdout
     assert {p: p.read_bytes() for p in written} == written  # as the current code writes them
@@ -103,7 +92,6 @@ def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
     assert not outcome.finished and len(outcome.skipped) == 6
 
 
-@pytest.mark.slow
 def test_a_foreign_run_is_refused_by_name_and_left_as_it_is(tmp_path):
     out = tmp_path / "out"
     _, written = _old_folder(
@@ -121,15 +109,19 @@ def test_a_foreign_run_is_refused_by_name_and_left_as_it_is(tmp_path):
     assert first.read_bytes() == foreign and second.read_bytes() == written[second]
 
 
-@pytest.mark.slow
-def test_a_busy_or_foreign_folder_is_refused(tmp_path):
+def test_a_foreign_folder_is_refused(tmp_path):
     result = _migrate(tmp_path)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert (
         result.stderr
         == f"shepherd-migrate: error: {tmp_path}: not a shepherd results folder (no runs/)\n"
     )
+
+
+@pytest.mark.slow
+def test_a_busy_folder_is_refused(tmp_path):
     (tmp_path / "runs").mkdir()
-    with folder_lock(tmp_path, "a test"):
-        result = _migrate(tmp_path)
+    with folder_lock(tmp_path, "a test"):  # a lock of this process: the command in its own
+        result = shepherd("migrate", tmp_path, cwd=tmp_path)
     assert result.returncode == 2 and "is in use by a test" in result.stderr
+    assert "Traceback" not in result.stderr

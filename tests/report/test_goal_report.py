@@ -1,13 +1,10 @@
 """Goal-task reports: success and touched rates per episode, goals per 1,000 steps, the
 summary table and steps to reach a bar, against hand-computed values of hand-made runs."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pandas as pd
 import pytest
-from helpers import shepherd_run
+from helpers import in_process, shepherd_run
 
 from shepherd.harness.store import StoreError, steps_table, write_json, write_run
 from shepherd.report import load, write_report
@@ -277,11 +274,7 @@ def test_bad_or_misplaced_bars_are_named(folder, tmp_path):
 
 
 def test_cli_refuses_a_bar_out_of_range(folder):
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.report", str(folder), "--reach-success", "0"],
-        capture_output=True,
-        text=True,
-    )
+    result = in_process("report", folder, "--reach-success", "0")
     assert result.returncode == 2 and "--reach-success must be in (0, 1], got 0.0" in result.stderr
 
 

@@ -1,13 +1,12 @@
 """Recovery after events and the events' markers: hand-made runs whose rewards dip and come
 back at known steps, against hand-computed recoveries and losses."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import in_process
 
 from shepherd.harness.store import StoreError, steps_table, write_json, write_run
 from shepherd.lifelong.events import Event
@@ -177,15 +176,15 @@ def test_every_curve_figure_draws_the_markers(folder, monkeypatch):
 
 @pytest.mark.slow
 def test_cli_recovery_options(folder):
-    args = [sys.executable, "-m", "shepherd.cli.report", str(folder), "--resamples", "50"]
+    args = [folder, "--resamples", "50"]
     args += ["--window", "500", "--recovery-share", "1.0", "--recovery-stride", "500"]
-    result = subprocess.run(args, capture_output=True, text=True)
+    result = in_process("report", *args)
     assert result.returncode == 0, result.stderr
     table = pd.read_csv(folder / "report" / "recovery.csv").set_index("composition")
     assert table.loc["N5", "steps_mean"] == 1500.0
-    bad = subprocess.run(args[:-1] + ["0"], capture_output=True, text=True)
+    bad = in_process("report", *args[:-1], "0")
     assert bad.returncode == 2 and "--recovery-stride must be a positive integer" in bad.stderr
-    bad = subprocess.run(args[:-3] + ["1.5"], capture_output=True, text=True)
+    bad = in_process("report", *args[:-3], "1.5")
     assert bad.returncode == 2 and "--recovery-share must be in (0, 1]" in bad.stderr
 
 

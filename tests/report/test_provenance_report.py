@@ -84,6 +84,7 @@ def test_a_folder_without_an_invocation_says_not_recorded(tmp_path):
     assert re.search(r"N7\s+5\s+numba\s+2.0\s+2.0\s+not recorded\s+not recorded", section)
 
 
+@pytest.mark.slow
 def test_every_figure_is_also_an_svg_that_parses(tmp_path):
     out = write_report(fake_folder(tmp_path, {"N7": 2}), window=50, resamples=50)
     pngs = sorted(out.glob("*.png"))

@@ -1,11 +1,9 @@
 """Steps to reach a reference rate: hand-computed windows, reference rates and report tables."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import in_process
 
 from shepherd.harness.store import StoreError, steps_table, write_json, write_run
 from shepherd.report import write_report
@@ -129,13 +127,9 @@ def test_no_reference_no_table_and_bad_references_are_named(folder):
         write_report(folder, resamples=100, reach={"reference": "ref", "step": 5000, "window": 100})
 
 
-@pytest.mark.slow
 def test_cli_reach_options(folder):
     args = [
-        sys.executable,
-        "-m",
-        "shepherd.cli.report",
-        str(folder),
+        folder,
         "--resamples",
         "100",
         "--window",
@@ -147,7 +141,7 @@ def test_cli_reach_options(folder):
         "--reach-window",
         "100",
     ]
-    result = subprocess.run(args, capture_output=True, text=True)
+    result = in_process("report", *args)
     assert result.returncode == 0, result.stderr
     assert (
         pd.read_csv(folder / "report" / "reach.csv")
@@ -155,7 +149,7 @@ def test_cli_reach_options(folder):
         .loc["slow", "steps_mean"]
         == 500.0
     )
-    bad = subprocess.run(args[:-1] + ["0"], capture_output=True, text=True)
+    bad = in_process("report", *args[:-1], "0")
     assert bad.returncode == 2 and "--reach-window must be a positive integer" in bad.stderr
 
 

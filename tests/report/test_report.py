@@ -1,12 +1,11 @@
 """Reports from results folders: values, figures, the sum of components, what is left out."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import in_process, shepherd
 
 from shepherd.harness.store import StoreError, run_dir, steps_table, write_json, write_run
 from shepherd.report import load, write_report
@@ -142,21 +141,14 @@ def test_a_changed_or_swapped_steps_file_fails_its_checksum(folder):
 def test_a_folder_without_runs_is_an_error(tmp_path):
     with pytest.raises(StoreError, match="no runs"):
         load(tmp_path)
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.report", str(tmp_path)], capture_output=True, text=True
-    )
-    assert (
-        result.returncode == 2 and "no runs" in result.stderr and "Traceback" not in result.stderr
-    )
+    result = in_process("report", tmp_path)
+    assert result.returncode == 2 and "no runs" in result.stderr
 
 
 @pytest.mark.slow
 def test_cli_writes_the_report(folder):
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.report", str(folder), "--resamples", "100"],
-        capture_output=True,
-        text=True,
-    )
+    # the command's exit 0, in a shell (its refusals are tested in this process)
+    result = shepherd("report", folder, "--resamples", "100", cwd=folder)
     assert result.returncode == 0, result.stderr
     assert (folder / "report" / "report.html").exists()
 

@@ -1,10 +1,10 @@
 """shepherd-watch: frames show the board, each Shepherd's Q-field and grid; recordings decode."""
 
-import subprocess
 import sys
 
 import numpy as np
 import pytest
+from helpers import in_process, shepherd
 
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
@@ -227,14 +227,7 @@ def test_not_a_shepherd_or_a_bad_scale():
 
 
 def _watch(*args, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.watch", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env={"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "PATH": ""},
-        timeout=120,
-    )
+    return in_process("watch", *args, cwd=cwd)
 
 
 @pytest.mark.slow
@@ -242,7 +235,9 @@ def test_cli_records_a_gif(tmp_path):
     from PIL import Image
 
     out = tmp_path / "run.gif"
-    done = _watch(
+    # the command's exit 0, in a shell (its refusals are tested in this process)
+    done = shepherd(
+        "watch",
         "--resolutions",
         "3",
         "7",
@@ -294,7 +289,6 @@ def test_cli_records_a_gif(tmp_path):
         ("out.avi", "must end in .gif or .mp4"),
     ],
 )
-@pytest.mark.slow
 def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, message):
     (tmp_path / "folder.gif").mkdir()
     done = _watch(
@@ -332,7 +326,6 @@ def test_cli_refuses_an_unwritable_recording_before_any_step(tmp_path, record, m
         (["--set", "q_init=nan"], "agent.q_init (composition multi_3_7_23) must be a finite"),
     ],
 )
-@pytest.mark.slow
 def test_cli_bad_input_is_a_message_not_a_traceback(tmp_path, args, message):
     done = _watch(*args, "--steps", "5", cwd=tmp_path)
     assert done.returncode == 2
