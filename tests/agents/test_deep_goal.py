@@ -83,6 +83,7 @@ def test_sac_pushes_with_env_force_at_most():
     assert np.array_equal(mine["observation"], theirs["observation"])
 
 
+@pytest.mark.slow
 def test_her_leaves_no_trace_in_old_specs_and_sac_has_no_epsilon():
     (dqn,) = compositions(config("agent=dqn", "experiment=single"))
     assert "her" not in dqn  # so every stored dqn run keeps its hash
@@ -146,6 +147,7 @@ from shepherd.harness.sweep import run_sweep  # noqa: E402
 
 
 @pytest.mark.parametrize("preset", ["sac_her", "dqn_maze"])
+@pytest.mark.slow
 def test_a_goal_run_is_stored_with_success_and_repeats_bit_for_bit(preset, tmp_path):
     outs = []
     for name in ("a", "b"):
@@ -168,6 +170,7 @@ def test_ppo_acts_with_the_discrete_pushes_on_a_goal_task():
     assert run.t == 300 and run.redealt.sum() == 300 // 40
 
 
+@pytest.mark.slow
 def test_sac_her_trains_through_one_life():
     # lifelong: no restart is recorded; HER's virtual episodes let it sample past step 300
     cfg = config(

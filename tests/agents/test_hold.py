@@ -70,6 +70,7 @@ def goals_of(agent, cfg, steps=3000, seeds=(0, 1)) -> float:
 
 
 @pytest.mark.parametrize("maze", ["UMaze", "Medium"])
+@pytest.mark.slow
 def test_the_scripted_controller_reaches_goal_after_goal(maze):
     cfg = lifelong(maze)
     arena, _ = arena_of(cfg)

@@ -125,6 +125,7 @@ def test_a_shared_shepherd_reads_its_field_through_offsets_and_contexts():
     np.testing.assert_allclose(sh.field(obs)[0], want)
 
 
+@pytest.mark.slow
 def test_shared_shepherds_batched_equal_alone_and_work_in_a_multishepherd():
     rules = Rules(num_creeps=8)
     seeds = [3, 4]

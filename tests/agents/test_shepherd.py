@@ -47,6 +47,7 @@ def test_epsilon_explores_at_its_rate():
     assert (picks != 0).mean() == pytest.approx(0.3 * 4 / 5, abs=0.03)
 
 
+@pytest.mark.slow
 def test_learn_updates_every_id_from_the_transition():
     sh = Shepherd(2, RULES, rng=0, alpha=0.5, gamma=0.9, dtype="float64")
     sh.q[:] = np.random.default_rng(2).normal(size=sh.q.shape)
@@ -70,6 +71,7 @@ def test_multishepherd_of_3_7_23_has_587_ids_and_sums_by_priority():
     np.testing.assert_allclose(multi.fields(obs)[:, 2], multi.shepherds[2].field(obs), rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_lexicographic_lets_the_first_decide_and_the_next_break_near_ties():
     multi = MultiShepherd.of(
         [2, 2],
@@ -126,6 +128,7 @@ def test_a_shepherd_added_at_step_t_learns_from_t_on_and_the_others_keep_theirs(
     np.testing.assert_array_equal(removed.q, kept)
 
 
+@pytest.mark.slow
 def test_changing_attention_mid_run_changes_the_field_not_the_learning():
     rules = Rules(num_creeps=8)
     a, b = (Shepherd(5, rules, rng=3, epsilon=0.0) for _ in range(2))

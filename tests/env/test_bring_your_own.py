@@ -4,6 +4,7 @@ by Shepherds through GoalVectorEnv, a PointArena and a view_of."""
 
 import gymnasium
 import numpy as np
+import pytest
 from gymnasium import spaces
 
 from shepherd.agents.baselines import RandomAgent
@@ -48,6 +49,7 @@ def view_of(obs):
     return obs["state"][:, 2:], obs["state"][:, :2], obs["target"]
 
 
+@pytest.mark.slow
 def test_shepherds_learn_a_users_own_env():
     arena = PointArena(size=(4.0, 2.0), speed=0.1)  # velocity bins span +-0.3
     seeds = [0, 1]

@@ -39,6 +39,7 @@ def copy_run(source, name: str, into):
     return target / "seed=0"
 
 
+@pytest.mark.slow
 def test_a_goal_run_copied_into_a_waterworld_folder_is_left_out_with_why(folders, tmp_path):
     water, goal, _ = folders
     out = tmp_path / "water"

@@ -7,14 +7,13 @@ import os
 import pty
 import struct
 import subprocess
-import sys
 import termios
 import time
 
 import pytest
 
 from shepherd.harness.progress import ProgressLines, duration
-from tests.helpers import shepherd_run
+from tests.helpers import shepherd_run, shepherd_start
 
 RUN = ("experiment=single", "seeds=2", "steps=600", "workers=1", "report=false")
 
@@ -51,6 +50,7 @@ def test_duration(seconds, text):
 
 
 @pytest.mark.parametrize("every,lines", [(0.05, True), (0, False)])
+@pytest.mark.slow
 def test_a_sweep_off_a_terminal_prints_progress_lines_unless_0(tmp_path, every, lines):
     result = shepherd_run(*RUN, f"progress_every={every}", f"out={tmp_path / 'o'}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -61,18 +61,14 @@ def test_a_sweep_off_a_terminal_prints_progress_lines_unless_0(tmp_path, every, 
         assert any("/1,200" in line for line in printed)
 
 
+@pytest.mark.slow
 def test_a_sweep_on_a_terminal_keeps_the_bar(tmp_path):
     main, terminal = pty.openpty()
     # a new terminal is 0 columns wide, and tqdm draws nothing in 0 columns
     fcntl.ioctl(terminal, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
     args = [*RUN, "progress_every=0.05", f"out={tmp_path / 'o'}"]
-    with subprocess.Popen(
-        [sys.executable, "-m", "shepherd.cli.run", *args],
-        cwd=tmp_path,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=terminal,
+    with shepherd_start(
+        *args, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=terminal, text=False
     ) as process:
         os.close(terminal)
         seen = b""

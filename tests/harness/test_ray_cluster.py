@@ -19,7 +19,7 @@ import pytest
 ray = pytest.importorskip("ray")
 
 import shepherd.cli.run  # noqa: E402, F401  (registers the schemas)
-from helpers import files_of  # noqa: E402
+from helpers import files_of, shepherd_start  # noqa: E402
 
 from shepherd.harness.store import TEMP_MARK, scan  # noqa: E402
 from shepherd.harness.sweep import (  # noqa: E402
@@ -164,15 +164,7 @@ def cluster():
 
 
 def shepherd_run(out: Path, *args) -> subprocess.Popen:
-    command = [sys.executable, "-m", "shepherd.cli.run", *SWEEP, f"out={out}", *args]
-    return subprocess.Popen(
-        command,
-        cwd=out.parent,
-        env=ENV,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return shepherd_start(*SWEEP, f"out={out}", *args, cwd=out.parent, env=ENV)
 
 
 def workers(out: Path) -> dict[str, dict]:
@@ -205,6 +197,7 @@ def stopped(*processes) -> None:
         process.wait()
 
 
+@pytest.mark.slow
 def test_a_node_killed_mid_sweep_costs_only_its_batch_and_ctrl_c_cancels(cluster, tmp_path):
     local = shepherd_run(tmp_path / "local", "workers=1")
     sweep = shepherd_run(tmp_path / "ray", "backend=ray", f"ray.address={cluster.address}")

@@ -34,6 +34,7 @@ def _run(spec: dict, steps: int, env=None):
 ADD = {"step": 400, "add": 5, "priority": 1.0, "red_weight": -1}
 
 
+@pytest.mark.slow
 def test_before_its_event_a_run_is_the_run_without_it():
     _, plain = _run(_spec(), 600)
     for event in (ADD, {**ADD, "silent": True}):
@@ -43,6 +44,7 @@ def test_before_its_event_a_run_is_the_run_without_it():
         assert not np.array_equal(traced.reward[400:], plain.reward[400:])
 
 
+@pytest.mark.slow
 def test_a_silent_shepherd_learns_what_a_member_learns_from_the_same_transitions():
     # a Multi(3, 7) run with a silent N5; a lone N5 fed the same transitions after the run
     steps = 299  # the event at 299 is applied before the act of step 299: not played
@@ -69,6 +71,7 @@ def _shepherd_args(spec):
     return {k: v for k, v in _shepherd_args(spec).items() if k != "red_weight"}
 
 
+@pytest.mark.slow
 def test_an_added_shepherd_is_fresh_or_has_learned_and_joins_at_its_step():
     fresh, _ = _run(_spec(events=[ADD]), 401)
     silent, _ = _run(_spec(events=[{**ADD, "silent": True}]), 401)
@@ -84,6 +87,7 @@ def test_an_added_shepherd_is_fresh_or_has_learned_and_joins_at_its_step():
     assert len(before.core.shepherds) == 2 and not before.core.silent
 
 
+@pytest.mark.slow
 def test_remove_priorities_weights_and_attention_events():
     events = [
         {"step": 5, "priorities": [1.0, 0.5]},
@@ -143,6 +147,7 @@ def test_learned_weights_relabel_what_the_agent_sees_and_nothing_while_green_pay
     np.testing.assert_array_equal(weights.estimates, [[-1.0, 1.0], [1.0, -1.0]])
 
 
+@pytest.mark.slow
 def test_a_learned_weights_run_is_the_given_one_until_a_kind_pays_otherwise():
     _, given = _run(_spec(), 500)
     _, learned = _run(_spec(weights="learned"), 500)

@@ -27,6 +27,7 @@ def test_lifelong_quick_runs_and_reports_recovery_with_markers(tmp_path):
     assert after[("multi_told", "swap@2000")] > 10 > 0 > after[("multi_given", "swap@2000")]
 
 
+@pytest.mark.slow
 def test_lifelong_maze_moves_the_goal_region_on_the_numpy_maze(tmp_path):
     cfg = config(
         "experiment=lifelong_maze",
@@ -59,6 +60,7 @@ def test_a_wall_switch_is_refused_to_the_scripted_controller():
 
 
 @pytest.mark.skipif(not HAS_SB3, reason="needs the deep extra")
+@pytest.mark.slow
 def test_a_deep_run_plays_the_swap_from_its_step_on():
     from shepherd.agents.deep import run_one
     from shepherd.lifelong.events import task_events
