@@ -117,7 +117,6 @@ def test_experiment_and_agent_groups_compose():
         ("env=ple", "runs on env.name=waterworld, pointmaze or pointmass only"),
     ],
 )
-@pytest.mark.slow
 def test_bad_deep_values_are_refused_by_name(override, match):
     with pytest.raises(ConfigError, match=match):
         config("agent=dqn", "experiment=single", override)

@@ -349,7 +349,6 @@ def test_the_real_ple_refuses_other_dims():
         ("dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"]),
     ],
 )
-@pytest.mark.slow
 def test_dims_experiments_compose_and_build(experiment, dims, names):
     from shepherd.harness.compose import compositions
     from shepherd.harness.factory import make_agent, make_env

@@ -18,6 +18,11 @@ from shepherd.harness.schema import AgentConfig, ConfigError
 from tests.helpers import composed, shipped_experiments
 
 EXPERIMENTS = shipped_experiments()
+#: one experiment of each sort for the quick loop (WaterWorld, deep kinds, events, a goal
+#: task, a search, another dimension); the full suite composes every one (a second each)
+QUICK = {"quick", "single", "paper_vs_deep", "lifelong_quick", "maze_quick", "tune_shepherd"}
+QUICK |= {"dims3"}
+SWEPT = [e if e in QUICK else pytest.param(e, marks=pytest.mark.slow) for e in EXPERIMENTS]
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
@@ -33,7 +38,7 @@ def missing_extra(cfg: dict) -> str | None:
     return None
 
 
-@pytest.mark.parametrize("experiment", EXPERIMENTS)
+@pytest.mark.parametrize("experiment", SWEPT)
 def test_every_experiment_composes_and_passes_the_checks(experiment):
     cfg = composed(f"experiment={experiment}")
     missing = missing_extra(cfg)

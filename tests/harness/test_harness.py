@@ -49,7 +49,6 @@ HAVE_RAY = importlib.util.find_spec("ray") is not None
         ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
     ],
 )
-@pytest.mark.slow
 def test_every_experiment_composes(experiment, names, seeds, steps):
     cfg = config(f"experiment={experiment}")
     assert [c["name"] for c in compositions(cfg)] == names
