@@ -11,6 +11,7 @@ import os
 import signal
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -82,21 +83,23 @@ def working_dir(path: Path | None):
 
 
 def refused(*overrides, cwd: Path) -> str:
-    """The one-line error `shepherd-run <overrides>` exits 2 with, from `cwd`, in this
-    process: the composed config through the command's own `run` (the checks, the
-    objective's, the folder's lock and plan), with no Hydra app and no subprocess. Fails
-    if it runs, or errs in another way."""
+    """The error `shepherd-run <overrides>` exits 2 with, from `cwd`, in this process: the
+    composed config through the command's own `run` (the checks, the objective's, the
+    folder's lock and plan), with no Hydra app and no subprocess. Fails if it runs, or
+    errs in another way."""
     with working_dir(cwd), pytest.raises(JobError) as caught:
         run(composed(*overrides))
     assert caught.value.code == 2, caught.value
     return str(caught.value)
 
 
+@dataclass
 class Ran:
     """A command run in this process: its exit status and what it printed."""
 
-    def __init__(self, returncode: int, stdout: str, stderr: str):
-        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+    returncode: int
+    stdout: str
+    stderr: str
 
 
 def in_process(command: str, *args, cwd: Path | None = None) -> Ran:
