@@ -162,6 +162,7 @@ def test_a_goal_run_is_stored_with_success_and_repeats_bit_for_bit(preset, tmp_p
     assert (frame.reward == frame.success).all()  # sparse: 1 while inside the goal region
 
 
+@pytest.mark.slow
 def test_ppo_acts_with_the_discrete_pushes_on_a_goal_task():
     (spec,) = compositions(
         config("agent=ppo", "env=pointmass", "experiment=single", "agent.net_arch=[16]")

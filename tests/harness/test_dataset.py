@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from helpers import config, files_of, in_process, quiet
+from helpers import config, files_of, in_process, quiet, shepherd
 
 from shepherd.harness.lock import folder_lock
 from shepherd.harness.migrate import migrate
@@ -262,8 +262,8 @@ def test_a_run_redone_in_an_old_folder_keeps_one_record(folder):
 def test_migrate_waits_for_no_one(folder):
     _, out = folder
     make_old(out)
-    with folder_lock(out, "a sweep"):
-        result = shepherd_migrate(out)
+    with folder_lock(out, "a sweep"):  # a lock of this process: the command in its own
+        result = shepherd("migrate", out, cwd=out.parent)
     assert result.returncode == 2 and "is in use by a sweep" in result.stderr
     assert len(list(out.glob("runs/*/*/run.json"))) == 4  # nothing renamed
 
