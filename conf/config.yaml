@@ -17,6 +17,7 @@ defaults:
   - /agent@presets.scripted: scripted
   - /agent@presets.maze_shepherd: maze_shepherd
   - /agent@presets.maze_multi: maze_multi
+  - /agent@presets.maze_multi_fine: maze_multi_fine
   - /agent@presets.monolithic: monolithic
   - /agent@presets.dqn: dqn
   - /agent@presets.dqn_tuned: dqn_tuned
@@ -24,9 +25,11 @@ defaults:
   - /agent@presets.ppo: ppo
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze
+  # this file's own keys (hydra:) before the experiment's, so that an experiment's
+  # hydra.sweep.dir (a tune_* search's) wins over the default below
+  - _self_
   - experiment: quick
   - tracking: none  # or tensorboard, mlflow (shepherd/harness/tracking.py)
-  - _self_
   - override hydra/job_logging: shepherd
   - override hydra/hydra_logging: shepherd
 

@@ -52,7 +52,7 @@ def test_a_users_config_dir_adds_experiments_and_agent_presets(tmp_path):
 
 
 def test_a_missing_experiment_in_a_config_dir_names_it(tmp_path):
-    # --config-dir is Hydra's hydra.searchpath; shepherd-run exits 1 with Hydra's message
+    # --config-dir is Hydra's hydra.searchpath; shepherd-run exits 2 with Hydra's message
     (tmp_path / "mine" / "experiment").mkdir(parents=True)
     with working_dir(tmp_path), pytest.raises(HydraException, match="experiment/absent"):
         composed(f"hydra.searchpath=[file://{tmp_path / 'mine'}]", "experiment=absent")
@@ -75,7 +75,10 @@ def wheel(tmp_path_factory) -> zipfile.ZipFile:
 def test_the_wheel_ships_configs_and_commands_inside_the_package(wheel):
     names = set(wheel.namelist())
     tops = {n.split("/")[0] for n in names}
-    assert tops == {"shepherd", next(t for t in tops if t.endswith(".dist-info"))}
+    # and the resumable Optuna sweeper, where Hydra looks for plugins
+    assert tops == {"shepherd", "hydra_plugins", next(t for t in tops if t.endswith(".dist-info"))}
+    assert "hydra_plugins/shepherd_optuna/study_sweeper.py" in names
+    assert "hydra_plugins/__init__.py" not in names  # a namespace, shared with other plugins
     shipped = {n.removeprefix("shepherd/conf/") for n in names if n.endswith(".yaml")}
     in_repo = {str(p.relative_to(ROOT / "conf")) for p in (ROOT / "conf").rglob("*.yaml")}
     assert shipped == in_repo

@@ -101,8 +101,8 @@ class AgentConfig:
 
     Kinds dqn, ppo and sac (stable-baselines3, `pip install '.[deep]'`,
     shepherd/agents/deep.py; sac on goal tasks only, shepherd/agents/deep_goal.py) read
-    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and four keys of their own;
-    their specs hold only these, and the other kinds' specs none of the four, so that
+    `gamma`, `epsilon` (DQN's final exploration rate; not sac) and five keys of their own;
+    their specs hold only these, and the other kinds' specs none of the five, so that
     tuning one family changes no run hash of the other:
 
     - learning_rate: Adam's step size; null is the kind's default (DQN 1e-3, PPO 3e-4).
@@ -114,6 +114,12 @@ class AgentConfig:
     - her: Hindsight Experience Replay (sb3's HerReplayBuffer, n_sampled_goal 4, strategy
       future; sb3_kwargs.replay_buffer_kwargs overrides them), for dqn and sac on goal
       tasks; false leaves no trace in a spec, so specs made before the key keep their hashes.
+    - observation: what dqn and ppo see of WaterWorld: raw (the game's observation under
+      VecNormalize, the default, leaving no trace in a spec), egocentric (the player's
+      position and velocity, then each creep's kind and offset from the player, nearest
+      first, scaled by the board) or egocentric_velocity (and each creep's velocity);
+      shepherd/agents/egocentric.py. Goal tasks take raw only (their dict observation
+      already holds the goal).
     """
 
     kind: str = "shepherd"
@@ -144,12 +150,20 @@ class AgentConfig:
     tiling_offsets: str = "diagonal"  # or "uneven": Sutton & Barto's (1, 3) displacements
     hold: int = 1  # decide every `hold` steps, learn from each decision (agents/hold.py)
     replay: int = 0  # past transitions learned again after each one (agents/replay.py)
+    # "cell": a decision also ends when the point changes cell (agents/decisions.py); then
+    # `hold` is a decision's longest and gamma is per `hold_unit` steps (null: hold)
+    hold_until: str = "steps"
+    hold_unit: Optional[int] = None
+    # goal tasks: this composition's discrete actions gain the brake (env.brake for one
+    # composition: its game is the experiment's, its action set has the sixth action)
+    brake: bool = False
     learning_rate: float | None = None
     net_arch: list[int] | None = None
     # open to new keys, so the documented `agent.sb3_kwargs={buffer_size: 50000}` works:
     # Hydra merges a dict override into the node, which a struct node refuses
     sb3_kwargs: dict[str, Any] = field(default_factory=open_dict_node)
     her: bool = False
+    observation: str = "raw"  # deep kinds on WaterWorld: raw, egocentric, egocentric_velocity
     weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
     weight_rate: float = 0.5  # the learned weights' step size
     events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)
@@ -218,8 +232,8 @@ class RayConfig:
 
 @dataclass
 class TrackingConfig:
-    """Where the sweep also logs each finished run's curves (shepherd/harness/tracking.py),
-    read back from its steps.parquet; in no run's identity. Off while backend is none.
+    """Where the sweep also logs each run's curves as it runs (shepherd/harness/tracking.py),
+    the stored steps' window sums; in no run's identity. Off while backend is none.
 
     - backend: none, tensorboard (the `tensorboard` extra) or mlflow (the `mlflow` extra).
     - dir: TensorBoard's log folder (default <out>/tensorboard); MLflow's tracking URI, or a

@@ -36,7 +36,9 @@ HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 #: Agent presets for goal tasks only (sac, HER, the scripted controller), pinned on the
 #: env they play.
-GOAL_PRESETS = {name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted")}
+GOAL_PRESETS = {
+    name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted", "maze_multi_fine")
+}
 
 
 def run_hashes() -> dict:
@@ -235,7 +237,8 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_shepherd, monolithic, "
+            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_multi_fine, maze_shepherd, "
+            "monolithic, "
             "multi_3_7_23, multi_tiled, multi_tiled_realtime, plain, ppo, ppo_tuned, random, "
             "sac_her, scripted, shepherd",
         ),

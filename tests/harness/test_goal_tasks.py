@@ -34,6 +34,7 @@ def test_a_goal_env_carries_its_own_keys_only():
         protocol="episodic",
         episode_steps=None,
         force=1.0,
+        brake=False,
         events=[],
     )
     lifelong = composed("env=pointmaze_lifelong", "env.maze=Medium", "experiment=single")["env"]
@@ -48,6 +49,10 @@ def test_a_goal_env_carries_its_own_keys_only():
     [
         (["env.maze=Umaze"], "env.maze: maze must be one of UMaze, Open, Medium, Large"),
         (["env.maze_map=[[1,1,1],[1,0,1],[1,1,1]]"], "env.maze_map: maze_map needs at least two"),
+        (  # the goal's room is walled off from the starts'
+            ["env.maze_map=[[1,1,1,1,1],[1,g,1,r,1],[1,1,1,0,1],[1,1,1,1,1]]"],
+            "env.maze_map: maze_map: no start cell reaches a goal cell through free cells",
+        ),
         (["env.protocol=forever"], "env.protocol must be one of episodic, lifelong"),
         (["env.protocol=lifelong"], "needs continuing_task=true, reset_target=true"),
         (["env.force=2.0"], "env.force must be in (0, 1]"),
@@ -123,7 +128,7 @@ def test_a_user_map_runs_from_the_command_line(tmp_path):
 
 
 def test_a_wrong_env_key_is_refused_naming_it(tmp_path):
-    # Hydra refuses it (shepherd-run exits 1 with its message, as with any bad override)
+    # Hydra refuses it (shepherd-run exits 2 with it in one line, as with any bad override)
     with working_dir(tmp_path), pytest.raises(HydraException, match="num_creeps"):
         composed("env=pointmaze", "env.num_creeps=3")
     assert not list(tmp_path.iterdir())

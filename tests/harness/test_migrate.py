@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from helpers import composed, in_process, shepherd
+from helpers import composed, in_process, quiet, shepherd
 from test_config import MOVED
 
 from shepherd.agents.deep import DEEP_KEYS
@@ -18,10 +18,6 @@ from shepherd.harness.migrate import MOVED_KINDS
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import write_json
 from shepherd.harness.sweep import run_sweep
-
-
-def quiet(*args, **kwargs):
-    pass
 
 
 def old_spec(cfg: dict, item: dict) -> dict:
@@ -125,3 +121,25 @@ def test_a_busy_folder_is_refused(tmp_path):
         result = shepherd("migrate", tmp_path, cwd=tmp_path)
     assert result.returncode == 2 and "is in use by a test" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_damaged_record_or_experiment_json_is_named(tmp_path, capsys):
+    from shepherd.cli.migrate import main
+
+    out = tmp_path / "out"
+    cfg = check(composed("experiment=single", "seeds=2", "steps=100", "workers=1"))
+    run_sweep(cfg, out, echo=quiet)
+    record = out / "runs/agent=N7/seed=1/_run.json"
+    record.write_text("not JSON")
+    (out / "experiment.json").write_text('{"config": ')
+    assert main([str(out)]) == 0  # left as they are: a sweep redoes the run
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2, err
+    assert err[0].startswith(f"shepherd-migrate: warning: {out}/experiment.json: damaged (not")
+    assert err[0].endswith(
+        "left as it is (shepherd-run refuses the folder until it is repaired; "
+        "overwrite=true starts it afresh)"
+    )
+    assert err[1].startswith(f"shepherd-migrate: warning: {record.parent}: _run.json: not a JSON")
+    assert err[1].endswith("; left as it is (shepherd-run redoes the run)")
+    assert record.read_text() == "not JSON"
