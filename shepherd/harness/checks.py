@@ -396,9 +396,20 @@ def _check_types(where: str, item: dict) -> None:
 
     types = {f.name: f.type for f in fields(AgentConfig)}
     known = {k: v for k, v in item.items() if k in types}  # unknown: compositions()
-    try:
-        typed = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(AgentConfig), known))
-    except ValidationError as err:
+    # a typed merge costs ~15 ms and a check merges every preset (~20): one merge per
+    # distinct item and process (repr tells 1 from 1.0 and True, and '0.3' from 0.3)
+    memo = repr(sorted(known.items()))
+    if memo not in _TYPED:
+        if None not in _TYPED or len(_TYPED) > 4096:  # the first, or a long search's 4096th
+            _TYPED.clear()
+            _TYPED[None] = OmegaConf.structured(AgentConfig)
+        try:
+            _TYPED[memo] = OmegaConf.to_container(OmegaConf.merge(_TYPED[None], known))
+        except ValidationError as err:
+            _TYPED[memo] = err
+    typed = _TYPED[memo]
+    if isinstance(typed, ValidationError):
+        err = typed
         key = re.split(r"[.\[]", err.full_key or "", maxsplit=1)[0]
         if key not in known:
             raise ConfigError(f"{where}: {str(err).splitlines()[0]}") from None
@@ -411,6 +422,7 @@ def _check_types(where: str, item: dict) -> None:
 
 
 _NOT_TAKEN = object()  # the typed merge refused the value
+_TYPED: dict = {}  # _check_types' merges: item repr -> typed item or its error; None -> schema
 
 
 def _unchanged(raw, typed) -> bool:

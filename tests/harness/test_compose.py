@@ -124,6 +124,24 @@ def test_a_tiled_or_n_step_composition_is_not_named_as_its_plain_twin():
     assert names == ["multi_3_7_23_t4_m5", "multi_3_7_23", "multi_3_7_23_t4_4_1_n3", "N7_m5", "N7"]
 
 
+def test_each_item_is_typed_on_its_own_values_and_place():
+    # check() remembers each item's typed merge (tests and searches check the same presets
+    # thousands of times): a repeat is refused again under its own name, and values equal
+    # to an accepted one but of another type (1 for True, '0.3' for 0.3) are refused still
+    from shepherd.harness.checks import _check_types
+
+    _check_types("a", {"kind": "shepherd", "shared": True, "alpha": 0.3})
+    for where in ("a", "b"):
+        with pytest.raises(ConfigError, match=rf"^{where}: shared must be of type bool"):
+            _check_types(where, {"kind": "shepherd", "shared": 1, "alpha": 0.3})
+        with pytest.raises(ConfigError, match=rf"^{where}: alpha must be of type float"):
+            _check_types(where, {"kind": "shepherd", "shared": True, "alpha": "0.3"})
+    with pytest.raises(ConfigError, match=r"^c: resolutions must be of type list\[int\]"):
+        _check_types("c", {"kind": "shepherd", "resolutions": 7})
+    _check_types("c", {"kind": "shepherd", "resolutions": [7]})  # once refused, this passes
+    _check_types("c", {"kind": "shepherd", "alpha": 1})  # an int for a float: 1 == 1.0
+
+
 def test_a_bad_preset_is_refused_naming_it():
     cfg = composed("experiment=single")
     cfg["presets"]["bad"] = {"kind": "shepherd", "alpha": "fast"}
