@@ -79,6 +79,7 @@ def test_a_search_wide_objective_error_is_found_before_the_first_trial(args, err
     assert multirun_objective_error(["experiment=tune_shepherd", *args]) is None  # no -m
 
 
+@pytest.mark.slow
 def test_a_search_wide_objective_error_exits_2_before_any_trial(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     sweep = tmp_path / "sweep"
@@ -266,6 +267,9 @@ def test_sb3_kwargs_stay_a_mapping(tmp_path):
 #: every shipped search (conf/experiment/tune_*.yaml picking a sweeper): each must keep its
 #: sweep dir and store its study there
 SEARCHES = [name for name in shipped_experiments() if is_search(name)]
+#: the quick loop composes one (a second each); the full suite every one
+QUICK_SEARCH = "tune_shepherd"
+SEARCHES = [s if s == QUICK_SEARCH else pytest.param(s, marks=pytest.mark.slow) for s in SEARCHES]
 
 
 @pytest.mark.parametrize("name", SEARCHES)
@@ -298,6 +302,7 @@ def _alpha(job) -> float:
     return next(float(o.split("=")[1]) for o in overrides if o.startswith("agent.alpha="))
 
 
+@pytest.mark.slow
 def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     from optuna.trial import TrialState
@@ -339,6 +344,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     assert len(_study(sweep).trials) == 4 and "Launching" not in done.stdout
 
 
+@pytest.mark.slow
 def test_a_second_search_of_a_sweep_folder_is_refused_in_one_line(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     from shepherd.harness.lock import folder_lock
