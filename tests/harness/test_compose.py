@@ -3,16 +3,10 @@ experiment composes and passes the checks, each kind's spec holds only its keys,
 composition of another kind starts from that kind's preset."""
 
 import importlib.util
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 import yaml
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
 from shepherd.agents.deep import DEEP_KINDS
@@ -21,19 +15,17 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
-from tests.helpers import shipped_experiments
+from tests.helpers import composed, shipped_experiments
 
 EXPERIMENTS = shipped_experiments()
+#: one experiment of each sort for the quick loop (WaterWorld, deep kinds, events, a goal
+#: task, a search, another dimension); the full suite composes every one (a second each)
+QUICK = {"quick", "single", "paper_vs_deep", "lifelong_quick", "maze_quick", "tune_shepherd"}
+QUICK |= {"dims3"}
+SWEPT = [e if e in QUICK else pytest.param(e, marks=pytest.mark.slow) for e in EXPERIMENTS]
 HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
-ROOT = Path(__file__).resolve().parents[2]
 STAGES = sorted(p.stem for p in (CONF_DIR / "agent" / "tuned").glob("*.yaml"))
-
-
-def composed(*overrides, config_dir: Path = CONF_DIR) -> dict:
-    with initialize_config_dir(config_dir=str(config_dir), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    return OmegaConf.to_container(cfg, resolve=True)
 
 
 def missing_extra(cfg: dict) -> str | None:
@@ -46,7 +38,7 @@ def missing_extra(cfg: dict) -> str | None:
     return None
 
 
-@pytest.mark.parametrize("experiment", EXPERIMENTS)
+@pytest.mark.parametrize("experiment", SWEPT)
 def test_every_experiment_composes_and_passes_the_checks(experiment):
     cfg = composed(f"experiment={experiment}")
     missing = missing_extra(cfg)
@@ -132,6 +124,24 @@ def test_a_tiled_or_n_step_composition_is_not_named_as_its_plain_twin():
     assert names == ["multi_3_7_23_t4_m5", "multi_3_7_23", "multi_3_7_23_t4_4_1_n3", "N7_m5", "N7"]
 
 
+def test_each_item_is_typed_on_its_own_values_and_place():
+    # check() remembers each item's typed merge (tests and searches check the same presets
+    # thousands of times): a repeat is refused again under its own name, and values equal
+    # to an accepted one but of another type (1 for True, '0.3' for 0.3) are refused still
+    from shepherd.harness.check_types import _check_types
+
+    _check_types("a", {"kind": "shepherd", "shared": True, "alpha": 0.3})
+    for where in ("a", "b"):
+        with pytest.raises(ConfigError, match=rf"^{where}: shared must be of type bool"):
+            _check_types(where, {"kind": "shepherd", "shared": 1, "alpha": 0.3})
+        with pytest.raises(ConfigError, match=rf"^{where}: alpha must be of type float"):
+            _check_types(where, {"kind": "shepherd", "shared": True, "alpha": "0.3"})
+    with pytest.raises(ConfigError, match=r"^c: resolutions must be of type list\[int\]"):
+        _check_types("c", {"kind": "shepherd", "resolutions": 7})
+    _check_types("c", {"kind": "shepherd", "resolutions": [7]})  # once refused, this passes
+    _check_types("c", {"kind": "shepherd", "alpha": 1})  # an int for a float: 1 == 1.0
+
+
 def test_a_bad_preset_is_refused_naming_it():
     cfg = composed("experiment=single")
     cfg["presets"]["bad"] = {"kind": "shepherd", "alpha": "fast"}
@@ -147,9 +157,9 @@ def test_a_bad_preset_is_refused_naming_it():
         check(cfg)
 
 
-@pytest.mark.slow
 def test_a_users_config_dir_brings_its_own_presets(tmp_path):
-    # shepherd-run --config-dir: the user's agent/ and experiment/ beside the shipped ones
+    # shepherd-run --config-dir (Hydra's hydra.searchpath): the user's agent/ and
+    # experiment/ beside the shipped ones (tests/test_packaging.py runs one from a shell)
     (tmp_path / "agent").mkdir()
     (tmp_path / "agent" / "mine.yaml").write_text("kind: multi\nresolutions: [3, 5]\n")
     (tmp_path / "experiment").mkdir()
@@ -158,19 +168,8 @@ def test_a_users_config_dir_brings_its_own_presets(tmp_path):
         "defaults:\n  - /agent@presets.mine: mine\n"
         "experiment:\n  name: mine\n  compositions:\n    - {preset: mine}\n    - {kind: random}\n"
     )
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONPATH": str(ROOT)}
-    args = ["--config-dir", str(tmp_path), "experiment=mine", "seeds=1", "steps=40"]
-    result = subprocess.run(
-        [sys.executable, "-m", "shepherd.cli.run", *args, "report=false", "out=out"],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr
-    runs = sorted(p.parent.name for p in (tmp_path / "out" / "runs").glob("*/seed=0"))
-    assert runs == ["agent=multi_3_5", "agent=random"]
+    cfg = check(composed(f"hydra.searchpath=[file://{tmp_path}]", "experiment=mine"))
+    assert [spec["name"] for spec in compositions(cfg)] == ["multi_3_5", "random"]
 
 
 def test_a_deep_composition_without_the_deep_extra_is_named(monkeypatch):

@@ -6,10 +6,11 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hydra.errors import HydraException
 
 from shepherd.harness.compose import compositions
 from shepherd.report.objective import ObjectiveError, check_objective, run_value
-from tests.helpers import composed, is_search, shepherd_run, shipped_experiments
+from tests.helpers import composed, is_search, shepherd_run, shipped_experiments, working_dir
 
 OBJECTIVE = {"metric": "reward", "composition": None, "window": 0.1, "target": None}
 OBJECTIVE["reach_window"] = 10000
@@ -78,6 +79,7 @@ def test_a_search_wide_objective_error_is_found_before_the_first_trial(args, err
     assert multirun_objective_error(["experiment=tune_shepherd", *args]) is None  # no -m
 
 
+@pytest.mark.slow
 def test_a_search_wide_objective_error_exits_2_before_any_trial(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     sweep = tmp_path / "sweep"
@@ -98,6 +100,7 @@ def _results(folder):
     return totals
 
 
+@pytest.mark.slow
 def test_optuna_search_returns_each_jobs_objective(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     sweep = tmp_path / "sweep"
@@ -131,6 +134,7 @@ def test_optuna_search_returns_each_jobs_objective(tmp_path):
     assert best["best_params"]["agent.alpha"] == pytest.approx(alpha)
 
 
+@pytest.mark.slow
 def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     # a search whose space holds a value the checks refuse (a user's own experiment, from
@@ -165,6 +169,7 @@ def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_pa
     assert best["best_params"]["agent.velocity_bins"] == 3  # failures are not "best"
 
 
+@pytest.mark.slow
 def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
     sweep = tmp_path / "sweep"
     result = shepherd_run(
@@ -189,6 +194,7 @@ def test_grid_multirun_goes_on_past_a_failed_job(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_a_single_run_leaves_no_hydra_folder(tmp_path):
     result = shepherd_run("seeds=1", "steps=50", "report=false", "out=res", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -210,6 +216,7 @@ def test_sb3_kwargs_take_a_dict_override():
         composed("agent.alpa=0.3")
 
 
+@pytest.mark.slow
 def test_sb3_kwargs_dict_override_from_the_command_line(tmp_path):
     result = shepherd_run(
         "experiment=single",
@@ -251,14 +258,18 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch, absent):
 
 
 def test_sb3_kwargs_stay_a_mapping(tmp_path):
-    result = shepherd_run("experiment=single", "agent=dqn", "agent.sb3_kwargs=3", cwd=tmp_path)
-    assert result.returncode != 0 and "sb3_kwargs" in result.stderr
+    # Hydra refuses it (shepherd-run exits 2 with it in one line, as with any bad override)
+    with working_dir(tmp_path), pytest.raises(HydraException, match="sb3_kwargs"):
+        composed("experiment=single", "agent=dqn", "agent.sb3_kwargs=3")
     assert not list(tmp_path.iterdir())  # refused before anything is written
 
 
 #: every shipped search (conf/experiment/tune_*.yaml picking a sweeper): each must keep its
 #: sweep dir and store its study there
 SEARCHES = [name for name in shipped_experiments() if is_search(name)]
+#: the quick loop composes one (a second each); the full suite every one
+QUICK_SEARCH = "tune_shepherd"
+SEARCHES = [s if s == QUICK_SEARCH else pytest.param(s, marks=pytest.mark.slow) for s in SEARCHES]
 
 
 @pytest.mark.parametrize("name", SEARCHES)
@@ -291,6 +302,7 @@ def _alpha(job) -> float:
     return next(float(o.split("=")[1]) for o in overrides if o.startswith("agent.alpha="))
 
 
+@pytest.mark.slow
 def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     from optuna.trial import TrialState
@@ -332,6 +344,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     assert len(_study(sweep).trials) == 4 and "Launching" not in done.stdout
 
 
+@pytest.mark.slow
 def test_a_second_search_of_a_sweep_folder_is_refused_in_one_line(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     from shepherd.harness.lock import folder_lock
