@@ -1,7 +1,7 @@
 """How far each composition of a tuning folder is from greedy-velocity: the tables of
 docs/tuning.md's issue-19 sections.
 
-Run: python docs/vs_greedy.py outputs/tuning_tilings [--reference multi_3_7_23]
+Run: python scripts/vs_greedy.py outputs/tuning_tilings [--reference multi_3_7_23]
      [--early 50000]
 
 Per composition, over the seeds every composition has: the total reward and the reward

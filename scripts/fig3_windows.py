@@ -1,7 +1,7 @@
 """Fig. 3's question with intervals: does each resolution still learn late in the run, or
 has it saturated? The tables of docs/reproduction.md's Fig. 3 section.
 
-Run: python docs/fig3_windows.py outputs/paper_fig3 [--window 15000]
+Run: python scripts/fig3_windows.py outputs/paper_fig3 [--window 15000]
 
 Per composition (resolution), over its seeds: the total reward, the reward per 1,000
 steps in the last `window` steps and in the `window` before them, and their difference

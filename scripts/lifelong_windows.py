@@ -1,7 +1,7 @@
 """Score per 1,000 steps in windows around a life-long folder's first event, per
 composition: the tables of docs/lifelong.md.
 
-Run: python docs/lifelong_windows.py outputs/lifelong_add --windows=-1000:0,0:1000,1000:5000
+Run: python scripts/lifelong_windows.py outputs/lifelong_add --windows=-1000:0,0:1000,1000:5000
 [--score reward|green]. A window a:b is [s + a, s + b) around the event's step s (the
 folder's first event). Prints, per composition, the mean over seeds of the score per
 1,000 steps in each window with a 95% percentile bootstrap interval, and the number of

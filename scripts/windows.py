@@ -1,6 +1,6 @@
 """Reward per window of a Multi-Shepherd against the sum of its components, per seed.
 
-Run: python docs/windows.py outputs/paper_fig4 [--window 5000] [--multi multi_3_7_23]
+Run: python scripts/windows.py outputs/paper_fig4 [--window 5000] [--multi multi_3_7_23]
 [--parts N3 N7 N23]. Prints, per window of steps, the mean over seeds of the Multi-
 Shepherd's reward and of its parts' summed reward on the same seed, and the difference
 with a 95% percentile bootstrap interval over seeds (docs/reproduction.md, Fig. 4).

@@ -1,7 +1,7 @@
 """The learned weights of a life-long folder's `weights: learned` runs, replayed from
 their step logs: when each run noticed the swap, and the weights before and after.
 
-Run: python docs/learned_weights.py outputs/lifelong_flip [--agent multi_learned].
+Run: python scripts/learned_weights.py outputs/lifelong_flip [--agent multi_learned].
 The estimator (shepherd/lifelong/weights.py) reads only a step's reward, catches and
 re-deal, which steps.parquet records, so replaying it on the log gives the run's own
 estimates to the bit. Prints, per run, the first step at or after the folder's first
