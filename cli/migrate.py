@@ -1,8 +1,8 @@
 """`shepherd-migrate <results folder>`: rename the runs' old run.json and events.parquet to
-_run.json and _events.parquet, so runs/ reads as one dataset (README, "Reading the results
+_run.json and _events.parquet, so runs/ reads as one dataset (docs/store.md, "Reading the results
 elsewhere"), and re-hash the folder's random, greedy and monolithic runs, whose specs now
 record only the keys those kinds read, so `shepherd-run` on the same config skips them as
-done (README, "Configs that compose")."""
+done (docs/store.md, "Kinds keep only their keys")."""
 
 from __future__ import annotations
 

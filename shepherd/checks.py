@@ -18,7 +18,7 @@ NAME_RULE = "letters, digits, _ . + -, not starting with . or -, 1-100 character
 #: polars reads true/false as booleans and NaN as a float, DuckDB reads infinity and epoch as
 #: dates (any case). With digits first (7, 007, 1.5, 0x10, 2024-01-01) pyarrow, pandas,
 #: polars or DuckDB read numbers, dates or times, and pool 7 with 007. Measured on each reader
-#: the README shows (tests/harness/test_dataset.py).
+#: docs/store.md shows (tests/harness/test_dataset.py).
 CODED_WORDS = ("true", "false", "nan", "inf", "infinity", "epoch")
 COMPOSITION_RULE = (
     "a composition name must start with a letter and not be one of "

@@ -276,17 +276,18 @@ def test_migrate_waits_for_no_one(folder):
     assert len(list(out.glob("runs/*/*/run.json"))) == 4  # nothing renamed
 
 
-def test_the_readmes_one_liners_run(sweep, tmp_path, monkeypatch):
+def test_the_docs_one_liners_run(sweep, tmp_path, monkeypatch):
     pytest.importorskip("duckdb")
     pytest.importorskip("polars")
-    section = (ROOT / "README.md").read_text().split("### Reading the results elsewhere\n")[1]
+    page = (ROOT / "docs" / "store.md").read_text()
+    section = page.split("## Reading the results elsewhere\n")[1]
     code = section.split("```python\n")[1].split("```")[0]
     _, out = sweep
     (tmp_path / "outputs").mkdir()
     (tmp_path / "outputs/quick").symlink_to(out)
     monkeypatch.chdir(tmp_path)
     scope: dict = {}
-    exec(compile(code, "README.md", "exec"), scope)
+    exec(compile(code, "docs/store.md", "exec"), scope)
     ours = tidy(read_results(out))
     for name in ("by_pandas", "by_arrow", "by_duckdb", "by_polars"):
         frame = scope[name]

@@ -197,7 +197,7 @@ def test_a_single_run_leaves_no_hydra_folder(tmp_path):
 
 
 def test_sb3_kwargs_take_a_dict_override():
-    """The form conf/agent/dqn.yaml and the README document, which Hydra used to refuse
+    """The form conf/agent/dqn.yaml and docs/config.md document, which Hydra used to refuse
     ("Key 'buffer_size' is not in struct") because it merges a dict into the node."""
     cfg = composed("experiment=single", "agent=dqn", "agent.sb3_kwargs={buffer_size: 50000}")
     assert cfg["agent"]["sb3_kwargs"] == {"buffer_size": 50000}
