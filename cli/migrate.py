@@ -2,7 +2,7 @@
 _run.json and _events.parquet, so runs/ reads as one dataset (docs/store.md, "Reading the results
 elsewhere"), and re-hash the folder's random, greedy and monolithic runs, whose specs now
 record only the keys those kinds read, so `shepherd-run` on the same config skips them as
-done (docs/store.md, "Kinds keep only their keys")."""
+done (docs/store.md, "Older folders")."""
 
 from __future__ import annotations
 
