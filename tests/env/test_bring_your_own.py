@@ -1,4 +1,4 @@
-"""docs/maze.md's "Bring your own environment", as a user writes it: a Gymnasium env of
+"""docs/own-env.md, "Bring your own environment", as a user writes it: a Gymnasium env of
 their own (here a tiny room with a point-mass, its observation laid out its own way) played
 by Shepherds through GoalVectorEnv, a PointArena and a view_of."""
 
@@ -56,7 +56,7 @@ def test_shepherds_learn_a_users_own_env():
         env = GoalVectorEnv([Room() for _ in seeds], (0.0, 0.0), arena, view_of=view_of)
         return run_batch(agent, env, seeds, 8000).green.sum(axis=0)
 
-    # an open room looks the same from every cell: shared Ids fit (docs/maze.md)
+    # an open room looks the same from every cell: shared Ids fit (docs/own-env.md)
     shepherd = Shepherd(8, arena, 2, rng=0, alpha=0.3, gamma=0.95, velocity_bins=3, shared=True)
     learned = play(shepherd)
     chance = play(RandomAgent(2, rng=0))
