@@ -97,11 +97,11 @@ class _Execution:
     def learn(self, before: Placement, after: Placement, actions, valid, a_star) -> None:
         """Every Id of every Shepherd from (s, a, s') of the runs where `valid` (None: all).
         a_star: the combined agent's greedy action at s' (target "combined")."""
-        actions = np.asarray(actions, np.intp)
         ring, fused = self.ring, self._fused
         if ring is not None and fused is not None:  # the ring and the updates in one call
             fused.refresh().push_learn(ring, before, after, actions, valid)
             return
+        actions = np.asarray(actions, np.intp)
         if ring is not None:  # record (s, a, s') of every Shepherd, update the windows due
             s_tm1, s_t = self._ring_entries(before), self._ring_entries(after)
             for window in ring.push(s_tm1[0], s_tm1[1], actions, s_t[0], s_t[1], valid):
@@ -111,7 +111,7 @@ class _Execution:
                         shepherd.table, batch, n_step_rule(shepherd), shepherd.kernels
                     )
             return
-        runs, fused = listed(valid), self.fused
+        runs, fused = None if valid is None else listed(valid), self.fused
         if fused is not None:
             fused.learn(before, after, actions, runs, a_star)
             return

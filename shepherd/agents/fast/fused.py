@@ -57,6 +57,10 @@ class FusedStack:
         self._runs = np.arange(shepherds[0].num_runs)
         self._no_a_star = np.zeros(shepherds[0].num_runs, np.intp)
         self._all_valid = np.ones(shepherds[0].num_runs, np.bool_)
+        # -0.0, the start of a field's sum (`kernels.empty_field`), (E, A)
+        self._empty_field = compiled.empty_field(
+            shepherds[0].num_runs, shepherds[0].rules.num_actions
+        )
         self._generation = -1  # of the packed parameters: placements' memo key
         self.stale = True  # set by the Shepherds and tables at a watched assignment
         self._pack()
@@ -201,7 +205,7 @@ class FusedStack:
     def field(self, placement, priorities: np.ndarray) -> np.ndarray:
         """(E, A) sum over the Shepherds of priority x field, in the numpy path's order."""
         rows, _, cols, weights = self.index(placement)
-        out = compiled.empty_field(rows.shape[1], self.shepherds[0].rules.num_actions)
+        out = self._empty_field.copy()  # a copy of the template: faster than np.full
         compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
         return out
 
