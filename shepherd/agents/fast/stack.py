@@ -49,9 +49,27 @@ def place_stack(
     """
     dims = lows.shape[1]
     for r in range(rows.shape[0]):
-        bins, shared, table = fparams[r, F_BINS], iparams[r, I_SHARED], iparams[r, I_TABLE]
+        bins, vbins = fparams[r, F_BINS], fparams[r, F_VBINS]
+        vkind, shared, table = iparams[r, I_VKIND], iparams[r, I_SHARED], iparams[r, I_TABLE]
         for e in range(point.shape[0]):
-            vcell = _velocity_cell(velocity[e], r, fparams, iparams, edges)
+            vcell = 0
+            if vkind == VKIND_UNIFORM:
+                index = 0.0
+                for d in range(dims):
+                    index = index * vbins + _bin(
+                        np.float64(velocity[e, d]),
+                        fparams[r, F_AXES + dims + d],
+                        fparams[r, F_AXES + 2 * dims + d],
+                        vbins - 1.0,
+                    )
+                vcell = np.intp(index)
+            elif vkind == VKIND_EDGES:  # searchsorted(edges, v, side="right") per axis
+                count = iparams[r, I_EDGES_END] - iparams[r, I_EDGES] + 1
+                for d in range(dims):
+                    value, b = np.float64(velocity[e, d]), 0
+                    while b < count - 1 and edges[iparams[r, I_EDGES] + b] <= value:
+                        b += 1
+                    vcell = vcell * count + b
             for p in range(cols.shape[2] + 1):
                 index = 0.0
                 for d in range(dims):
@@ -75,52 +93,14 @@ def place_stack(
                     )
                 else:
                     cols[r, e, p - 1] = cell
-            _weights(
-                good[e],
-                fparams[r, F_GREEN],
-                fparams[r, F_RED],
-                iparams[r, I_RED_SCALE],
-                weights[r, e],
-            )
-
-
-@jit
-def _velocity_cell(velocity, r, fparams, iparams, edges):
-    """Shepherd r's velocity cell of one run's velocity (D,): uniform bins (`Grid.cells`'
-    arithmetic), edges (`EdgeGrid.cells`': searchsorted side "right" per axis), or 0."""
-    dims, vkind = len(velocity), iparams[r, I_VKIND]
-    if vkind == VKIND_UNIFORM:
-        vbins, index = fparams[r, F_VBINS], 0.0
-        for d in range(dims):
-            index = index * vbins + _bin(
-                np.float64(velocity[d]),
-                fparams[r, F_AXES + dims + d],
-                fparams[r, F_AXES + 2 * dims + d],
-                vbins - 1.0,
-            )
-        return np.intp(index)
-    vcell = 0
-    if vkind == VKIND_EDGES:
-        count = iparams[r, I_EDGES_END] - iparams[r, I_EDGES] + 1
-        for d in range(dims):
-            value, b = np.float64(velocity[d]), 0
-            while b < count - 1 and edges[iparams[r, I_EDGES] + b] <= value:
-                b += 1
-            vcell = vcell * count + b
-    return vcell
-
-
-@jit
-def _weights(good, green, red, red_scale, out):
-    """out (C,) = green or red by each creep's colour good (C,); with red_scale ("green_share")
-    red times the share of green creeps."""
-    if red_scale:
-        greens = 0
-        for c in range(len(good)):
-            greens += good[c]
-        red = red * (greens / len(good))
-    for c in range(len(good)):
-        out[c] = green if good[c] else red
+            red = fparams[r, F_RED]
+            if iparams[r, I_RED_SCALE]:  # red_scale "green_share": x greens / creeps
+                greens = 0
+                for c in range(cols.shape[2]):
+                    greens += good[e, c]
+                red = red * (greens / cols.shape[2])
+            for c in range(cols.shape[2]):
+                weights[r, e, c] = fparams[r, F_GREEN] if good[e, c] else red
 
 
 @jit
