@@ -12,7 +12,8 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
-from shepherd.conf import CONF_DIR
+from shepherd.cli import help as app_help
+from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
 import hydra_plugins
 from shepherd.harness.checks import check
@@ -21,6 +22,7 @@ from shepherd.harness.store import StoreError, read_results
 from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
+app_help.register()  # conf/hydra/help/shepherd.yaml's group listing
 
 
 def _checkout_plugins() -> None:
@@ -215,9 +217,24 @@ def installed(module: str) -> bool:
         return False
 
 
+def moved_experiment(argv: list[str]) -> str | None:
+    """The one-line error for `experiment=<name>` of an experiment that conf/experiment/
+    files under a folder (or renamed) since: Hydra's own lists every option."""
+    for arg in argv:
+        if arg.startswith("experiment="):
+            name = arg.split("=", 1)[1]
+            choice = None if name in experiment_choices() else experiment_choice(name)
+            if choice:
+                return (
+                    f"experiment={name} is now experiment={choice} (its results still go "
+                    f"to outputs/{name})"
+                )
+    return None
+
+
 def experiment_sweepers(name: str) -> list[str]:
-    """The sweepers conf/experiment/<name>.yaml picks in its defaults list (a tune_*
-    search: `- override /hydra/sweeper: optuna`); [] for a missing file."""
+    """The sweepers conf/experiment/<name>.yaml picks in its defaults list (a search/tune_*:
+    `- override /hydra/sweeper: optuna`); [] for a missing file."""
     path = CONF_DIR / "experiment" / f"{name}.yaml"
     text = path.read_text() if path.is_file() else ""
     return re.findall(r"override /hydra/sweeper: *(\w+)", text)
@@ -227,7 +244,7 @@ def missing_sweeper(argv: list[str]) -> str | None:
     """The one-line error for a search whose sweeper plugin is not installed (Hydra's own
     says only that the config group option is not found), else None."""
     chosen = [a.split("=", 1)[1] for a in argv if a.lstrip("+~").startswith("hydra/sweeper=")]
-    for arg in argv:  # an experiment that picks its sweeper (conf/experiment/tune_*.yaml)
+    for arg in argv:  # an experiment that picks its sweeper (conf/experiment/search/)
         if arg.startswith("experiment="):
             chosen += experiment_sweepers(arg.split("=", 1)[1])
     for name in chosen:
@@ -334,7 +351,7 @@ def refuse_config_errors_in_one_line() -> None:
 
 def main() -> None:
     argv = sys.argv[1:]
-    error = missing_sweeper(argv) or multirun_objective_error(argv)
+    error = moved_experiment(argv) or missing_sweeper(argv) or multirun_objective_error(argv)
     if error:
         print(f"shepherd-run: error: {error}", file=sys.stderr)
         sys.exit(2)

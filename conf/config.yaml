@@ -32,6 +32,7 @@ defaults:
   - tracking: none  # or tensorboard, mlflow (shepherd/harness/tracking.py)
   - override hydra/job_logging: shepherd
   - override hydra/hydra_logging: shepherd
+  - override hydra/help: shepherd  # shepherd-run --help (cli/help.py lists the groups)
 
 # Hydra writes nothing of its own in a single run: the results folder (`out`, default
 # outputs/<experiment>) holds the resolved config in experiment.json. A multirun (-m) gives

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shepherd.conf import experiment_choice
 from shepherd.harness.store import read_experiment, scan_folder, seed_list
 
 
@@ -53,8 +54,8 @@ def describe(folder: Path) -> list[str]:
         "Extend it (more seeds: raise `seeds`; the finished runs are skipped):",
         "",
         "```bash",
-        f"shepherd-run experiment={name} seeds={seeds} out=results/{folder.name} workers=1 "
-        "batch_size=1",
+        f"shepherd-run experiment={experiment_choice(name) or name} seeds={seeds} "
+        f"out=results/{folder.name} workers=1 batch_size=1",
         "```",
         "",
     ]

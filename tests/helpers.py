@@ -10,7 +10,7 @@ import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from shepherd.cli.run import experiment_sweepers, installed
-from shepherd.conf import CONF_DIR, multi_args
+from shepherd.conf import CONF_DIR, experiment_choices, multi_args
 
 from shepherd.harness.checks import check
 
@@ -21,13 +21,14 @@ HAVE_OPTUNA = installed("hydra_plugins.hydra_optuna_sweeper")
 
 
 def is_search(name: str) -> bool:
-    """Whether conf/experiment/<name>.yaml picks a sweeper plugin (a tune_* search)."""
+    """Whether conf/experiment/<name>.yaml picks a sweeper plugin (a search/tune_*)."""
     return bool(experiment_sweepers(name))
 
 
 def shipped_experiments() -> list[str]:
-    """conf/experiment/*.yaml's names; the searches only where their plugin is installed."""
-    names = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+    """conf/experiment/**/*.yaml's choices (maze/maze_umaze); the searches only where their
+    plugin is installed."""
+    names = sorted(experiment_choices())
     return [n for n in names if HAVE_OPTUNA or not is_search(n)]
 
 

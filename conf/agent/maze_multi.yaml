@@ -1,4 +1,4 @@
-# A Multi-Shepherd for PointMaze (docs/maze.md; chosen by experiment=maze_tuning on the
+# A Multi-Shepherd for PointMaze (docs/maze.md; chosen by experiment=maze/maze_tuning on the
 # tuning seeds): a coarse Shepherd with one cell per maze cell (N5 on UMaze's 5 x 5 map)
 # and a fine one at twice that, the fine one deciding, the coarse one breaking its ties
 # (mostly far from the goal, where the fine Ids have learned nothing yet). Per-Id tables:

@@ -98,7 +98,7 @@ def test_a_missing_extra_is_a_config_error_naming_the_install(monkeypatch):
 def test_cli_without_the_extra_exits_2_before_running(tmp_path):
     code = (
         "import sys; sys.modules['stable_baselines3'] = None; sys.argv[1:] = "
-        "['experiment=paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
+        "['experiment=paper/paper_vs_deep', 'steps=50', f'out={sys.argv[1]}']; "
         "from shepherd.cli.run import main; main()"
     )
     result = subprocess.run(
@@ -124,7 +124,7 @@ from shepherd.harness.sweep import run_sweep  # noqa: E402
 
 @pytest.mark.slow
 def test_experiment_and_agent_groups_compose():
-    cfg = config("experiment=paper_vs_deep")
+    cfg = config("experiment=paper/paper_vs_deep")
     names = ["multi_3_7_23", "multi_tuned", "dqn", "ppo", "dqn_tuned", "ppo_tuned"]
     assert [c["name"] for c in compositions(cfg)] == names
     assert (cfg["seeds"], cfg["steps"]) == (10, 150000)
@@ -259,7 +259,11 @@ def test_a_sweep_stores_deep_runs_and_repeats_them_bit_for_bit(tmp_path):
     outs = []
     for name in ("a", "b"):
         cfg = config(
-            "experiment=paper_vs_deep", "seeds=2", "steps=1200", "workers=1", "agent.net_arch=[16]"
+            "experiment=paper/paper_vs_deep",
+            "seeds=2",
+            "steps=1200",
+            "workers=1",
+            "agent.net_arch=[16]",
         )
         outcome = run_sweep(cfg, tmp_path / name, echo=quiet)
         assert not outcome.failed and len(outcome.finished) == 12

@@ -225,7 +225,7 @@ def test_only_runs_with_a_dead_first_deal_get_a_new_hash():
     assert run_hash(cfg["env"], n7, cfg["steps"], 17) not in ("beea12b2c82ec1c2", "")  # moved
     ple = composed("experiment=quick", "env=ple")["env"]  # its hash needs no 'ple' installed
     assert run_hash(ple, n7, cfg["steps"], 17) == "f5ed65098342cad1"  # the adapter always re-dealt
-    cfg = config("experiment=dims3")
+    cfg = config("experiment=dims/dims3")
     n3 = compositions(cfg)[0]
     assert first_deal_is_dead(Rules(num_creeps=8, dims=3), 94)
     assert run_hash(cfg["env"], n3, cfg["steps"], 93) == "b0d4b44f974f622a"

@@ -345,8 +345,8 @@ def test_the_real_ple_refuses_other_dims():
 @pytest.mark.parametrize(
     "experiment,dims,names",
     [
-        ("dims3", 3, ["N3", "N5", "N7", "multi_3_5", "random", "greedy"]),
-        ("dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"]),
+        ("dims/dims3", 3, ["N3", "N5", "N7", "multi_3_5", "random", "greedy"]),
+        ("dims/dims1", 1, ["N5", "N11", "N22", "multi_5_11_22", "random", "greedy"]),
     ],
 )
 @pytest.mark.slow

@@ -13,7 +13,7 @@ import shepherd.cli.run  # noqa: F401  (registers the schemas)
 import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
-from shepherd.conf import CONF_DIR
+from shepherd.conf import CONF_DIR, experiment_choices
 
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
@@ -56,7 +56,7 @@ def test_every_experiment_composes_and_passes_the_checks(experiment):
         return
     cfg = check(cfg)
     specs = compositions(cfg)
-    assert cfg["experiment"]["name"] == experiment and specs
+    assert cfg["experiment"]["name"] == experiment_choices()[experiment] and specs
     for spec in specs:
         assert set(spec) <= set(KINDS[spec["kind"]].keys)
 

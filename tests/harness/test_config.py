@@ -15,7 +15,7 @@ import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
-from shepherd.conf import CONF_DIR
+from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.checks import NAME_PATTERN, safe_name
@@ -45,6 +45,14 @@ def composed(*overrides) -> dict:
     return copy.deepcopy(_composed(overrides))
 
 
+def overrides_of(key: str) -> list[str]:
+    """The overrides of a key of HASHES: its `experiment=<name>` is the name the experiment
+    records (its results folder), which conf/experiment/ files under a folder, e.g.
+    "experiment=maze_umaze" -> ["experiment=maze/maze_umaze"]."""
+    first, *rest = key.split()
+    return [f"experiment={experiment_choice(first.split('=', 1)[1])}", *rest]
+
+
 @functools.cache
 def _composed(overrides: tuple) -> dict:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
@@ -59,6 +67,7 @@ def run_hashes() -> dict:
     Configs are checked first (so a check that altered cfg would show here), except those
     with a deep kind when the deep extra is missing, or on PointMaze when the maze extra is:
     their specs need neither to build."""
+    recorded = experiment_choices()  # keyed by each experiment's recorded name
     runs = [[f"experiment={name}"] for name in shipped_experiments()]
     runs += [
         ["experiment=single", f"agent={p.stem}"] + GOAL_PRESETS.get(p.stem, [])
@@ -66,13 +75,15 @@ def run_hashes() -> dict:
     ]
     hashes = {}
     for overrides in runs:
+        choice = overrides[0].split("=", 1)[1]
+        key = " ".join([f"experiment={recorded[choice]}", *overrides[1:]])
         cfg = composed(*overrides)
         deep = any(s["kind"] in DEEP_KINDS for s in compositions(cfg))
         maze = cfg["env"]["name"] == "pointmaze"
         if (HAVE_SB3 or not deep) and (HAVE_ROBOTICS or not maze):
             cfg = check(cfg)
         seeds = range(cfg["first_seed"], cfg["first_seed"] + cfg["seeds"])
-        hashes[" ".join(overrides)] = {
+        hashes[key] = {
             f"agent={spec['name']}/seed={seed}": run_hash(cfg["env"], spec, cfg["steps"], seed)
             for spec in compositions(cfg)
             for seed in seeds
@@ -99,7 +110,7 @@ def pinned() -> dict:
     recorded = json.loads(HASHES.read_text())
     if HAVE_OPTUNA:
         return recorded
-    return {e: r for e, r in recorded.items() if not is_search(e.split()[0].split("=", 1)[1])}
+    return {e: r for e, r in recorded.items() if not is_search(overrides_of(e)[0].split("=", 1)[1])}
 
 
 def dead_first_deals() -> set[tuple[str, str]]:
@@ -110,7 +121,7 @@ def dead_first_deals() -> set[tuple[str, str]]:
 
     dead = set()
     for experiment, runs in pinned().items():
-        env = composed(*experiment.split())["env"]
+        env = composed(*overrides_of(experiment))["env"]
         if env["name"] not in ("waterworld", "ple"):
             continue  # a goal task: no creeps are dealt
         if experiment.removeprefix("experiment=") in PINNED_AFTER_REDEAL:
@@ -162,12 +173,13 @@ def test_exactly_the_kinds_that_record_fewer_keys_moved():
     kinds = {
         (e, f"agent={s['name']}"): s["kind"]
         for e in now
-        for s in compositions(composed(*e.split()))
+        for s in compositions(composed(*overrides_of(e)))
     }
     waterworld = [
         e
         for e in now
-        if composed(*e.split())["env"]["name"] in ("waterworld", "ple") and e not in AFTER_ISSUE_15
+        if composed(*overrides_of(e))["env"]["name"] in ("waterworld", "ple")
+        and e not in AFTER_ISSUE_15
     ]
     # (the goal tasks came after issue 15: their random runs never had the old keys)
     expected = {

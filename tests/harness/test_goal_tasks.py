@@ -137,7 +137,7 @@ def test_a_wrong_env_key_is_one_line_without_traceback(tmp_path):
     not (HAS_ROBOTICS and HAS_SB3), reason="needs the maze and deep extras (MuJoCo, sb3)"
 )
 def test_maze_quick_runs_every_agent_on_mujoco(tmp_path):
-    result = shepherd_run("experiment=maze_quick", cwd=tmp_path)
+    result = shepherd_run("experiment=maze/maze_quick", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     out = tmp_path / "outputs" / "maze_quick"
     frame = read_results(out)

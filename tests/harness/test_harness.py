@@ -26,19 +26,29 @@ HAVE_RAY = importlib.util.find_spec("ray") is not None
     "experiment,names,seeds,steps",
     [
         ("quick", ["N7", "multi_3_7_23", "random", "greedy"], 4, 50000),
-        ("paper_fig3", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 100, 150000),
-        ("paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
-        ("paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
-        ("paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
-        ("paper_fig3_plain", [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)], 1, 150000),
-        ("tuning_velocity", ["tuned", "edges5", "edges7"], 4, 150000),
         (
-            "tuning_edges",
+            "paper/paper_fig3",
+            [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)],
+            100,
+            150000,
+        ),
+        ("paper/paper_fig4", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+        ("paper/paper_baselines", ["random", "greedy", "monolithic"], 100, 50000),
+        ("paper/paper_fig4_plain", ["N3", "N7", "N23", "multi_3_7_23"], 100, 50000),
+        (
+            "paper/paper_fig3_plain",
+            [f"N{n}" for n in (5, 10, 20, 30, 40, 50, 60, 70, 80, 90)],
+            1,
+            150000,
+        ),
+        ("tuning/tuning_velocity", ["tuned", "edges5", "edges7"], 4, 150000),
+        (
+            "tuning/tuning_edges",
             ["e5", "e5_red05", "e5_g85", "e5_n46", "e5_eps02", "e5_a3", "e5b", "e5c"],
             4,
             50000,
         ),
-        ("tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
+        ("tuning/tuning_edges_single", ["N7", "N7_e5", "N23", "N23_e5", "N3", "N3_e5"], 4, 50000),
     ],
 )
 @pytest.mark.slow
@@ -61,7 +71,10 @@ def test_overrides_reach_every_composition_of_their_agent():
     # a key no composition sets (a composition's own keys win): agent.* reaches those that
     # start from agent, presets.<name>.* those that name the preset
     cfg = config(
-        "experiment=paper_fig4", "seeds=10", "agent.epsilon=0.1", "presets.multi_3_7_23.epsilon=0.2"
+        "experiment=paper/paper_fig4",
+        "seeds=10",
+        "agent.epsilon=0.1",
+        "presets.multi_3_7_23.epsilon=0.2",
     )
     assert [c["epsilon"] for c in compositions(cfg)] == [0.1, 0.1, 0.1, 0.2]
     assert cfg["seeds"] == 10
@@ -225,7 +238,9 @@ def test_bad_agent_and_env_values_are_refused_before_running(override, match):
 
 def test_velocity_edges_join_a_spec_only_when_set():
     # absent from every spec that does not set them, so earlier runs keep their hashes
-    assert all("velocity_edges" not in c for c in compositions(config("experiment=paper_fig3")))
+    assert all(
+        "velocity_edges" not in c for c in compositions(config("experiment=paper/paper_fig3"))
+    )
     (spec,) = compositions(
         config(
             "agent.velocity_edges=[-12,12]", "agent.velocity_bins=3", "experiment.compositions=[]"
@@ -236,12 +251,12 @@ def test_velocity_edges_join_a_spec_only_when_set():
 
 @pytest.mark.slow
 def test_red_weights_join_a_spec_only_when_set():
-    assert all("red_weights" not in c for c in compositions(config("experiment=paper_fig3")))
+    assert all("red_weights" not in c for c in compositions(config("experiment=paper/paper_fig3")))
     (spec,) = compositions(
         config("agent=multi_3_7_23", "agent.red_weights=[0,0,-0.25]", "experiment.compositions=[]")
     )
     assert spec["red_weights"] == [0, 0, -0.25]
-    assert all("red_scale" not in c for c in compositions(config("experiment=paper_fig3")))
+    assert all("red_scale" not in c for c in compositions(config("experiment=paper/paper_fig3")))
     (spec,) = compositions(config("agent.red_scale=green_share", "experiment.compositions=[]"))
     assert spec["red_scale"] == "green_share"
 
@@ -460,16 +475,16 @@ def test_first_seed_shifts_the_seeds(tmp_path):
 
 @pytest.mark.slow
 def test_tuning_experiment_composes_on_disjoint_seeds():
-    cfg = config("experiment=tuning")
+    cfg = config("experiment=tuning/tuning")
     assert cfg["first_seed"] == 1000 and len(compositions(cfg)) == 5
-    for name in ("tuning_multi", "tuning_150k"):
+    for name in ("tuning/tuning_multi", "tuning/tuning_150k"):
         cfg = config(f"experiment={name}")
         assert cfg["first_seed"] == 1000 and cfg["agent"]["shared"] is False
 
 
 def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
-    tuned = {c["name"]: c for c in compositions(config("experiment=paper_fig4"))}
-    plain = {c["name"]: c for c in compositions(config("experiment=paper_fig4_plain"))}
+    tuned = {c["name"]: c for c in compositions(config("experiment=paper/paper_fig4"))}
+    plain = {c["name"]: c for c in compositions(config("experiment=paper/paper_fig4_plain"))}
     assert (tuned["N7"]["velocity_bins"], tuned["N7"]["red_weight"], tuned["N7"]["shared"]) == (
         3,
         -0.25,
@@ -486,7 +501,11 @@ def test_tuned_and_plain_experiments_differ_only_by_the_agent_defaults():
 
 @pytest.mark.parametrize(
     "experiment,name",
-    [("quick", "multi_3_7_23"), ("paper_fig4", "multi_3_7_23"), ("paper_150k", "multi_3_7_23")],
+    [
+        ("quick", "multi_3_7_23"),
+        ("paper/paper_fig4", "multi_3_7_23"),
+        ("paper/paper_150k", "multi_3_7_23"),
+    ],
 )
 def test_reported_tuned_multi_is_agent_multi_3_7_23(experiment, name):
     # the experiments spell the tuned Multi-Shepherd out; it must stay conf/agent's

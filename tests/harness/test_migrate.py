@@ -43,7 +43,12 @@ def old_spec(cfg: dict, item: dict) -> dict:
 
 @pytest.mark.parametrize(
     "overrides",
-    ["experiment=paper_baselines", "experiment=paper_150k", "experiment=dims1", "experiment=quick"],
+    [
+        "experiment=paper/paper_baselines",
+        "experiment=paper/paper_150k",
+        "experiment=dims/dims1",
+        "experiment=quick",
+    ],
 )
 def test_old_spec_gives_the_hashes_b46c8e6_recorded(overrides):
     # so the folders below are laid out as the old code wrote them
@@ -88,7 +93,7 @@ def _migrate(*args):
 @pytest.mark.slow
 def test_migrated_runs_are_the_current_codes_and_a_sweep_skips_them(tmp_path):
     out = tmp_path / "out"
-    cfg, written = _old_folder(out, "experiment=paper_baselines", "seeds=2")
+    cfg, written = _old_folder(out, "experiment=paper/paper_baselines", "seeds=2")
     assert len(written) == 6
     with pytest.raises(ConfigError, match=f"of another config.*`shepherd-migrate {out}` re-hashes"):
         run_sweep(cfg, out, echo=quiet)  # why a migration is needed, and the refusal says so

@@ -60,7 +60,7 @@ TWO = "experiment.compositions=[{preset: shepherd}, {kind: random}]"
     "args, error",
     [
         (["objective.metric=rewards"], "objective.metric='rewards' is not one of"),
-        (["experiment=tune_dqn", "objective.metric=rewards"], "objective.metric='rewards'"),
+        (["experiment=search/tune_dqn", "objective.metric=rewards"], "objective.metric='rewards'"),
         (["objective.composition=N99"], "objective.composition='N99' is not one of ['N7']"),
         ([TWO], "must name one of the experiment's compositions ['N7', 'random']"),
         (["objective.metric=reward,rewards"], None),  # swept: each job checks its own
@@ -73,15 +73,20 @@ def test_a_search_wide_objective_error_is_found_before_the_first_trial(args, err
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     from shepherd.cli.run import multirun_objective_error
 
-    found = multirun_objective_error(["-m", "experiment=tune_shepherd", *args])
+    found = multirun_objective_error(["-m", "experiment=search/tune_shepherd", *args])
     assert (found is None) if error is None else (error in found), found
-    assert multirun_objective_error(["experiment=tune_shepherd", *args]) is None  # no -m
+    assert multirun_objective_error(["experiment=search/tune_shepherd", *args]) is None  # no -m
 
 
 def test_a_search_wide_objective_error_exits_2_before_any_trial(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
     sweep = tmp_path / "sweep"
-    args = ("-m", "experiment=tune_ppo", "objective.metric=rewards", f"hydra.sweep.dir={sweep}")
+    args = (
+        "-m",
+        "experiment=search/tune_ppo",
+        "objective.metric=rewards",
+        f"hydra.sweep.dir={sweep}",
+    )
     result = shepherd_run(*args, cwd=tmp_path)
     assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
     assert "objective.metric='rewards' is not one of" in result.stderr
@@ -103,7 +108,7 @@ def test_optuna_search_returns_each_jobs_objective(tmp_path):
     sweep = tmp_path / "sweep"
     result = shepherd_run(
         "-m",
-        "experiment=tune_shepherd",
+        "experiment=search/tune_shepherd",
         "steps=400",
         "seeds=2",
         "objective.metric=reward",
@@ -138,7 +143,7 @@ def test_a_failed_trial_is_one_line_and_its_traceback_stays_in_its_folder(tmp_pa
     (tmp_path / "conf" / "experiment").mkdir(parents=True)
     (tmp_path / "conf" / "experiment" / "tune_bad.yaml").write_text(
         "# @package _global_\n"
-        "defaults:\n  - tune_shepherd\n"
+        "defaults:\n  - search/tune_shepherd\n"
         "hydra:\n  sweeper:\n    params: {agent.velocity_bins: 'choice(3, -2)'}\n"
     )
     sweep = tmp_path / "sweep"
@@ -242,7 +247,10 @@ def test_a_search_without_its_plugin_says_what_to_install(monkeypatch, absent):
     )
     need = "needs its Hydra plugin: python -m pip install 'shepherd-rl[tune]'"
     # the shipped searches pick shepherd's resumable Optuna sweeper (hydra_plugins/)
-    assert missing_sweeper(["-m", "experiment=tune_dqn"]) == f"hydra/sweeper=shepherd_optuna {need}"
+    assert (
+        missing_sweeper(["-m", "experiment=search/tune_dqn"])
+        == f"hydra/sweeper=shepherd_optuna {need}"
+    )
     assert (
         missing_sweeper(["-m", "hydra/sweeper=optuna", "seeds=2"]) == f"hydra/sweeper=optuna {need}"
     )
@@ -274,6 +282,7 @@ def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
             config_name="config", overrides=[f"experiment={name}"], return_hydra_config=True
         )
     # conf/config.yaml's own hydra.sweep.dir (outputs/multirun/<date>) does not win
+    name = name.split("/")[-1]  # search/tune_shepherd writes to outputs/tune_shepherd
     assert OmegaConf.select(cfg, "hydra.sweep.dir") == f"outputs/{name}"
     assert OmegaConf.select(cfg, "hydra.sweeper.storage") == f"sqlite:///outputs/{name}/study.db"
     assert OmegaConf.select(cfg, "hydra.sweeper.study_name") == name
@@ -298,7 +307,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     sweep = tmp_path / "sweep"
     search = (
         "-m",
-        "experiment=tune_shepherd",
+        "experiment=search/tune_shepherd",
         "steps=300",
         "seeds=1",
         "workers=1",
@@ -339,7 +348,7 @@ def test_a_second_search_of_a_sweep_folder_is_refused_in_one_line(tmp_path):
     sweep = tmp_path / "sweep"
     with folder_lock(sweep, "shepherd-run -m (a search)"):
         result = shepherd_run(
-            "-m", "experiment=tune_shepherd", f"hydra.sweep.dir={sweep}", cwd=tmp_path
+            "-m", "experiment=search/tune_shepherd", f"hydra.sweep.dir={sweep}", cwd=tmp_path
         )
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr

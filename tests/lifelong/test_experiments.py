@@ -14,7 +14,7 @@ HAS_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
 @pytest.mark.slow
 def test_lifelong_quick_runs_and_reports_recovery_with_markers(tmp_path):
-    cfg = {**config("experiment=lifelong_quick", "workers=2"), "out": str(tmp_path)}
+    cfg = {**config("experiment=lifelong/lifelong_quick", "workers=2"), "out": str(tmp_path)}
     run_sweep(cfg, tmp_path, echo=quiet)
     report = write_report(tmp_path, resamples=200)
     table = pd.read_csv(report / "recovery.csv")
@@ -29,7 +29,7 @@ def test_lifelong_quick_runs_and_reports_recovery_with_markers(tmp_path):
 
 def test_lifelong_maze_moves_the_goal_region_on_the_numpy_maze(tmp_path):
     cfg = config(
-        "experiment=lifelong_maze",
+        "experiment=lifelong/lifelong_maze",
         "env.name=pointmass",
         "steps=1200",
         "seeds=1",
@@ -50,7 +50,7 @@ def test_a_wall_switch_is_refused_to_the_scripted_controller():
 
     with pytest.raises(ConfigError, match="plans its paths on the walls"):
         config(
-            "experiment=lifelong_maze",
+            "experiment=lifelong/lifelong_maze",
             "env.name=pointmass",
             "experiment.compositions=[{kind: scripted}]",
             "env.events=[{step: 600, maze_map: [[1, 1, 1, 1, 1], [1, 0, 0, 0, 1], [1, 0, 1, 0, 1],"

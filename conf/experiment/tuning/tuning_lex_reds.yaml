@@ -1,4 +1,5 @@
 # @package _global_
+# Was tuning_lex.yaml; still named tuning_lex (results in outputs/tuning_lex).
 # Around the winner of tuning_reds (red weights 0 / 0 / -0.25, lexicographic, tolerance
 # 0.01): exploration, learning rate, discount, velocity edges; seeds 1000-1003, 150,000
 # steps (docs/tuning.md).

@@ -1,7 +1,7 @@
 # @package _global_
 # A quick look at every agent on MuJoCo's PointMaze UMaze, the episodic protocol (needs
 # the maze extra, and the deep extra for SAC+HER and DQN): about half a minute on two
-# cores. shepherd-run experiment=maze_quick; full size: docs/maze.md.
+# cores. shepherd-run experiment=maze/maze_quick; full size: docs/maze.md.
 defaults:
   - override /env: pointmaze
 experiment:

@@ -1,24 +1,24 @@
 # @package _global_
-# Tuning sb3's PPO on 8-creep WaterWorld's egocentric observation (agent.observation,
-# shepherd/agents/egocentric.py) with Optuna, on tuning seeds 1000 and up. tune_ppo's
+# Tuning sb3's DQN on 8-creep WaterWorld's egocentric observation (agent.observation,
+# shepherd/agents/egocentric.py) with Optuna, on tuning seeds 1000 and up. tune_dqn's
 # 30,000-step trials all scored within noise of random (docs/reproduction.md), so these
 # are as long as the comparison itself: 2 seeds x 150,000 steps a trial. The space is what
-# a practitioner tunes for PPO (RL Zoo's sampler, rl_zoo3/hyperparams_opt.py): rollout
-# length, minibatch, epochs, entropy bonus, clip range, GAE lambda, learning rate, gamma,
-# net width. The objective is the run's total reward (the report's mean reward), mean
-# over the seeds. At tune_ppo's 4.4 ms of one core a run-step, 11 min a run: 40 trials,
-# about 15 core-hours.
-#   shepherd-run -m experiment=tune_ppo_ego     (pip install 'shepherd-rl[deep,tune]')
+# a practitioner tunes for DQN (RL Zoo's sampler, rl_zoo3/hyperparams_opt.py, without the
+# values a 150,000-step life cannot use): learning rate, net width, replay buffer and
+# batch, the exploration schedule, target updates, when learning starts, train frequency.
+# The objective is the run's total reward (the report's mean reward), mean over the seeds.
+# At tune_dqn's 7.2 ms of one core a run-step, 18 min a run: 40 trials, about 24 core-hours.
+#   shepherd-run -m experiment=search/tune_dqn_ego     (pip install 'shepherd-rl[deep,tune]')
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:
-  - override /agent: ppo
+  - override /agent: dqn
   - override /hydra/sweeper: shepherd_optuna  # Optuna's, resumable (hydra_plugins/shepherd_optuna)
   - override /hydra/sweeper/sampler: tpe
 
 agent:
   observation: egocentric
 experiment:
-  name: tune_ppo_ego
+  name: tune_dqn_ego
   compositions: []  # just `agent`, which the search varies
 seeds: 2
 first_seed: 1000
@@ -44,12 +44,13 @@ hydra:
       seed: 0
       n_startup_trials: 10  # random trials before TPE models the space
     params:
-      agent.learning_rate: tag(log, interval(1e-5, 1e-3))
+      agent.learning_rate: tag(log, interval(1e-5, 3e-3))
       agent.gamma: choice(0.95, 0.98, 0.99, 0.995)
       agent.net_arch: choice([64, 64], [128, 128], [256, 256])
-      agent.sb3_kwargs.n_steps: choice(256, 512, 1024, 2048)
+      agent.epsilon: choice(0.01, 0.02, 0.05, 0.1)  # exploration_final_eps
+      agent.sb3_kwargs.exploration_fraction: interval(0.05, 0.3)
+      agent.sb3_kwargs.buffer_size: choice(10000, 50000, 150000)
       agent.sb3_kwargs.batch_size: choice(32, 64, 128, 256)
-      agent.sb3_kwargs.n_epochs: choice(3, 5, 10, 20)
-      agent.sb3_kwargs.ent_coef: tag(log, interval(1e-6, 0.05))
-      agent.sb3_kwargs.clip_range: choice(0.1, 0.2, 0.3)
-      agent.sb3_kwargs.gae_lambda: choice(0.9, 0.95, 0.98)
+      agent.sb3_kwargs.learning_starts: choice(1000, 5000, 10000)
+      agent.sb3_kwargs.target_update_interval: choice(250, 1000, 2500, 5000)
+      agent.sb3_kwargs.train_freq: choice(1, 4, 8)

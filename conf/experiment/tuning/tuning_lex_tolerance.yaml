@@ -1,4 +1,5 @@
 # @package _global_
+# Was tuning_lexicographic.yaml; still named so (results in outputs/tuning_lexicographic).
 # The tuned Multi-Shepherd combined lexicographically: N23 (the highest priority) decides,
 # N7 then N3 break its near-ties within `tolerance` (field units); seeds 1000-1003,
 # 50,000 steps (docs/tuning.md). For the long budget: steps=150000.

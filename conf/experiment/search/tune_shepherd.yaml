@@ -1,6 +1,6 @@
 # @package _global_
 # An example hyperparameter search with Optuna (pip install 'shepherd-rl[tune]'):
-#   shepherd-run -m experiment=tune_shepherd
+#   shepherd-run -m experiment=search/tune_shepherd
 # Each trial is one job, a sweep of the `agent` group's Shepherd (N7, the tuned default)
 # with the trial's values on tuning seeds 1000 and up; the job returns the objective (here
 # the reward rate over the last 25% of the run, mean over the seeds) to the sweeper. The

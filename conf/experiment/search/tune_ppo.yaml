@@ -4,7 +4,7 @@
 # (rl_zoo3/hyperparams_opt.py), with the learning rate kept <= 1e-2 and rollouts <= 2,048
 # steps. The objective is the reward rate over the run's last 25%, mean over the seeds. The
 # winner is conf/agent/ppo_tuned.yaml; docs/reproduction.md has the budget.
-#   shepherd-run -m experiment=tune_ppo      (pip install 'shepherd-rl[deep,tune]')
+#   shepherd-run -m experiment=search/tune_ppo      (pip install 'shepherd-rl[deep,tune]')
 defaults:
   - override /agent: ppo
   - override /hydra/sweeper: shepherd_optuna  # Optuna's, resumable (hydra_plugins/shepherd_optuna)

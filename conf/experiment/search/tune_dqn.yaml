@@ -6,7 +6,7 @@
 # and train frequencies up to 5,000, 5,000 and 16 steps; gradient steps 1 or one per
 # collected step). The objective is the reward rate over the run's last 25%, mean over the
 # seeds. The winner is conf/agent/dqn_tuned.yaml; docs/reproduction.md has the budget.
-#   shepherd-run -m experiment=tune_dqn      (pip install 'shepherd-rl[deep,tune]')
+#   shepherd-run -m experiment=search/tune_dqn      (pip install 'shepherd-rl[deep,tune]')
 defaults:
   - override /agent: dqn
   - override /hydra/sweeper: shepherd_optuna  # Optuna's, resumable (hydra_plugins/shepherd_optuna)

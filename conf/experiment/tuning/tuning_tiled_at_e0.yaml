@@ -1,4 +1,5 @@
 # @package _global_
+# Was tuning_tiled_e0.yaml; still named tuning_tiled_e0 (results in outputs/tuning_tiled_e0).
 # Issue 19: around the greedy-acting tiled agent (conf/agent/multi_tiled.yaml, epsilon 0):
 # its learning rate, lexicographic tolerance and discount once it no longer explores, on
 # the 8 tuning seeds 1000-1007 against greedy-velocity.

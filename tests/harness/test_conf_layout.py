@@ -1,0 +1,72 @@
+"""conf/experiment/'s folders (each experiment keeps its recorded name, so its results
+folder) and `shepherd-run --help` (the groups a user picks from, not the schemas)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from shepherd.cli.help import GROUPS, listing, stored_schemas
+from shepherd.cli.run import moved_experiment
+from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
+
+from tests.helpers import composed
+
+ROOT = Path(__file__).resolve().parents[2]
+SCHEMAS = {"schema", "waterworld_schema", "goal_schema"}
+#: the folders of conf/experiment/; quick and single stay at the top
+FOLDERS = {"paper", "tuning", "search", "maze", "lifelong", "dims"}
+
+
+def test_experiments_sit_in_folders_and_keep_distinct_recorded_names():
+    choices = experiment_choices()
+    top = sorted(c for c in choices if "/" not in c)
+    assert top == ["quick", "single"]
+    assert {c.split("/")[0] for c in choices if "/" in c} == FOLDERS
+    assert len(set(choices.values())) == len(choices)  # no two write to one outputs/<name>
+    assert experiment_choice("maze_umaze") == "maze/maze_umaze"
+    assert experiment_choice("tuning_lex") == "tuning/tuning_lex_reds"  # renamed file
+    cfg = composed("experiment=tuning/tuning_lex_reds")
+    assert cfg["experiment"]["name"] == "tuning_lex"  # results still in outputs/tuning_lex
+
+
+def test_an_old_flat_experiment_name_says_its_new_choice():
+    assert moved_experiment(["experiment=maze_umaze", "seeds=2"]) == (
+        "experiment=maze_umaze is now experiment=maze/maze_umaze "
+        "(its results still go to outputs/maze_umaze)"
+    )
+    assert moved_experiment(["experiment=maze/maze_umaze"]) is None
+    assert moved_experiment(["experiment=quick"]) is None
+    assert moved_experiment(["experiment=nonesuch"]) is None  # Hydra's error lists options
+
+
+def test_the_help_listing_has_the_groups_and_not_the_schemas():
+    assert SCHEMAS <= stored_schemas("env") and "schema" in stored_schemas("agent")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        text = listing(GlobalHydra.instance().config_loader())
+    for group in GROUPS:
+        assert f"\n{group}: " in f"\n{text}"
+    words = set(text.replace(",", " ").split())
+    assert {"quick", "single", "maze_umaze", "tune_shepherd", "multi_3_7_23", "pointmaze"} <= words
+    assert not words & SCHEMAS
+    assert "multi_150k" not in words  # agent/tuned: stages experiments load themselves
+    assert all(len(line) <= 100 for line in text.splitlines())
+
+
+@pytest.mark.parametrize("flag", ["--help"])
+def test_shepherd_run_help_is_shepherds_page(flag):
+    result = subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.run", flag],
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "SDL_VIDEODRIVER": "dummy"},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "powered by Hydra" not in result.stdout
+    assert "experiment: " in result.stdout and "  maze/     " in result.stdout
+    assert result.stdout.count("shepherd-run ") >= 5  # the examples
+    assert not set(result.stdout.replace(",", " ").split()) & SCHEMAS
