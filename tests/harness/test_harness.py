@@ -177,16 +177,16 @@ def test_a_composition_added_to_a_finished_sweep_runs_alone(tmp_path):
 
 @pytest.mark.slow
 def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch):
-    import shepherd.harness.sweep
+    import shepherd.harness.batch
 
-    real = shepherd.harness.sweep.make_agent
+    real = shepherd.harness.batch.make_agent
 
     def broken(spec, rules, seeds):
         if spec["kind"] == "random":
             raise RuntimeError("disk on fire")
         return real(spec, rules, seeds)
 
-    monkeypatch.setattr(shepherd.harness.sweep, "make_agent", broken)
+    monkeypatch.setattr(shepherd.harness.batch, "make_agent", broken)
     outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)
     log = tmp_path / "errors" / "random-seed0.log"
     assert outcome.failed == {
@@ -198,7 +198,7 @@ def test_a_failing_batch_is_reported_and_the_others_finish(tmp_path, monkeypatch
     text = log.read_text()  # the traceback is kept in the folder, the console got one line
     assert text.startswith("agent=random/seed=0, agent=random/seed=1, agent=random/seed=2")
     assert "Traceback" in text and 'raise RuntimeError("disk on fire")' in text
-    monkeypatch.setattr(shepherd.harness.sweep, "make_agent", real)
+    monkeypatch.setattr(shepherd.harness.batch, "make_agent", real)
     outcome = run_sweep(small("workers=1"), tmp_path, echo=quiet)  # fixed: the rerun does it
     assert len(outcome.finished) == 3 and not log.exists()
 
