@@ -99,7 +99,43 @@ def test_no_import_cycles():
 
 def test_the_graph_is_read():  # the checks above would pass on an empty graph
     assert {"shepherd.harness.store", "shepherd.checks"} <= GRAPH["shepherd.harness.plan"] | set(
-        GRAPH["shepherd.harness.store"]
+        GRAPH["shepherd.harness.store_layout"]
     )
     assert "shepherd.agents.shepherd" in GRAPH["shepherd.viz.watch"]
     assert len(GRAPH) > 40
+
+
+def test_no_import_cycle_through_a_package():
+    # `from shepherd.report import reach` runs shepherd/report/__init__.py and takes a name
+    # from its namespace, so it imports the package as well as the module: GRAPH counts only
+    # the module, and so missed report -> report.write -> report.reach_goals -> report (the
+    # package re-exported write_report). Here `from P import n` is an edge to P and to P.n.
+    # (A child's `from P.m import x` runs P's __init__ too, but takes nothing from it: a
+    # package that imports its children, as shepherd.env does, is no cycle by that alone.)
+    known = set(modules())
+
+    def edges(path: Path) -> set[str]:
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                found |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                found |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
+        return found & known
+
+    graph = {m: edges(p) - {m} for m, p in modules().items()}
+    assert "shepherd.harness.store" in graph["shepherd.report.reach_goals"]  # the graph is read
+    done: set[str] = set()
+
+    def visit(module: str, path: list[str]) -> None:
+        for m in sorted(graph[module]):
+            if m in path:
+                cycle = path[path.index(m) :] + [m]
+                raise AssertionError("import cycle: " + " -> ".join(cycle))
+            if m not in done:
+                visit(m, path + [m])
+        done.add(module)
+
+    for module in sorted(graph):
+        if module not in done:
+            visit(module, [module])

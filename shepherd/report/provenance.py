@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import shepherd.report.compute as compute
 from shepherd.harness.store import StoreError, read_experiment
-from shepherd.report import compute
 from shepherd.report.tables import frame_markdown, groups_of, natural_key
 
 NOT_RECORDED = "not recorded"

@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
+import shepherd.report.reach as reaching
 from shepherd.harness.store import StoreError, run_dir
-from shepherd.report import reach as reaching
 from shepherd.report.goals import episode_marks
 from shepherd.report.tables import frame_markdown
 

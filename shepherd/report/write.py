@@ -13,11 +13,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import shepherd.report.compute as compute  # by path: never through the package's __init__
+import shepherd.report.goals as goals
+import shepherd.report.provenance as provenance
 from shepherd.harness.store import (
     TEMP_MARK,
     StoreError,
 )
-from shepherd.report import compute, goals, provenance
 from shepherd.report.compute_figures import beside_each
 from shepherd.report.figures import plot, plot_series
 from shepherd.report.load import load
@@ -126,8 +128,9 @@ def _write_files(
     reach: dict | None,
     recovery: dict | None = None,
 ) -> None:
-    from shepherd.report import lifelong, reach_goals
-    from shepherd.report import reach as reaching
+    import shepherd.report.lifelong as lifelong
+    import shepherd.report.reach as reaching
+    import shepherd.report.reach_goals as reach_goals
 
     groups = {g: runs for p in parts for g, runs in groups_of(p.loaded.runs).items()}
     points = parts[0].loaded.points
