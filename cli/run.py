@@ -219,11 +219,16 @@ def installed(module: str) -> bool:
 
 def moved_experiment(argv: list[str]) -> str | None:
     """The one-line error for `experiment=<name>` of an experiment that conf/experiment/
-    files under a folder (or renamed) since: Hydra's own lists every option."""
+    files under a folder (or renamed) since: Hydra's own lists every option. A user's
+    --config-dir may hold an experiment of that name: then it is theirs."""
+    dirs = [Path(b) for a, b in zip(argv, argv[1:]) if a in ("--config-dir", "-cd")]
+    dirs += [Path(a.split("=", 1)[1]) for a in argv if a.startswith("--config-dir=")]
     for arg in argv:
         if arg.startswith("experiment="):
             name = arg.split("=", 1)[1]
-            choice = None if name in experiment_choices() else experiment_choice(name)
+            theirs = any((d / "experiment" / f"{name}.yaml").is_file() for d in dirs)
+            shipped = name in experiment_choices()
+            choice = None if shipped or theirs else experiment_choice(name)
             if choice:
                 return (
                     f"experiment={name} is now experiment={choice} (its results still go "

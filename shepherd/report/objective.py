@@ -12,7 +12,7 @@ over their seeds one of:
   does counts as its length, so a search minimising it prefers the ones that get there.
 
 A search maximises `reward` and `final_rate` and minimises `steps_to` (set
-`hydra.sweeper.direction` to match; conf/experiment/tune_*.yaml do).
+`hydra.sweeper.direction` to match; conf/experiment/search/tune_*.yaml do).
 """
 
 from __future__ import annotations

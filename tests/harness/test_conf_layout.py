@@ -42,6 +42,14 @@ def test_an_old_flat_experiment_name_says_its_new_choice():
     assert moved_experiment(["experiment=nonesuch"]) is None  # Hydra's error lists options
 
 
+def test_a_users_experiment_of_an_old_name_is_theirs(tmp_path):
+    (tmp_path / "experiment").mkdir()
+    (tmp_path / "experiment" / "maze_umaze.yaml").write_text("# @package _global_\n")
+    assert moved_experiment(["--config-dir", str(tmp_path), "experiment=maze_umaze"]) is None
+    assert moved_experiment([f"--config-dir={tmp_path}", "experiment=maze_umaze"]) is None
+    assert moved_experiment(["-cd", str(tmp_path / "x"), "experiment=maze_umaze"])  # not there
+
+
 def test_the_help_listing_has_the_groups_and_not_the_schemas():
     assert SCHEMAS <= stored_schemas("env") and "schema" in stored_schemas("agent")
     GlobalHydra.instance().clear()

@@ -61,7 +61,7 @@ def _composed(overrides: tuple) -> dict:
 
 
 def run_hashes() -> dict:
-    """{experiment: {"agent=<name>/seed=<s>": run hash}} for every conf/experiment/*.yaml,
+    """{experiment: {"agent=<name>/seed=<s>": run hash}} for every conf/experiment/**/*.yaml,
     and for every conf/agent/*.yaml as experiment=single ("agent=<group>").
 
     Configs are checked first (so a check that altered cfg would show here), except those

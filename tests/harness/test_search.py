@@ -264,7 +264,7 @@ def test_sb3_kwargs_stay_a_mapping(tmp_path):
     assert not list(tmp_path.iterdir())  # refused before anything is written
 
 
-#: every shipped search (conf/experiment/tune_*.yaml picking a sweeper): each must keep its
+#: every shipped search (conf/experiment/search/tune_*.yaml pick a sweeper): each must keep its
 #: sweep dir and store its study there
 SEARCHES = [name for name in shipped_experiments() if is_search(name)]
 
