@@ -52,7 +52,8 @@ def old_spec(cfg: dict, item: dict) -> dict:
 )
 def test_old_spec_gives_the_hashes_b46c8e6_recorded(overrides):
     # so the folders below are laid out as the old code wrote them
-    before, cfg = json.loads(MOVED.read_text())[overrides], composed(overrides)
+    cfg = composed(overrides)  # MOVED is keyed by the name the experiment records
+    before = json.loads(MOVED.read_text())[f"experiment={cfg['experiment']['name']}"]
     items = [i for i in cfg["experiment"]["compositions"] if i.get("kind") in MOVED_KINDS]
     assert items
     for item in items:
