@@ -234,6 +234,13 @@ def moved_experiment(argv: list[str]) -> str | None:
                     f"experiment={name} is now experiment={choice} (its results still go "
                     f"to outputs/{name})"
                 )
+            searched = dirs or any(a.startswith("hydra.searchpath") for a in argv)
+            if not (shipped or theirs or searched):  # Hydra's list omits the folders
+                folders = sorted({c.split("/")[0] + "/" for c in experiment_choices() if "/" in c})
+                return (
+                    f"experiment={name}: no such experiment; allowed: quick, single or one "
+                    f"under {', '.join(folders)} (shepherd-run --help lists them)"
+                )
     return None
 
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
+
 from shepherd.cli.help import GROUPS, listing, stored_schemas
 from shepherd.cli.run import moved_experiment
 from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
-
 from tests.helpers import composed
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +39,11 @@ def test_an_old_flat_experiment_name_says_its_new_choice():
     )
     assert moved_experiment(["experiment=maze/maze_umaze"]) is None
     assert moved_experiment(["experiment=quick"]) is None
-    assert moved_experiment(["experiment=nonesuch"]) is None  # Hydra's error lists options
+    assert moved_experiment(["experiment=nonesuch"]) == (
+        "experiment=nonesuch: no such experiment; allowed: quick, single or one under dims/, "
+        "lifelong/, maze/, paper/, search/, tuning/ (shepherd-run --help lists them)"
+    )
+    assert moved_experiment(["hydra.searchpath=[file://x]", "experiment=nonesuch"]) is None
 
 
 def test_a_users_experiment_of_an_old_name_is_theirs(tmp_path):
@@ -78,3 +82,32 @@ def test_shepherd_run_help_is_shepherds_page(flag):
     assert "experiment: " in result.stdout and "  maze/     " in result.stdout
     assert result.stdout.count("shepherd-run ") >= 5  # the examples
     assert not set(result.stdout.replace(",", " ").split()) & SCHEMAS
+
+
+#: the public names of shepherd.harness.store, sweep and tracking before each was split
+#: into modules of one job: each module still offers them
+BEFORE_THE_SPLIT = {
+    "store": "SCHEMA GOAL_COLUMNS GOAL_SCHEMA EVENTS_SCHEMA PARTITIONS STEPS_FILE RUN_META "
+    "EVENTS_FILE OLD_NAMES TEMP_MARK StoreError check_name run_dir write_text write_json "
+    "read_json read_experiment steps_table is_goal_task sha256_of events_table write_run "
+    "read_sidecar check_steps_file Unfinished verify_run StoredRun Scan parse_run_folder "
+    "folder_experiment foreign scan_folder scan dataset_around strays flat config_difference "
+    "seed_list config_groups check_one_config read_results stray_note",
+    "sweep": "Outcome execute_batch error_log sweep_lock run_sweep written clean_temp "
+    "RAY_RETRIES SHARED_MARK",
+    "tracking": "SCALARS CUMULATIVE TAGS FLUSH_SECONDS MLFLOW_BATCH MLFLOW_TIMEOUT "
+    "MLFLOW_RETRIES PROBE_TIMEOUT RunInfo run_info batch_runs source_tags Windows "
+    "TensorBoardSink MlflowSink quiet_store TIMEOUT_KEYS mlflow_limits probe_limits make_sink "
+    "LiveBatch stored_columns Tracker log_report tracker",
+}
+
+
+@pytest.mark.parametrize("name", sorted(BEFORE_THE_SPLIT))
+def test_a_split_module_keeps_its_names_and_its_parts_are_small(name):
+    import importlib
+
+    module = importlib.import_module(f"shepherd.harness.{name}")
+    assert [n for n in BEFORE_THE_SPLIT[name].split() if not hasattr(module, n)] == []
+    harness = ROOT / "shepherd" / "harness"
+    parts = [harness / f"{name}.py", *harness.glob(f"{name}_*.py")]
+    assert len(parts) > 1 and all(len(p.read_text().splitlines()) <= 400 for p in parts)
