@@ -11,8 +11,8 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-
 from shepherd.conf import experiment_choice
+
 from shepherd.harness.store import read_experiment, scan_folder, seed_list
 
 

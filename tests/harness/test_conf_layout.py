@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
-
 from shepherd.cli.help import GROUPS, listing, stored_schemas
 from shepherd.cli.run import moved_experiment
 from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
+
 from tests.helpers import composed
 
 ROOT = Path(__file__).resolve().parents[2]
