@@ -139,3 +139,12 @@ def test_no_import_cycle_through_a_package():
     for module in sorted(graph):
         if module not in done:
             visit(module, [module])
+
+
+def test_the_report_package_offers_its_functions():
+    # shepherd/report/__init__.py loads two of them on first use; `load` is also the name of
+    # a module, which once imported would shadow a lazy name
+    import shepherd.report.write  # noqa: F401  (imports the module shepherd.report.load)
+    from shepherd.report import load, natural_key, write_report
+
+    assert all(callable(f) for f in (load, natural_key, write_report))
