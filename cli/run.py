@@ -12,7 +12,8 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
-from shepherd.conf import CONF_DIR
+from shepherd.cli import help as app_help
+from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
 import hydra_plugins
 from shepherd.harness.checks import check
@@ -21,6 +22,7 @@ from shepherd.harness.store import StoreError
 from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
+app_help.register()  # conf/hydra/help/shepherd.yaml's group listing
 
 
 def _checkout_plugins() -> None:
@@ -203,9 +205,36 @@ def installed(module: str) -> bool:
         return False
 
 
+def moved_experiment(argv: list[str]) -> str | None:
+    """The one-line error for `experiment=<name>` of an experiment that conf/experiment/
+    files under a folder (or renamed) since: Hydra's own lists every option. A user's
+    --config-dir may hold an experiment of that name: then it is theirs."""
+    dirs = [Path(b) for a, b in zip(argv, argv[1:]) if a in ("--config-dir", "-cd")]
+    dirs += [Path(a.split("=", 1)[1]) for a in argv if a.startswith("--config-dir=")]
+    for arg in argv:
+        if arg.startswith("experiment="):
+            name = arg.split("=", 1)[1]
+            theirs = any((d / "experiment" / f"{name}.yaml").is_file() for d in dirs)
+            shipped = name in experiment_choices()
+            choice = None if shipped or theirs else experiment_choice(name)
+            if choice:
+                return (
+                    f"experiment={name} is now experiment={choice} (its results still go "
+                    f"to outputs/{name})"
+                )
+            searched = dirs or any(a.startswith("hydra.searchpath") for a in argv)
+            if not (shipped or theirs or searched):  # Hydra's list omits the folders
+                folders = sorted({c.split("/")[0] + "/" for c in experiment_choices() if "/" in c})
+                return (
+                    f"experiment={name}: no such experiment; allowed: quick, single or one "
+                    f"under {', '.join(folders)} (shepherd-run --help lists them)"
+                )
+    return None
+
+
 def experiment_sweepers(name: str) -> list[str]:
-    """The sweepers conf/experiment/<name>.yaml picks in its defaults list (a tune_*
-    search: `- override /hydra/sweeper: optuna`); [] for a missing file."""
+    """The sweepers conf/experiment/<name>.yaml picks in its defaults list (a search/tune_*:
+    `- override /hydra/sweeper: optuna`); [] for a missing file."""
     path = CONF_DIR / "experiment" / f"{name}.yaml"
     text = path.read_text() if path.is_file() else ""
     return re.findall(r"override /hydra/sweeper: *(\w+)", text)
@@ -215,7 +244,7 @@ def missing_sweeper(argv: list[str]) -> str | None:
     """The one-line error for a search whose sweeper plugin is not installed (Hydra's own
     says only that the config group option is not found), else None."""
     chosen = [a.split("=", 1)[1] for a in argv if a.lstrip("+~").startswith("hydra/sweeper=")]
-    for arg in argv:  # an experiment that picks its sweeper (conf/experiment/tune_*.yaml)
+    for arg in argv:  # an experiment that picks its sweeper (conf/experiment/search/)
         if arg.startswith("experiment="):
             chosen += experiment_sweepers(arg.split("=", 1)[1])
     for name in chosen:
@@ -322,7 +351,7 @@ def refuse_config_errors_in_one_line() -> None:
 
 def main() -> None:
     argv = sys.argv[1:]
-    error = missing_sweeper(argv) or multirun_objective_error(argv)
+    error = moved_experiment(argv) or missing_sweeper(argv) or multirun_objective_error(argv)
     if error:
         print(f"shepherd-run: error: {error}", file=sys.stderr)
         sys.exit(2)

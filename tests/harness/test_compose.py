@@ -4,10 +4,12 @@ composition of another kind starts from that kind's preset."""
 
 import importlib.util
 
+import sys
+
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 import yaml
-from shepherd.conf import CONF_DIR
+from shepherd.conf import CONF_DIR, experiment_choices
 
 from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.checks import check
@@ -48,7 +50,7 @@ def test_every_experiment_composes_and_passes_the_checks(experiment):
         return
     cfg = check(cfg)
     specs = compositions(cfg)
-    assert cfg["experiment"]["name"] == experiment and specs
+    assert cfg["experiment"]["name"] == experiment_choices()[experiment] and specs
     for spec in specs:
         assert set(spec) <= set(KINDS[spec["kind"]].keys)
 
@@ -174,7 +176,7 @@ def test_a_users_config_dir_brings_its_own_presets(tmp_path):
 
 def test_a_deep_composition_without_the_deep_extra_is_named(monkeypatch):
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # as where it is not installed
-    cfg = composed("experiment=paper_vs_deep")
+    cfg = composed("experiment=paper/paper_vs_deep")
     with pytest.raises(ConfigError) as err:
         check(cfg)
     assert str(err.value).startswith("agent.kind dqn (composition dqn) needs the deep extra")

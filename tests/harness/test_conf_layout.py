@@ -1,0 +1,113 @@
+"""conf/experiment/'s folders (each experiment keeps its recorded name, so its results
+folder) and `shepherd-run --help` (the groups a user picks from, not the schemas)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from shepherd.cli.help import GROUPS, listing, stored_schemas
+from shepherd.cli.run import moved_experiment
+from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
+
+from tests.helpers import composed
+
+ROOT = Path(__file__).resolve().parents[2]
+SCHEMAS = {"schema", "waterworld_schema", "goal_schema"}
+#: the folders of conf/experiment/; quick and single stay at the top
+FOLDERS = {"paper", "tuning", "search", "maze", "lifelong", "dims"}
+
+
+def test_experiments_sit_in_folders_and_keep_distinct_recorded_names():
+    choices = experiment_choices()
+    top = sorted(c for c in choices if "/" not in c)
+    assert top == ["quick", "single"]
+    assert {c.split("/")[0] for c in choices if "/" in c} == FOLDERS
+    assert len(set(choices.values())) == len(choices)  # no two write to one outputs/<name>
+    assert experiment_choice("maze_umaze") == "maze/maze_umaze"
+    assert experiment_choice("tuning_lex") == "tuning/tuning_lex_reds"  # renamed file
+    cfg = composed("experiment=tuning/tuning_lex_reds")
+    assert cfg["experiment"]["name"] == "tuning_lex"  # results still in outputs/tuning_lex
+
+
+def test_an_old_flat_experiment_name_says_its_new_choice():
+    assert moved_experiment(["experiment=maze_umaze", "seeds=2"]) == (
+        "experiment=maze_umaze is now experiment=maze/maze_umaze "
+        "(its results still go to outputs/maze_umaze)"
+    )
+    assert moved_experiment(["experiment=maze/maze_umaze"]) is None
+    assert moved_experiment(["experiment=quick"]) is None
+    assert moved_experiment(["experiment=nonesuch"]) == (
+        "experiment=nonesuch: no such experiment; allowed: quick, single or one under dims/, "
+        "lifelong/, maze/, paper/, search/, tuning/ (shepherd-run --help lists them)"
+    )
+    assert moved_experiment(["hydra.searchpath=[file://x]", "experiment=nonesuch"]) is None
+
+
+def test_a_users_experiment_of_an_old_name_is_theirs(tmp_path):
+    (tmp_path / "experiment").mkdir()
+    (tmp_path / "experiment" / "maze_umaze.yaml").write_text("# @package _global_\n")
+    assert moved_experiment(["--config-dir", str(tmp_path), "experiment=maze_umaze"]) is None
+    assert moved_experiment([f"--config-dir={tmp_path}", "experiment=maze_umaze"]) is None
+    assert moved_experiment(["-cd", str(tmp_path / "x"), "experiment=maze_umaze"])  # not there
+
+
+def test_the_help_listing_has_the_groups_and_not_the_schemas():
+    assert SCHEMAS <= stored_schemas("env") and "schema" in stored_schemas("agent")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        text = listing(GlobalHydra.instance().config_loader())
+    for group in GROUPS:
+        assert f"\n{group}: " in f"\n{text}"
+    words = set(text.replace(",", " ").split())
+    assert {"quick", "single", "maze_umaze", "tune_shepherd", "multi_3_7_23", "pointmaze"} <= words
+    assert not words & SCHEMAS
+    assert "multi_150k" not in words  # agent/tuned: stages experiments load themselves
+    assert all(len(line) <= 100 for line in text.splitlines())
+
+
+@pytest.mark.parametrize("flag", ["--help"])
+def test_shepherd_run_help_is_shepherds_page(flag):
+    result = subprocess.run(
+        [sys.executable, "-m", "shepherd.cli.run", flag],
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "SDL_VIDEODRIVER": "dummy"},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "powered by Hydra" not in result.stdout
+    assert "experiment: " in result.stdout and "  maze/     " in result.stdout
+    assert result.stdout.count("shepherd-run ") >= 5  # the examples
+    assert not set(result.stdout.replace(",", " ").split()) & SCHEMAS
+
+
+#: the public names of shepherd.harness.store, sweep and tracking before each was split
+#: into modules of one job: each module still offers them
+BEFORE_THE_SPLIT = {
+    "store": "SCHEMA GOAL_COLUMNS GOAL_SCHEMA EVENTS_SCHEMA PARTITIONS STEPS_FILE RUN_META "
+    "EVENTS_FILE OLD_NAMES TEMP_MARK StoreError check_name run_dir write_text write_json "
+    "read_json read_experiment steps_table is_goal_task sha256_of events_table write_run "
+    "read_sidecar check_steps_file Unfinished verify_run StoredRun Scan parse_run_folder "
+    "folder_experiment foreign scan_folder scan dataset_around strays flat config_difference "
+    "seed_list config_groups check_one_config read_results stray_note",
+    "sweep": "Outcome execute_batch error_log sweep_lock run_sweep written clean_temp "
+    "RAY_RETRIES SHARED_MARK",
+    "tracking": "SCALARS CUMULATIVE TAGS FLUSH_SECONDS MLFLOW_BATCH MLFLOW_TIMEOUT "
+    "MLFLOW_RETRIES PROBE_TIMEOUT RunInfo run_info batch_runs source_tags Windows "
+    "TensorBoardSink MlflowSink quiet_store TIMEOUT_KEYS mlflow_limits probe_limits make_sink "
+    "LiveBatch stored_columns Tracker log_report tracker",
+}
+
+
+@pytest.mark.parametrize("name", sorted(BEFORE_THE_SPLIT))
+def test_a_split_module_keeps_its_names_and_its_parts_are_small(name):
+    import importlib
+
+    module = importlib.import_module(f"shepherd.harness.{name}")
+    assert [n for n in BEFORE_THE_SPLIT[name].split() if not hasattr(module, n)] == []
+    harness = ROOT / "shepherd" / "harness"
+    parts = [harness / f"{name}.py", *harness.glob(f"{name}_*.py")]
+    assert len(parts) > 1 and all(len(p.read_text().splitlines()) <= 400 for p in parts)
