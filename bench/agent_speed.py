@@ -24,7 +24,7 @@ from shepherd.agents.grid import Grid
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.spaces import split_observation
+from shepherd.env.waterworld.spaces import split_observation
 
 AGENTS = {
     "N3": [3],

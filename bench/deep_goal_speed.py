@@ -19,6 +19,7 @@ import numpy as np
 from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
+from shepherd.harness.envs import goal_task
 from shepherd.harness.kinds import spec_of
 from shepherd.harness.schema import AgentConfig, GoalEnvConfig
 
@@ -44,7 +45,7 @@ def time_run(spec: dict, env: dict, steps: int) -> dict:
     torch.set_num_threads(1)
     starts = learning_starts(spec)
     total = starts + steps
-    outer, recorder = make_goal_recorder(spec, env, seed=0, steps=total)
+    outer, recorder = make_goal_recorder(spec, goal_task(env), seed=0, steps=total)
     begin = time.perf_counter()
     model = build_model(spec, DummyVecEnv([lambda: outer]), 0, policy="MultiInputPolicy")
     built = time.perf_counter()
@@ -67,9 +68,9 @@ def time_run(spec: dict, env: dict, steps: int) -> dict:
 
 def env_step_ms(env: dict, steps: int = 2000) -> float:
     """ms per step of the bare env (random forces, restarts included)."""
-    from shepherd.env.pointmaze import make_goal_env
+    from shepherd.env.goal.pointmaze import make_goal_env
 
-    single = make_goal_env(env)
+    single = make_goal_env(goal_task(env))
     single.reset(seed=0)
     rng = np.random.default_rng(0)
     pushes = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)

@@ -20,7 +20,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 from shepherd.conf import CONF_DIR
 
-from shepherd.env.rules import Rules
+from shepherd.env.waterworld.rules import Rules
 from shepherd.harness.checks import check
 from shepherd.harness.compose import compositions
 from shepherd.harness.factory import make_agent, make_env

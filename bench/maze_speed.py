@@ -21,7 +21,8 @@ from shepherd.agents.baselines import PathFollowAgent
 from shepherd.agents.hold import HeldActions
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.pointmaze import arena_of, make_goal_vector_env
+from shepherd.env.goal.pointmaze import arena_of, make_goal_vector_env
+from shepherd.harness.envs import goal_task
 from shepherd.harness.schema import GoalEnvConfig
 
 SETTINGS = dict(alpha=0.3, gamma=0.98, q_init=0.5, red_weight=0.0, velocity_bins=3)
@@ -42,7 +43,7 @@ def agents(arena, e: int, kernels: str) -> dict:
 
 def time_loop(agent, cfg: dict, e: int, steps: int) -> tuple[float, float, float]:
     """(env, view, agent) microseconds per run-step over `steps` steps."""
-    env = make_goal_vector_env(cfg, e)
+    env = make_goal_vector_env(goal_task(cfg), e)
     obs, _ = env.reset(seed=list(range(e)))
     seen = env.view(obs)
     t_env = t_view = t_agent = 0
@@ -95,7 +96,7 @@ def main() -> None:
     args = parser.parse_args()
     cfg = asdict(GoalEnvConfig(maze=args.maze, protocol="lifelong", reset_target=True))
     cfg["brake"] = args.brake
-    arena, _ = arena_of(cfg)
+    arena, _ = arena_of(goal_task(cfg))
     print(f"PointMaze {args.maze}, {args.steps} steps, us per run-step (median of 3 passes)")
     print(f"{'agent':34s} {'E':>3s} {'env':>7s} {'view':>6s} {'agent':>7s} {'agent/env':>9s}")
     for e in (1, 8):

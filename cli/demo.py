@@ -7,7 +7,7 @@ import sys
 import time
 
 from shepherd.env import Boards, Rules
-from shepherd.env.policies import play
+from shepherd.env.waterworld.policies import play
 
 
 def _positive(text: str) -> int:

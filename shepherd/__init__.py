@@ -9,6 +9,6 @@ ENV_ID = "shepherd/WaterWorld-v0"
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
-        entry_point="shepherd.env.waterworld:WaterWorld",
-        vector_entry_point="shepherd.env.waterworld:WaterWorldVectorEnv",
+        entry_point="shepherd.env.waterworld.envs:WaterWorld",
+        vector_entry_point="shepherd.env.waterworld.envs:WaterWorldVectorEnv",
     )

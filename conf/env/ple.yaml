@@ -1,4 +1,4 @@
-# the real PyGame Learning Environment through shepherd.env.ple_adapter (needs `ple`)
+# the real PyGame Learning Environment through shepherd.env.waterworld.ple_adapter (needs `ple`)
 defaults:
   - waterworld_schema
   - _self_

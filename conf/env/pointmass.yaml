@@ -1,4 +1,4 @@
-# A pure-numpy point-mass maze with PointMaze's interface (shepherd/env/pointmass.py):
+# A pure-numpy point-mass maze with PointMaze's interface (shepherd/env/goal/pointmass.py):
 # the same maps, draws and scoring with simpler physics, and no MuJoCo needed.
 defaults:
   - goal_schema

@@ -1,5 +1,5 @@
 # @package _global_
-# Issue 28: the brake action (env.brake, shepherd/env/goals.py) with maze_multi and with
+# Issue 28: the brake action (env.brake, shepherd/env/goal/vector.py) with maze_multi and with
 # the levers that might pay once the ball can stop: replay, velocity bins fine near rest,
 # offset tilings, decisions that end on a cell change (agents/decisions.py). UMaze episodic, 30,000 steps, tuning seeds 1000-1015.
 defaults:

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shepherd.env.rules import NUM_ACTIONS
+from shepherd.env.actions import NUM_ACTIONS
 
 
 class Agent:

@@ -8,8 +8,9 @@ from shepherd.agents.base import Agent, RunDraws, choose, draws_per_step, run_ge
 from shepherd.agents.grid import Grid
 from shepherd.agents.placement import as_view
 from shepherd.checks import finite_number, positive_int, probability
-from shepherd.env.policies import greedy_velocity
-from shepherd.env.rules import NUM_ACTIONS, Rules
+from shepherd.env.actions import NUM_ACTIONS
+from shepherd.env.waterworld.policies import greedy_velocity
+from shepherd.env.waterworld.rules import Rules
 
 
 class RandomAgent(Agent):
@@ -139,7 +140,7 @@ class PathFollowAgent(Agent):
     the action whose next velocity is closest to gain x the offset. Vectorised over runs.
 
     Args:
-        arena: a maze task's `shepherd.env.goals.PointArena` (its `maze` set).
+        arena: a maze task's `shepherd.env.goal.vector.PointArena` (its `maze` set).
         num_runs: E.
         gain: desired velocity (m/s) per metre of offset.
     """

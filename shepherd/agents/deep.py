@@ -20,8 +20,8 @@ import numpy as np
 
 from shepherd.agents.compute import ComputeMeter
 from shepherd.agents.egocentric import OBSERVATIONS, EgocentricObservation
-from shepherd.env.rules import game_args
 from shepherd.env.view import StepEvents
+from shepherd.env.waterworld.rules import Rules
 
 DEEP_KINDS = ("dqn", "ppo", "sac")
 #: The kinds with a replay buffer, so Hindsight Experience Replay (agent.her).
@@ -311,20 +311,20 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
 
 
 def run_one(
-    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None, watch=None
+    spec: dict, rules: Rules, seed: int, steps: int, progress=None, wrap=None, watch=None
 ) -> Recorder:
-    """Train one dqn/ppo run for `steps` steps on its board (wrapped by `wrap(env)` if
-    given: its task events); the Recorder holds the steps (goal tasks:
+    """Train one dqn/ppo run for `steps` steps on a board of `rules` (wrapped by
+    `wrap(env)` if given: its task events); the Recorder holds the steps (goal tasks:
     `shepherd.agents.deep_goal.run_goal`); `watch` as `_stop_callback`'s.
 
     What the nets see is agent.observation's (`observed_env`).
     """
     import torch
 
-    from shepherd.env.waterworld import WaterWorld
+    from shepherd.env.waterworld.envs import WaterWorld
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    game = WaterWorld(**game_args(env), continuous=True)
+    game = WaterWorld(**rules.arguments(), continuous=True)
     recorder = Recorder(game if wrap is None else wrap(game), seed, steps)
     model = build_model(spec, observed_env(spec, recorder, game.rules), seed)
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))

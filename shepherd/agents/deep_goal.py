@@ -5,7 +5,7 @@ DQN learn through sb3's HerReplayBuffer (Hindsight Experience Replay).
 
 As on WaterWorld (shepherd/agents/deep.py), each run trains alone on its own env and a
 wrapper (`GoalRecorder`) records every env step into the Trace a tabular run gives, with
-the same per-step meaning as `shepherd.env.goals.GoalVectorEnv.step`: the env's reward;
+the same per-step meaning as `shepherd.env.goal.vector.GoalVectorEnv.step`: the env's reward;
 green 1 on the step the point enters the goal region; red 0; reset on the step whose
 episode ended; success, the step's info["success"]. The first reset uses the run's game
 seed and later episodes continue the env's own stream, as GoalVectorEnv's do, so a tabular
@@ -42,12 +42,13 @@ import numpy as np
 from gymnasium import spaces
 
 from shepherd.agents.compute import ComputeMeter
-from shepherd.env.goals import forces
+from shepherd.env.goal.task import GoalTask
+from shepherd.env.goal.vector import forces
 
 
 class DiscreteForces(gymnasium.ActionWrapper):
     """The 2D + 1 discrete actions of the tabular agents as the env's (D,) force
-    (`shepherd.env.goals.forces`: D = 2: 0 is -y, 1 is -x, 2 is +x, 3 is +y, 4 none), and
+    (`shepherd.env.goal.vector.forces`: D = 2: 0 is -y, 1 is -x, 2 is +x, 3 is +y, 4 none), and
     with `brake` the brake, 2D + 1, against the velocity of the last observation."""
 
     def __init__(self, env: gymnasium.Env, force: float = 1.0, brake: bool = False):
@@ -154,38 +155,34 @@ class VirtualEpisodes(gymnasium.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def virtual_length(env: dict) -> int | None:
-    """The virtual episode length of a HER run on goal config `env`: the map's standard
-    episode length in the lifelong protocol, else None (the env's episodes are real)."""
-    from shepherd.env.pointmaze import episode_steps
-
-    if env.get("protocol") != "lifelong":
-        return None
-    return episode_steps({**env, "protocol": "episodic", "episode_steps": None})
+def virtual_length(task: GoalTask) -> int | None:
+    """The virtual episode length of a HER run on `task`: the map's standard episode
+    length in the lifelong protocol, else None (the env's episodes are real)."""
+    return task.standard_steps if task.lifelong else None
 
 
-def make_goal_recorder(spec: dict, env: dict, seed: int, steps: int, wrap=None):
-    """(the single env sb3 steps, its GoalRecorder): goal config `env`'s env (wrapped by
-    `wrap(env)` if given: its task events), its forces discrete for dqn/ppo, recorded, cut
-    into virtual episodes for HER in lifelong."""
-    from shepherd.env.pointmaze import make_goal_env
+def make_goal_recorder(spec: dict, task: GoalTask, seed: int, steps: int, wrap=None):
+    """(the single env sb3 steps, its GoalRecorder): `task`'s env (wrapped by `wrap(env)`
+    if given: its task events), its forces discrete for dqn/ppo, recorded, cut into
+    virtual episodes for HER in lifelong."""
+    from shepherd.env.goal.pointmaze import make_goal_env
 
-    single = make_goal_env(env)
+    single = make_goal_env(task)
     if wrap is not None:
         single = wrap(single)
     if spec["kind"] != "sac":
-        single = DiscreteForces(single, env["force"], bool(env.get("brake", False)))
-    elif env["force"] != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
-        single = ScaledForce(single, env["force"])
+        single = DiscreteForces(single, task.force, task.brake)
+    elif task.force != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
+        single = ScaledForce(single, task.force)
     recorder = GoalRecorder(single, seed, steps)
-    length = virtual_length(env) if spec.get("her") else None
+    length = virtual_length(task) if spec.get("her") else None
     return (recorder if length is None else VirtualEpisodes(recorder, length)), recorder
 
 
 def run_goal(
-    spec: dict, env: dict, seed: int, steps: int, progress=None, wrap=None, watch=None
+    spec: dict, task: GoalTask, seed: int, steps: int, progress=None, wrap=None, watch=None
 ) -> GoalRecorder:
-    """Train one dqn/ppo/sac run for `steps` steps of goal task `env` (unnormalised dict
+    """Train one dqn/ppo/sac run for `steps` steps of goal task `task` (unnormalised dict
     observations, see the module; `wrap` as `make_goal_recorder`'s); the GoalRecorder
     holds the steps; `watch` as `shepherd.agents.deep._stop_callback`'s."""
     import torch
@@ -194,7 +191,7 @@ def run_goal(
     from shepherd.agents.deep import _stop_callback, build_model
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    outer, recorder = make_goal_recorder(spec, env, seed, steps, wrap)
+    outer, recorder = make_goal_recorder(spec, task, seed, steps, wrap)
     model = build_model(spec, DummyVecEnv([lambda: outer]), seed, policy="MultiInputPolicy")
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))
     if recorder.t < steps:

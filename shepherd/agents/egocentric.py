@@ -1,7 +1,7 @@
 """The deep baselines' egocentric observation of WaterWorld (agent.observation): the player
 at the centre of its world, the creeps nearest first, every value of order one.
 
-The raw observation (`shepherd.env.spaces`) gives absolute pixels with the creeps in the
+The raw observation (`shepherd.env.waterworld.spaces`) gives absolute pixels with the creeps in the
 game's slot order, so a net has to learn a subtraction and a sort before it can aim; the
 encoding practitioners build for such games does both for it. For D axes (D = 2 in PLE's
 game) and C creeps, `egocentric` is
@@ -34,9 +34,9 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from shepherd.env.rules import Rules
-from shepherd.env.spaces import waterworld_view
 from shepherd.env.view import WorldView
+from shepherd.env.waterworld.rules import Rules
+from shepherd.env.waterworld.spaces import waterworld_view
 
 #: agent.observation's values; raw is the game's own observation (and the default).
 OBSERVATIONS = ("raw", "egocentric", "egocentric_velocity")

@@ -12,7 +12,7 @@ from shepherd.agents.placement import PlacementCache
 from shepherd.agents.shepherd import Shepherd
 from shepherd.agents.tiles import TiledShepherd, tiles_of
 from shepherd.checks import finite_number, probability
-from shepherd.env.rules import Rules
+from shepherd.env.waterworld.rules import Rules
 
 COMBINATION_MODES = ("weighted", "lexicographic")
 

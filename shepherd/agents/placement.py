@@ -7,8 +7,8 @@ import functools
 import numpy as np
 
 from shepherd.agents.grid import Grid, GridStack
-from shepherd.env.spaces import waterworld_view
 from shepherd.env.view import WorldView
+from shepherd.env.waterworld.spaces import waterworld_view
 
 
 def as_view(obs, dims: int = 2) -> WorldView:

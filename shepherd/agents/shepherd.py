@@ -14,7 +14,7 @@ from shepherd.agents.placement import Placement, PlacementCache, as_view
 from shepherd.agents.shared_ids import SharedTable
 from shepherd.agents.tables import Table, Watched
 from shepherd.checks import finite_number, positive_int, probability
-from shepherd.env.rules import Rules
+from shepherd.env.waterworld.rules import Rules
 
 #: how a red creep's weight is set: `red_weight` as it is, or times the share of green
 #: creeps on the board (a board of reds pushes less: its one green must be reached)

@@ -11,7 +11,7 @@ from shepherd.agents.grid import GridStack
 from shepherd.agents.placement import Placement, PlacementCache
 from shepherd.agents.shepherd import Shepherd
 from shepherd.checks import positive_int
-from shepherd.env.rules import Rules
+from shepherd.env.waterworld.rules import Rules
 
 #: How the T tilings are offset: "diagonal", tiling t by t / T of a cell on every axis (all
 #: tilings on the diagonal); "uneven", by (2d + 1) t / T mod 1 on axis d, Sutton & Barto's

@@ -2,7 +2,7 @@
 
 A game feeds agents through these two small records, not through its observation's
 columns, so an agent plays any game that can fill them: WaterWorld's boards
-(`shepherd.env.spaces.waterworld_view`: the player and its C creeps, green ones good)
+(`shepherd.env.waterworld.spaces.waterworld_view`: the player and its C creeps, green ones good)
 as well as a point-mass in a maze with one goal (G = 1, the goal good).
 """
 

@@ -107,7 +107,7 @@ def _check_ple_installed(env: dict) -> None:
     the real PLE says so wherever it is not installed."""
     if env["name"] != "ple":
         return
-    from shepherd.env.ple_adapter import import_ple
+    from shepherd.env.waterworld.ple_adapter import import_ple
 
     try:
         import_ple()
@@ -237,7 +237,7 @@ def _check_creeps(key: str, count: int) -> None:
 
 def _moves_walls(env: dict, event: dict) -> bool:
     """Whether a task event switches to a map whose walls differ from the run's."""
-    from shepherd.env.mazes import resolve_map
+    from shepherd.env.goal.mazes import resolve_map
 
     if "maze_map" not in event:
         return False
@@ -286,10 +286,10 @@ def _check_env(env: dict) -> None:
     if env["name"] in GOAL_ENV_NAMES:
         _check_goal_env(env)
         return
-    from shepherd.env.rules import Rules, game_args
+    from shepherd.harness.envs import rules_of
 
     try:  # Rules checks every game key, tick_reward and win_reward finite among them
-        Rules(**game_args(env))
+        rules_of(env)
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
     _check_creeps("env.num_creeps", env["num_creeps"])
@@ -299,7 +299,7 @@ def _check_env(env: dict) -> None:
             f"dims={env['dims']} (use env=waterworld)"
         )
     if env["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
-        from shepherd.env.ple_adapter import check_collision
+        from shepherd.env.waterworld.ple_adapter import check_collision
 
         try:
             check_collision(env["collision"])
@@ -309,8 +309,8 @@ def _check_env(env: dict) -> None:
 
 def _check_goal_env(env: dict) -> None:
     """A goal task's keys (GoalEnvConfig): the maze or map, the protocol and its flags."""
-    from shepherd.env import pointmaze
-    from shepherd.env.mazes import resolve_map
+    from shepherd.env.goal import pointmaze
+    from shepherd.env.goal.mazes import resolve_map
 
     if env["name"] == "pointmaze" and not pointmaze.robotics_installed():
         raise ConfigError(f"env.name: {pointmaze.INSTALL_HINT}, or use env=pointmass")
@@ -689,9 +689,10 @@ def _check_deep_env(spec: dict, env: dict) -> None:
         )
     from shepherd.agents.deep import learning_starts
     from shepherd.agents.deep_goal import virtual_length
-    from shepherd.env.pointmaze import episode_steps
+    from shepherd.harness.envs import goal_task
 
-    episode = virtual_length(env) or episode_steps(env)
+    task = goal_task(env)
+    episode = virtual_length(task) or task.episode_steps
     starts = learning_starts(spec)
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < episode:
         raise ConfigError(

@@ -6,6 +6,7 @@ import numpy as np
 
 from shepherd.agents.base import agent_seed_sequence
 from shepherd.agents.deep import DEEP_KINDS
+from shepherd.harness.envs import game_args, goal_task, rules_of
 from shepherd.harness.kinds import AGENT_KINDS
 from shepherd.harness.schema import GOAL_ENV_NAMES, ConfigError
 
@@ -150,19 +151,17 @@ def _shepherds(spec: dict, rules, e: int, rngs: list):
 
 def world_of(env: dict):
     """What the agents of an env config know of its world: WaterWorld's `Rules`, or a goal
-    task's `PointArena` (`shepherd.env.goals`)."""
+    task's `PointArena` (`shepherd.env.goal.vector`)."""
     if env["name"] in GOAL_ENV_NAMES:
-        from shepherd.env.pointmaze import arena_of
+        from shepherd.env.goal.pointmaze import arena_of
 
-        return arena_of(env)[0]
-    from shepherd.env.rules import Rules, game_args
-
-    return Rules(**game_args(env))
+        return arena_of(goal_task(env))[0]
+    return rules_of(env)
 
 
 def composition_env(spec: dict, env: dict) -> dict:
     """The env config a composition's runs play: the experiment's, with the brake action
-    where the composition asks for it (agent.brake; `shepherd.env.goals.forces`)."""
+    where the composition asks for it (agent.brake; `shepherd.env.goal.vector.forces`)."""
     return {**env, "brake": True} if spec.get("brake") else env
 
 
@@ -182,22 +181,21 @@ def make_env(env: dict, num_runs: int):
 
 def _make_env(env: dict, num_runs: int):
     if env["name"] in GOAL_ENV_NAMES:
-        from shepherd.env.pointmaze import make_goal_vector_env
+        from shepherd.env.goal.pointmaze import make_goal_vector_env
 
         try:
-            return make_goal_vector_env(env, num_runs)
+            return make_goal_vector_env(goal_task(env), num_runs)
         except ImportError as err:
             raise ConfigError(str(err)) from None
-    from shepherd.env.rules import Rules, game_args
-    from shepherd.env.waterworld import WaterWorldVectorEnv
+    from shepherd.env.waterworld.envs import WaterWorldVectorEnv
 
     args = game_args(env)
     try:
-        Rules(**args)
+        rules_of(env)
     except ValueError as err:
         raise ConfigError(f"env: {err}") from None
     if env["name"] == "ple":
-        from shepherd.env.ple_adapter import PLEVectorEnv
+        from shepherd.env.waterworld.ple_adapter import PLEVectorEnv
 
         if args.pop("dims", 2) != 2:
             raise ConfigError("env.dims: the real PLE plays two axes only (use env=waterworld)")

@@ -60,13 +60,13 @@ def run_hash(env: dict, spec: dict, steps: int, seed: int) -> str:
     A run whose first deal is dead (no green) is marked: its bytes changed when continuous
     play began re-dealing that deal on the first step, as PLE does; the adapter always
     did, so env=ple runs keep their hash, as do all runs of other seeds."""
-    from shepherd.env import Rules, first_deal_is_dead
-    from shepherd.env.rules import game_args
+    from shepherd.env import first_deal_is_dead
+    from shepherd.harness.envs import rules_of
 
     identity = {"env": game_identity(env), "agent": spec, "steps": steps, "seed": seed}
     if env.get("name") in GOAL_ENV_NAMES:
         return fingerprint(identity)
-    rules = Rules(**game_args(env))
+    rules = rules_of(env)
     if env.get("name") != "ple" and first_deal_is_dead(rules, seed):
         identity["redeal_first"] = True
     return fingerprint(identity)

@@ -9,8 +9,8 @@ import numpy as np
 
 from shepherd.agents.base import Agent
 from shepherd.agents.compute import ComputeMeter
-from shepherd.env.goals import GoalVectorEnv
-from shepherd.env.waterworld import WaterWorldVectorEnv
+from shepherd.env.goal.vector import GoalVectorEnv
+from shepherd.env.waterworld.envs import WaterWorldVectorEnv
 
 
 @dataclass
@@ -112,15 +112,17 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None, watch=None
     """
     from shepherd.agents.deep import run_one
     from shepherd.agents.deep_goal import run_goal
-    from shepherd.env.goals import GOAL_ENVS
+    from shepherd.env.goal.vector import GOAL_ENVS
+    from shepherd.harness.envs import goal_task, rules_of
     from shepherd.lifelong.events import task_events
     from shepherd.lifelong.task import ScheduledEnv
 
-    run = run_goal if env["name"] in GOAL_ENVS else run_one
+    goal = env["name"] in GOAL_ENVS
+    run, game = (run_goal, goal_task(env)) if goal else (run_one, rules_of(env))
     events = task_events(env)
     wrap = (lambda game: ScheduledEnv(game, events)) if events else None
     runs = [
-        run(spec, env, s, steps, progress, wrap, None if watch is None else watch.run(i))
+        run(spec, game, s, steps, progress, wrap, None if watch is None else watch.run(i))
         for i, s in enumerate(seeds)
     ]
     trace = Trace(

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any, Optional
 
-#: WaterWorld's games (EnvConfig) and the goal tasks (GoalEnvConfig, shepherd/env/goals.py)
+#: WaterWorld's games (EnvConfig) and the goal tasks (GoalEnvConfig, shepherd/env/goal/vector.py)
 WATERWORLD_ENVS = ("waterworld", "ple")
 GOAL_ENV_NAMES = ("pointmaze", "pointmass")
 ENV_NAMES = WATERWORLD_ENVS + GOAL_ENV_NAMES
@@ -13,7 +13,7 @@ MAZE_PROTOCOLS = ("episodic", "lifelong")
 BACKENDS = ("local", "ray")
 TRACKING_BACKENDS = ("none", "tensorboard", "mlflow")
 #: The largest run seed: a run's seed seeds the game's legacy numpy RandomState (PLE's
-#: rng=, shepherd/env/spawn.py), which takes 0..2**32 - 1; the agent's stream
+#: rng=, shepherd/env/waterworld/spawn.py), which takes 0..2**32 - 1; the agent's stream
 #: (`agent_seed_sequence`) and sb3's seed (`shepherd.agents.deep.learner_seed`) take any of them.
 MAX_SEED = 2**32 - 1
 #: The most creeps a board may have: steps.parquet counts a step's catches as int8
@@ -47,7 +47,7 @@ class EnvConfig:
 @dataclass
 class GoalEnvConfig:
     """A goal task (docs/maze.md): Gymnasium-Robotics' PointMaze (name "pointmaze", MuJoCo,
-    the `maze` extra) or its pure-numpy stand-in (name "pointmass", shepherd/env/pointmass.py).
+    the `maze` extra) or its pure-numpy stand-in (name "pointmass", shepherd/env/goal/pointmass.py).
 
     - maze: UMaze, Open, Medium or Large (PointMaze's maps); maze_map, a user's map (rows of
       1 wall / 0 free / "g" goal / "r" start / "c" both), replaces it.
@@ -71,7 +71,7 @@ class GoalEnvConfig:
     protocol: str = "episodic"
     episode_steps: Optional[int] = None
     force: float = 1.0
-    brake: bool = False  # one more discrete action: push against the velocity (env/goals.py)
+    brake: bool = False  # one more discrete action: push against the velocity (env/goal/vector.py)
     events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
 
 

@@ -46,7 +46,7 @@ SCHEMA = pa.schema(
         ("reset", pa.bool_()),
     ]
 )
-#: The columns a goal task's steps.parquet adds (PointMaze, `shepherd.env.goals`): success,
+#: The columns a goal task's steps.parquet adds (PointMaze, `shepherd.env.goal.vector`): success,
 #: whether the point is within the goal's radius after the step (the env's
 #: info["success"]). There `green` counts goals reached and `red` stays 0, and `reset`
 #: marks the step that ended an episode.
@@ -165,7 +165,7 @@ def steps_table(reward, green, red, reset, success=None) -> pa.Table:
 def is_goal_task(env) -> bool:
     """Whether an env config (a run's config["env"]) is a goal task's, whose steps files
     have GOAL_SCHEMA's columns."""
-    from shepherd.env.goals import GOAL_ENVS
+    from shepherd.env.goal.vector import GOAL_ENVS
 
     return isinstance(env, dict) and env.get("name") in GOAL_ENVS
 

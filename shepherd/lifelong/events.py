@@ -117,7 +117,7 @@ def task_events(env: dict, steps: int | None = None) -> list[Event]:
     """The checked task events of an env config (its `events`, [] if none), by step.
 
     Raises EventError naming the bad event, key or value and what is allowed."""
-    from shepherd.env.goals import GOAL_ENVS as GOAL_ENV_NAMES
+    from shepherd.env.goal.vector import GOAL_ENVS as GOAL_ENV_NAMES
 
     items = _items("env.events", env.get("events"))
     goal = env.get("name") in GOAL_ENV_NAMES
@@ -156,7 +156,7 @@ def _one_swap_a_step(key: str, events: list[Event]) -> None:
 
 
 def _check_switched_map(where: str, env: dict, value) -> None:
-    from shepherd.env.mazes import MAZES, check_map
+    from shepherd.env.goal.mazes import MAZES, check_map
 
     try:
         new = check_map(value)

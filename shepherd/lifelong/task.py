@@ -11,7 +11,7 @@ those of the same run without events. What each change does:
   catches (info green, red) are counted by the colours shown. A second swap swaps back.
 - `num_creeps`: every board is dealt afresh with that many creeps, the random streams
   continuing (`WaterWorldVectorEnv.change_creeps`); the step is marked re-dealt.
-- `maze_map`: the goal task's map is switched (`shepherd.env.pointmaze.switch_map`); runs
+- `maze_map`: the goal task's map is switched (`shepherd.env.goal.pointmaze.switch_map`); runs
   whose point fell inside a new wall restart, and their step is marked re-dealt.
 """
 
@@ -128,7 +128,7 @@ class ScheduledEnv(gymnasium.Wrapper):
         restarted = False
         for event in self.schedule.due():
             if event.what == "maze_map":
-                from shepherd.env.pointmaze import switch_map
+                from shepherd.env.goal.pointmaze import switch_map
 
                 restarted |= bool(switch_map(self.env, event.spec["maze_map"]))
             elif event.what != "swap":  # the schedule flipped `swapped`

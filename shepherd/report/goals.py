@@ -1,4 +1,4 @@
-"""Goal tasks' scores (PointMaze, pointmass; shepherd/env/goals.py) per run and per
+"""Goal tasks' scores (PointMaze, pointmass; shepherd/env/goal/vector.py) per run and per
 composition: the success rate per episode (success at an episode's last step, as SAC+HER
 is scored), the touched rate (the goal reached at any step of the episode) and goals
 reached per 1,000 steps (the lifelong protocol's score).

@@ -25,8 +25,8 @@ import numpy as np
 from shepherd.agents.grid import Grid
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR, Renderer
-from shepherd.env.rules import Rules
+from shepherd.env.waterworld.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR, Renderer
+from shepherd.env.waterworld.rules import Rules
 
 GRID_COLOR = (255, 255, 255)
 STATE_COLOR = (230, 0, 230)  # the player's state cell: the paper marks it with a dot

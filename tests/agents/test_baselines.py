@@ -5,7 +5,7 @@ import pytest
 
 from shepherd.agents.baselines import GreedyVelocityAgent, MonolithicQ, RandomAgent
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.policies import greedy_velocity
+from shepherd.env.waterworld.policies import greedy_velocity
 from shepherd.harness.runner import run_batch
 
 RULES = Rules(num_creeps=8)

@@ -11,7 +11,7 @@ from shepherd.conf import CONF_DIR
 
 from shepherd.agents.decisions import CellDecisions
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.goals import PointArena
+from shepherd.env.goal.vector import PointArena
 from shepherd.env.view import WorldView
 from shepherd.harness.factory import make_agent, make_env, world_of
 from shepherd.harness.kinds import spec_of

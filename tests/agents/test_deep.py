@@ -117,7 +117,8 @@ def test_cli_without_the_extra_exits_2_before_running(tmp_path):
 sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra
 
 from shepherd.agents.deep import Recorder, learner_seed, run_one  # noqa: E402
-from shepherd.env.waterworld import WaterWorld  # noqa: E402
+from shepherd.env.waterworld.envs import WaterWorld  # noqa: E402
+from shepherd.harness.envs import rules_of  # noqa: E402
 from shepherd.harness.store import read_results  # noqa: E402
 from shepherd.harness.sweep import run_sweep  # noqa: E402
 
@@ -186,7 +187,9 @@ def test_a_run_records_exactly_its_steps_and_their_catches(kind):
     spec = dict(
         kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99, epsilon=0.05
     )
-    run = run_one(spec, ENV, seed=3, steps=1500)  # PPO would roll out 2,048 steps unstopped
+    run = run_one(
+        spec, rules_of(ENV), seed=3, steps=1500
+    )  # PPO would roll out 2,048 steps unstopped
     assert run.t == 1500
     # every reward is the step's catches plus the win bonus on a re-deal (8 creeps, 0 tick)
     assert np.array_equal(run.reward, run.green - run.red + 5.0 * run.redealt)
@@ -204,7 +207,7 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
     spec = dict(
         kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99, epsilon=0.05
     )
-    assert run_one(spec, ENV, seed=0, steps=200).t == 200
+    assert run_one(spec, rules_of(ENV), seed=0, steps=200).t == 200
     # torch's own compile cache (torchinductor_<user>) lands in $TMPDIR when this is the
     # first run of the process; it is torch's, shared by every torch program, not a run's
     assert not [p for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")]
@@ -240,7 +243,7 @@ def test_an_egocentric_run_trains_and_repeats_bit_for_bit(kind, tmp_path):
 
 def test_the_deep_runs_see_the_observation_asked_for():
     from shepherd.agents.deep import observed_env
-    from shepherd.env.rules import Rules
+    from shepherd.env.waterworld.rules import Rules
 
     rules = Rules(num_creeps=8)
     for observation, size in (("raw", 28), ("egocentric", 28), ("egocentric_velocity", 44)):

@@ -8,8 +8,9 @@ import pytest
 from helpers import config, files_of, quiet
 
 from shepherd.agents.deep_goal import VirtualEpisodes, make_goal_recorder, virtual_length
-from shepherd.env.pointmaze import make_goal_env, make_goal_vector_env
+from shepherd.env.goal.pointmaze import make_goal_env, make_goal_vector_env
 from shepherd.harness.compose import compositions
+from shepherd.harness.envs import goal_task
 from shepherd.harness.schema import ConfigError, GoalEnvConfig
 
 # a corridor: goal cell, start cell, and a cell that is both, so a push west reaches goals
@@ -36,8 +37,8 @@ SMALL = (
 def test_the_recorder_sees_what_goal_vector_env_gives_for_the_seed(env):
     # the same first goal and start for the run's seed (whatever seed sb3 passes), the same
     # episodes after restarts, and the same green, success and reset on every step
-    outer, recorder = make_goal_recorder({"kind": "dqn"}, env, seed=5, steps=200)
-    lockstep = make_goal_vector_env(env, 1)
+    outer, recorder = make_goal_recorder({"kind": "dqn"}, goal_task(env), seed=5, steps=200)
+    lockstep = make_goal_vector_env(goal_task(env), 1)
     mine, _ = outer.reset(seed=123)
     theirs, _ = lockstep.reset(seed=[5])
     assert all(np.array_equal(mine[k], theirs[k][0]) for k in mine)
@@ -59,7 +60,7 @@ def test_the_recorder_sees_what_goal_vector_env_gives_for_the_seed(env):
 
 
 def test_virtual_episodes_cut_a_life_for_her_without_resetting_it():
-    env = VirtualEpisodes(make_goal_env(LIFELONG), length=3)
+    env = VirtualEpisodes(make_goal_env(goal_task(LIFELONG)), length=3)
     env.reset(seed=1)
     truncated = []
     for _ in range(6):
@@ -69,12 +70,14 @@ def test_virtual_episodes_cut_a_life_for_her_without_resetting_it():
             again, _ = env.reset()
             assert all(np.array_equal(obs[k], again[k]) for k in obs)  # the life goes on
     assert truncated == [False, False, True, False, False, True]
-    assert virtual_length(LIFELONG) == 300 and virtual_length(ENV) is None
+    assert virtual_length(goal_task(LIFELONG)) == 300 and virtual_length(goal_task(ENV)) is None
 
 
 def test_sac_pushes_with_env_force_at_most():
-    outer, _ = make_goal_recorder({"kind": "sac"}, {**ENV, "force": 0.5}, seed=3, steps=5)
-    plain = make_goal_env(ENV)
+    outer, _ = make_goal_recorder(
+        {"kind": "sac"}, goal_task({**ENV, "force": 0.5}), seed=3, steps=5
+    )
+    plain = make_goal_env(goal_task(ENV))
     outer.reset()
     plain.reset(seed=3)
     for _ in range(5):
@@ -164,7 +167,9 @@ def test_ppo_acts_with_the_discrete_pushes_on_a_goal_task():
     (spec,) = compositions(
         config("agent=ppo", "env=pointmass", "experiment=single", "agent.net_arch=[16]")
     )
-    run = run_goal(spec, {**ENV, "maze": "UMaze"}, seed=1, steps=300)  # stopped mid-rollout
+    run = run_goal(
+        spec, goal_task({**ENV, "maze": "UMaze"}), seed=1, steps=300
+    )  # stopped mid-rollout
     assert run.t == 300 and run.redealt.sum() == 300 // 40
 
 
@@ -181,7 +186,7 @@ def test_sac_her_trains_through_one_life():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_goal(spec, cfg["env"], seed=2, steps=400)
+    run = run_goal(spec, goal_task(cfg["env"]), seed=2, steps=400)
     assert run.t == 400 and not run.redealt.any()
 
 
@@ -198,5 +203,5 @@ def test_sac_her_runs_on_mujoco_pointmaze():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_goal(spec, cfg["env"], seed=0, steps=300)
+    run = run_goal(spec, goal_task(cfg["env"]), seed=0, steps=300)
     assert run.t == 300 and run.redealt.sum() == 3 and len(run.success) == 300

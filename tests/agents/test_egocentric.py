@@ -10,9 +10,9 @@ from shepherd.agents.egocentric import (
     egocentric,
     egocentric_space,
 )
-from shepherd.env.rules import Rules
-from shepherd.env.spaces import waterworld_view
-from shepherd.env.waterworld import WaterWorld
+from shepherd.env.waterworld.envs import WaterWorld
+from shepherd.env.waterworld.rules import Rules
+from shepherd.env.waterworld.spaces import waterworld_view
 
 RULES = Rules(num_creeps=3)  # 48 x 48: speed (thrust, creeps' top speed) 12 px/s, dt 1/30 s
 

@@ -9,8 +9,9 @@ from shepherd.agents.base import Agent
 from shepherd.agents.baselines import PathFollowAgent, RandomAgent
 from shepherd.agents.hold import HeldActions
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.pointmaze import arena_of, make_goal_vector_env
-from shepherd.env.rules import Rules
+from shepherd.env.goal.pointmaze import arena_of, make_goal_vector_env
+from shepherd.env.waterworld.rules import Rules
+from shepherd.harness.envs import goal_task
 from shepherd.harness.runner import run_batch
 from shepherd.harness.schema import GoalEnvConfig
 
@@ -48,7 +49,7 @@ def test_a_held_decision_is_acted_k_steps_and_learned_once():
 
 def test_hold_one_is_the_agent_itself():
     rules = Rules(num_creeps=3)
-    from shepherd.env.waterworld import WaterWorldVectorEnv
+    from shepherd.env.waterworld.envs import WaterWorldVectorEnv
 
     def play(agent):
         env = WaterWorldVectorEnv(2, num_creeps=3, continuous=True)
@@ -65,14 +66,14 @@ def lifelong(maze="UMaze") -> dict:
 
 
 def goals_of(agent, cfg, steps=3000, seeds=(0, 1)) -> float:
-    env = make_goal_vector_env(cfg, len(seeds))
+    env = make_goal_vector_env(goal_task(cfg), len(seeds))
     return run_batch(agent, env, list(seeds), steps).green.sum() / len(seeds)
 
 
 @pytest.mark.parametrize("maze", ["UMaze", "Medium"])
 def test_the_scripted_controller_reaches_goal_after_goal(maze):
     cfg = lifelong(maze)
-    arena, _ = arena_of(cfg)
+    arena, _ = arena_of(goal_task(cfg))
     scripted = goals_of(PathFollowAgent(arena, 2), cfg)
     randomly = goals_of(RandomAgent(2, [np.random.default_rng(s) for s in (0, 1)]), cfg)
     assert scripted >= 20 and randomly <= 5  # 3,000 steps: 30 s of simulated time

@@ -13,7 +13,7 @@ from shepherd.agents.placement import Placement
 from shepherd.agents.shared_ids import OffsetIndex, shared_td_update
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.spaces import waterworld_view
+from shepherd.env.waterworld.spaces import waterworld_view
 
 pytest.importorskip("numba")
 

@@ -8,7 +8,7 @@ import pytest
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.replay import ReplayBuffer, ReplayedAgent, replay_seed_sequence
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.goals import PointArena
+from shepherd.env.goal.vector import PointArena
 from shepherd.env.view import WorldView
 
 ARENA = PointArena(size=(2.0, 2.0), speed=0.5)

@@ -8,7 +8,7 @@ from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.placement import Placement
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.spaces import waterworld_view
+from shepherd.env.waterworld.spaces import waterworld_view
 
 RULES = Rules(num_creeps=3)  # box [0, 44]^2
 

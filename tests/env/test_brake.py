@@ -8,8 +8,9 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
-from shepherd.env.goals import forces
-from shepherd.env.pointmaze import arena_of, make_goal_vector_env
+from shepherd.env.goal.pointmaze import arena_of, make_goal_vector_env
+from shepherd.env.goal.vector import forces
+from shepherd.harness.envs import goal_task
 from shepherd.harness.identity import game_identity, run_hash
 from shepherd.harness.schema import GoalEnvConfig
 
@@ -28,13 +29,13 @@ def test_the_brake_pushes_against_each_axis_velocity_and_not_on_one_at_rest():
 
 
 def test_an_arena_with_a_brake_has_six_actions_and_names_it():
-    arena, _ = arena_of(goal(brake=True))
+    arena, _ = arena_of(goal_task(goal(brake=True)))
     assert arena.num_actions == 6 and arena.action_names[-2:] == ("noop", "brake")
-    assert arena_of(goal())[0].num_actions == 5
+    assert arena_of(goal_task(goal()))[0].num_actions == 5
 
 
 def test_braking_stops_the_ball_and_holds_it_near_where_it_stopped():
-    env = make_goal_vector_env(goal(brake=True, maze="Open", episode_steps=1000), 1)
+    env = make_goal_vector_env(goal_task(goal(brake=True, maze="Open", episode_steps=1000)), 1)
     obs, _ = env.reset(seed=[3])
     for _ in range(15):  # full speed to the right
         obs, *_ = env.step(np.array([2]))
@@ -60,7 +61,7 @@ def test_a_brake_off_leaves_every_goal_task_hash_as_it_was():
 def test_deep_agents_on_discrete_forces_get_the_brake_too():
     from shepherd.agents.deep_goal import make_goal_recorder
 
-    outer, _ = make_goal_recorder({"kind": "dqn", "her": True}, goal(brake=True), 0, 50)
+    outer, _ = make_goal_recorder({"kind": "dqn", "her": True}, goal_task(goal(brake=True)), 0, 50)
     assert outer.action_space.n == 6
     outer.reset()
     for _ in range(12):

@@ -8,7 +8,7 @@ from gymnasium import spaces
 
 from shepherd.agents.baselines import RandomAgent
 from shepherd.agents.shepherd import Shepherd
-from shepherd.env.goals import GoalVectorEnv, PointArena
+from shepherd.env.goal import GoalVectorEnv, PointArena
 from shepherd.harness.runner import run_batch
 
 

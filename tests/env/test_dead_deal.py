@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from shepherd.env import Boards, Rules, WaterWorld, WaterWorldVectorEnv, first_deal_is_dead
-from shepherd.env.ple_adapter import PLEVectorEnv, PLEWaterWorld
-from shepherd.env.single_nd import make_board
+from shepherd.env.waterworld.ple_adapter import PLEVectorEnv, PLEWaterWorld
+from shepherd.env.waterworld.single_nd import make_board
 
 #: Seeds whose first deal is dead on PLE's default 48 x 48 board (found by dealing them).
 DEAD_8 = [17, 354, 679, 737]

@@ -14,10 +14,10 @@ from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.placement import Placement
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Board, Boards, Rules, WaterWorld, WaterWorldVectorEnv
-from shepherd.env.rules import ACTION_NAMES, THRUST
-from shepherd.env.single_nd import BoardND, make_board
-from shepherd.env.spaces import waterworld_view
-from shepherd.env.spawn import CreepSource, words_per_creep
+from shepherd.env.actions import ACTION_NAMES, THRUST
+from shepherd.env.waterworld.single_nd import BoardND, make_board
+from shepherd.env.waterworld.spaces import waterworld_view
+from shepherd.env.waterworld.spawn import CreepSource, words_per_creep
 
 
 def scalar_state(board) -> np.ndarray:

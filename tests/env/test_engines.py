@@ -165,7 +165,7 @@ def test_batched_rect_rounding_is_half_away_at_every_half_integer():
     # float rounding of the sum could go wrong, and on the notorious 0.49999999999999994.
     from decimal import ROUND_HALF_UP, Decimal
 
-    from shepherd.env.board import JUST_UNDER_HALF
+    from shepherd.env.waterworld.board import JUST_UNDER_HALF
 
     centres = np.repeat(np.arange(0, 4096, 0.5), 81)
     steps = np.tile(np.arange(-40, 41), len(centres) // 81)

@@ -7,10 +7,11 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
-from shepherd.env.goals import GOAL_RADIUS, GoalVectorEnv, PointArena, forces
-from shepherd.env.mazes import MAZES, MazeGeometry, resolve_map
-from shepherd.env.pointmass import BALL_RADIUS, PointMassMaze
-from shepherd.env.pointmaze import arena_of, episode_steps, make_goal_vector_env
+from shepherd.env.goal.mazes import MAZES, MazeGeometry, resolve_map
+from shepherd.env.goal.pointmass import BALL_RADIUS, PointMassMaze
+from shepherd.env.goal.pointmaze import arena_of, make_goal_vector_env
+from shepherd.env.goal.vector import GOAL_RADIUS, GoalVectorEnv, PointArena, forces
+from shepherd.harness.envs import episode_steps, goal_task
 from shepherd.harness.schema import GoalEnvConfig
 
 HAS_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
@@ -30,7 +31,7 @@ def test_forces_follow_the_thrust_table():
 
 
 def test_arena_answers_what_agents_ask_of_rules():
-    arena, maze = arena_of(goal_config(maze="Medium"))
+    arena, maze = arena_of(goal_task(goal_config(maze="Medium")))
     assert arena.size == (8.0, 8.0) and arena.dims == 2 and arena.num_actions == 5
     assert arena.player_max.tolist() == [8.0, 8.0] and arena.maze is maze
     assert arena.action_names[-1] == "noop"
@@ -129,7 +130,7 @@ def test_point_mass_scores_as_pointmaze_does():
 
 
 def test_events_count_entries_into_the_goal_region_and_restarts():
-    env = make_goal_vector_env(goal_config(episode_steps=40), 2)
+    env = make_goal_vector_env(goal_task(goal_config(episode_steps=40)), 2)
     obs, info = env.reset(seed=[5, 6])
     single = env.envs[0].unwrapped
     greens, resets = np.zeros(2, int), np.zeros(2, int)
@@ -149,7 +150,7 @@ def test_events_count_entries_into_the_goal_region_and_restarts():
 
 
 def test_view_shifts_the_box_to_the_origin_and_one_goal_is_good():
-    env = make_goal_vector_env(goal_config(maze="Medium"), 3)
+    env = make_goal_vector_env(goal_task(goal_config(maze="Medium")), 3)
     obs, _ = env.reset(seed=[0, 1, 2])
     view = env.view(obs)
     assert view.point.shape == (3, 2) and view.goals.shape == (3, 1, 2)
@@ -160,7 +161,7 @@ def test_view_shifts_the_box_to_the_origin_and_one_goal_is_good():
 
 def test_a_run_is_the_same_alone_or_in_a_batch():
     def play(seeds, steps=200):
-        env = make_goal_vector_env(goal_config(episode_steps=64), len(seeds))
+        env = make_goal_vector_env(goal_task(goal_config(episode_steps=64)), len(seeds))
         obs, _ = env.reset(seed=seeds)
         rng = np.random.default_rng(1)
         for _ in range(steps):
@@ -169,9 +170,9 @@ def test_a_run_is_the_same_alone_or_in_a_batch():
 
     batched = play([7, 8, 9])
     assert np.array_equal(play([7, 8, 9]), batched)  # same seeds, same trajectory
-    alone = make_goal_vector_env(goal_config(), 1)
+    alone = make_goal_vector_env(goal_task(goal_config()), 1)
     first, _ = alone.reset(seed=[8])
-    together, _ = make_goal_vector_env(goal_config(), 3).reset(seed=[7, 8, 9])
+    together, _ = make_goal_vector_env(goal_task(goal_config()), 3).reset(seed=[7, 8, 9])
     assert np.array_equal(first["observation"][0], together["observation"][1])
 
 
@@ -188,16 +189,18 @@ def test_point_mass_draws_goals_and_starts_as_pointmaze_does(maze, maze_map):
     """The stand-in and MuJoCo's PointMaze take the same draws from the same seed: the
     same first goal and start, marked cells included."""
     for seed in range(5):
-        mass, _ = make_goal_vector_env(lifelong(maze=maze, maze_map=maze_map), 1).reset(seed=[seed])
+        mass, _ = make_goal_vector_env(goal_task(lifelong(maze=maze, maze_map=maze_map)), 1).reset(
+            seed=[seed]
+        )
         real = lifelong("pointmaze", maze=maze, maze_map=maze_map)
-        mujoco, _ = make_goal_vector_env(real, 1).reset(seed=[seed])
+        mujoco, _ = make_goal_vector_env(goal_task(real), 1).reset(seed=[seed])
         for key in ("observation", "desired_goal"):
             assert np.array_equal(mass[key], mujoco[key])
 
 
 @pytest.mark.skipif(not HAS_ROBOTICS, reason="needs the maze extra (gymnasium-robotics)")
 def test_pointmaze_runs_through_goal_vector_env():
-    env = make_goal_vector_env(goal_config("pointmaze", episode_steps=50), 2)
+    env = make_goal_vector_env(goal_task(goal_config("pointmaze", episode_steps=50)), 2)
     obs, _ = env.reset(seed=[0, 1])
     assert set(obs) == {"observation", "achieved_goal", "desired_goal"}
     resets = 0

@@ -1,4 +1,4 @@
-"""Switching a goal task's maze map mid-run (shepherd.env.pointmaze.switch_map and
+"""Switching a goal task's maze map mid-run (shepherd.env.goal.pointmaze.switch_map and
 GoalVectorEnv.switch_map), on the point-mass stand-in and on MuJoCo's PointMaze.
 
 UMaze's cells, (row, col) -> centre (x, y) = (col - 2, 2 - row):
@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 from shepherd.agents.baselines import PathFollowAgent
-from shepherd.env.mazes import MAZES, MazeGeometry
-from shepherd.env.pointmaze import make_goal_env, make_goal_vector_env, observation, switch_map
+from shepherd.env.goal.mazes import MAZES, MazeGeometry
+from shepherd.env.goal.pointmaze import make_goal_env, make_goal_vector_env, observation, switch_map
+from shepherd.harness.envs import goal_task
 from shepherd.harness.schema import GoalEnvConfig
 
 UMAZE = MAZES["UMaze"]
@@ -70,7 +71,7 @@ def push(env, action, steps) -> np.ndarray:
 
 
 def single(name, seed=0):
-    env = make_goal_env(config(name))
+    env = make_goal_env(goal_task(config(name)))
     env.reset(seed=seed)
     return env
 
@@ -102,13 +103,13 @@ def test_pointmass_and_mujoco_agree_on_the_walls_after_a_switch():
 def test_a_ball_in_a_closed_cell_restarts_as_reset_would(name):
     """The ball in (1, 1) when it closes: a new episode, drawn by the env's own stream
     where it was (not reseeded) from the new map, exactly as reset() draws it."""
-    env = make_goal_env(config(name, episode_steps=50))
+    env = make_goal_env(goal_task(config(name, episode_steps=50)))
     env.reset(seed=3)
     push(env, NONE, 10)
     place(env, (-1.0, 1.0))
     state = env.unwrapped.np_random.bit_generator.state
     assert switch_map(env, CLOSED) is True
-    twin = make_goal_env(config(name, maze_map=CLOSED, episode_steps=50))
+    twin = make_goal_env(goal_task(config(name, maze_map=CLOSED, episode_steps=50)))
     twin.unwrapped.np_random = np.random.Generator(np.random.PCG64())
     twin.unwrapped.np_random.bit_generator.state = state
     expected, _ = twin.reset()
@@ -137,7 +138,7 @@ def test_only_a_new_wall_the_ball_overlaps_restarts_it(name, xy, maze_map, resta
 
 
 def test_a_ball_left_free_keeps_its_state_and_its_time_limit(name):
-    env = make_goal_env(config(name, episode_steps=50))
+    env = make_goal_env(goal_task(config(name, episode_steps=50)))
     env.reset(seed=1)
     place(env, (1.0, -1.0), goal=(0.0, 1.0))
     push(env, UP, 5)  # moving, 5 steps into the episode
@@ -183,7 +184,7 @@ def test_pointmass_and_mujoco_redraw_the_same_goal():
 def run(name, switch_at=None, maze_map=CLOSED, steps=400) -> str:
     """The sha256 of a lifelong trajectory of two runs under fixed random actions, with
     the map switched before step switch_at."""
-    env = make_goal_vector_env(config(name, protocol="lifelong", reset_target=True), 2)
+    env = make_goal_vector_env(goal_task(config(name, protocol="lifelong", reset_target=True)), 2)
     env.reset(seed=[5, 6])
     actions, digest = np.random.default_rng(0).integers(0, 5, (steps, 2)), hashlib.sha256()
     for t in range(steps):
@@ -213,7 +214,7 @@ def test_a_map_of_another_size_is_refused(name):
 
 
 def test_goal_vector_env_switch_returns_restarts_and_updates_the_arena(name):
-    env = make_goal_vector_env(config(name), 2)
+    env = make_goal_vector_env(goal_task(config(name)), 2)
     env.reset(seed=[0, 1])
     place(env.envs[0], (-1.0, 1.0))  # in (1, 1), which CLOSED walls in
     place(env.envs[1], (1.0, -1.0), goal=(1.0, 1.0))
@@ -231,7 +232,7 @@ def test_goal_vector_env_switch_returns_restarts_and_updates_the_arena(name):
 def test_the_scripted_controller_built_after_a_switch_takes_the_opened_way(name):
     """From (3, 1) to a goal in (1, 1): round the U (+x first) in UMaze, straight up
     through the opened (2, 1) in OPENED."""
-    env = make_goal_vector_env(config(name), 1)
+    env = make_goal_vector_env(goal_task(config(name)), 1)
     env.reset(seed=[0])
     place(env.envs[0], (-1.0, -1.0), goal=(-1.0, 1.0))
     first = []

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shepherd.env import WaterWorld
-from shepherd.env.ple_adapter import PLEWaterWorld
+from shepherd.env.waterworld.ple_adapter import PLEWaterWorld
 
 HAVE_PLE = importlib.util.find_spec("ple") is not None
 
@@ -93,7 +93,7 @@ def test_two_adapter_games_render_their_own_screens(monkeypatch):
 
 
 def test_a_collision_rule_the_installed_pygame_does_not_play_is_refused(monkeypatch):
-    from shepherd.env.ple_adapter import installed_collision
+    from shepherd.env.waterworld.ple_adapter import installed_collision
 
     fake_ple.install(monkeypatch)
     rule = installed_collision()
@@ -113,7 +113,7 @@ def test_env_ple_with_another_collision_rule_stops_before_anything_is_written(tm
     import subprocess
     from pathlib import Path
 
-    from shepherd.env.ple_adapter import installed_collision
+    from shepherd.env.waterworld.ple_adapter import installed_collision
 
     other = {"round": "trunc", "trunc": "round"}[installed_collision()]
     env = {

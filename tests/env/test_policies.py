@@ -7,7 +7,7 @@ import pytest
 from conftest import DATA
 
 from shepherd.env import Boards, Rules
-from shepherd.env.policies import greedy_velocity, play
+from shepherd.env.waterworld.policies import greedy_velocity, play
 
 STATS = json.loads((DATA / "ple-reference-stats.json").read_text())["summary"]
 PYGAME = {"round": "pygame-2.6.1", "trunc": "pygame-2.1.3"}

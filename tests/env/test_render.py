@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shepherd.env import WaterWorld, WaterWorldVectorEnv
-from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
+from shepherd.env.waterworld.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
 
 
 def _color_at(frame, x, y):

@@ -2,7 +2,7 @@
 
 PLE draws a creep centre in [1.5r, T - 1.5r] per axis and again while it is under 1.5 px
 from the player, with no limit: from a position where every spawn point is that close the
-draw never ends (shepherd.env.rules, `board_fault`). These tests hold the rule to its
+draw never ends (shepherd.env.waterworld.rules, `board_fault`). These tests hold the rule to its
 edges: the largest refused boards are refused, the smallest allowed ones deal and play.
 """
 
@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 from shepherd.env import Boards, Rules, WaterWorld
-from shepherd.env.rules import _spawn_box, _stall_position, board_fault, radius_of
-from shepherd.env.single_nd import make_board
-from shepherd.env.spawn import decode_creeps
+from shepherd.env.waterworld.rules import _spawn_box, _stall_position, board_fault, radius_of
+from shepherd.env.waterworld.single_nd import make_board
+from shepherd.env.waterworld.spawn import decode_creeps
 
 # (width, height, dims, depth), refused, and the value of the blamed argument one up (or
 # the neighbour) that plays: the edges of the rule on every D and on the depth axis

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from shepherd.env.spawn import CreepSource, decode_creeps, words_per_creep
+from shepherd.env.waterworld.spawn import CreepSource, decode_creeps, words_per_creep
 
 
 def ple_add_creep(rng: np.random.RandomState, px, py, lo, hi, top_speed):

@@ -137,7 +137,7 @@ def test_the_placement_cache_serves_each_observation_its_own_cells_in_any_order(
     two Placements of one call (s, s') stay intact whatever was asked before."""
     from shepherd.agents.grid import Grid
     from shepherd.agents.placement import Placement, PlacementCache
-    from shepherd.env.spaces import waterworld_view
+    from shepherd.env.waterworld.spaces import waterworld_view
 
     rules = Rules(num_creeps=3)
     grid = Grid(7, np.zeros(2), rules.player_max)

@@ -106,7 +106,7 @@ def dead_first_deals() -> set[tuple[str, str]]:
     """(experiment, run) of the runs pinned before dead first deals were re-dealt whose
     first deal has no green creep."""
     from shepherd.env import Rules, first_deal_is_dead
-    from shepherd.env.rules import game_args
+    from shepherd.harness.envs import game_args
 
     dead = set()
     for experiment, runs in pinned().items():
@@ -384,7 +384,7 @@ def test_tolerance_is_at_least_zero(tolerance, ok):
 
 @pytest.mark.slow
 def test_the_last_seed_is_the_largest_the_game_takes(tmp_path):
-    from shepherd.env.spawn import CreepSource
+    from shepherd.env.waterworld.spawn import CreepSource
 
     check(composed(f"first_seed={MAX_SEED}", "seeds=1"))
     with pytest.raises(ConfigError, match=rf"first_seed \+ seeds - 1 = {MAX_SEED + 1} "):

@@ -70,7 +70,7 @@ def test_bad_goal_task_values_are_named(overrides, message):
 
 
 def test_pointmaze_without_the_extra_names_the_install_command(monkeypatch):
-    from shepherd.env import pointmaze
+    from shepherd.env.goal import pointmaze
 
     monkeypatch.setattr(pointmaze, "robotics_installed", lambda: False)
     with pytest.raises(ConfigError, match=r"pip install 'shepherd-rl\[maze\]'"):

@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 from helpers import config, quiet
 
+from shepherd.harness.envs import rules_of
 from shepherd.harness.sweep import run_sweep
 from shepherd.report.write import write_report
 
@@ -68,8 +69,8 @@ def test_a_deep_run_plays_the_swap_from_its_step_on():
     env = {**cfg["env"], "events": [{"step": 700, "swap": True}]}
     events = task_events(env)
     spec = {**cfg["agent"], "name": "dqn", "sb3_kwargs": {"learning_starts": 200}}
-    plain = run_one(spec, cfg["env"], 3, 1500)
-    swapped = run_one(spec, env, 3, 1500, wrap=lambda game: ScheduledEnv(game, events))
+    plain = run_one(spec, rules_of(cfg["env"]), 3, 1500)
+    swapped = run_one(spec, rules_of(env), 3, 1500, wrap=lambda game: ScheduledEnv(game, events))
     assert (plain.reward[:700] == swapped.reward[:700]).all()
     assert (plain.green[:700] == swapped.green[:700]).all()
     # from the swap on the net sees other colours, so it acts and scores otherwise

@@ -108,7 +108,7 @@ def test_two_runs_with_the_same_events_are_identical():
 
 
 def test_the_one_env_wrapper_swaps_as_the_vector_env_does():
-    from shepherd.env.waterworld import WaterWorld
+    from shepherd.env.waterworld.envs import WaterWorld
 
     single = ScheduledEnv(
         WaterWorld(num_creeps=8, continuous=True), _events({"step": 20, "swap": True})

@@ -191,7 +191,7 @@ def test_cli_recovery_options(folder):
 
 @pytest.mark.slow
 def test_goal_tasks_score_goals_reached_and_mark_their_curves(tmp_path, monkeypatch):
-    from shepherd.env.mazes import MAZES
+    from shepherd.env.goal.mazes import MAZES
     from shepherd.report import figures
 
     env = {

@@ -9,7 +9,7 @@ import pytest
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
+from shepherd.env.waterworld.render import BACKGROUND, BAD_COLOR, GOOD_COLOR, PLAYER_COLOR
 from shepherd.harness.runner import run_batch
 from shepherd.viz.video import GifRecorder, VideoError, Window, check_writable, open_recorder
 from shepherd.viz.watch import (

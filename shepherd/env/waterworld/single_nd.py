@@ -1,7 +1,7 @@
 """One WaterWorld board of D axes in plain Python floats: PLE's per-axis rules, axis by axis.
 
 PLE's game has two axes and `Board` transcribes it line by line. `BoardND` applies the same
-rules to any D of `shepherd.env.rules.DIMS` with a loop over the axes (docs/dimensions.md):
+rules to any D of `shepherd.env.actions.DIMS` with a loop over the axes (docs/dimensions.md):
 with D = 2 it is bit-identical to `Board` (tests/env/test_dims.py), which is what makes it the
 plain reference for the batched `Boards` at D = 1 and D = 3.
 """
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from shepherd.env.rules import FRICTION, Rules
-from shepherd.env.single import BaseBoard, Board
+from shepherd.env.waterworld.rules import FRICTION, Rules
+from shepherd.env.waterworld.single import BaseBoard, Board
 
 
 class BoardND(BaseBoard):

@@ -1,5 +1,5 @@
-"""Gymnasium-Robotics' PointMaze (MuJoCo) as a goal task, and the batched goal envs of a
-config (`env.name` pointmaze, or pointmass for the pure-numpy stand-in).
+"""Gymnasium-Robotics' PointMaze (MuJoCo) as a goal task, and the batched envs of a
+`GoalTask` (engine pointmaze, or pointmass for the pure-numpy stand-in).
 
 gymnasium-robotics and mujoco are an optional extra (`pip install 'shepherd-rl[maze]'`),
 imported on first use only.
@@ -13,9 +13,10 @@ import io
 
 import numpy as np
 
-from shepherd.env.goals import GoalVectorEnv, PointArena
-from shepherd.env.mazes import EPISODE_STEPS, MazeGeometry, resolve_map
-from shepherd.env.pointmass import BALL_RADIUS
+from shepherd.env.goal.mazes import MazeGeometry
+from shepherd.env.goal.pointmass import BALL_RADIUS
+from shepherd.env.goal.task import GoalTask
+from shepherd.env.goal.vector import GoalVectorEnv, PointArena
 
 #: PointMaze's speed limit per axis is 5 m/s: a Shepherd's default velocity bins span it.
 MAZE_SPEED = 5.0 / 3.0
@@ -42,31 +43,19 @@ def import_robotics():
     return gymnasium_robotics
 
 
-def episode_steps(env: dict) -> int | None:
-    """A config's episode length: `episode_steps` if set, else none in the lifelong
-    protocol (one life) and the standard map's own (PointMaze_<maze>-v3's
-    max_episode_steps; 300 for a user's map) in the episodic one."""
-    if env.get("episode_steps") is not None:
-        return int(env["episode_steps"])
-    if env.get("protocol") == "lifelong":
-        return None
-    return 300 if env.get("maze_map") is not None else EPISODE_STEPS[env["maze"]]
-
-
-def make_goal_env(env: dict):
-    """One single env of a goal-task config (name pointmaze or pointmass), with its time
-    limit; the runs' envs differ only by their seeds."""
+def make_goal_env(task: GoalTask):
+    """One single env of `task`, with its time limit; the runs' envs differ only by their
+    seeds."""
     from gymnasium.wrappers import TimeLimit
 
-    _, maze_map = resolve_map(env["maze"], env.get("maze_map"))
     kwargs = dict(
-        maze_map=maze_map,
-        reward_type=env["reward_type"],
-        continuing_task=env["continuing_task"],
-        reset_target=env["reset_target"],
+        maze_map=task.maze_map,
+        reward_type=task.reward_type,
+        continuing_task=task.continuing_task,
+        reset_target=task.reset_target,
     )
-    if env["name"] == "pointmass":
-        from shepherd.env.pointmass import PointMassMaze
+    if task.engine == "pointmass":
+        from shepherd.env.goal.pointmass import PointMassMaze
 
         single = PointMassMaze(**kwargs)
     else:
@@ -74,22 +63,22 @@ def make_goal_env(env: dict):
         from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
 
         single = PointMazeEnv(**kwargs)
-    steps = episode_steps(env)
+    steps = task.episode_steps
     return single if steps is None else TimeLimit(single, max_episode_steps=steps)
 
 
-def arena_of(env: dict) -> tuple[PointArena, MazeGeometry]:
-    """The `PointArena` a goal-task config's agents play in, and its maze."""
-    maze = MazeGeometry(resolve_map(env["maze"], env.get("maze_map"))[1])
-    return PointArena(maze.size, MAZE_SPEED, maze, brake=bool(env.get("brake", False))), maze
+def arena_of(task: GoalTask) -> tuple[PointArena, MazeGeometry]:
+    """The `PointArena` the agents of `task` play in, and its maze."""
+    maze = MazeGeometry(task.maze_map)
+    return PointArena(maze.size, MAZE_SPEED, maze, brake=task.brake), maze
 
 
-def make_goal_vector_env(env: dict, num_runs: int) -> GoalVectorEnv:
-    """E runs of a goal-task config in lockstep (`GoalVectorEnv`)."""
-    arena, maze = arena_of(env)
-    envs = [make_goal_env(env) for _ in range(num_runs)]
+def make_goal_vector_env(task: GoalTask, num_runs: int) -> GoalVectorEnv:
+    """E runs of `task` in lockstep (`GoalVectorEnv`)."""
+    arena, maze = arena_of(task)
+    envs = [make_goal_env(task) for _ in range(num_runs)]
     return GoalVectorEnv(
-        envs, maze.low, arena, force=env["force"], switch=switch_map, observation_of=observation
+        envs, maze.low, arena, force=task.force, switch=switch_map, observation_of=observation
     )
 
 

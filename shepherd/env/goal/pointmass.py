@@ -16,8 +16,8 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from shepherd.env.goals import GOAL_RADIUS
-from shepherd.env.mazes import MAZES, MazeGeometry
+from shepherd.env.goal.mazes import MAZES, MazeGeometry
+from shepherd.env.goal.vector import GOAL_RADIUS
 
 BALL_RADIUS, BALL_MASS, GEAR, DAMPING, DT, MAX_SPEED = 0.1, 4.19, 100.0, 1.0, 0.01, 5.0
 
@@ -26,7 +26,7 @@ class PointMassMaze(gymnasium.Env):
     """PointMaze's observation dict, action box, rewards and info, in plain numpy.
 
     Args:
-        maze_map: a map (`shepherd.env.mazes`); default UMaze.
+        maze_map: a map (`shepherd.env.goal.mazes`); default UMaze.
         reward_type: "sparse" (1 within GOAL_RADIUS of the goal, else 0) or "dense"
             (exp(-distance)).
         continuing_task: if False, an episode terminates when the goal is reached.

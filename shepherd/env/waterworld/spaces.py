@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from shepherd.env.rules import NUM_ACTIONS, Rules
 from shepherd.env.view import WorldView
+from shepherd.env.waterworld.rules import Rules
 
 PLAYER_FIELDS = ("x", "y", "vx", "vy")  # D = 2
 CREEP_FIELDS = ("is_good", "x", "y")  # D = 2
@@ -41,12 +41,6 @@ def observation_space(rules: Rules) -> spaces.Box:
     low = np.array(player_lo + creep_lo * rules.num_creeps, np.float64)
     high = np.array(player_hi + creep_hi * rules.num_creeps, np.float64)
     return spaces.Box(low=low, high=high, dtype=np.float64)
-
-
-def action_space(num_actions: int = NUM_ACTIONS) -> spaces.Discrete:
-    """PLE's five actions: 0 up, 1 left, 2 right, 3 down, 4 noop; or a D-axis game's 2D + 1
-    (`Rules.action_names`)."""
-    return spaces.Discrete(num_actions)
 
 
 def split_observation(obs: np.ndarray, dims: int = 2) -> tuple[np.ndarray, np.ndarray]:

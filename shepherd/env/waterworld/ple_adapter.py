@@ -15,9 +15,10 @@ import os
 import gymnasium
 import numpy as np
 
-from shepherd.env.rules import NUM_ACTIONS, Rules, check_actions
-from shepherd.env.spaces import action_space, observation_space, waterworld_view
+from shepherd.env.actions import NUM_ACTIONS, action_space, check_actions
 from shepherd.env.view import StepEvents, WorldView
+from shepherd.env.waterworld.rules import Rules
+from shepherd.env.waterworld.spaces import observation_space, waterworld_view
 
 INSTALL_HINT = (
     "the PyGame Learning Environment (package 'ple') is not installed. It is not on PyPI: "

@@ -10,12 +10,13 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from shepherd.checks import positive_int
-from shepherd.env.board import Boards
-from shepherd.env.render import RENDER_MODES, Renderer, check_render_scale
-from shepherd.env.rules import Rules, check_actions
-from shepherd.env.single_nd import make_board
-from shepherd.env.spaces import action_space, observation_size, observation_space, waterworld_view
+from shepherd.env.actions import action_space, check_actions
 from shepherd.env.view import StepEvents, WorldView
+from shepherd.env.waterworld.board import Boards
+from shepherd.env.waterworld.render import RENDER_MODES, Renderer, check_render_scale
+from shepherd.env.waterworld.rules import Rules
+from shepherd.env.waterworld.single_nd import make_board
+from shepherd.env.waterworld.spaces import observation_size, observation_space, waterworld_view
 
 
 def _fresh_seed() -> int:

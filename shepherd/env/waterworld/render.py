@@ -6,8 +6,8 @@ import numbers
 
 import numpy as np
 
-from shepherd.env.rules import Rules
-from shepherd.env.single import RECT_INT
+from shepherd.env.waterworld.rules import Rules
+from shepherd.env.waterworld.single import RECT_INT
 
 BACKGROUND = (255, 255, 255)
 PLAYER_COLOR = (60, 60, 140)

@@ -3,54 +3,13 @@ for D = 1, 2 or 3 axes (D = 2 is PLE's game; docs/dimensions.md)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from shepherd.checks import finite_number, positive_int
-from shepherd.env.spawn import MIN_PLAYER_DISTANCE
-
-#: PLE's action set, in the order `getActionSet()` returns it: [K_w, K_a, K_d, K_s, None].
-#: These are the D = 2 game's; `action_names(dims)` gives every D's.
-ACTION_NAMES = ("up", "left", "right", "down", "noop")
-NUM_ACTIONS = len(ACTION_NAMES)  # D = 2 (PLE); elsewhere use `Rules.num_actions`
-
-#: Unit thrust per action index, (A, 2) as (dx, dy); screen y grows downward.
-THRUST = np.array([[0.0, -1.0], [-1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
-
-#: The numbers of axes the game supports; the board's size per axis is width (x), height
-#: (y) and depth (z).
-DIMS = (1, 2, 3)
-
-#: Thrust actions per number of axes, (name, axis, sign), noop excluded. D = 2 is PLE's
-#: order; D = 1 is it without the y actions; D = 3 adds -z, +z after it. NOOP is always
-#: the last action (index 2D), so "the last action" means noop in every game.
-_THRUSTS = {
-    1: (("left", 0, -1), ("right", 0, 1)),
-    2: (("up", 1, -1), ("left", 0, -1), ("right", 0, 1), ("down", 1, 1)),
-    3: (
-        ("up", 1, -1),
-        ("left", 0, -1),
-        ("right", 0, 1),
-        ("down", 1, 1),
-        ("in", 2, -1),
-        ("out", 2, 1),
-    ),
-}
-
-
-def action_names(dims: int) -> tuple[str, ...]:
-    """The game's A = 2D + 1 action names in index order, noop last."""
-    return tuple(name for name, _, _ in _THRUSTS[dims]) + ("noop",)
-
-
-def thrust(dims: int) -> np.ndarray:
-    """(A, D) unit thrust per action index; D = 2 gives `THRUST` exactly."""
-    table = np.zeros((2 * dims + 1, dims))
-    for a, (_, axis, sign) in enumerate(_THRUSTS[dims]):
-        table[a, axis] = sign
-    return table
-
+from shepherd.env.actions import DIMS, AxisActions
+from shepherd.env.waterworld.spawn import MIN_PLAYER_DISTANCE
 
 #: Per-step velocity decay on an axis that did not touch a wall (independent of dt).
 FRICTION = 0.975
@@ -58,27 +17,6 @@ FRICTION = 0.975
 #: pygame's float -> int conversion for Rect coordinates: "round" (pygame >= 2.3, half away
 #: from zero) or "trunc" (pygame <= 2.2 and PLE's own pygame 1.9 era).
 COLLISION_RULES = ("round", "trunc")
-
-
-class AxisActions:
-    """The action set of a world of `dims` axes (WaterWorld's `Rules`, a goal task's
-    `PointArena`): a push each way per axis, then none."""
-
-    dims: int
-
-    @property
-    def num_actions(self) -> int:
-        """A = 2D + 1: a thrust each way per axis, then noop (5 for PLE's D = 2)."""
-        return 2 * self.dims + 1
-
-    @property
-    def action_names(self) -> tuple[str, ...]:
-        return action_names(self.dims)
-
-    @property
-    def thrust(self) -> np.ndarray:
-        """(A, D) unit thrust per action index."""
-        return thrust(self.dims)
 
 
 @dataclass(frozen=True)
@@ -132,6 +70,10 @@ class Rules(AxisActions):
         object.__setattr__(self, "speed", 0.25 * self.width)
         # PLE's forced clock returns 1000.0 / fps ms and the game divides by 1000.0.
         object.__setattr__(self, "dt", (1000.0 / self.fps) / 1000.0)
+
+    def arguments(self) -> dict:
+        """The arguments these rules were made of, as `Rules` and `WaterWorld` take them."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.init}
 
     @property
     def size(self) -> tuple[int, ...]:
@@ -298,24 +240,3 @@ def check_board(width: int, height: int, dims: int = 2, depth: int = 48) -> None
         f"{name}: board {given} (dims={dims}) is too small: {why}; {fix}"
         + (f" with {fixed}" if fixed else "")
     )
-
-
-def check_actions(actions: np.ndarray, dims: int = 2) -> np.ndarray:
-    """Return `actions` as an int array, or raise ValueError if any is outside 0..2D
-    (0..4 for PLE's D = 2)."""
-    arr = np.asarray(actions)
-    last = 2 * dims  # noop, the last action
-    if arr.dtype.kind not in "iu":
-        if arr.dtype.kind == "f" and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr)):
-            arr = arr.astype(np.int64)
-        else:
-            raise ValueError(f"action must be an integer in 0..{last}, got {actions!r}")
-    if arr.size and (arr.min() < 0 or arr.max() > last):
-        raise ValueError(f"action must be in 0..{last} {action_names(dims)}, got {actions!r}")
-    return arr
-
-
-def game_args(env: dict) -> dict:
-    """A WaterWorld env config's game arguments (`Rules`', WaterWorld's): every key but
-    `name` and the run's task `events` (shepherd/lifelong)."""
-    return {k: v for k, v in env.items() if k not in ("name", "events")}

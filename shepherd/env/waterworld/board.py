@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shepherd.env.rules import FRICTION, Rules
-from shepherd.env.spawn import CreepSource
+from shepherd.env.waterworld.rules import FRICTION, Rules
+from shepherd.env.waterworld.spawn import CreepSource
 
 
 @dataclass

@@ -9,8 +9,8 @@ from __future__ import annotations
 import abc
 import math
 
-from shepherd.env.rules import FRICTION, Rules
-from shepherd.env.spawn import CreepSource
+from shepherd.env.waterworld.rules import FRICTION, Rules
+from shepherd.env.waterworld.spawn import CreepSource
 
 
 def _round_half_away(x: float) -> int:
@@ -26,7 +26,7 @@ RECT_INT = {"round": _round_half_away, "trunc": math.floor}
 class BaseBoard(abc.ABC):
     """What every scalar board shares: the deal, the order of a step's events and the
     score. A subclass holds the player (`pos` and `vel`, its own attributes) and moves it
-    and the creeps: `Board` on PLE's two axes, `shepherd.env.single_nd.BoardND` on D.
+    and the creeps: `Board` on PLE's two axes, `shepherd.env.waterworld.single_nd.BoardND` on D.
 
     Attributes:
         creeps: lists [is_good, *centre (D), *direction (D), speed, jitter] in
@@ -144,7 +144,7 @@ class BaseBoard(abc.ABC):
 
 class Board(BaseBoard):
     """PLE's WaterWorld state and step for one board of PLE's two axes (`BoardND` and
-    `make_board` in `shepherd.env.single_nd` for other D).
+    `make_board` in `shepherd.env.waterworld.single_nd` for other D).
 
     Attributes:
         x, y, vx, vy: the player's position (its collision-rect centre) and velocity.
@@ -158,7 +158,7 @@ class Board(BaseBoard):
         if rules.dims != self.dims:
             raise ValueError(
                 f"{type(self).__name__} plays {self.dims} axes, the rules have "
-                f"dims={rules.dims}; use shepherd.env.single_nd.make_board"
+                f"dims={rules.dims}; use shepherd.env.waterworld.single_nd.make_board"
             )
         super().__init__(rules, continuous)
         self.x = self.y = self.vx = self.vy = 0.0

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shepherd.env.board import Boards
-from shepherd.env.rules import NUM_ACTIONS, THRUST
+from shepherd.env.actions import NUM_ACTIONS, THRUST
+from shepherd.env.waterworld.board import Boards
 
 
 def random_actions(

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from shepherd.env.mazes import MazeGeometry
-from shepherd.env.rules import AxisActions, thrust
+from shepherd.env.actions import AxisActions, thrust
+from shepherd.env.goal.mazes import MazeGeometry
 from shepherd.env.view import StepEvents, WorldView
 
 #: The env names (config `env.name`) that are goal tasks: their steps files have the
@@ -43,7 +43,7 @@ class PointArena(AxisActions):
             included), in the env's units.
         speed: a velocity unit; a Shepherd's default velocity bins span +-3 speed
             (PointMaze: 5/3 m/s, so +-5 m/s, the ball's speed limit).
-        maze: the `shepherd.env.mazes.MazeGeometry` of a maze task, None otherwise; only
+        maze: the `shepherd.env.goal.mazes.MazeGeometry` of a maze task, None otherwise; only
             the scripted controller reads it (learners are not told where the walls are).
         brake: one more action, 2D + 1, that pushes against the point's velocity on every
             axis (`forces`); False: the 2D + 1 actions of WaterWorld's set.
@@ -114,9 +114,9 @@ class GoalVectorEnv:
         view_of: optional callable(stacked obs) -> (point (E, D), velocity (E, D), goal
             (E, D)) for envs whose observation is laid out otherwise.
         switch: optional callable(env, maze_map) -> bool, switching one env's maze map
-            (`shepherd.env.pointmaze.switch_map`); needed by `switch_map` only.
+            (`shepherd.env.goal.pointmaze.switch_map`); needed by `switch_map` only.
         observation_of: optional callable(env) -> its current observation dict, read after
-            a switch (`shepherd.env.pointmaze.observation`).
+            a switch (`shepherd.env.goal.pointmaze.observation`).
     """
 
     continuous = True  # restarts episodes by itself, as run_batch needs
@@ -184,7 +184,7 @@ class GoalVectorEnv:
 
     def switch_map(self, maze_map) -> np.ndarray:
         """(E,) bool, the runs whose episode restarted: switch every env to `maze_map` (a
-        map of the same size; `shepherd.env.pointmaze.switch_map` says what changes), and
+        map of the same size; `shepherd.env.goal.pointmaze.switch_map` says what changes), and
         `arena.maze` with them, so a scripted controller built from `arena` and a later
         `observe()` see the new map. As after a reset, a point the switch leaves within the
         goal region has not reached it (no "green" until it leaves and enters again)."""
