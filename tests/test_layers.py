@@ -1,5 +1,6 @@
 """The package's folders are its layers: no module imports a higher layer, and no two modules
-import each other, however lazily (function-level imports count)."""
+import each other, however lazily (function-level imports count). Within the env layer the
+two families of games (WaterWorld, the goal tasks) import nothing of each other."""
 
 import ast
 from pathlib import Path
@@ -23,6 +24,13 @@ LAYERS = {
     "shepherd.viz": 5,
     "shepherd.cli": 6,
 }
+
+
+#: The env layer's families, apart: a family's module imports its own family and the env
+#: modules shared by both (the view, the action set), never the other family, nor the
+#: `shepherd.env` package (it re-exports WaterWorld's names); a shared module imports
+#: neither family.
+FAMILIES = ("shepherd.env.waterworld", "shepherd.env.goal")
 
 
 def modules() -> dict[str, Path]:
@@ -81,6 +89,21 @@ def test_no_module_imports_a_higher_layer(module):
     assert not upward, f"{module} (layer {mine}) imports {upward}"
 
 
+def family(module: str) -> str | None:
+    """The FAMILIES entry an env module belongs to, None for a shared one."""
+    return next((f for f in FAMILIES if module == f or module.startswith(f + ".")), None)
+
+
+@pytest.mark.parametrize(
+    "module", sorted(m for m in GRAPH if m.startswith("shepherd.env.") or m in FAMILIES)
+)
+def test_env_families_import_nothing_of_each_other(module):
+    mine = family(module)
+    env = [m for m in GRAPH[module] if m == "shepherd.env" or m.startswith("shepherd.env.")]
+    crossing = [m for m in env if m == "shepherd.env" or family(m) not in (None, mine)]
+    assert not crossing, f"{module} ({mine or 'shared by both families'}) imports {crossing}"
+
+
 def test_no_import_cycles():
     def visit(module, path):
         for m in sorted(GRAPH[module]):
@@ -103,3 +126,6 @@ def test_the_graph_is_read():  # the checks above would pass on an empty graph
     )
     assert "shepherd.agents.shepherd" in GRAPH["shepherd.viz.watch"]
     assert len(GRAPH) > 40
+    assert "shepherd.env.waterworld.rules" in GRAPH["shepherd.env.waterworld.board"]
+    assert "shepherd.env.goal.vector" in GRAPH["shepherd.env.goal.pointmaze"]
+    assert "shepherd.env.actions" in GRAPH["shepherd.env.goal.vector"]
