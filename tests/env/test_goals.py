@@ -7,6 +7,7 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 
+from shepherd.env.goal import GoalTask
 from shepherd.env.goal.mazes import MAZES, MazeGeometry, resolve_map
 from shepherd.env.goal.pointmass import BALL_RADIUS, PointMassMaze
 from shepherd.env.goal.pointmaze import arena_of, make_goal_vector_env
@@ -97,6 +98,15 @@ def test_episode_lengths_follow_the_protocol():
     assert episode_steps(goal_config(episode_steps=50)) == 50
     assert episode_steps(lifelong()) is None
     assert episode_steps(goal_config(maze_map=MAZES["Medium"])) == 300
+
+
+def test_goal_task_is_the_config_in_typed_fields():
+    task = goal_task(lifelong(maze="Medium", force=0.5, brake=True))
+    assert (task.engine, task.maze_map, task.episode_steps) == ("pointmass", MAZES["Medium"], None)
+    assert task.lifelong and task.standard_steps == 600 and task.force == 0.5 and task.brake
+    assert goal_task(goal_config()).episode_steps == 300 and not goal_task(goal_config()).lifelong
+    with pytest.raises(ValueError, match="engine must be one of .*got 'maze'"):
+        GoalTask("maze", MAZES["UMaze"])
 
 
 def test_point_mass_never_enters_a_wall_and_keeps_the_speed_limit():

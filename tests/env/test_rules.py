@@ -181,3 +181,10 @@ def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
         assert len(message) == 1 and "too small" in message[0], result.stderr
         assert message[0].count("env.") >= 1 and ("height" in message[0] or "width" in message[0])
         assert not out.exists()
+
+
+def test_rules_give_the_arguments_they_were_made_of():
+    rules = Rules(width=64, num_creeps=5, tick_reward=-1, dims=3, depth=40)
+    assert rules.arguments()["depth"] == 40 and "radius" not in rules.arguments()
+    assert Rules(**rules.arguments()) == rules
+    assert WaterWorld(**rules.arguments()).rules == rules
