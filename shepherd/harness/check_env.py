@@ -20,10 +20,10 @@ def check_env(env: dict) -> None:
     if env["name"] in GOAL_ENV_NAMES:
         check_goal_env(env)
         return
-    from shepherd.env.rules import Rules, game_args
+    from shepherd.harness.envs import rules_of
 
     try:  # Rules checks every game key, tick_reward and win_reward finite among them
-        Rules(**game_args(env))
+        rules_of(env)
     except ValueError as err:
         raise ConfigError(f"env.{err}") from None
     check_creeps("env.num_creeps", env["num_creeps"])
@@ -33,7 +33,7 @@ def check_env(env: dict) -> None:
             f"dims={env['dims']} (use env=waterworld)"
         )
     if env["name"] == "ple":  # PLE plays the installed pygame's Rect rule only
-        from shepherd.env.ple_adapter import check_collision
+        from shepherd.env.waterworld.ple_adapter import check_collision
 
         try:
             check_collision(env["collision"])
@@ -56,8 +56,8 @@ GOAL_KEYS = ("maze", "reward_type", "protocol", "force", "continuing_task", "res
 
 def check_goal_env(env: dict) -> None:
     """A goal task's keys (GoalEnvConfig): the maze or map, the protocol and its flags."""
-    from shepherd.env import pointmaze
-    from shepherd.env.mazes import resolve_map
+    from shepherd.env.goal import pointmaze
+    from shepherd.env.goal.mazes import resolve_map
 
     if env["name"] == "pointmaze" and not pointmaze.robotics_installed():
         raise ConfigError(f"env.name: {pointmaze.INSTALL_HINT}, or use env=pointmass")
@@ -102,7 +102,7 @@ def check_ple_installed(env: dict) -> None:
     the real PLE says so wherever it is not installed."""
     if env["name"] != "ple":
         return
-    from shepherd.env.ple_adapter import import_ple
+    from shepherd.env.waterworld.ple_adapter import import_ple
 
     try:
         import_ple()

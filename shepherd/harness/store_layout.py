@@ -23,7 +23,7 @@ SCHEMA = pa.schema(
 )
 
 
-#: The columns a goal task's steps.parquet adds (PointMaze, `shepherd.env.goals`): success,
+#: The columns a goal task's steps.parquet adds (PointMaze, `shepherd.env.goal.vector`): success,
 #: whether the point is within the goal's radius after the step (the env's
 #: info["success"]). There `green` counts goals reached and `red` stays 0, and `reset`
 #: marks the step that ended an episode.

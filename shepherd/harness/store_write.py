@@ -42,7 +42,7 @@ def steps_table(reward, green, red, reset, success=None) -> pa.Table:
 def is_goal_task(env) -> bool:
     """Whether an env config (a run's config["env"]) is a goal task's, whose steps files
     have GOAL_SCHEMA's columns."""
-    from shepherd.env.goals import GOAL_ENVS
+    from shepherd.env.goal.vector import GOAL_ENVS
 
     return isinstance(env, dict) and env.get("name") in GOAL_ENVS
 

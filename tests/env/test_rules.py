@@ -2,7 +2,7 @@
 
 PLE draws a creep centre in [1.5r, T - 1.5r] per axis and again while it is under 1.5 px
 from the player, with no limit: from a position where every spawn point is that close the
-draw never ends (shepherd.env.rules, `board_fault`). These tests hold the rule to its
+draw never ends (shepherd.env.waterworld.rules, `board_fault`). These tests hold the rule to its
 edges: the largest refused boards are refused, the smallest allowed ones deal and play.
 """
 
@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from shepherd.env import Boards, Rules, WaterWorld
-from shepherd.env.rules import _spawn_box, _stall_position, board_fault, radius_of
-from shepherd.env.single_nd import make_board
-from shepherd.env.spawn import decode_creeps
+from shepherd.env.waterworld.rules import _spawn_box, _stall_position, board_fault, radius_of
+from shepherd.env.waterworld.single_nd import make_board
+from shepherd.env.waterworld.spawn import decode_creeps
 
 # (width, height, dims, depth), refused, and the value of the blamed argument one up (or
 # the neighbour) that plays: the edges of the rule on every D and on the depth axis
@@ -166,3 +166,10 @@ def test_cli_refuses_a_tiny_board_in_one_line_and_writes_nothing(tmp_path):
         assert "\n" not in message and "too small" in message, message
         assert message.count("env.") >= 1 and ("height" in message or "width" in message)
         assert not out.exists()
+
+
+def test_rules_give_the_arguments_they_were_made_of():
+    rules = Rules(width=64, num_creeps=5, tick_reward=-1, dims=3, depth=40)
+    assert rules.arguments()["depth"] == 40 and "radius" not in rules.arguments()
+    assert Rules(**rules.arguments()) == rules
+    assert WaterWorld(**rules.arguments()).rules == rules

@@ -66,7 +66,7 @@ def check_scripted_tasks(spec: dict, env: dict, tasks: list, where: str) -> None
 
 def _moves_walls(env: dict, event: dict) -> bool:
     """Whether a task event switches to a map whose walls differ from the run's."""
-    from shepherd.env.mazes import resolve_map
+    from shepherd.env.goal.mazes import resolve_map
 
     if "maze_map" not in event:
         return False

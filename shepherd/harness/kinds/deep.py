@@ -47,9 +47,10 @@ def check_deep_env(spec: dict, env: dict, where: str) -> None:
         )
     from shepherd.agents.deep import learning_starts
     from shepherd.agents.deep_goal import virtual_length
-    from shepherd.env.pointmaze import episode_steps
+    from shepherd.harness.envs import goal_task
 
-    episode = virtual_length(env) or episode_steps(env)
+    task = goal_task(env)
+    episode = virtual_length(task) or task.episode_steps
     starts = learning_starts(spec)
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < episode:
         raise ConfigError(
