@@ -12,8 +12,13 @@ from pathlib import Path
 from shepherd.checks import positive_number, share
 from shepherd.harness.store import StoreError
 
+#: the --reach-* and --recovery-* options, as write_report's `reach` and `recovery` keys
+REACH_KEYS = ("reference", "step", "window", "success", "goals")
+RECOVERY_KEYS = ("window", "before", "share", "stride")
 
-def main(argv: list[str] | None = None) -> int:
+
+def parser_of() -> argparse.ArgumentParser:
+    """shepherd-report's options."""
     parser = argparse.ArgumentParser(prog="shepherd-report", description=__doc__)
     parser.add_argument(
         "folders",
@@ -79,7 +84,11 @@ def main(argv: list[str] | None = None) -> int:
         type=int,
         help="runs with events: grid of the steps to recover, in steps (default 100)",
     )
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser_of().parse_args(argv)
     bad = bad_value(args)
     if bad:
         print(f"shepherd-report: error: {bad}", file=sys.stderr)
@@ -99,16 +108,8 @@ def main(argv: list[str] | None = None) -> int:
             from shepherd.report.compare import check_out
 
             check_out(Path(args.out), [folder.resolve()])
-        reach = {
-            "reference": args.reach_reference,
-            "step": args.reach_step,
-            "window": args.reach_window,
-            "success": args.reach_success,
-            "goals": args.reach_goals,
-        }
-        recovery = {
-            key: getattr(args, f"recovery_{key}") for key in ("window", "before", "share", "stride")
-        }
+        reach = {key: getattr(args, f"reach_{key}") for key in REACH_KEYS}
+        recovery = {key: getattr(args, f"recovery_{key}") for key in RECOVERY_KEYS}
         with folder_lock(folder, "shepherd-report"):  # not while a sweep writes it
             out = write_report(
                 folder,

@@ -3,7 +3,6 @@ experiment composes and passes the checks, each kind's spec holds only its keys,
 composition of another kind starts from that kind's preset."""
 
 import importlib.util
-
 import sys
 
 import pytest
