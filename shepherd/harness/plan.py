@@ -148,13 +148,15 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
     dims = cfg["env"].get("dims", 2)
     workers = cfg["workers"] or os.cpu_count() or 1
     memory = machine_memory()
+    brake = bool(cfg["env"].get("brake"))  # a sixth action for every composition
     for spec, _ in todo:
-        check_run_fits(spec, dims, cfg["steps"], memory)
+        check_run_fits(sized(spec, brake), dims, cfg["steps"], memory)
     per_worker = max(1, math.ceil(workers / max(1, len(todo))))
     batches = []
     for spec, runs in todo:
         size = cfg["batch_size"] or math.ceil(len(runs) / per_worker)
-        size = max(1, min(size, _batch_cap(spec, dims, cfg["steps"], workers, memory)))
+        cap = _batch_cap(sized(spec, brake), dims, cfg["steps"], workers, memory)
+        size = max(1, min(size, cap))
         for start in range(0, len(runs), size):
             chunk = runs[start : start + size]
             batches.append(
@@ -168,8 +170,14 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
                 }
             )
     if cfg["backend"] == "local":
-        check_concurrent_fit(batches, min(workers, len(batches)), dims, memory)
+        check_concurrent_fit(batches, min(workers, len(batches)), dims, memory, brake)
     return batches
+
+
+def sized(spec: dict, brake: bool) -> dict:
+    """The spec as its memory is counted: with the experiment's brake action (env.brake)
+    as its own (agent.brake), which adds an action to every table."""
+    return {**spec, "brake": True} if brake and spec["kind"] in ("shepherd", "multi") else spec
 
 
 def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
@@ -194,8 +202,8 @@ def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
 
 def _table_bytes(spec: dict, n: int, dims: int) -> int:
     """One Shepherd's float32 Q-values on an n^D grid."""
-    # D axes, A = 2D + 1 actions, V^D velocity cells
-    d, a = dims, 2 * dims + 1
+    # D axes, A = 2D + 1 actions (+1: the brake), V^D velocity cells
+    d, a = dims, 2 * dims + 1 + bool(spec.get("brake"))
     v = spec.get("velocity_bins", 1) ** d
     if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
         return 3**d * v * a * (2 * n - 1) ** d * 4
@@ -246,18 +254,23 @@ def check_run_fits(spec: dict, dims: int, steps: int, memory: int | None) -> Non
         )
 
 
-def check_concurrent_fit(batches: list[dict], workers: int, dims: int, memory: int | None) -> None:
+def check_concurrent_fit(
+    batches: list[dict], workers: int, dims: int, memory: int | None, brake: bool = False
+) -> None:
     """Refuse a sweep whose `workers` largest batches, running at once, exceed memory."""
     if memory is None or not batches:
         return
     sizes = sorted(
-        ((len(b["seeds"]) * run_bytes(b["spec"], dims, b["steps"]), b) for b in batches),
+        (
+            (len(b["seeds"]) * run_bytes(sized(b["spec"], brake), dims, b["steps"]), b)
+            for b in batches
+        ),
         key=lambda x: -x[0],
     )[:workers]
     need = sum(size for size, _ in sizes)
     if need > memory:
         biggest = sizes[0][1]
-        per_run = run_bytes(biggest["spec"], dims, biggest["steps"])
+        per_run = run_bytes(sized(biggest["spec"], brake), dims, biggest["steps"])
         fit = max(1, memory // per_run)
         raise ConfigError(
             f"the {len(sizes)} batches that run at once (workers={workers}) need "

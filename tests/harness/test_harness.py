@@ -524,6 +524,20 @@ def test_the_memory_check_counts_tilings_and_the_shepherds_events_add():
         config(*single, "agent.tilings=33")
 
 
+@pytest.mark.parametrize("brake", ["env.brake=true", "agent.brake=true"])
+def test_the_memory_check_counts_the_brake_action(brake):
+    from shepherd.harness.factory import composition_env, make_agent, world_of
+    from shepherd.harness.plan import q_bytes_per_run, sized
+
+    cfg = config("env=pointmass", "experiment=single", "agent=maze_multi", brake)
+    (spec,) = compositions(cfg)
+    world = world_of(composition_env(spec, cfg["env"]))
+    agent = getattr(make_agent(spec, world, [0]), "core", None) or make_agent(spec, world, [0])
+    built = sum(m.table.q.nbytes for m in agent.shepherds)
+    assert world.num_actions == 6
+    assert q_bytes_per_run(sized(spec, cfg["env"]["brake"])) == built
+
+
 @pytest.mark.parametrize("runs_in_memory,fits", [(3, True), (2, True), (1.999, False)])
 @pytest.mark.slow
 def test_the_memory_check_counts_the_runs_that_execute_at_once(monkeypatch, runs_in_memory, fits):
