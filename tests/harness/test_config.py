@@ -448,9 +448,7 @@ def test_unsafe_names_are_refused_naming_the_pattern(name):
 
 @pytest.mark.slow
 def test_every_derived_name_is_safe():
-    names = {
-        s["name"] for overrides in pinned() for s in compositions(composed(*overrides.split()))
-    }
+    names = {s["name"] for key in pinned() for s in compositions(composed(*overrides_of(key)))}
     assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)
 
 
