@@ -25,6 +25,8 @@ defaults:
   - /agent@presets.ppo: ppo
   - /agent@presets.sac_her: sac_her
   - /agent@presets.dqn_maze: dqn_maze
+  - /agent@presets.sac_her_realtime: sac_her_realtime
+  - /agent@presets.dqn_maze_realtime: dqn_maze_realtime
   # this file's own keys (hydra:) before the experiment's, so that an experiment's
   # hydra.sweep.dir (a tune_* search's) wins over the default below
   - _self_
