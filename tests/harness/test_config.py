@@ -37,7 +37,15 @@ HAVE_ROBOTICS = importlib.util.find_spec("gymnasium_robotics") is not None
 #: Agent presets for goal tasks only (sac, HER, the scripted controller), pinned on the
 #: env they play.
 GOAL_PRESETS = {
-    name: ["env=pointmaze"] for name in ("sac_her", "dqn_maze", "scripted", "maze_multi_fine")
+    name: ["env=pointmaze"]
+    for name in (
+        "sac_her",
+        "dqn_maze",
+        "scripted",
+        "maze_multi_fine",
+        "sac_her_realtime",
+        "dqn_maze_realtime",
+    )
 }
 
 
@@ -249,10 +257,10 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, dqn_maze, dqn_tuned, greedy, maze_multi, maze_multi_fine, maze_shepherd, "
+            "loaded: dqn, dqn_maze, dqn_maze_realtime, dqn_tuned, greedy, maze_multi, maze_multi_fine, maze_shepherd, "
             "monolithic, "
             "multi_3_7_23, multi_tiled, multi_tiled_realtime, plain, ppo, ppo_tuned, random, "
-            "sac_her, scripted, shepherd",
+            "sac_her, sac_her_realtime, scripted, shepherd",
         ),
         (
             ["experiment.compositions=[{kind: shepherd, alpah: 0.3}]"],
