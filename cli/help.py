@@ -54,11 +54,22 @@ def listing(loader) -> str:
     return "\n".join(lines)
 
 
+#: the listing per config search path: OmegaConf evaluates the help template's resolver
+#: whenever Hydra merges its config, several times in every compose, not only for --help,
+#: and a listing reads every group on the path (half of a compose's time, uncached)
+_LISTINGS: dict[tuple[str, ...], str] = {}
+
+
 def help_groups() -> str:
-    """The listing for the running app (an OmegaConf resolver the help template calls)."""
+    """The listing for the running app (an OmegaConf resolver the help template calls),
+    read once per search path in a process."""
     from hydra.core.global_hydra import GlobalHydra
 
-    return listing(GlobalHydra.instance().config_loader())
+    loader = GlobalHydra.instance().config_loader()
+    path = tuple(f"{source.scheme()}://{source.path}" for source in loader.get_sources())
+    if path not in _LISTINGS:
+        _LISTINGS[path] = listing(loader)
+    return _LISTINGS[path]
 
 
 def register() -> None:
