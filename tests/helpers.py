@@ -17,7 +17,9 @@ from pathlib import Path
 import pytest
 import shepherd.cli.run  # noqa: F401  (registers the schemas)
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from hydra._internal.config_loader_impl import ConfigLoaderImpl
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig, OmegaConf
 from shepherd.cli.run import JobError, experiment_sweepers, installed, run
 from shepherd.conf import CONF_DIR, experiment_choices, multi_args
 
@@ -27,6 +29,11 @@ CONF = str(CONF_DIR)
 #: Hydra's Optuna sweeper (the tune extra): the shipped searches pick it in their defaults,
 #: so they compose only where it is installed
 HAVE_OPTUNA = installed("hydra_plugins.hydra_optuna_sweeper")
+
+
+#: the tests that compose every shipped config: one worker runs them all (pyproject's
+#: --dist=loadgroup), each config composed once there
+EVERY_CONFIG = pytest.mark.xdist_group("every_config")
 
 
 def is_search(name: str) -> bool:
@@ -43,15 +50,46 @@ def shipped_experiments() -> list[str]:
 
 def composed(*overrides) -> dict:
     """The resolved config of `shepherd-run <overrides>`, not checked: a fresh copy of the
-    first composition of these overrides (Hydra takes half a second a compose)."""
+    first composition of these overrides (Hydra takes most of a second a compose)."""
     return copy.deepcopy(_composed(overrides))
 
 
 @functools.cache
 def _composed(overrides: tuple) -> dict:
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
+    choices, values = split_overrides(overrides)
+    if values is None:  # a package or hydra override: Hydra composes it whole
+        cfg = _compose(overrides)
+    else:
+        cfg = copy.deepcopy(_compose(choices))
+        ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
     return OmegaConf.to_container(cfg, resolve=True)
+
+
+@functools.cache
+def _compose(overrides: tuple) -> DictConfig:
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+#: conf/'s config groups (experiment, agent, env, ...; agent/tuned, hydra/help): an override
+#: of one picks a file, which changes the defaults list
+GROUPS = {str(p.relative_to(CONF_DIR)) for p in CONF_DIR.rglob("*") if p.is_dir()}
+
+
+def split_overrides(overrides: tuple) -> tuple[tuple, list | None]:
+    """(the overrides that pick a group's option, the parsed value overrides), as Hydra
+    splits them (hydra.core.override_parser; config_loader_impl applies the value ones to
+    the composed config last, in order): the composition of the first, cached, then the
+    second applied to a copy of it is Hydra's composition of all of them, at a fraction of
+    the cost. None for the values when an override names a package or hydra's config."""
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    choices, values = [], []
+    for line, override in zip(overrides, parsed):
+        key = override.key_or_group
+        if override.package is not None or key.startswith("hydra"):
+            return overrides, None
+        (choices if key in GROUPS else values).append((line, override))
+    return tuple(line for line, _ in choices), [override for _, override in values]
 
 
 def config(*overrides) -> dict:

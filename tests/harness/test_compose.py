@@ -16,7 +16,7 @@ from shepherd.harness.compose import compositions
 from shepherd.harness.identity import run_hash
 from shepherd.harness.kinds import KINDS
 from shepherd.harness.schema import AgentConfig, ConfigError
-from tests.helpers import composed, shipped_experiments
+from tests.helpers import EVERY_CONFIG, composed, shipped_experiments
 
 EXPERIMENTS = shipped_experiments()
 #: one experiment of each sort for the quick loop (WaterWorld, deep kinds, events, a goal
@@ -39,6 +39,7 @@ def missing_extra(cfg: dict) -> str | None:
     return None
 
 
+@EVERY_CONFIG
 @pytest.mark.parametrize("experiment", SWEPT)
 def test_every_experiment_composes_and_passes_the_checks(experiment):
     cfg = composed(f"experiment={experiment}")

@@ -19,6 +19,7 @@ from shepherd.harness.identity import run_hash
 from shepherd.harness.schema import FLOAT_KEYS, MAX_SEED, ConfigError
 from shepherd.harness.sweep import run_sweep
 from tests.helpers import (
+    EVERY_CONFIG,
     HAVE_OPTUNA,
     composed,
     is_search,
@@ -133,6 +134,7 @@ def dead_first_deals() -> set[tuple[str, str]]:
 
 
 @pytest.mark.slow
+@EVERY_CONFIG
 def test_every_shipped_config_keeps_its_run_hashes():
     # a run's hash is the fingerprint of its spec: a check that retyped or rewrote any value
     # of a valid config would make every stored run of it look like another config. The
@@ -159,6 +161,7 @@ AFTER_ISSUE_15 = (
 
 
 @pytest.mark.slow
+@EVERY_CONFIG
 def test_exactly_the_kinds_that_record_fewer_keys_moved():
     # issue 15: random, greedy and monolithic specs dropped the keys those kinds never
     # read (shepherd-migrate re-hashes their stored runs), and tuning_velocity's `tuned`
@@ -257,8 +260,8 @@ ESCAPED = "shepherd-escaped-experiment"  # where experiment.name=../../<it> woul
         (
             ["experiment.compositions=[{preset: multi_3_7_24}]"],
             "experiment.compositions[0]: preset 'multi_3_7_24' is not a loaded preset; "
-            "loaded: dqn, dqn_maze, dqn_maze_realtime, dqn_tuned, greedy, maze_multi, maze_multi_fine, maze_shepherd, "
-            "monolithic, "
+            "loaded: dqn, dqn_maze, dqn_maze_realtime, dqn_tuned, greedy, maze_multi, "
+            "maze_multi_fine, maze_shepherd, monolithic, "
             "multi_3_7_23, multi_tiled, multi_tiled_realtime, plain, ppo, ppo_tuned, random, "
             "sac_her, sac_her_realtime, scripted, shepherd",
         ),
@@ -455,6 +458,7 @@ def test_unsafe_names_are_refused_naming_the_pattern(name):
 
 
 @pytest.mark.slow
+@EVERY_CONFIG
 def test_every_derived_name_is_safe():
     names = {s["name"] for key in pinned() for s in compositions(composed(*overrides_of(key)))}
     assert names and all(re.fullmatch(NAME_PATTERN, n) for n in names)

@@ -223,6 +223,7 @@ def test_mlflow_has_one_run_per_seed_with_params_and_the_stored_sums(tmp_path):
     assert len(client.search_runs([experiment.experiment_id])) == 3
 
 
+@pytest.mark.slow  # it waits out MLflow's connection: 12-14 s
 def test_an_unreachable_tracking_server_costs_seconds_and_one_line(tmp_path):
     pytest.importorskip("mlflow")
     import socket
