@@ -209,3 +209,33 @@ def test_sac_her_runs_on_mujoco_pointmaze():
     (spec,) = compositions(cfg)
     run = run_goal(spec, goal_task(cfg["env"]), seed=0, steps=300)
     assert run.t == 300 and run.redealt.sum() == 3 and len(run.success) == 300
+
+
+@pytest.mark.parametrize(
+    "realtime,base,schedule",
+    [
+        ("sac_her_realtime", "sac_her", {"train_freq": 10, "gradient_steps": 1}),
+        (
+            "dqn_maze_realtime",
+            "dqn_maze",
+            {"train_freq": 3, "gradient_steps": 1, "target_update_interval": 3},
+        ),
+    ],
+)
+def test_a_real_time_preset_is_its_base_but_for_the_update_schedule(realtime, base, schedule):
+    # a preset is one file, so the real-time one restates its base: it must follow every
+    # change to it, differing only in how often it trains (its comment says why)
+    from omegaconf import OmegaConf
+    from shepherd.conf import CONF_DIR
+
+    def load(name):
+        return OmegaConf.to_container(OmegaConf.load(CONF_DIR / "agent" / f"{name}.yaml"))
+
+    fast, slow = load(realtime), load(base)
+    assert {k: v for k, v in fast.items() if k != "sb3_kwargs"} == {
+        k: v for k, v in slow.items() if k != "sb3_kwargs"
+    }
+    assert fast["sb3_kwargs"] == {**slow["sb3_kwargs"], **schedule}
+    assert all(
+        slow["sb3_kwargs"].get(key, 1) != value for key, value in schedule.items() if value != 1
+    )
