@@ -17,7 +17,22 @@ from shepherd.harness.store import read_experiment, scan_folder, seed_list
 
 
 def size_of(folder: Path) -> int:
-    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+    """Bytes of what the repository keeps: not the report (results/.gitignore)."""
+    kept = (p for p in folder.rglob("*") if "report" not in p.relative_to(folder).parts[:1])
+    return sum(p.stat().st_size for p in kept if p.is_file())
+
+
+def planned_seeds(name: str, config: dict) -> int | str:
+    """The seeds the experiment's own file asks for, or the last sweep's if it asked more:
+    the command that completes the folder."""
+    import yaml
+    from shepherd.conf import CONF_DIR
+
+    choice = experiment_choice(name) or name
+    path = CONF_DIR / "experiment" / f"{choice}.yaml"
+    own = yaml.safe_load(path.read_text()).get("seeds") if path.is_file() else None
+    asked = [n for n in (own, config.get("seeds")) if isinstance(n, int)]
+    return max(asked) if asked else "N"
 
 
 def describe(folder: Path) -> list[str]:
@@ -48,10 +63,10 @@ def describe(folder: Path) -> list[str]:
         )
     if found.left_out:
         lines += ["", f"Left out: {len(found.left_out)} (unfinished or damaged run folders)."]
-    seeds = config.get("seeds", "N")
+    seeds = planned_seeds(name, config)
     lines += [
         "",
-        "Extend it (more seeds: raise `seeds`; the finished runs are skipped):",
+        "Extend it to the experiment's seeds (the finished runs are skipped):",
         "",
         "```bash",
         f"shepherd-run experiment={experiment_choice(name) or name} seeds={seeds} "
