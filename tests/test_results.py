@@ -1,0 +1,38 @@
+"""The reference runs kept in results/ (results/README.md): every run verifies (its
+checksum and rows) and is still a run its experiment's config plans, by hash, so a change
+that would orphan them fails here rather than on the next sitting that extends them."""
+
+import json
+from pathlib import Path
+
+import pytest
+from shepherd.conf import experiment_choice
+
+from shepherd.harness.compose import compositions
+from shepherd.harness.identity import run_hash
+from shepherd.harness.store import scan_folder
+from tests.helpers import composed
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+FOLDERS = sorted(p for p in RESULTS.glob("*") if (p / "runs").is_dir())
+
+
+def test_the_repository_keeps_reference_runs():
+    assert FOLDERS, f"no results folders under {RESULTS}"
+
+
+@pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: p.name)
+def test_every_reference_run_verifies_and_is_still_planned(folder):
+    found = scan_folder(folder)
+    # a sweep extending the folder may hold an unfinished run (left out, not damaged)
+    assert found.runs and not found.damaged and not found.strays, found.left_out
+    name = json.loads((folder / "experiment.json").read_text())["config"]["experiment"]["name"]
+    seeds = max(run.seed for run in found.runs) + 1
+    cfg = composed(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
+    planned = {
+        (spec["name"], seed): run_hash(cfg["env"], spec, cfg["steps"], seed)
+        for spec in compositions(cfg)
+        for seed in range(seeds)
+    }
+    stored = {(run.agent, run.seed): run.meta["hash"] for run in found.runs}
+    assert stored.items() <= planned.items()
