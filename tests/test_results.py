@@ -8,10 +8,9 @@ from pathlib import Path
 import pytest
 from shepherd.conf import experiment_choice
 
-from shepherd.harness.compose import compositions
-from shepherd.harness.identity import run_hash
+from shepherd.harness.plan import plan
 from shepherd.harness.store import scan_folder
-from tests.helpers import composed
+from tests.helpers import config
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FOLDERS = sorted(p for p in RESULTS.glob("*") if (p / "runs").is_dir())
@@ -28,11 +27,10 @@ def test_every_reference_run_verifies_and_is_still_planned(folder):
     assert found.runs and not found.damaged and not found.strays, found.left_out
     name = json.loads((folder / "experiment.json").read_text())["config"]["experiment"]["name"]
     seeds = max(run.seed for run in found.runs) + 1
-    cfg = composed(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
-    planned = {
-        (spec["name"], seed): run_hash(cfg["env"], spec, cfg["steps"], seed)
-        for spec in compositions(cfg)
-        for seed in range(seeds)
-    }
-    stored = {(run.agent, run.seed): run.meta["hash"] for run in found.runs}
-    assert stored.items() <= planned.items()
+    cfg = config(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
+    # the sweep's own plan, as the command that extends the folder makes it: every stored
+    # run is done (same config, same run hash), none is to be removed or redone
+    planned = plan(cfg, folder)
+    stored = {f"agent={run.agent}/seed={run.seed}" for run in found.runs}
+    assert stored <= set(planned.done)
+    assert not planned.wipe and not planned.remove and not planned.redo
