@@ -54,25 +54,45 @@ def listing(loader) -> str:
     return "\n".join(lines)
 
 
-#: the listing per config search path: OmegaConf evaluates the help template's resolver
-#: whenever Hydra merges its config, several times in every compose, not only for --help,
-#: and a listing reads every group on the path (half of a compose's time, uncached)
-_LISTINGS: dict[tuple[str, ...], str] = {}
+class _OnDemand(dict):
+    """The template's $NAMEs, each computed when the template names it."""
+
+    def __init__(self, makers: dict):
+        super().__init__()
+        self.makers = makers
+
+    def __missing__(self, name: str) -> str:
+        return self.setdefault(name, self.makers[name]())
 
 
-def help_groups() -> str:
-    """The listing for the running app (an OmegaConf resolver the help template calls),
-    read once per search path in a process."""
-    from hydra.core.global_hydra import GlobalHydra
-
-    loader = GlobalHydra.instance().config_loader()
-    path = tuple(f"{source.scheme()}://{source.path}" for source in loader.get_sources())
-    if path not in _LISTINGS:
-        _LISTINGS[path] = listing(loader)
-    return _LISTINGS[path]
+def _is_hydras(group: str) -> bool:
+    return group == "hydra" or group.startswith("hydra/")
 
 
-def register() -> None:
+def get_help(hydra, help_cfg, cfg, args_parser, resolve: bool) -> str:
+    """Hydra's page for --help and --hydra-help from its template, with $SHEPHERD_GROUPS
+    (this module's listing) beside Hydra's own $NAMEs. Hydra's own get_help builds every
+    $NAME first, used or not: its two group listings read each group on the search path
+    (about 8 s, 130 reads) that shepherd's template never shows."""
+    import string
+
     from omegaconf import OmegaConf
 
-    OmegaConf.register_new_resolver("shepherd_help_groups", help_groups, replace=True)
+    values = _OnDemand(
+        {
+            "FLAGS_HELP": lambda: hydra.format_args_help(args_parser),
+            "HYDRA_CONFIG_GROUPS": lambda: hydra.format_config_groups(_is_hydras),
+            "APP_CONFIG_GROUPS": lambda: hydra.format_config_groups(lambda g: not _is_hydras(g)),
+            "CONFIG": lambda: OmegaConf.to_yaml(cfg, resolve=resolve),
+            "SHEPHERD_GROUPS": lambda: listing(hydra.config_loader),
+        }
+    )
+    return string.Template(help_cfg.template).substitute(values)
+
+
+def install() -> None:
+    """Serve shepherd-run's help pages through `get_help` (Hydra 1.3 has no hook for the
+    page's fields, so its Hydra.get_help is replaced, as cli/run.py wraps its reporter)."""
+    from hydra._internal.hydra import Hydra
+
+    Hydra.get_help = get_help

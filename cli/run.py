@@ -22,7 +22,7 @@ from shepherd.harness.store import StoreError
 from shepherd.harness.sweep import run_sweep, sweep_lock
 
 register()
-app_help.register()  # conf/hydra/help/shepherd.yaml's group listing
+app_help.install()  # conf/hydra/help/shepherd.yaml's $SHEPHERD_GROUPS, on demand
 
 
 def _checkout_plugins() -> None:

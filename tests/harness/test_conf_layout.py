@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
-from shepherd.cli.help import GROUPS, listing, stored_schemas
+from shepherd.cli.help import GROUPS, get_help, listing, stored_schemas
 from shepherd.cli.run import moved_experiment
 from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
@@ -66,6 +66,35 @@ def test_the_help_listing_has_the_groups_and_not_the_schemas():
     assert not words & SCHEMAS
     assert "multi_150k" not in words  # agent/tuned: stages experiments load themselves
     assert all(len(line) <= 100 for line in text.splitlines())
+
+
+class _Hydra:
+    """What get_help asks of Hydra: each listing counted, the group listing refused."""
+
+    config_loader = None
+
+    def __init__(self):
+        self.asked = []
+
+    def format_args_help(self, parser):
+        self.asked.append("flags")
+        return "--help,-h"
+
+    def format_config_groups(self, predicate, compact=True):
+        raise AssertionError("a group listing the template does not show was read")
+
+
+def test_the_help_page_reads_only_what_its_template_shows():
+    from omegaconf import OmegaConf
+
+    page = OmegaConf.create({"template": "$FLAGS_HELP and $FLAGS_HELP; cfg:\n$CONFIG"})
+    hydra = _Hydra()
+    text = get_help(hydra, page, OmegaConf.create({"seeds": 3}), None, resolve=False)
+    assert text == "--help,-h and --help,-h; cfg:\nseeds: 3\n" and hydra.asked == ["flags"]
+    with pytest.raises(AssertionError, match="group listing"):
+        get_help(hydra, OmegaConf.create({"template": "$APP_CONFIG_GROUPS"}), None, None, False)
+    with pytest.raises(KeyError):  # a name no page offers is still an error
+        get_help(hydra, OmegaConf.create({"template": "$NOSUCH"}), None, None, False)
 
 
 @pytest.mark.parametrize("flag", ["--help"])

@@ -14,7 +14,7 @@ template: |-
 
   Config groups (group=option):
 
-  ${shepherd_help_groups:}
+  $SHEPHERD_GROUPS
 
   Examples:
     shepherd-run                                       # experiment=quick, about a minute
