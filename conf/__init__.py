@@ -1,5 +1,6 @@
 """shepherd-run's Hydra configs (env/, agent/, experiment/), shipped inside the package."""
 
+import functools
 from pathlib import Path
 
 #: The folder of config.yaml and its groups, wherever shepherd is installed.
@@ -20,14 +21,23 @@ def experiment_choices() -> dict[str, str]:
     conf/experiment/**/*.yaml, e.g. "maze/maze_umaze": "maze_umaze". The recorded name
     (`experiment.name`, the results folder outputs/<name>) is each experiment's name from
     before conf/experiment/ had subfolders, also where its file was renamed."""
+    paths = sorted((CONF_DIR / "experiment").rglob("*.yaml"))
+    return dict(_recorded_names(tuple((p, p.stat().st_mtime_ns) for p in paths)))
+
+
+@functools.cache
+def _recorded_names(files: tuple) -> tuple:
+    """((choice, recorded name), ...) of these (path, mtime) files: every shepherd-run
+    reads them, and a YAML parse of them all costs a second (cached by mtime)."""
     import yaml
 
-    found = {}
-    for path in sorted((CONF_DIR / "experiment").rglob("*.yaml")):
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's when pyyaml has it
+    found = []
+    for path, _ in files:
         choice = path.relative_to(CONF_DIR / "experiment").with_suffix("").as_posix()
-        experiment = (yaml.safe_load(path.read_text()) or {}).get("experiment") or {}
-        found[choice] = experiment.get("name", choice)
-    return found
+        experiment = (yaml.load(path.read_text(), Loader=loader) or {}).get("experiment") or {}
+        found.append((choice, experiment.get("name", choice)))
+    return tuple(found)
 
 
 def experiment_choice(name: str) -> str | None:
