@@ -109,6 +109,17 @@ def caption(key: str, bar: float, window: int) -> str:
     )
 
 
+def refuse_misplaced(folder: Path, given: dict, goal_task: bool) -> None:
+    """StoreError if `given` (reach.options' merged keys) sets a goal bar for a folder
+    that is not a goal task's."""
+    for key in FILES:
+        if given.get(key) is not None and not goal_task:
+            raise StoreError(
+                f"reach: experiment.reach.{key} scores a goal task (env=pointmaze or "
+                f"pointmass); {folder} holds no goal task's runs"
+            )
+
+
 def sections(
     folder: Path,
     seeds_of: dict[str, list[int]],
@@ -123,16 +134,12 @@ def sections(
     merged keys), writing out/reach_success.csv and out/reach_goals.csv; StoreError if a
     bar is set for a folder that is not a goal task's. `beside` as in reach.sections,
     called after each table with its CSV's stem."""
+    refuse_misplaced(folder, given, goal_task)
     lines, page = [], ""
     for key, name in FILES.items():
         bar = given.get(key)
         if bar is None:
             continue
-        if not goal_task:
-            raise StoreError(
-                f"reach: experiment.reach.{key} scores a goal task (env=pointmaze or "
-                f"pointmass); {folder} holds no goal task's runs"
-            )
         found = steps_of(folder, seeds_of, key, float(bar), given["window"])
         frame = table(found, rng, resamples)
         frame.to_csv(Path(out) / name, index=False, float_format=CSV_FLOATS)

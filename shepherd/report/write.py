@@ -66,10 +66,15 @@ def write_report(
     kill leaves the previous report as it was. Raises StoreError if it cannot be written.
     """
     from shepherd.report.lifelong import options
+    from shepherd.report.reach import options as reach_options
+    from shepherd.report.reach_goals import refuse_misplaced
 
     folder = Path(folder)
-    options(recovery)  # a bad option fails before every run is read
+    options(recovery)  # a bad option fails before every run is read,
+    bars = reach_options(folder, reach)  # a goal bar out of range too,
     part = Part(folder, "", load(folder, window, points))
+    goal_task = all(r.goal is not None for r in part.loaded.runs)
+    refuse_misplaced(folder, bars, goal_task)  # and a misplaced one before any figure
     final = folder / "report" if to is None else Path(to)
     if to is None:
         for stale in folder.glob(f".report{TEMP_MARK}*"):  # a killed report's (callers lock)
