@@ -255,7 +255,13 @@ def test_lifelong_reports_goals_per_1000_only(lifelong):
     assert reach[["reached", "never", "steps_min"]].tolist() == [1, 1, 500.0]
 
 
-def test_bad_or_misplaced_bars_are_named(folder, tmp_path):
+def test_bad_or_misplaced_bars_are_named(folder, tmp_path, monkeypatch):
+    import shepherd.report.write as write
+
+    def drawn(*args):
+        raise AssertionError("the report was built before its bars were checked")
+
+    monkeypatch.setattr(write, "_write_files", drawn)  # each refusal comes first
     with pytest.raises(StoreError, match=r"experiment.reach.success must be in \(0, 1\], got 1.5"):
         write_report(folder, resamples=50, reach={"success": 1.5})
     with pytest.raises(StoreError, match="experiment.reach.goals must be a number > 0"):
