@@ -71,7 +71,8 @@ def part(module: str) -> str:
     return max((k for k in LAYERS if module == k or module.startswith(k + ".")), key=len)
 
 
-GRAPH = {m: imports(p, set(modules())) - {m} for m, p in modules().items()}
+MODULES = modules()
+GRAPH = {m: imports(p, set(MODULES)) - {m} for m, p in MODULES.items()}
 
 
 @pytest.mark.parametrize("module", sorted(GRAPH))
@@ -138,7 +139,7 @@ def test_no_import_cycle_through_a_package():
     # package re-exported write_report). Here `from P import n` is an edge to P and to P.n.
     # (A child's `from P.m import x` runs P's __init__ too, but takes nothing from it: a
     # package that imports its children, as shepherd.env does, is no cycle by that alone.)
-    known = set(modules())
+    known = set(MODULES)
 
     def edges(path: Path) -> set[str]:
         found = set()
@@ -149,7 +150,7 @@ def test_no_import_cycle_through_a_package():
                 found |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
         return found & known
 
-    graph = {m: edges(p) - {m} for m, p in modules().items()}
+    graph = {m: edges(p) - {m} for m, p in MODULES.items()}
     assert "shepherd.harness.store" in graph["shepherd.report.reach_goals"]  # the graph is read
     done: set[str] = set()
 
