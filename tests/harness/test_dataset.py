@@ -24,6 +24,9 @@ from shepherd.harness.store import (
 )
 from shepherd.harness.sweep import run_sweep
 
+#: one worker runs this module, so its module-scoped fixture is built once
+pytestmark = pytest.mark.xdist_group("test_dataset")
+
 ROOT = Path(__file__).resolve().parents[2]
 COMPS = (
     "experiment.compositions=[{kind: shepherd, resolutions: [5], name: given},"

@@ -11,6 +11,9 @@ from shepherd.harness.store import read_results, scan_folder
 from shepherd.harness.sweep import run_sweep
 from shepherd.report.load import load
 
+#: one worker runs this module, so its module-scoped fixture is built once
+pytestmark = pytest.mark.xdist_group("test_foreign_runs")
+
 QUICK = "experiment.compositions=[{kind: random, name: rnd}]"
 
 
@@ -65,6 +68,8 @@ def test_a_run_of_another_experiment_is_left_out_even_of_the_same_game(folders, 
     assert "experiment 'another'" in found.left_out[0][1]
 
 
+# measured 2.4-3.4 s (a report); test_report.py's left-out tests cover the section quick
+@pytest.mark.slow
 def test_the_report_lists_the_copied_run_under_left_out(folders, tmp_path):
     from shepherd.report.write import write_report
 

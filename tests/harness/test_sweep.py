@@ -19,6 +19,9 @@ from shepherd.harness.store import StoreError, read_results, run_dir
 from shepherd.harness.sweep import execute_batch
 from tests.helpers import in_process, quiet, refused, shepherd, shepherd_start, small
 
+#: one worker runs this module, so its module-scoped fixture is built once
+pytestmark = pytest.mark.xdist_group("test_sweep")
+
 SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
 STEPS = 10000  # half a second a run: signals land with runs left to do
 LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")

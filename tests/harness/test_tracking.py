@@ -16,6 +16,9 @@ from shepherd.harness.store import run_dir
 from shepherd.harness.tracking import tracker
 from tests.helpers import composed, config, files_of, refused, shepherd_run
 
+#: one worker runs this module, so its module-scoped fixture is built once
+pytestmark = pytest.mark.xdist_group("test_tracking")
+
 STEPS, EVERY = 350, 100  # a last window of 50 steps
 RUN = ("experiment=single", "seeds=2", f"steps={STEPS}", "workers=1", "report=false")
 TAGS = (

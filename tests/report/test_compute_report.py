@@ -14,6 +14,9 @@ from shepherd.report import write_report
 from shepherd.report.compute import of_run, short
 from shepherd.report.compute_figures import on_grid
 
+#: one worker runs this module, so its module-scoped fixture is built once
+pytestmark = pytest.mark.xdist_group("test_compute_report")
+
 STEPS = 2000
 MACHINE = {"cpu": "Test CPU 3000", "logical_cores": 8, "torch_threads": None}
 OTHER = {"cpu": "Other CPU", "logical_cores": 4, "torch_threads": 2}
@@ -190,6 +193,8 @@ def test_the_compute_figure_draws_only_compositions_with_records(folder):
     assert drawn == ["N7", "ref"] and (folder / "figure.svg").exists()
 
 
+# measured 2.5 s (its own report); the module's shared report covers the figures quick
+@pytest.mark.slow
 def test_runs_shorter_than_the_window_get_an_empty_compute_figure(folder):
     # every per-step reward point is NaN before the first full window: nothing to log-scale
     out = write_report(folder, window=5000, points=20, resamples=50)

@@ -19,6 +19,9 @@ from shepherd.report.write import boxed
 
 matplotlib.use("Agg")
 
+#: one worker runs this module, so its module-scoped report is written once
+pytestmark = pytest.mark.xdist_group("test_report_reading")
+
 
 @pytest.mark.parametrize(
     "counts, note",
@@ -59,23 +62,28 @@ def test_a_long_title_beside_an_outside_legend_stays_inside_the_figure(tmp_path,
     assert "(min to max" in text.replace("\n", " ")
 
 
-def test_the_few_seeds_warning_is_given_once(tmp_path):
-    out = write_report(fake_folder(tmp_path, {"A": 3, "B": 5}), window=50, resamples=50)
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    """The report of a folder of two compositions of 3 and 5 seeds, for the tests that
+    only read it (a report takes seconds: its figures)."""
+    folder = fake_folder(tmp_path_factory.mktemp("reading"), {"A": 3, "B": 5})
+    return write_report(folder, window=50, resamples=50)
+
+
+def test_the_few_seeds_warning_is_given_once(out):
     warning = "(!) 3 seeds: the 95% interval is the seeds' min to max"
     assert (out / "report.md").read_text().count(warning) == 1
     page = (out / "report.html").read_text().replace("&#x27;", "'")
     assert page.count(warning) == 1
 
 
-def test_the_report_csv_has_no_float_noise(tmp_path):
-    folder = fake_folder(tmp_path, {"A": 5})
-    out = write_report(folder, window=50, resamples=50)
+def test_the_report_csv_has_no_float_noise(out):
     text = (out / "summary.csv").read_text()
     numbers = [v for line in text.splitlines()[1:] for v in line.split(",")[1:]]
     assert all(len(v.split(".")[-1]) <= 10 for v in numbers if "." in v), text
     assert "99999" not in text and "00000001" not in text
     written = pd.read_csv(out / "summary.csv")
-    assert written["seeds"].tolist() == [5]
+    assert written["seeds"].tolist() == [3, 5]
 
 
 def test_float_noise_is_written_as_its_value(tmp_path):
@@ -86,8 +94,7 @@ def test_float_noise_is_written_as_its_value(tmp_path):
     assert (tmp_path / "x.csv").read_text().split() == ["x", "40.85", "0.1641872", "12437.5"]
 
 
-def test_every_html_table_scrolls_in_its_box(tmp_path):
-    out = write_report(fake_folder(tmp_path, {"A": 5}), window=50, resamples=50)
+def test_every_html_table_scrolls_in_its_box(out):
     page = (out / "report.html").read_text()
     assert page.count("<table") == page.count("<div class='wide'><table") >= 2
     assert ".wide{overflow-x:auto" in page and "th{overflow-wrap:anywhere}" in page
