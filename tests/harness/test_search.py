@@ -369,6 +369,8 @@ def test_a_second_search_of_a_sweep_folder_is_refused_in_one_line(tmp_path):
     assert not (sweep / "study.db").exists() and not (sweep / "0").exists()
 
 
+# measured 2.8-3.5 s (two Optuna searches)
+@pytest.mark.slow
 def test_a_resumed_search_does_not_draw_its_first_trials_again():
     optuna = pytest.importorskip("optuna")
     sweeper = pytest.importorskip("hydra_plugins.shepherd_optuna.study_sweeper")

@@ -88,6 +88,8 @@ def test_a_two_folder_report_has_each_folders_own_numbers(tmp_path):
     assert md.count("### agent.alpha=") == 2 and (both / "per_step_reward.svg").exists()
 
 
+# measured 1.7-2.5 s (two reports); the two-folder test covers the combined report quick
+@pytest.mark.slow
 def test_a_multirun_folder_reports_its_jobs(tmp_path, capsys):
     root = tmp_path / "multirun" / "2026-01-01_00-00-00"
     for job, alpha in enumerate((0.3, 0.5)):
@@ -102,6 +104,8 @@ def test_a_multirun_folder_reports_its_jobs(tmp_path, capsys):
     assert f"`{root / '2'}`: a multirun job without runs/" in md
 
 
+# measured 2.4-3.0 s (two reports); tests/report/test_report.py covers one folder quick
+@pytest.mark.slow
 def test_one_folder_reports_as_it_always_has(tmp_path):
     a = folder_of(tmp_path / "a", 0.3, overrides(0.3))
     assert main([str(a), "--resamples", "50"]) == 0
