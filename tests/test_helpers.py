@@ -1,17 +1,22 @@
-"""The tests' own shortcut: helpers.composed applies value overrides to a cached
-composition of the group choices, which must be exactly Hydra's compose of them all."""
+"""The tests' own shortcuts: helpers.composed applies value overrides to a cached
+composition of the group choices, and tests/hydra_cache reads each config file once a
+process; both must give exactly Hydra's compose."""
+
+import os
 
 import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from tests.helpers import CONF, _composed
+from tests.helpers import CONF, EVERY_CONFIG, _composed
+from tests.hydra_cache import uncached
 
 
 def hydras(overrides: tuple):
-    """Hydra's own composition of `overrides`, or the error it raises (type and text)."""
+    """Hydra's own composition of `overrides`, or the error it raises (type and text),
+    every file read from disk."""
     try:
-        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        with uncached(), initialize_config_dir(config_dir=CONF, version_base="1.3"):
             cfg = compose(config_name="config", overrides=list(overrides))
         return OmegaConf.to_container(cfg, resolve=True)
     except Exception as error:  # the shortcut must fail as Hydra does
@@ -39,3 +44,40 @@ def shortcut(overrides: tuple):
 )
 def test_value_overrides_on_a_cached_composition_are_hydras_compose(overrides):
     assert shortcut(overrides) == hydras(overrides)
+
+
+def cached(overrides: tuple, conf: str = CONF) -> dict:
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        return OmegaConf.to_container(compose("config", list(overrides)), resolve=True)
+
+
+@pytest.mark.slow
+@EVERY_CONFIG
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ("experiment=quick",),
+        ("experiment=single", "agent=dqn_maze", "env=pointmass"),
+        ("experiment=paper/paper_fig4",),
+        ("experiment=maze/maze_umaze_realtime",),
+        ("experiment=lifelong/lifelong_maze",),
+        ("experiment=tuning/tuning_tiled_epsilon",),
+        ("experiment=dims/dims3",),
+        ("experiment=search/tune_shepherd",),
+    ],
+)
+def test_a_composition_from_the_file_cache_is_hydras(overrides):
+    cached(overrides)  # the second compose of these reads every file from the cache
+    assert cached(overrides) == hydras(overrides)
+
+
+def test_a_changed_config_file_is_read_again(tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text("a: 1\n")
+    assert cached((), str(tmp_path)) == {"a": 1}
+    path.write_text("a: 22\n")  # another size, and the same mtime: still read again
+    os.utime(path, ns=(1, 1))
+    assert cached((), str(tmp_path)) == {"a": 22}
+    path.write_text("a: 33\n")  # the same size, another mtime
+    os.utime(path, ns=(2, 2))
+    assert cached((), str(tmp_path)) == {"a": 33}
