@@ -89,7 +89,12 @@ def split_overrides(overrides: tuple) -> tuple[tuple, list | None]:
         if override.package is not None or key.startswith("hydra"):
             return overrides, None
         (choices if key in GROUPS else values).append((line, override))
-    return tuple(line for line, _ in choices), [override for _, override in values]
+    picked = [line for line, _ in choices]
+    groups = [override.key_or_group for _, override in choices]
+    plain = not any(o.is_add() or o.is_force_add() or o.is_delete() for _, o in choices)
+    if plain and len(set(groups)) == len(groups):  # one pick per group: the defaults list,
+        picked.sort()  # not the line, orders them, so any order is one cached composition
+    return tuple(picked), [override for _, override in values]
 
 
 def config(*overrides) -> dict:

@@ -40,6 +40,8 @@ def shortcut(overrides: tuple):
         # a list of dicts, and Hydra's refusals of a bad type and an unknown key
         ("experiment.compositions=[{preset: multi_3_7_23}]", "steps=abc"),
         ("env=pointmaze", "env.nosuch=1"),
+        # group picks in another order than the cached composition's (sorted)
+        ("experiment=single", "env=pointmass", "agent=dqn_maze", "seeds=2"),
     ],
 )
 def test_value_overrides_on_a_cached_composition_are_hydras_compose(overrides):
