@@ -11,8 +11,8 @@ import time
 import traceback
 from pathlib import Path
 
-from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.factory import composition_env, make_agent, make_env, world_of
+from shepherd.harness.kinds import KINDS
 from shepherd.harness.store_layout import write_text
 from shepherd.harness.store_write import events_table, steps_table, write_run
 from shepherd.harness.tracking_live import LiveBatch
@@ -65,7 +65,7 @@ def play(batch: dict, progress=None, live=None) -> tuple:
 
     spec, seeds = batch["spec"], batch["seeds"]
     kernels = None
-    if spec["kind"] in DEEP_KINDS:  # sb3 owns its loop: the seeds train one by one
+    if KINDS[spec["kind"]].build is None:  # deep: sb3 owns its loop, seeds train one by one
         trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress, watch=live)
     else:
         played = composition_env(spec, batch["env"])  # the recorded env stays the experiment's

@@ -12,9 +12,9 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shepherd.agents.deep import DEEP_KINDS
 from shepherd.harness.compose import compositions
 from shepherd.harness.identity import config_identity, fingerprint, game_identity, run_hash
+from shepherd.harness.kinds import KINDS
 from shepherd.harness.migrate import stale_hint
 from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import (
@@ -177,37 +177,14 @@ def batches_of(cfg: dict, todo: list[tuple[dict, list]]) -> list[dict]:
 def sized(spec: dict, brake: bool) -> dict:
     """The spec as its memory is counted: with the experiment's brake action (env.brake)
     as its own (agent.brake), which adds an action to every table."""
-    return {**spec, "brake": True} if brake and spec["kind"] in ("shepherd", "multi") else spec
+    return {**spec, "brake": True} if brake and KINDS[spec["kind"]].q_bytes else spec
 
 
 def q_bytes_per_run(spec: dict, dims: int = 2) -> int:
-    """The float32 Q-values one run of a Shepherd composition holds at most (0 for other
-    kinds): each resolution's tilings (a shifted tiling has N + 1 bins per axis) and every
-    Shepherd its agent events add (a removed one counted as held: its tables go when the
-    garbage collector next runs)."""
-    if spec["kind"] not in ("shepherd", "multi"):
-        return 0
-    from shepherd.lifelong.events import agent_events
-
-    resolutions = spec["resolutions"][:1] if spec["kind"] == "shepherd" else spec["resolutions"]
-    tilings = spec.get("tilings", 1)
-    per = list(tilings) if isinstance(tilings, (list, tuple)) else [tilings] * len(resolutions)
-    held = sum(
-        _table_bytes(spec, n, dims) + (t - 1) * _table_bytes(spec, n + 1, dims)
-        for n, t in zip(resolutions, per)
-    )
-    added = [e.spec["add"] for e in agent_events(spec) if e.what == "add"]
-    return held + sum(_table_bytes(spec, n, dims) for n in added)
-
-
-def _table_bytes(spec: dict, n: int, dims: int) -> int:
-    """One Shepherd's float32 Q-values on an n^D grid."""
-    # D axes, A = 2D + 1 actions (+1: the brake), V^D velocity cells
-    d, a = dims, 2 * dims + 1 + bool(spec.get("brake"))
-    v = spec.get("velocity_bins", 1) ** d
-    if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
-        return 3**d * v * a * (2 * n - 1) ** d * 4
-    return n**d * v * a * n**d * 4  # (N^D V^D, A, N^D)
+    """The float32 Q-values one run of the composition holds at most, by its kind's
+    registry entry (0 for kinds that count none)."""
+    count = KINDS[spec["kind"]].q_bytes
+    return count(spec, dims) if count else 0
 
 
 def run_bytes(spec: dict, dims: int, steps: int) -> int:
@@ -224,8 +201,8 @@ def machine_memory() -> int | None:
 
 
 def _batch_cap(spec: dict, dims: int, steps: int, workers: int, memory: int | None) -> int:
-    if spec["kind"] in DEEP_KINDS:  # trained one by one anyway: a run per batch is written
-        return 1  # when done and times itself (wall_seconds)
+    if KINDS[spec["kind"]].build is None:  # deep: trained one by one, a run per batch is
+        return 1  # written when done and times itself (wall_seconds)
     budget = Q_BYTES_PER_BATCH if memory is None else min(Q_BYTES_PER_BATCH, memory // workers)
     return max(1, min(1024, budget // run_bytes(spec, dims, steps)))
 

@@ -43,6 +43,7 @@ from shepherd.harness.kinds.tabular import (
     check_learner,
     check_shepherds,
     multi_name,
+    q_bytes,
     shepherd_name,
 )
 from shepherd.harness.schema import (
@@ -74,6 +75,9 @@ class Kind:
     check_tasks: Callable | None = None  # (spec, env, task events, where)
     name_of: Callable | None = None  # spec -> its derived name; None: the kind's own
     agent_events: bool = False  # takes agent.events and agent.weights (shepherd.lifelong)
+    # (spec, dims) -> the float32 Q-values one run holds at most, for the sweep's memory
+    # plan; None: nothing counted (the brake's action counts only where this does)
+    q_bytes: Callable | None = None
     reference: bool = False  # a report draws it as a reference line, not a learner
 
     def __post_init__(self):
@@ -94,7 +98,7 @@ MONOLITHIC_KEYS = ("kind", "name", "resolutions", "offset_resolution") + (
 )
 
 
-def _shepherds(preset: str, build, name_of) -> Kind:
+def _shepherds(preset: str, build, name_of, first_only: bool) -> Kind:
     return Kind(
         TabularAgentConfig,
         preset,
@@ -102,6 +106,7 @@ def _shepherds(preset: str, build, name_of) -> Kind:
         check=check_shepherds,
         name_of=name_of,
         agent_events=True,
+        q_bytes=lambda spec, dims: q_bytes(spec, dims, first_only),
     )
 
 
@@ -119,8 +124,8 @@ def _deep(preset: str, keys: tuple, envs: tuple) -> Kind:
 
 
 KINDS = {
-    "shepherd": _shepherds("shepherd", build_shepherd, shepherd_name),
-    "multi": _shepherds("multi_3_7_23", build_multi, multi_name),
+    "shepherd": _shepherds("shepherd", build_shepherd, shepherd_name, first_only=True),
+    "multi": _shepherds("multi_3_7_23", build_multi, multi_name, first_only=False),
     "random": Kind(
         BaselineAgentConfig,
         "random",

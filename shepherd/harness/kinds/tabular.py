@@ -296,3 +296,31 @@ def _check_velocity_edges(spec: dict, where: str) -> None:
             f"set agent.velocity_bins={len(edges) + 1} (got "
             f"{spec['velocity_bins']})"
         )
+
+
+def q_bytes(spec: dict, dims: int = 2, first_only: bool = False) -> int:
+    """The float32 Q-values one run of a Shepherd composition holds at most: each
+    resolution's tilings (a shifted tiling has N + 1 bins per axis; `first_only`: a
+    Shepherd's first resolution alone) and every Shepherd its agent events add (a removed
+    one counted as held: its tables go when the garbage collector next runs)."""
+    from shepherd.lifelong.events import agent_events
+
+    resolutions = spec["resolutions"][:1] if first_only else spec["resolutions"]
+    tilings = spec.get("tilings", 1)
+    per = list(tilings) if isinstance(tilings, (list, tuple)) else [tilings] * len(resolutions)
+    held = sum(
+        table_bytes(spec, n, dims) + (t - 1) * table_bytes(spec, n + 1, dims)
+        for n, t in zip(resolutions, per)
+    )
+    added = [e.spec["add"] for e in agent_events(spec) if e.what == "add"]
+    return held + sum(table_bytes(spec, n, dims) for n in added)
+
+
+def table_bytes(spec: dict, n: int, dims: int) -> int:
+    """One Shepherd's float32 Q-values on an n^D grid."""
+    # D axes, A = 2D + 1 actions (+1: the brake), V^D velocity cells
+    d, a = dims, 2 * dims + 1 + bool(spec.get("brake"))
+    v = spec.get("velocity_bins", 1) ** d
+    if spec.get("shared"):  # (3^D V^D, A, (2N-1)^D) per run
+        return 3**d * v * a * (2 * n - 1) ** d * 4
+    return n**d * v * a * n**d * 4  # (N^D V^D, A, N^D)
