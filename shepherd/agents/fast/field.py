@@ -57,8 +57,13 @@ def add_fields(out, qs, rows, cols, weights, priorities):
 @jit
 def stack_fields(out, qs, rows, cols, weights):
     """out (E, R, A), -0.0 on entry: out[:, r] = Shepherd r's own field (`add_field`)."""
+    own = np.empty((out.shape[0], out.shape[2]))
     for r in range(len(qs)):
-        add_field(out[:, r], qs[r], rows[r], cols[r], weights[r], 1.0)
+        # summed in a contiguous copy of out[:, r]: add_field on the strided out[:, r]
+        # itself is one more compiled signature ('A' layout) for the same arithmetic
+        own[:] = out[:, r]
+        add_field(own, qs[r], rows[r], cols[r], weights[r], 1.0)
+        out[:, r] = own
 
 
 @jit
