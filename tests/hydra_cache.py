@@ -1,10 +1,11 @@
 """A test process reads each config file once: Hydra reads and parses every file of the
 defaults list again in each compose (about 30% of a compose's 0.7 s, and the suite composes
 hundreds of times). `install()` caches what Hydra's ConfigRepository.load_config gives for
-a YAML file, keyed by the search path, the config path and the file's size and mtime, and
-hands each compose a deep copy (compose changes the config and the defaults list it is
-given). Configs that are not files (the ConfigStore's schemas, Hydra's own package) are
-read as Hydra reads them. tests/test_helpers.py checks that a cached compose is Hydra's."""
+a YAML file, keyed by the search path and the config path, kept while the file's bytes
+stay the same, and hands each compose a deep copy (compose changes the config and the
+defaults list it is given). Configs that are not files (the ConfigStore's schemas,
+Hydra's own package) are read as Hydra reads them. tests/test_helpers.py checks that a
+cached compose is Hydra's."""
 
 import contextlib
 import copy
@@ -33,9 +34,9 @@ def _load(repository, config_path: str):
     path = _file_of(repository, config_path)
     if path is None:
         return _READ(repository, config_path)
-    stat = os.stat(path)
+    with open(path, "rb") as file:  # its bytes: a rewrite within the clock's tick
+        stamp = (path, file.read())  # keeps the mtime, and may keep the size
     key = (tuple((s.scheme(), s.path) for s in repository.sources), config_path)
-    stamp = (path, stat.st_size, stat.st_mtime_ns)
     found = _LOADED.get(key)
     if found is None or found[0] != stamp:
         found = _LOADED[key] = (stamp, _READ(repository, config_path))

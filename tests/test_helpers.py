@@ -77,9 +77,9 @@ def test_a_changed_config_file_is_read_again(tmp_path):
     path = tmp_path / "config.yaml"
     path.write_text("a: 1\n")
     assert cached((), str(tmp_path)) == {"a": 1}
-    path.write_text("a: 22\n")  # another size, and the same mtime: still read again
+    path.write_text("a: 2\n")  # the same size, and the same mtime: still read again
     os.utime(path, ns=(1, 1))
-    assert cached((), str(tmp_path)) == {"a": 22}
-    path.write_text("a: 33\n")  # the same size, another mtime
-    os.utime(path, ns=(2, 2))
-    assert cached((), str(tmp_path)) == {"a": 33}
+    assert cached((), str(tmp_path)) == {"a": 2}
+    path.write_text("a: 3\n")
+    os.utime(path, ns=(1, 1))
+    assert cached((), str(tmp_path)) == {"a": 3}
