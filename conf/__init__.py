@@ -22,20 +22,21 @@ def experiment_choices() -> dict[str, str]:
     (`experiment.name`, the results folder outputs/<name>) is each experiment's name from
     before conf/experiment/ had subfolders, also where its file was renamed."""
     paths = sorted((CONF_DIR / "experiment").rglob("*.yaml"))
-    return dict(_recorded_names(tuple((p, p.stat().st_mtime_ns) for p in paths)))
+    return dict(_recorded_names(tuple((p, p.read_text()) for p in paths)))
 
 
 @functools.cache
 def _recorded_names(files: tuple) -> tuple:
-    """((choice, recorded name), ...) of these (path, mtime) files: every shepherd-run
-    reads them, and a YAML parse of them all costs a second (cached by mtime)."""
+    """((choice, recorded name), ...) of these (path, text) files: every shepherd-run
+    reads them, and a YAML parse of them all costs a second (cached by their text: a
+    rewrite within the clock's tick keeps a file's mtime)."""
     import yaml
 
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's when pyyaml has it
     found = []
-    for path, _ in files:
+    for path, text in files:
         choice = path.relative_to(CONF_DIR / "experiment").with_suffix("").as_posix()
-        experiment = (yaml.load(path.read_text(), Loader=loader) or {}).get("experiment") or {}
+        experiment = (yaml.load(text, Loader=loader) or {}).get("experiment") or {}
         found.append((choice, experiment.get("name", choice)))
     return tuple(found)
 
