@@ -2,14 +2,13 @@
 checksum and rows) and is still a run its experiment's config plans, by hash, so a change
 that would orphan them fails here rather than on the next sitting that extends them."""
 
-import json
 from pathlib import Path
 
 import pytest
 from shepherd.conf import experiment_choice
 
 from shepherd.harness.plan import plan
-from shepherd.harness.store import scan_folder
+from shepherd.harness.store import read_experiment, scan_folder
 from tests.helpers import config
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -25,7 +24,7 @@ def test_every_reference_run_verifies_and_is_still_planned(folder):
     found = scan_folder(folder)
     # a sweep extending the folder may hold an unfinished run (left out, not damaged)
     assert found.runs and not found.damaged and not found.strays, found.left_out
-    name = json.loads((folder / "experiment.json").read_text())["config"]["experiment"]["name"]
+    name = read_experiment(folder)["config"]["experiment"]["name"]
     seeds = max(run.seed for run in found.runs) + 1
     cfg = config(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
     # the sweep's own plan, as the command that extends the folder makes it: every stored
