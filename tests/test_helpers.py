@@ -8,7 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from tests.helpers import CONF, EVERY_CONFIG, _composed
+from tests.helpers import CONF, EVERY_CONFIG, HAVE_OPTUNA, _composed
 from tests.hydra_cache import uncached
 
 
@@ -65,7 +65,10 @@ def cached(overrides: tuple, conf: str = CONF) -> dict:
         ("experiment=lifelong/lifelong_maze",),
         ("experiment=tuning/tuning_tiled_epsilon",),
         ("experiment=dims/dims3",),
-        ("experiment=search/tune_shepherd",),
+        pytest.param(
+            ("experiment=search/tune_shepherd",),
+            marks=pytest.mark.skipif(not HAVE_OPTUNA, reason="the tune extra's sweeper"),
+        ),
     ],
 )
 def test_a_composition_from_the_file_cache_is_hydras(overrides):

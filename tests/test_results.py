@@ -8,6 +8,7 @@ import pytest
 from shepherd.conf import experiment_choice
 
 from shepherd.harness.plan import plan
+from shepherd.harness.schema import ConfigError
 from shepherd.harness.store import read_experiment, scan_folder
 from tests.helpers import config
 
@@ -26,7 +27,12 @@ def test_every_reference_run_verifies_and_is_still_planned(folder):
     assert found.runs and not found.damaged and not found.strays, found.left_out
     name = read_experiment(folder)["config"]["experiment"]["name"]
     seeds = max(run.seed for run in found.runs) + 1
-    cfg = config(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
+    try:
+        cfg = config(f"experiment={experiment_choice(name)}", "first_seed=0", f"seeds={seeds}")
+    except ConfigError as err:  # its compositions need an extra not installed here
+        if "pip install" not in str(err):
+            raise
+        pytest.skip(str(err))
     # the sweep's own plan, as the command that extends the folder makes it: every stored
     # run is done (same config, same run hash), none is to be removed or redone
     planned = plan(cfg, folder)

@@ -479,6 +479,8 @@ def test_logs_or_runs_inside_a_results_folders_runs_are_refused(tmp_path):
         with pytest.raises(ConfigError, match=r"out=.* lies inside .*other/runs, the runs/ of"):
             run_sweep(cfg, out, echo=quiet)
     assert sorted(p.name for p in other.rglob("*")) == ["experiment.json", "runs"]
+    pytest.importorskip("tensorboard")  # the tracked half checks configs that need both
+    pytest.importorskip("mlflow")
     tracked = check(composed(*RUN, "tracking=tensorboard", f"tracking.dir={other}/runs/tb"))
     with pytest.raises(ConfigError, match=r"tracking.dir=.* lies inside .*other/runs"):
         check_places(tracked, tmp_path / "mine")
