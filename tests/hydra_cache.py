@@ -1,21 +1,33 @@
-"""A test process reads each config file once: Hydra reads and parses every file of the
-defaults list again in each compose (about 30% of a compose's 0.7 s, and the suite composes
-hundreds of times). `install()` caches what Hydra's ConfigRepository.load_config gives for
-a YAML file, keyed by the search path and the config path, kept while the file's bytes
-stay the same, and hands each compose a deep copy (compose changes the config and the
-defaults list it is given). Configs that are not files (the ConfigStore's schemas,
-Hydra's own package) are read as Hydra reads them. tests/test_helpers.py checks that a
-cached compose is Hydra's."""
+"""A test process composes faster than Hydra alone, with Hydra's results.
+
+- Each config file is read once: Hydra reads and parses every file of the defaults list
+  again in each compose (about 30% of a compose's 0.7 s, and the suite composes hundreds
+  of times). `install()` caches what Hydra's ConfigRepository.load_config gives for a YAML
+  file, keyed by the search path and the config path, kept while the file's bytes stay
+  the same, and hands each compose a fresh copy (compose changes the config and the
+  defaults list it is given). Configs that are not files (the ConfigStore's schemas,
+  Hydra's own package) are read as Hydra reads them.
+- For every node of the defaults tree Hydra builds a map of the known group choices
+  (`_create_interpolation_map`, a new OmegaConf config each time: about a third of a
+  compose), which only a node with an entry such as `- b: ${a}` reads; `install()` builds
+  it only for such a node.
+
+tests/test_helpers.py checks that a compose so made is Hydra's, with and without an
+interpolated entry.
+"""
 
 import contextlib
-import copy
 import os
+import pickle
 
+from hydra._internal import defaults_list
 from hydra._internal.config_repository import ConfigRepository
 
-#: Hydra's own (kept on the class, so that a second import of this module wraps it once)
+#: Hydra's own (kept on the class or module, so a second import of this module wraps once)
 _READ = ConfigRepository.__dict__.get("hydra_load_config", ConfigRepository.load_config)
 ConfigRepository.hydra_load_config = _READ
+_MAP = getattr(defaults_list, "hydra_interpolation_map", defaults_list._create_interpolation_map)
+defaults_list.hydra_interpolation_map = _MAP
 _LOADED: dict = {}
 
 
@@ -39,20 +51,30 @@ def _load(repository, config_path: str):
     key = (tuple((s.scheme(), s.path) for s in repository.sources), config_path)
     found = _LOADED.get(key)
     if found is None or found[0] != stamp:
-        found = _LOADED[key] = (stamp, _READ(repository, config_path))
-    return copy.deepcopy(found[1])  # its config and defaults list are changed by compose
+        found = _LOADED[key] = (stamp, pickle.dumps(_READ(repository, config_path)))
+    # a fresh copy, as compose changes it: unpickling takes a fifth of deepcopy's time
+    return pickle.loads(found[1])
+
+
+def _interpolation_map(overrides, defaults, self_added):
+    """Hydra's map of known choices for a node whose defaults interpolate; else None,
+    which Hydra never reads (it resolves only the entries that interpolate)."""
+    if any(entry.is_interpolation() for entry in defaults):
+        return _MAP(overrides, defaults, self_added)
+    return None
 
 
 def install() -> None:
     ConfigRepository.load_config = _load
+    defaults_list._create_interpolation_map = _interpolation_map
 
 
 @contextlib.contextmanager
 def uncached():
-    """Hydra's own reading for the block (the reference the cache is checked against)."""
-    before = ConfigRepository.load_config
-    ConfigRepository.load_config = _READ
+    """Hydra's own compose for the block (the reference the shortcuts are checked against)."""
+    before = ConfigRepository.load_config, defaults_list._create_interpolation_map
+    ConfigRepository.load_config, defaults_list._create_interpolation_map = _READ, _MAP
     try:
         yield
     finally:
-        ConfigRepository.load_config = before
+        ConfigRepository.load_config, defaults_list._create_interpolation_map = before

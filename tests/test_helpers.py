@@ -86,3 +86,17 @@ def test_a_changed_config_file_is_read_again(tmp_path):
     path.write_text("a: 3\n")
     os.utime(path, ns=(1, 1))
     assert cached((), str(tmp_path)) == {"a": 3}
+
+
+def test_a_defaults_entry_that_interpolates_a_choice_composes_as_hydras(tmp_path):
+    # the one kind of node for which the shortcut builds Hydra's map of known choices
+    for group, option, value in (("db", "mysql", 1), ("db", "pg", 2), ("server", "mysql", 3)):
+        (tmp_path / group).mkdir(exist_ok=True)
+        (tmp_path / group / f"{option}.yaml").write_text(f"{group}_value: {value}\n")
+    (tmp_path / "server" / "pg.yaml").write_text("server_value: 4\n")
+    (tmp_path / "config.yaml").write_text("defaults:\n  - db: mysql\n  - server: ${db}\n")
+    for overrides in ((), ("db=pg",)):
+        with uncached(), initialize_config_dir(config_dir=str(tmp_path), version_base="1.3"):
+            hydra = OmegaConf.to_container(compose("config", list(overrides)))
+        assert cached(overrides, str(tmp_path)) == hydra
+    assert hydra == {"db": {"db_value": 2}, "server": {"server_value": 4}}
