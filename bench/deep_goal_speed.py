@@ -41,13 +41,15 @@ def time_run(spec: dict, env: dict, steps: int) -> dict:
 
     from shepherd.agents.deep import build_model, learning_starts
     from shepherd.agents.deep_goal import make_goal_recorder
+    from shepherd.harness.kinds.deep import deep_settings
 
     torch.set_num_threads(1)
-    starts = learning_starts(spec)
+    settings = deep_settings(spec)
+    starts = learning_starts(settings)
     total = starts + steps
-    outer, recorder = make_goal_recorder(spec, goal_task(env), seed=0, steps=total)
+    outer, recorder = make_goal_recorder(settings, goal_task(env), seed=0, steps=total)
     begin = time.perf_counter()
-    model = build_model(spec, DummyVecEnv([lambda: outer]), 0, policy="MultiInputPolicy")
+    model = build_model(settings, DummyVecEnv([lambda: outer]), 0, policy="MultiInputPolicy")
     built = time.perf_counter()
     marks = {}
 

@@ -48,22 +48,24 @@ def timed(spec: dict, env_name: str, steps: int) -> tuple[float, float]:
     for the off-policy kinds; PPO: whole rollouts, at least two), from the run's own
     ComputeMeter."""
     from shepherd.agents.deep import learning_starts
+    from shepherd.harness.kinds.deep import deep_settings
 
+    settings = deep_settings(spec)
     if spec["kind"] == "ppo":  # whole rollouts, each followed by its epochs
         n_steps = (spec["sb3_kwargs"] or {}).get("n_steps", 2048)
         starts, steps = 0, n_steps * max(2, -(-steps // n_steps))
     else:
-        starts = learning_starts(spec)
+        starts = learning_starts(settings)
     total = starts + steps
     if env_name == "pointmaze":
         from shepherd.agents.deep_goal import run_goal
 
         env = {**asdict(GoalEnvConfig()), "name": "pointmaze"}  # UMaze, episodic
-        recorder = run_goal(spec, goal_task(env), seed=0, steps=total)
+        recorder = run_goal(settings, goal_task(env), seed=0, steps=total)
     else:
         from shepherd.agents.deep import run_one
 
-        recorder = run_one(spec, rules_of(asdict(EnvConfig())), seed=0, steps=total)
+        recorder = run_one(settings, rules_of(asdict(EnvConfig())), seed=0, steps=total)
     meter = recorder.compute
     first = -(-starts // meter.window)  # the first whole window after learning_starts
     agent, env_s = meter.agent[first:], meter.env[first:]

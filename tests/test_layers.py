@@ -121,6 +121,56 @@ def test_no_import_cycles():
             visit(module, [module])
 
 
+#: The names a config mapping goes by as a parameter (a composition's spec, the run's cfg).
+#: env and agents read no config: they take numbers, `Rules`, a `GoalTask` or `DeepSettings`,
+#: which the harness makes of one (docs/architecture.md).
+CONFIG_NAMES = {"spec", "cfg", "config", "conf"}
+
+
+def config_reads(path: Path) -> list[str]:
+    """`function: read` for each parameter of CONFIG_NAMES a function of `path` reads as a
+    mapping: subscripted, `.get` (or keys, values, items) called, or tested with `in`."""
+    found = []
+    for fn in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        a = fn.args
+        params = [*a.posonlyargs, *a.args, *a.kwonlyargs, a.vararg, a.kwarg]
+        names = {p.arg for p in params if p is not None} & CONFIG_NAMES
+        for node in ast.walk(fn) if names else ():
+            if isinstance(node, ast.Subscript):
+                seen = node.value
+            elif isinstance(node, ast.Attribute) and node.attr in (
+                "get",
+                "keys",
+                "values",
+                "items",
+            ):
+                seen = node.value
+            elif isinstance(node, ast.Compare) and isinstance(node.ops[0], (ast.In, ast.NotIn)):
+                seen = node.comparators[0]
+            else:
+                continue
+            if isinstance(seen, ast.Name) and seen.id in names:
+                found.append(f"{getattr(fn, 'name', 'lambda')}: {ast.unparse(node)}")
+    return found
+
+
+@pytest.mark.parametrize(
+    "module", sorted(m for m in MODULES if part(m) in ("shepherd.env", "shepherd.agents"))
+)
+def test_env_and_agents_read_no_config_mapping(module):
+    reads = config_reads(MODULES[module])
+    assert not reads, f"{module} reads a config mapping (make its settings in the harness): {reads}"
+
+
+def test_config_reads_are_found():  # the check above would pass if it found none
+    reads = config_reads(MODULES["shepherd.harness.kinds.deep"])
+    assert "check_deep: spec['learning_rate']" in reads
+    assert any(r.startswith("deep_settings: spec.get") for r in reads)
+    assert any(" in spec" in r for r in reads)
+
+
 def test_the_graph_is_read():  # the checks above would pass on an empty graph
     assert {"shepherd.harness.store", "shepherd.checks"} <= GRAPH["shepherd.harness.plan"] | set(
         GRAPH["shepherd.harness.store_layout"]

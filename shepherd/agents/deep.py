@@ -20,7 +20,7 @@ import gymnasium
 import numpy as np
 
 from shepherd.agents.compute import ComputeMeter
-from shepherd.agents.egocentric import OBSERVATIONS, EgocentricObservation
+from shepherd.agents.egocentric import EgocentricObservation
 from shepherd.env.view import StepEvents
 from shepherd.env.waterworld.rules import Rules
 
@@ -70,18 +70,39 @@ DEFAULT_LEARNING_RATE = {k: deep.learning_rate for k, deep in DEEP.items()}
 #: HER's settings unless agent.sb3_kwargs.replay_buffer_kwargs overrides them (sb3's own
 #: defaults, and those of the HER paper and RL Zoo's goal tasks).
 HER_DEFAULTS = {"n_sampled_goal": 4, "goal_selection_strategy": "future"}
-#: sb3's goal selection strategies (stable_baselines3.her.goal_selection_strategy).
-HER_STRATEGIES = ("future", "final", "episode")
-#: HerReplayBuffer arguments shepherd sets itself (sb3 passes them, or they are the env's).
-HER_OWN_KWARGS = ("buffer_size", "observation_space", "action_space", "env", "device", "n_envs")
 DEFAULT_NET_ARCH = [64, 64]
 INSTALL_HINT = "pip install torch==2.13.0 stable-baselines3 (CPU build), or pip install '.[deep]'"
 
 
+@dataclass(frozen=True)
+class DeepSettings:
+    """What a deep run trains with, made of its checked spec by the harness
+    (`shepherd.harness.kinds.deep.deep_settings`), so the agents read no config:
+
+    - kind: a key of DEEP (dqn, ppo or sac)
+    - gamma: the discount
+    - epsilon: DQN's final exploration rate (DeepKind.epsilon; PPO's is unused), None for sac
+    - learning_rate: Adam's step size; None is the kind's DEFAULT_LEARNING_RATE
+    - net_arch: the hidden layer widths; None is DEFAULT_NET_ARCH
+    - sb3_kwargs: further sb3 constructor arguments, over shepherd's (DeepKind.defaults)
+    - her: Hindsight Experience Replay (kinds with a replay buffer, on goal tasks)
+    - observation: what the nets see of WaterWorld, one of egocentric.OBSERVATIONS
+    """
+
+    kind: str
+    gamma: float
+    epsilon: float | None = None
+    learning_rate: float | None = None
+    net_arch: tuple[int, ...] | None = None
+    sb3_kwargs: dict = field(default_factory=dict)
+    her: bool = False
+    observation: str = "raw"
+
+
 def require_sb3(kind: str = "dqn, ppo and sac", where: str = ""):
     """The stable_baselines3 module, or ValueError naming the kind, the composition
-    (`where`, e.g. "(composition sac_her)") and the install command (the checks turn
-    ValueErrors into ConfigErrors)."""
+    (`where`, e.g. "(composition sac_her)") and the install command (the harness's checks,
+    `shepherd.harness.kinds.deep.check_deep`, turn it into a ConfigError)."""
     try:
         import stable_baselines3
         import torch  # noqa: F401
@@ -93,142 +114,20 @@ def require_sb3(kind: str = "dqn, ppo and sac", where: str = ""):
     return stable_baselines3
 
 
-#: sb3 constructor arguments a config may not set in agent.sb3_kwargs, and why. The run's
-#: files are all under out= and its bytes repeat; these would break one or the other (or,
-#: for classes, cannot be given in a config at all). shepherd's own (seed, verbose, ...)
-#: are refused by `check_deep` as not passed through.
-REFUSED_SB3_KWARGS = {
-    "tensorboard_log": "it writes TensorBoard logs to a folder of its own, outside out=",
-    "device": "shepherd trains on the CPU, one torch thread per worker, so runs repeat",
-    "replay_buffer_class": "it takes a Python class, which a config cannot give",
-    "rollout_buffer_class": "it takes a Python class, which a config cannot give",
-    "_init_setup_model": "a run needs sb3 to set its model up",
-}
-#: sb3_kwargs that are keyword arguments of the buffer; sb3 passes the buffer its device.
-BUFFER_KWARGS = ("replay_buffer_kwargs", "rollout_buffer_kwargs")
-
-
-def check_sb3_kwargs(spec: dict, where: str) -> None:
-    """Refuse agent.sb3_kwargs that choose paths or devices (REFUSED_SB3_KWARGS) or hold
-    an inf or NaN; needs no sb3, so a bad key is named even without the deep extra."""
-    kwargs = spec["sb3_kwargs"] or {}
-    for key, why in REFUSED_SB3_KWARGS.items():
-        if key in kwargs:
-            raise ValueError(f"agent.sb3_kwargs.{key} {where} cannot be set: {why}")
-    for key in BUFFER_KWARGS:
-        inner = kwargs.get(key)
-        if inner is not None and not isinstance(inner, dict):
-            raise ValueError(
-                f"agent.sb3_kwargs.{key} {where} must be a mapping of the "
-                f"buffer's arguments, got {inner!r}"
-            )
-        if inner and "device" in inner:
-            raise ValueError(
-                f"agent.sb3_kwargs.{key}.device {where} cannot be set: "
-                f"{REFUSED_SB3_KWARGS['device']}"
-            )
-    bad = next(_non_finite(kwargs, "agent.sb3_kwargs"), None)
-    if bad is not None:
-        raise ValueError(f"{bad[0]} {where} must be a finite number, got {bad[1]!r}")
-
-
-def _non_finite(value, key: str):
-    """(key, value) of every inf or NaN float inside `value` (mappings and lists walked)."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            yield from _non_finite(v, f"{key}.{k}")
-    elif isinstance(value, (list, tuple)):
-        for i, v in enumerate(value):
-            yield from _non_finite(v, f"{key}[{i}]")
-    elif isinstance(value, float) and not np.isfinite(value):
-        yield key, value
-
-
 def sb3_class(kind: str, where: str = ""):
     """sb3's class of a deep kind."""
     return getattr(require_sb3(kind, where), DEEP[kind].sb3)
 
 
-def check_deep(spec: dict, where: str) -> None:
-    """Check a dqn/ppo/sac composition's deep keys (and that sb3 is there) without training."""
-    lr = spec["learning_rate"]
-    if lr is not None and (isinstance(lr, bool) or not isinstance(lr, (int, float)) or lr <= 0):
-        raise ValueError(
-            f"agent.learning_rate {where} must be a positive number or "
-            f"null (the kind's default), got {lr!r}"
-        )
-    arch = spec["net_arch"]
-    if arch is not None and (
-        not arch or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in arch)
-    ):
-        raise ValueError(
-            f"agent.net_arch {where} must list positive layer widths, "
-            f"e.g. [64, 64], or be null; got {arch!r}"
-        )
-    observation = spec.get("observation", "raw")
-    if observation not in OBSERVATIONS:
-        raise ValueError(
-            f"agent.observation {where} must be one of {', '.join(OBSERVATIONS)}; "
-            f"got {observation!r}"
-        )
-    if spec.get("her") and spec["kind"] not in HER_KINDS:
-        raise ValueError(
-            f"agent.her {where} needs a replay buffer: kinds {', '.join(HER_KINDS)} take it, "
-            f"{spec['kind']} is on-policy (set agent.her=false)"
-        )
-    check_sb3_kwargs(spec, where)
-    # the checks above need no sb3: they name a bad key without it
-    cls = sb3_class(spec["kind"], where)
-    allowed = (
-        set(inspect.signature(cls.__init__).parameters)
-        - {"self", "policy", "env"}
-        - {"seed", "verbose", "learning_rate", "gamma", "policy_kwargs"}
-        - set(REFUSED_SB3_KWARGS)
-    )
-    unknown = sorted(set(spec["sb3_kwargs"] or {}) - allowed)
-    if unknown:
-        raise ValueError(
-            f"agent.sb3_kwargs {where}: {unknown} are not {cls.__name__} "
-            f"arguments shepherd passes through; allowed: {sorted(allowed)}"
-        )
-    if spec.get("her"):
-        _check_her_kwargs((spec["sb3_kwargs"] or {}).get("replay_buffer_kwargs") or {}, where)
-
-
-def _check_her_kwargs(kwargs: dict, where: str) -> None:
-    """agent.sb3_kwargs.replay_buffer_kwargs of a HER run: HerReplayBuffer's own arguments,
-    a known strategy and a positive n_sampled_goal."""
-    from stable_baselines3 import HerReplayBuffer
-
-    key = "agent.sb3_kwargs.replay_buffer_kwargs"
-    allowed = set(inspect.signature(HerReplayBuffer.__init__).parameters) - {"self"}
-    allowed -= set(HER_OWN_KWARGS)
-    unknown = sorted(set(kwargs) - allowed)
-    if unknown:
-        raise ValueError(
-            f"{key} {where}: {unknown} are not HerReplayBuffer arguments shepherd passes "
-            f"through; allowed: {sorted(allowed)}"
-        )
-    strategy = kwargs.get("goal_selection_strategy", HER_DEFAULTS["goal_selection_strategy"])
-    if strategy not in HER_STRATEGIES:
-        raise ValueError(
-            f"{key}.goal_selection_strategy {where} must be one of "
-            f"{', '.join(HER_STRATEGIES)}; got {strategy!r}"
-        )
-    n = kwargs.get("n_sampled_goal", HER_DEFAULTS["n_sampled_goal"])
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"{key}.n_sampled_goal {where} must be an integer >= 1, got {n!r}")
-
-
-def learning_starts(spec: dict) -> int:
+def learning_starts(settings: DeepSettings) -> int:
     """The step after which an off-policy run first trains: sb3_kwargs', else shepherd's
     DQN default or sb3's own."""
-    kwargs = spec["sb3_kwargs"] or {}
+    kwargs, deep = settings.sb3_kwargs, DEEP[settings.kind]
     if "learning_starts" in kwargs:
-        return kwargs["learning_starts"]  # as written: the checks name a non-integer
-    if "learning_starts" in DEEP[spec["kind"]].defaults:
-        return DEEP[spec["kind"]].defaults["learning_starts"]
-    default = inspect.signature(sb3_class(spec["kind"]).__init__).parameters["learning_starts"]
+        return kwargs["learning_starts"]  # as written: the harness's checks name a non-integer
+    if "learning_starts" in deep.defaults:
+        return deep.defaults["learning_starts"]
+    default = inspect.signature(sb3_class(settings.kind).__init__).parameters["learning_starts"]
     return int(default.default)
 
 
@@ -299,27 +198,27 @@ def _stop_callback(recorder: Recorder, progress, watch=None):
     return Stop()
 
 
-def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
-    """The sb3 model of a deep spec on `venv` (defaults: see AgentConfig); policy
+def build_model(settings: DeepSettings, venv, seed: int, policy: str = "MlpPolicy"):
+    """The sb3 model of a deep run's settings on `venv` (defaults: see AgentConfig); policy
     "MultiInputPolicy" for the dict observations of goal tasks. With agent.her, a
     HerReplayBuffer (HER_DEFAULTS under sb3_kwargs.replay_buffer_kwargs)."""
     require_sb3()
     from stable_baselines3.common.logger import Logger
 
-    kind = spec["kind"]
+    kind = settings.kind
     common = dict(
-        learning_rate=spec["learning_rate"] or DEFAULT_LEARNING_RATE[kind],
-        gamma=spec["gamma"],
+        learning_rate=settings.learning_rate or DEFAULT_LEARNING_RATE[kind],
+        gamma=settings.gamma,
         seed=learner_seed(seed),
         device="cpu",
         verbose=0,
-        policy_kwargs=dict(net_arch=list(spec["net_arch"] or DEFAULT_NET_ARCH)),
+        policy_kwargs=dict(net_arch=list(settings.net_arch or DEFAULT_NET_ARCH)),
     )
-    kwargs = dict(spec["sb3_kwargs"] or {})
+    kwargs = dict(settings.sb3_kwargs)
     deep = DEEP[kind]  # shepherd's defaults (DQN's), then the config's over them
-    explores = {deep.epsilon: spec["epsilon"]} if deep.epsilon else {}
+    explores = {deep.epsilon: settings.epsilon} if deep.epsilon else {}
     kwargs = {**deep.defaults, **explores, **kwargs}
-    if spec.get("her"):
+    if settings.her:
         from stable_baselines3 import HerReplayBuffer
 
         kwargs["replay_buffer_class"] = HerReplayBuffer
@@ -332,13 +231,19 @@ def build_model(spec: dict, venv, seed: int, policy: str = "MlpPolicy"):
 
 
 def run_one(
-    spec: dict, rules: Rules, seed: int, steps: int, progress=None, wrap=None, watch=None
+    settings: DeepSettings,
+    rules: Rules,
+    seed: int,
+    steps: int,
+    progress=None,
+    wrap=None,
+    watch=None,
 ) -> Recorder:
     """Train one dqn/ppo run for `steps` steps on a board of `rules` (wrapped by
     `wrap(env)` if given: its task events); the Recorder holds the steps (goal tasks:
     `shepherd.agents.deep_goal.run_goal`); `watch` as `_stop_callback`'s.
 
-    What the nets see is agent.observation's (`observed_env`).
+    What the nets see is `settings.observation`'s (`observed_env`).
     """
     import torch
 
@@ -347,15 +252,15 @@ def run_one(
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
     game = WaterWorld(**rules.arguments(), continuous=True)
     recorder = Recorder(game if wrap is None else wrap(game), seed, steps)
-    model = build_model(spec, observed_env(spec, recorder, game.rules), seed)
+    model = build_model(settings, observed_env(settings, recorder, game.rules), seed)
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")
     return recorder
 
 
-def observed_env(spec: dict, recorder: Recorder, rules):
-    """The one-env VecEnv sb3 trains on, by agent.observation:
+def observed_env(settings: DeepSettings, recorder: Recorder, rules):
+    """The one-env VecEnv sb3 trains on, by `settings.observation`:
 
     - raw (the default): the game's observation through sb3's VecNormalize (running mean
       and variance per feature, clipped at 10; rewards left raw), as the raw Box mixes
@@ -367,7 +272,7 @@ def observed_env(spec: dict, recorder: Recorder, rules):
     """
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    observation = spec.get("observation", "raw")
+    observation = settings.observation
     if observation == "raw":
         return VecNormalize(DummyVecEnv([lambda: recorder]), norm_obs=True, norm_reward=False)
     seen = EgocentricObservation(recorder, rules, velocity=observation == "egocentric_velocity")

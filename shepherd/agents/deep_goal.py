@@ -36,6 +36,7 @@ Decisions:
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import gymnasium
 import numpy as np
@@ -44,6 +45,9 @@ from gymnasium import spaces
 from shepherd.agents.compute import ComputeMeter
 from shepherd.env.goal.task import GoalTask
 from shepherd.env.goal.vector import forces
+
+if TYPE_CHECKING:
+    from shepherd.agents.deep import DeepSettings
 
 
 class DiscreteForces(gymnasium.ActionWrapper):
@@ -161,7 +165,7 @@ def virtual_length(task: GoalTask) -> int | None:
     return task.standard_steps if task.lifelong else None
 
 
-def make_goal_recorder(spec: dict, task: GoalTask, seed: int, steps: int, wrap=None):
+def make_goal_recorder(settings: DeepSettings, task: GoalTask, seed: int, steps: int, wrap=None):
     """(the single env sb3 steps, its GoalRecorder): `task`'s env (wrapped by `wrap(env)`
     if given: its task events), its forces discrete for dqn/ppo, recorded, cut into
     virtual episodes for HER in lifelong."""
@@ -172,17 +176,23 @@ def make_goal_recorder(spec: dict, task: GoalTask, seed: int, steps: int, wrap=N
         single = wrap(single)
     from shepherd.agents.deep import DEEP
 
-    if DEEP[spec["kind"]].discrete:
+    if DEEP[settings.kind].discrete:
         single = DiscreteForces(single, task.force, task.brake)
     elif task.force != 1.0:  # SAC's push in [-1, 1]^D, scaled to env.force at most
         single = ScaledForce(single, task.force)
     recorder = GoalRecorder(single, seed, steps)
-    length = virtual_length(task) if spec.get("her") else None
+    length = virtual_length(task) if settings.her else None
     return (recorder if length is None else VirtualEpisodes(recorder, length)), recorder
 
 
 def run_goal(
-    spec: dict, task: GoalTask, seed: int, steps: int, progress=None, wrap=None, watch=None
+    settings: DeepSettings,
+    task: GoalTask,
+    seed: int,
+    steps: int,
+    progress=None,
+    wrap=None,
+    watch=None,
 ) -> GoalRecorder:
     """Train one dqn/ppo/sac run for `steps` steps of goal task `task` (unnormalised dict
     observations, see the module; `wrap` as `make_goal_recorder`'s); the GoalRecorder
@@ -193,8 +203,8 @@ def run_goal(
     from shepherd.agents.deep import _stop_callback, build_model
 
     torch.set_num_threads(1)  # one core per worker; also makes CPU training repeatable
-    outer, recorder = make_goal_recorder(spec, task, seed, steps, wrap)
-    model = build_model(spec, DummyVecEnv([lambda: outer]), seed, policy="MultiInputPolicy")
+    outer, recorder = make_goal_recorder(settings, task, seed, steps, wrap)
+    model = build_model(settings, DummyVecEnv([lambda: outer]), seed, policy="MultiInputPolicy")
     model.learn(total_timesteps=steps, callback=_stop_callback(recorder, progress, watch))
     if recorder.t < steps:
         raise RuntimeError(f"sb3 stopped after {recorder.t} of {steps} steps")

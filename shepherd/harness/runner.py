@@ -114,6 +114,7 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None, watch=None
     from shepherd.agents.deep_goal import run_goal
     from shepherd.env.goal.vector import GOAL_ENVS
     from shepherd.harness.envs import goal_task, rules_of
+    from shepherd.harness.kinds.deep import deep_settings
     from shepherd.lifelong.events import task_events
     from shepherd.lifelong.task import ScheduledEnv
 
@@ -121,8 +122,9 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None, watch=None
     run, game = (run_goal, goal_task(env)) if goal else (run_one, rules_of(env))
     events = task_events(env)
     wrap = (lambda game: ScheduledEnv(game, events)) if events else None
+    settings = deep_settings(spec)
     runs = [
-        run(spec, game, s, steps, progress, wrap, None if watch is None else watch.run(i))
+        run(settings, game, s, steps, progress, wrap, None if watch is None else watch.run(i))
         for i, s in enumerate(seeds)
     ]
     trace = Trace(

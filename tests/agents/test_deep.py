@@ -100,7 +100,7 @@ def test_cli_without_the_extra_exits_2_before_running(tmp_path, monkeypatch):
 
 sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra
 
-from shepherd.agents.deep import Recorder, learner_seed, run_one  # noqa: E402
+from shepherd.agents.deep import DeepSettings, Recorder, learner_seed, run_one  # noqa: E402
 from shepherd.env.waterworld.envs import WaterWorld  # noqa: E402
 from shepherd.harness.envs import rules_of  # noqa: E402
 from shepherd.harness.store import read_results  # noqa: E402
@@ -167,11 +167,9 @@ def test_recorder_deals_the_game_seed_whatever_sb3_asks():
 @pytest.mark.parametrize("kind", ["dqn", "ppo"])
 @pytest.mark.slow
 def test_a_run_records_exactly_its_steps_and_their_catches(kind):
-    spec = dict(
-        kind=kind, learning_rate=None, net_arch=[16], sb3_kwargs={}, gamma=0.99, epsilon=0.05
-    )
+    settings = DeepSettings(kind, gamma=0.99, epsilon=0.05, net_arch=(16,))
     run = run_one(
-        spec, rules_of(ENV), seed=3, steps=1500
+        settings, rules_of(ENV), seed=3, steps=1500
     )  # PPO would roll out 2,048 steps unstopped
     assert run.t == 1500
     # every reward is the step's catches plus the win bonus on a re-deal (8 creeps, 0 tick)
@@ -187,10 +185,8 @@ def test_a_run_writes_nothing_outside_its_folder(kind, tmp_path, monkeypatch):
     # sb3's default logger makes $SB3_LOGDIR or $TMPDIR/SB3-<time> at every learn()
     monkeypatch.delenv("SB3_LOGDIR", raising=False)
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    spec = dict(
-        kind=kind, learning_rate=None, net_arch=[8], sb3_kwargs={}, gamma=0.99, epsilon=0.05
-    )
-    assert run_one(spec, rules_of(ENV), seed=0, steps=200).t == 200
+    settings = DeepSettings(kind, gamma=0.99, epsilon=0.05, net_arch=(8,))
+    assert run_one(settings, rules_of(ENV), seed=0, steps=200).t == 200
     # torch's own compile cache (torchinductor_<user>) lands in $TMPDIR when this is the
     # first run of the process; it is torch's, shared by every torch program, not a run's
     assert not [p for p in tmp_path.iterdir() if not p.name.startswith("torchinductor_")]
@@ -231,7 +227,7 @@ def test_the_deep_runs_see_the_observation_asked_for():
     rules = Rules(num_creeps=8)
     for observation, size in (("raw", 28), ("egocentric", 28), ("egocentric_velocity", 44)):
         recorder = Recorder(WaterWorld(num_creeps=8, continuous=True), game_seed=1, steps=5)
-        venv = observed_env({"observation": observation}, recorder, rules)
+        venv = observed_env(DeepSettings("dqn", 0.99, observation=observation), recorder, rules)
         assert venv.observation_space.shape == (size,)
         normalised = type(venv).__name__ == "VecNormalize"
         assert normalised == (observation == "raw")  # the encodings are scaled already

@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 from helpers import config, files_of, quiet
 
+from shepherd.agents.deep import DeepSettings
 from shepherd.agents.deep_goal import VirtualEpisodes, make_goal_recorder, virtual_length
 from shepherd.env.goal.pointmaze import make_goal_env, make_goal_vector_env
 from shepherd.harness.compose import compositions
 from shepherd.harness.envs import goal_task
+from shepherd.harness.kinds.deep import deep_settings
 from shepherd.harness.schema import ConfigError, GoalEnvConfig
 
 # a corridor: goal cell, start cell, and a cell that is both, so a push west reaches goals
@@ -18,6 +20,7 @@ CORRIDOR = [[1, 1, 1, 1, 1], [1, "g", "r", "c", 1], [1, 1, 1, 1, 1]]
 ENV = asdict(GoalEnvConfig(name="pointmass", maze_map=CORRIDOR, episode_steps=40))
 LIFELONG = {**ENV, "reset_target": True, "protocol": "lifelong", "episode_steps": None}
 TERMINATING = {**ENV, "continuing_task": False}
+DQN = DeepSettings("dqn", gamma=0.99)  # what the recorder reads of it: its discrete forces
 # small and quick: a few hundred steps, small nets and buffers, learning after 2 episodes
 SMALL = (
     "env=pointmass",
@@ -37,7 +40,7 @@ SMALL = (
 def test_the_recorder_sees_what_goal_vector_env_gives_for_the_seed(env):
     # the same first goal and start for the run's seed (whatever seed sb3 passes), the same
     # episodes after restarts, and the same green, success and reset on every step
-    outer, recorder = make_goal_recorder({"kind": "dqn"}, goal_task(env), seed=5, steps=200)
+    outer, recorder = make_goal_recorder(DQN, goal_task(env), seed=5, steps=200)
     lockstep = make_goal_vector_env(goal_task(env), 1)
     mine, _ = outer.reset(seed=123)
     theirs, _ = lockstep.reset(seed=[5])
@@ -75,7 +78,7 @@ def test_virtual_episodes_cut_a_life_for_her_without_resetting_it():
 
 def test_sac_pushes_with_env_force_at_most():
     outer, _ = make_goal_recorder(
-        {"kind": "sac"}, goal_task({**ENV, "force": 0.5}), seed=3, steps=5
+        DeepSettings("sac", 0.95), goal_task({**ENV, "force": 0.5}), seed=3, steps=5
     )
     plain = make_goal_env(goal_task(ENV))
     outer.reset()
@@ -171,7 +174,7 @@ def test_ppo_acts_with_the_discrete_pushes_on_a_goal_task():
         config("agent=ppo", "env=pointmass", "experiment=single", "agent.net_arch=[16]")
     )
     run = run_goal(
-        spec, goal_task({**ENV, "maze": "UMaze"}), seed=1, steps=300
+        deep_settings(spec), goal_task({**ENV, "maze": "UMaze"}), seed=1, steps=300
     )  # stopped mid-rollout
     assert run.t == 300 and run.redealt.sum() == 300 // 40
 
@@ -190,7 +193,7 @@ def test_sac_her_trains_through_one_life():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_goal(spec, goal_task(cfg["env"]), seed=2, steps=400)
+    run = run_goal(deep_settings(spec), goal_task(cfg["env"]), seed=2, steps=400)
     assert run.t == 400 and not run.redealt.any()
 
 
@@ -207,7 +210,7 @@ def test_sac_her_runs_on_mujoco_pointmaze():
         "experiment=single",
     )
     (spec,) = compositions(cfg)
-    run = run_goal(spec, goal_task(cfg["env"]), seed=0, steps=300)
+    run = run_goal(deep_settings(spec), goal_task(cfg["env"]), seed=0, steps=300)
     assert run.t == 300 and run.redealt.sum() == 3 and len(run.success) == 300
 
 

@@ -59,9 +59,11 @@ def test_a_brake_off_leaves_every_goal_task_hash_as_it_was():
 
 @pytest.mark.skipif(not HAS_SB3, reason="needs the deep extra")
 def test_deep_agents_on_discrete_forces_get_the_brake_too():
+    from shepherd.agents.deep import DeepSettings
     from shepherd.agents.deep_goal import make_goal_recorder
 
-    outer, _ = make_goal_recorder({"kind": "dqn", "her": True}, goal_task(goal(brake=True)), 0, 50)
+    dqn = DeepSettings("dqn", gamma=0.99, her=True)
+    outer, _ = make_goal_recorder(dqn, goal_task(goal(brake=True)), 0, 50)
     assert outer.action_space.n == 6
     outer.reset()
     for _ in range(12):

@@ -64,15 +64,18 @@ def test_a_wall_switch_is_refused_to_the_scripted_controller():
 @pytest.mark.slow
 def test_a_deep_run_plays_the_swap_from_its_step_on():
     from shepherd.agents.deep import run_one
+    from shepherd.harness.kinds.deep import deep_settings
     from shepherd.lifelong.events import task_events
     from shepherd.lifelong.task import ScheduledEnv
 
     cfg = config("agent=dqn", "steps=1500")
     env = {**cfg["env"], "events": [{"step": 700, "swap": True}]}
     events = task_events(env)
-    spec = {**cfg["agent"], "name": "dqn", "sb3_kwargs": {"learning_starts": 200}}
-    plain = run_one(spec, rules_of(cfg["env"]), 3, 1500)
-    swapped = run_one(spec, rules_of(env), 3, 1500, wrap=lambda game: ScheduledEnv(game, events))
+    settings = deep_settings({**cfg["agent"], "sb3_kwargs": {"learning_starts": 200}})
+    plain = run_one(settings, rules_of(cfg["env"]), 3, 1500)
+    swapped = run_one(
+        settings, rules_of(env), 3, 1500, wrap=lambda game: ScheduledEnv(game, events)
+    )
     assert (plain.reward[:700] == swapped.reward[:700]).all()
     assert (plain.green[:700] == swapped.green[:700]).all()
     # from the swap on the net sees other colours, so it acts and scores otherwise
