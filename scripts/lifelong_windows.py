@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shepherd.harness.events import run_events
 from shepherd.harness.store import StoreError, read_results, scan
-from shepherd.lifelong.events import run_events
 from shepherd.report.stats import bootstrap_mean_ci
 
 

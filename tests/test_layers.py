@@ -175,3 +175,50 @@ def test_the_report_package_offers_its_functions():
     from shepherd.report import load, natural_key, write_report
 
     assert all(callable(f) for f in (load, natural_key, write_report))
+
+
+#: The names a config mapping goes by where one is read, and the keys of a config's
+#: events and agent spec: a lifelong module reading either would be parsing a config, the
+#: harness's job (`shepherd.harness.events` hands the lifelong layer typed `Event`s).
+CONFIG_NAMES = {"spec", "cfg", "config", "env", "item", "s"}
+CONFIG_KEYS = {
+    "events", "step", "swap", "num_creeps", "maze_map", "maze", "add", "remove", "priorities",
+    "priority", "green_weight", "red_weight", "red_weights", "silent", "attention", "box",
+    "value", "resolution", "resolutions", "kind", "weights", "weight_rate", "name",
+}  # fmt: skip
+
+
+def config_reads(path: Path) -> list[str]:
+    """Where `path` subscripts or `.get`s a config-named mapping (or an `x.spec`), or any
+    mapping by a config key: "line: source" each."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Subscript):
+            mapping, key = node.value, node.slice
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            if node.func.attr != "get" or not node.args:
+                continue
+            mapping, key = node.func.value, node.args[0]
+        else:
+            continue
+        named = (isinstance(mapping, ast.Name) and mapping.id in CONFIG_NAMES) or (
+            isinstance(mapping, ast.Attribute) and mapping.attr == "spec"
+        )
+        keyed = isinstance(key, ast.Constant) and key.value in CONFIG_KEYS
+        if named or keyed:
+            found.append((node.lineno, f"{node.lineno}: {ast.unparse(node)}"))
+    return [line for _, line in sorted(found)]
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if part(m) == "shepherd.lifelong"))
+def test_the_lifelong_layer_reads_no_config(module):
+    # docs/architecture.md: below the harness nothing reads a config; the harness makes
+    # numbers, Rules, a GoalTask or typed Events of it
+    reads = config_reads(MODULES[module])
+    assert not reads, f"{module} reads a config mapping: {reads}"
+
+
+def test_a_config_read_is_seen(tmp_path):  # the check above would pass on a blind reader
+    path = tmp_path / "m.py"
+    path.write_text("def f(spec, e, d):\n    return spec.get('a'), e.spec['x'], d['add']\n")
+    assert len(config_reads(path)) == 3

@@ -88,7 +88,7 @@ def play(batch: dict, progress=None, live=None) -> tuple:
 
 def write_runs(batch: dict, out, versions: dict, trace, kernels, wall: float) -> None:
     """Each seed's run of the played batch into `out`: steps, _run.json, events."""
-    from shepherd.lifelong.events import run_events
+    from shepherd.harness.events import run_events
 
     spec, seeds = batch["spec"], batch["seeds"]
     for i, (seed, digest) in enumerate(zip(seeds, batch["hashes"])):

@@ -28,14 +28,14 @@ def make_agent(spec: dict, rules, seeds: list[int]):
 
         streams = [np.random.default_rng(replay_seed_sequence(s)) for s in seeds]
         agent = ReplayedAgent(agent, spec["replay"], streams)
-    from shepherd.lifelong.events import agent_events
+    from shepherd.harness.events import agent_events
 
     events = agent_events(spec)
     from shepherd.lifelong.weights import GoalKindWeights, relabels
 
     weights = None
-    if relabels(spec, events):
-        learned = spec.get("weights", "given") == "learned"
+    learned = spec.get("weights", "given") == "learned"
+    if relabels(learned, events):
         agent = weights = GoalKindWeights(agent, rules.dims, learned, spec.get("weight_rate", 0.5))
     hold = spec.get("hold", 1)
     if spec.get("hold_until", "steps") == "cell":
@@ -92,7 +92,7 @@ def composition_env(spec: dict, env: dict) -> dict:
 def make_env(env: dict, num_runs: int):
     """The continuous batched game for one batch (or E real PLE games for name "ple", or E
     goal envs in lockstep for a goal task), its task changing at `env.events`' steps."""
-    from shepherd.lifelong.events import task_events
+    from shepherd.harness.events import task_events
 
     game = _make_env(env, num_runs)
     events = task_events(env)

@@ -114,7 +114,7 @@ def run_deep(spec: dict, env: dict, seeds, steps: int, progress=None, watch=None
     from shepherd.agents.deep_goal import run_goal
     from shepherd.env.goal.vector import GOAL_ENVS
     from shepherd.harness.envs import goal_task, rules_of
-    from shepherd.lifelong.events import task_events
+    from shepherd.harness.events import task_events
     from shepherd.lifelong.task import ScheduledEnv
 
     goal = env["name"] in GOAL_ENVS

@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 
 from shepherd.agents.base import Agent
-from shepherd.lifelong.events import Event
+from shepherd.lifelong.events import Add, Attention, Event, Priorities, Remove, Swap, Weights
 from shepherd.lifelong.task import Schedule
 
 
@@ -23,7 +23,7 @@ class ScheduledAgent(Agent):
         agent: the outermost agent (a HeldActions or a GoalKindWeights over the core, or
             the core itself): what acts and learns.
         core: the Shepherd or MultiShepherd inside it.
-        events: the composition's agent events (`shepherd.lifelong.events.agent_events`).
+        events: the composition's agent events (`shepherd.harness.events.agent_events`).
         make_shepherd: callable(resolution, red_weight or None) -> a fresh Shepherd of the
             composition's settings for the core's runs.
         weights: the GoalKindWeights layer, if any (events `swap` need one).
@@ -43,9 +43,10 @@ class ScheduledAgent(Agent):
         self.num_runs = agent.num_runs
         self._silent: dict[int, object] = {}  # id of an add event -> its silent Shepherd
         for event in self.schedule.events:
-            if event.what == "add" and event.spec.get("silent"):
-                shepherd = make_shepherd(event.spec["add"], event.spec.get("red_weight"))
-                core.add(shepherd, event.spec.get("priority", 1.0), silent=True)
+            add = event.change
+            if isinstance(add, Add) and add.silent:
+                shepherd = make_shepherd(add.resolution, add.red_weight)
+                core.add(shepherd, add.priority, silent=True)
                 self._silent[id(event)] = shepherd
 
     def __getattr__(self, name):
@@ -64,23 +65,23 @@ class ScheduledAgent(Agent):
         self.agent.observe(rewards, good, bad, reset)
 
     def _apply(self, event: Event) -> None:
-        spec, core = event.spec, self.core
-        if event.what == "add":
-            priority = spec.get("priority", 1.0)
+        change, core = event.change, self.core
+        if isinstance(change, Add):
             if id(event) in self._silent:
-                core.listen(self._silent[id(event)], priority)
+                core.listen(self._silent[id(event)], change.priority)
             else:
-                core.add(self.make_shepherd(spec["add"], spec.get("red_weight")), priority)
-        elif event.what == "remove":
-            core.remove(resolution_index(core, spec["remove"]))
-        elif event.what == "priorities":
-            set_priorities(core, spec["priorities"])
-        elif event.what == "weights":
-            set_weights(core, spec)
-        elif event.what == "swap":
+                shepherd = self.make_shepherd(change.resolution, change.red_weight)
+                core.add(shepherd, change.priority)
+        elif isinstance(change, Remove):
+            core.remove(resolution_index(core, change.resolution))
+        elif isinstance(change, Priorities):
+            set_priorities(core, change.values)
+        elif isinstance(change, Weights):
+            set_weights(core, change)
+        elif isinstance(change, Swap):
             self.weights.tell_swap()
-        elif event.what == "attention":
-            set_attention(core, spec["attention"])
+        elif isinstance(change, Attention):
+            set_attention(core, change)
 
 
 def members(core) -> list:
@@ -97,34 +98,34 @@ def resolution_index(core, resolution: int) -> int:
     raise ValueError(f"remove: no Shepherd of resolution {resolution} (members: {have})")
 
 
-def set_priorities(core, priorities: list[float]) -> None:
+def set_priorities(core, priorities: tuple[float, ...]) -> None:
     if len(priorities) != len(core.shepherds):
         raise ValueError(f"priorities: {len(priorities)} given for {len(core.shepherds)} Shepherds")
     core.priorities = [float(p) for p in priorities]
     core._restack()
 
 
-def set_weights(core, spec: dict) -> None:
-    """green_weight / red_weight on every member, red_weights one per member in order."""
+def set_weights(core, weights: Weights) -> None:
+    """green / red weight on every member, `reds` one per member in order."""
     shepherds = members(core)
-    reds = spec.get("red_weights")
+    reds = weights.reds
     if reds is not None and len(reds) != len(shepherds):
         raise ValueError(f"red_weights: {len(reds)} given for {len(shepherds)} Shepherds")
     for i, shepherd in enumerate(shepherds):
-        if "green_weight" in spec:
-            shepherd.green_weight = float(spec["green_weight"])
-        if "red_weight" in spec:
-            shepherd.red_weight = float(spec["red_weight"])
+        if weights.green is not None:
+            shepherd.green_weight = float(weights.green)
+        if weights.red is not None:
+            shepherd.red_weight = float(weights.red)
         if reds is not None:
             shepherd.red_weight = float(reds[i])
 
 
-def set_attention(core, attention: dict) -> None:
+def set_attention(core, attention: Attention) -> None:
     """Multiply by `value` the attention of the Ids whose cell centres lie in the box (in
     fractions of the grid per axis), on every member or the one of `resolution`."""
-    low, high = (np.asarray(corner, np.float64) for corner in attention["box"])
+    low, high = (np.asarray(corner, np.float64) for corner in (attention.low, attention.high))
     for shepherd in members(core):
-        if attention.get("resolution", shepherd.resolution) != shepherd.resolution:
+        if attention.resolution not in (None, shepherd.resolution):
             continue
         grid = shepherd.grid
         if len(low) != grid.dims:
@@ -132,44 +133,4 @@ def set_attention(core, attention: dict) -> None:
         where = (grid.centres() - grid.low) / (grid.high - grid.low)  # (K, D) in [0, 1]
         inside = np.all((where >= low) & (where <= high), axis=1)
         current = np.ones(grid.num_cells) if shepherd.attention is None else shepherd.attention
-        shepherd.attention = np.where(inside, current * attention["value"], current)
-
-
-def check_plan(spec: dict, events: list[Event], dims: int | None = None) -> None:
-    """Replay the events on the composition's resolutions: ValueError naming the first
-    event that cannot apply (removing a resolution not there, priorities or red_weights
-    of the wrong length, the last Shepherd removed, an attention box of other than `dims`
-    axes, the game's (None: not checked), or for a resolution that is no member)."""
-    have = list(spec.get("resolutions") or [])
-    if spec.get("kind") == "shepherd":
-        have = have[:1]
-    for event in events:
-        s, where = event.spec, f"agent.events (step {event.step}, {event.what})"
-        if event.what == "add":
-            have.append(s["add"])
-        elif event.what == "remove":
-            if s["remove"] not in have:
-                raise ValueError(
-                    f"{where}: no Shepherd of resolution {s['remove']} (members: {have})"
-                )
-            if len(have) == 1:
-                raise ValueError(f"{where}: cannot remove the last Shepherd")
-            have.remove(s["remove"])
-        elif event.what == "attention":
-            axes = len(s["attention"]["box"][0])
-            if dims is not None and axes != dims:
-                raise ValueError(
-                    f"{where}: attention.box's corners give {axes} number(s); the game has "
-                    f"{dims} axes, one number each"
-                )
-            resolution = s["attention"].get("resolution")
-            if resolution is not None and resolution not in have:
-                raise ValueError(
-                    f"{where}: attention.resolution {resolution} is no member at its step "
-                    f"(members: {have})"
-                )
-        for key in ("priorities", "red_weights"):
-            if key in s and len(s[key]) != len(have):
-                raise ValueError(
-                    f"{where}: {key} gives {len(s[key])} numbers for {len(have)} Shepherds {have}"
-                )
+        shepherd.attention = np.where(inside, current * attention.value, current)

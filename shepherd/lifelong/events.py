@@ -1,282 +1,138 @@
-"""The events of a run's life, as a config writes them, checked and in step order.
+"""The events of a run's life: one change of the task or the agent at a given step, typed.
 
-A task event (`env.events`) changes the game from its step on; an agent event
-(`agent.events`, a composition's) changes the agent. Each is a mapping with `step` (the
-first step, counted from 0, played under the change) and one change:
+An event's `step` is the first step, counted from 0, played under its change. The harness
+reads and checks a config's event lists (`shepherd.harness.events`) and hands this layer
+`Event`s; nothing here reads a config. The changes:
 
-- task, WaterWorld: `swap: true` (green and red swap meaning: the creeps are shown in the
-  other colour, so a green one costs -1 and a red one pays +1 and clears the round);
-  `num_creeps: C` (every board is re-dealt with C creeps; tabular agents only).
-- task, goal tasks: `maze_map: [rows]` (another map of the same size switched in: a wall
-  opened or closed, the goal or start cells moved).
-- agent (kinds shepherd and multi): `add: N` (a Shepherd at resolution N, with optional
-  `priority` (1.0), `red_weight` (the composition's) and `silent` (false: it starts fresh
-  at the step; true: it has learned from every transition since step 0, unheard)),
-  `remove: N`, `priorities: [...]`, any of `green_weight`, `red_weight`, `red_weights`,
-  `swap: true` (the agent is told the colours swapped) or `attention: {value: v, box:
-  [[lo, ...], [hi, ...]]}` (the Ids whose cell centres lie in the box, in fractions of the
-  grid per axis, weigh v times; optional `resolution`: only that Shepherd's).
+- task, WaterWorld: `Swap` (green and red swap meaning: the creeps are shown in the other
+  colour, so a green one costs -1 and a red one pays +1 and clears the round);
+  `NumCreeps` (every board is re-dealt with that many creeps; tabular agents only).
+- task, goal tasks: `MazeMap` (another map of the same size switched in: a wall opened or
+  closed, the goal or start cells moved).
+- agent (kinds shepherd and multi): `Add` (a Shepherd at a resolution, with a priority, an
+  optional red weight, and silent or not: it starts fresh at the step, or has learned from
+  every transition since step 0, unheard), `Remove`, `Priorities`, `Weights` (green,
+  red, or one red weight per member), `Swap` (the agent is told the colours swapped) and
+  `Attention` (the Ids whose cell centres lie in a box, in fractions of the grid per axis,
+  weigh `value` times; with `resolution`, only that Shepherd's).
 """
 
 from __future__ import annotations
 
-import json
-import numbers
-from dataclasses import dataclass
-
-#: task changes by game family, and the agent changes
-WATERWORLD_CHANGES = ("swap", "num_creeps")
-GOAL_CHANGES = ("maze_map",)
-WEIGHT_KEYS = ("green_weight", "red_weight", "red_weights")
-AGENT_CHANGES = ("add", "remove", "priorities", "swap", "attention") + WEIGHT_KEYS
-ADD_OPTIONS = ("priority", "red_weight", "silent")
-ATTENTION_KEYS = ("value", "box", "resolution")
-#: kinds whose agents take agent events
-EVENTFUL_KINDS = ("shepherd", "multi")
+from dataclasses import dataclass, field
+from typing import ClassVar
 
 
-class EventError(ValueError):
-    """An event of a config is malformed; the message names it and what is allowed."""
+@dataclass(frozen=True)
+class Swap:
+    """Task: green and red swap meaning. Agent: the agent is told they did."""
+
+    what: ClassVar[str] = "swap"
+
+
+@dataclass(frozen=True)
+class NumCreeps:
+    """Every board re-dealt with `count` creeps."""
+
+    count: int
+    what: ClassVar[str] = "num_creeps"
+
+
+@dataclass(frozen=True)
+class MazeMap:
+    """The goal task's map switched to `rows` (R rows of C cells: 0, 1, "g", "r", "c")."""
+
+    rows: tuple[tuple, ...]
+    what: ClassVar[str] = "maze_map"
+
+
+@dataclass(frozen=True)
+class Add:
+    """A Shepherd of `resolution` joins with `priority` (its red weight the composition's
+    when None); a `silent` one is made at step 0 and learns unheard until the step."""
+
+    resolution: int
+    priority: float = 1.0
+    red_weight: float | None = None
+    silent: bool = False
+    what: ClassVar[str] = "add"
+
+
+@dataclass(frozen=True)
+class Remove:
+    """The first member Shepherd of `resolution` leaves."""
+
+    resolution: int
+    what: ClassVar[str] = "remove"
+
+
+@dataclass(frozen=True)
+class Priorities:
+    """One priority per member Shepherd, in order."""
+
+    values: tuple[float, ...]
+    what: ClassVar[str] = "priorities"
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Creep weights set on every member (None: unchanged); `reds` one red weight per
+    member, in order."""
+
+    green: float | None = None
+    red: float | None = None
+    reds: tuple[float, ...] | None = None
+    what: ClassVar[str] = "weights"
+
+
+@dataclass(frozen=True)
+class Attention:
+    """The attention of the Ids whose cell centres lie in the box [low, high] (D numbers
+    each, fractions of the grid per axis) multiplied by `value`, on every member or the
+    one of `resolution`."""
+
+    value: float
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    resolution: int | None = None
+    what: ClassVar[str] = "attention"
+
+
+Change = Swap | NumCreeps | MazeMap | Add | Remove | Priorities | Weights | Attention
 
 
 @dataclass(frozen=True)
 class Event:
-    """One checked event: its first step, its scope ("task" or "agent"), what changes
-    (one of the *_CHANGES names; weights events are "weights") and the event as written."""
+    """One checked event: its first step, its scope ("task" or "agent"), its change and
+    `written`, the event as the config wrote it as canonical JSON (a record for the stored
+    files; nothing here reads it)."""
 
     step: int
     scope: str
-    what: str
-    spec: dict
+    change: Change
+    written: str = field(repr=False)
+
+    @property
+    def what(self) -> str:
+        """The change's name: swap, num_creeps, maze_map, add, remove, priorities,
+        weights or attention."""
+        return self.change.what
 
     @property
     def label(self) -> str:
         """A short label for figures and tables, e.g. "swap@75000", "add N23@25000"."""
-        s = self.spec
-        if self.what == "add":
-            how = " silent" if s.get("silent") else ""
-            return f"add N{s['add']}{how}@{self.step}"
-        if self.what == "remove":
-            return f"remove N{s['remove']}@{self.step}"
-        if self.what == "num_creeps":
-            return f"{s['num_creeps']} creeps@{self.step}"
-        if self.what == "swap" and self.scope == "agent":
+        c = self.change
+        if isinstance(c, Add):
+            how = " silent" if c.silent else ""
+            return f"add N{c.resolution}{how}@{self.step}"
+        if isinstance(c, Remove):
+            return f"remove N{c.resolution}@{self.step}"
+        if isinstance(c, NumCreeps):
+            return f"{c.count} creeps@{self.step}"
+        if isinstance(c, Swap) and self.scope == "agent":
             return f"told swap@{self.step}"
         return f"{self.what}@{self.step}"
 
     def detail(self) -> str:
         """The event as written, as canonical JSON."""
-        return json.dumps(self.spec, sort_keys=True, separators=(",", ":"))
-
-
-def _step(where: str, item: dict, steps: int | None) -> int:
-    step = item.get("step")
-    if isinstance(step, bool) or not isinstance(step, numbers.Integral) or step < 1:
-        raise EventError(f"{where}.step must be an integer >= 1, got {step!r}")
-    if steps is not None and step >= steps:
-        raise EventError(
-            f"{where}.step {step} is not within the run's {steps} steps (1..{steps - 1})"
-        )
-    return int(step)
-
-
-def _one_change(where: str, item: dict, allowed: tuple[str, ...], extra=()) -> str:
-    if not isinstance(item, dict):
-        raise EventError(f"{where} must be a mapping with step and one change, got {item!r}")
-    unknown = sorted(set(item) - {"step", *allowed, *extra})
-    if unknown:
-        raise EventError(f"{where}: unknown key(s) {unknown}; allowed: step, {', '.join(allowed)}")
-    changes = [k for k in allowed if k in item]
-    if allowed == AGENT_CHANGES:
-        if "add" in item:  # its options (red_weight among them) go with it
-            changes = ["add"] + [k for k in changes if k not in ("add", *ADD_OPTIONS)]
-        elif changes and set(changes) <= set(WEIGHT_KEYS):
-            return "weights"
-    if len(changes) != 1:
-        raise EventError(
-            f"{where} must make one change, one of {', '.join(allowed)}; got {changes or 'none'}"
-        )
-    return changes[0]
-
-
-def _number(where: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or value != value:
-        raise EventError(f"{where} must be a finite number, got {value!r}")
-    if abs(value) == float("inf"):
-        raise EventError(f"{where} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _resolution(where: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise EventError(f"{where} must be a resolution (an integer >= 1), got {value!r}")
-    return int(value)
-
-
-def task_events(env: dict, steps: int | None = None) -> list[Event]:
-    """The checked task events of an env config (its `events`, [] if none), by step.
-
-    Raises EventError naming the bad event, key or value and what is allowed."""
-    from shepherd.env.goal.vector import GOAL_ENVS as GOAL_ENV_NAMES
-
-    items = _items("env.events", env.get("events"))
-    goal = env.get("name") in GOAL_ENV_NAMES
-    allowed = GOAL_CHANGES if goal else WATERWORLD_CHANGES
-    events = []
-    for i, item in enumerate(items):
-        where = f"env.events[{i}]"
-        what = _one_change(where, item, allowed)
-        step = _step(where, item, steps)
-        value = item[what]
-        if what == "swap" and value is not True:
-            raise EventError(f"{where}.swap must be true (a second swap swaps back), got {value!r}")
-        if what == "num_creeps":
-            if env.get("name") == "ple":
-                raise EventError(
-                    f"{where}: num_creeps cannot change in the real PLE's game (use env=waterworld)"
-                )
-            _resolution(f"{where}.num_creeps", value)
-        if what == "maze_map":
-            _check_switched_map(where, env, value)
-        events.append(Event(step, "task", what, dict(item)))
-    events = sorted(events, key=lambda e: e.step)  # stable: one step keeps the written order
-    _one_swap_a_step("env.events", events)
-    return events
-
-
-def _one_swap_a_step(key: str, events: list[Event]) -> None:
-    """Two swaps on one step cancel: refused (a second swap at a later step swaps back)."""
-    steps = [e.step for e in events if e.what == "swap"]
-    twice = sorted({s for s in steps if steps.count(s) > 1})
-    if twice:
-        raise EventError(
-            f"{key}: two swaps at step {twice[0]} cancel each other; give one swap a step "
-            "(a later swap swaps back)"
-        )
-
-
-def _check_switched_map(where: str, env: dict, value) -> None:
-    from shepherd.env.goal.mazes import MAZES, check_map
-
-    try:
-        new = check_map(value)
-        old = check_map(env["maze_map"]) if env.get("maze_map") else MAZES[env["maze"]]
-    except (ValueError, KeyError) as err:
-        raise EventError(f"{where}.maze_map: {err}") from None
-    shape = (len(old), len(old[0]))
-    if (len(new), len(new[0])) != shape:
-        raise EventError(
-            f"{where}.maze_map must have the run's map size, {shape[0]} rows x {shape[1]} "
-            f"columns; got {len(new)} x {len(new[0])}"
-        )
-
-
-def agent_events(spec: dict, steps: int | None = None) -> list[Event]:
-    """The checked agent events of a composition's spec (its `events`, [] if none), by step.
-
-    Raises EventError naming the bad event, key or value and what is allowed."""
-    items = _items("agent.events", spec.get("events"))
-    if items and spec.get("kind") not in EVENTFUL_KINDS:
-        raise EventError(
-            f"agent.events: kind {spec.get('kind')} takes no agent events; "
-            f"kinds {', '.join(EVENTFUL_KINDS)} do"
-        )
-    events = []
-    for i, item in enumerate(items):
-        where = f"agent.events[{i}]"
-        what = _one_change(where, item, AGENT_CHANGES, extra=ADD_OPTIONS)
-        step = _step(where, item, steps)
-        stray = sorted(set(item) & {"priority", "silent"}) if what != "add" else []
-        if stray:
-            raise EventError(f"{where}: {', '.join(stray)} go(es) with add only")
-        _check_agent_change(where, what, item, spec)
-        events.append(Event(step, "agent", what, dict(item)))
-    events = sorted(events, key=lambda e: e.step)
-    _one_swap_a_step("agent.events", events)
-    return events
-
-
-def _check_agent_change(where: str, what: str, item: dict, spec: dict) -> None:
-    multi_only = ("add", "remove", "priorities")
-    if what in multi_only and spec.get("kind") != "multi":
-        raise EventError(
-            f"{where}: {what} needs kind multi (a Multi-Shepherd), not {spec.get('kind')}"
-        )
-    if what == "add":
-        _resolution(f"{where}.add", item["add"])
-        for key in ("priority", "red_weight"):
-            if key in item:
-                _number(f"{where}.{key}", item[key])
-        if not isinstance(item.get("silent", False), bool):
-            raise EventError(f"{where}.silent must be true or false, got {item['silent']!r}")
-    elif what == "remove":
-        _resolution(f"{where}.remove", item["remove"])
-    elif what == "priorities":
-        values = item["priorities"]
-        if not isinstance(values, list) or not values:
-            raise EventError(f"{where}.priorities must be a list of numbers, got {values!r}")
-        for j, v in enumerate(values):
-            _number(f"{where}.priorities[{j}]", v)
-    elif what == "swap":
-        if item["swap"] is not True:
-            raise EventError(f"{where}.swap must be true, got {item['swap']!r}")
-    elif what == "weights":
-        for key in ("green_weight", "red_weight"):
-            if key in item:
-                _number(f"{where}.{key}", item[key])
-        if "red_weights" in item:
-            if spec.get("kind") != "multi" or not isinstance(item["red_weights"], list):
-                raise EventError(
-                    f"{where}.red_weights must be a list (kind multi), got {item['red_weights']!r}"
-                )
-            for j, v in enumerate(item["red_weights"]):
-                _number(f"{where}.red_weights[{j}]", v)
-    elif what == "attention":
-        _check_attention(f"{where}.attention", item["attention"])
-
-
-def _check_attention(where: str, value) -> None:
-    if not isinstance(value, dict) or "value" not in value or "box" not in value:
-        raise EventError(f"{where} must be a mapping with value and box, got {value!r}")
-    unknown = sorted(set(value) - set(ATTENTION_KEYS))
-    if unknown:
-        raise EventError(f"{where}: unknown key(s) {unknown}; allowed: {', '.join(ATTENTION_KEYS)}")
-    _number(f"{where}.value", value["value"])
-    box = value["box"]
-    if not (isinstance(box, list) and len(box) == 2 and all(isinstance(c, list) for c in box)):
-        raise EventError(
-            f"{where}.box must be [[lo, ...], [hi, ...]] in [0, 1] per axis, got {box!r}"
-        )
-    if len(box[0]) != len(box[1]) or not box[0]:
-        raise EventError(f"{where}.box's corners must give one number per axis, got {box!r}")
-    for corner in box:
-        for x in corner:
-            if not 0.0 <= _number(f"{where}.box", x) <= 1.0:
-                raise EventError(f"{where}.box's numbers must be in [0, 1], got {box!r}")
-    if any(lo > hi for lo, hi in zip(*box)):  # an empty box: no Id would change
-        raise EventError(f"{where}.box must give lo <= hi on every axis, got {box!r}")
-    if "resolution" in value:
-        _resolution(f"{where}.resolution", value["resolution"])
-
-
-def _items(key: str, items) -> list:
-    if items is None:
-        return []
-    if not isinstance(items, (list, tuple)):
-        raise EventError(f"{key} must be a list of events, got {items!r}")
-    return list(items)
-
-
-def run_events(config: dict) -> list[Event]:
-    """Every event of a run's config (_run.json's `config`: env, agent, steps), task events
-    first on a shared step."""
-    steps = config.get("steps")
-    events = task_events(config.get("env") or {}, steps) + agent_events(
-        config.get("agent") or {}, steps
-    )
-    return sorted(events, key=lambda e: (e.step, e.scope != "task"))
-
-
-def event_marks(config: dict) -> list[tuple[int, str]]:
-    """(step, label) of every event of a run's config, for figures' vertical markers."""
-    return [(e.step, e.label) for e in run_events(config)]
+        return self.written

@@ -20,7 +20,7 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 
-from shepherd.lifelong.events import Event
+from shepherd.lifelong.events import Event, MazeMap, NumCreeps, Swap
 
 
 def flip_colours(obs: np.ndarray, dims: int) -> None:
@@ -47,7 +47,7 @@ class Schedule:
             self._next += 1
         due = self.events[start : self._next]
         for event in due:
-            if event.what == "swap" and event.scope == "task":
+            if isinstance(event.change, Swap) and event.scope == "task":
                 self.swapped = not self.swapped
         return due
 
@@ -83,14 +83,14 @@ class ScheduledVectorEnv:
 
     def _apply(self, event: Event) -> np.ndarray:
         """Apply one event; (E,) bool where it restarted a run."""
-        if event.what == "swap":  # the schedule flipped `swapped`
+        if isinstance(event.change, Swap):  # the schedule flipped `swapped`
             return np.zeros(self.num_envs, bool)
-        if event.what == "num_creeps":
-            self.inner.change_creeps(event.spec["num_creeps"])
+        if isinstance(event.change, NumCreeps):
+            self.inner.change_creeps(event.change.count)
             return np.ones(self.num_envs, bool)
-        if event.what == "maze_map":
-            return np.asarray(self.inner.switch_map(event.spec["maze_map"]), bool)
-        raise ValueError(f"no task change {event.what!r}")  # events.py refuses it first
+        if isinstance(event.change, MazeMap):
+            return np.asarray(self.inner.switch_map(event.change.rows), bool)
+        raise ValueError(f"no task change {event.what!r}")  # the harness refuses it first
 
     def _seen(self, obs, info):
         return seen(obs, info, self.schedule.swapped, self._dims)
@@ -127,11 +127,11 @@ class ScheduledEnv(gymnasium.Wrapper):
     def step(self, action):
         restarted = False
         for event in self.schedule.due():
-            if event.what == "maze_map":
+            if isinstance(event.change, MazeMap):
                 from shepherd.env.goal.pointmaze import switch_map
 
-                restarted |= bool(switch_map(self.env, event.spec["maze_map"]))
-            elif event.what != "swap":  # the schedule flipped `swapped`
+                restarted |= bool(switch_map(self.env, event.change.rows))
+            elif not isinstance(event.change, Swap):  # the schedule flipped `swapped`
                 raise ValueError(f"task change {event.what!r} is not open to one-env runs")
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.schedule.t += 1

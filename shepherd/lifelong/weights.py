@@ -28,10 +28,10 @@ from shepherd.env.view import WorldView
 GIVEN = (1.0, -1.0)
 
 
-def relabels(spec: dict, events) -> bool:
+def relabels(learned: bool, events) -> bool:
     """Whether a composition reads goals through GoalKindWeights: its weights are
-    learned, or one of its agent events (`events`) tells it of a swap."""
-    return spec.get("weights", "given") == "learned" or any(e.what == "swap" for e in events)
+    `learned`, or one of its agent events (`events`) tells it of a swap."""
+    return learned or any(e.what == "swap" for e in events)
 
 
 class GoalKindWeights(Agent):

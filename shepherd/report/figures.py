@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from shepherd.harness.events import EventError, run_events
 from shepherd.harness.kinds import REFERENCE_KINDS
 from shepherd.harness.store import StoreError
-from shepherd.lifelong.events import Event, EventError, run_events
+from shepherd.lifelong.events import Event
 from shepherd.report.stats import (
     bands_note,
     bootstrap_mean_ci,

@@ -21,7 +21,7 @@ from shepherd.harness.schema import (
     ConfigError,
     union_schema,
 )
-from shepherd.lifelong import events
+from shepherd.harness import events
 
 
 def test_each_kind_keeps_keys_of_its_familys_schema_only():
@@ -49,7 +49,7 @@ def test_families_that_disagree_on_a_shared_key_are_refused():
 
 
 def test_the_registry_agrees_with_the_layers_below():
-    """lifelong's and the deep agents' own kind lists are the registry's."""
+    """The event parser's and the deep agents' own kind lists are the registry's."""
     assert EVENTFUL_KINDS == events.EVENTFUL_KINDS
     assert DEEP_KINDS == tuple(k for k, kind in KINDS.items() if kind.build is None)
     assert set(HER_KINDS) <= set(DEEP_KINDS)

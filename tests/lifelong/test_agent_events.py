@@ -7,10 +7,10 @@ from helpers import config
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
+from shepherd.harness.check_events import check_plan
+from shepherd.harness.events import EventError, agent_events
 from shepherd.harness.factory import make_agent
 from shepherd.harness.runner import run_batch
-from shepherd.lifelong.agent import check_plan
-from shepherd.lifelong.events import EventError, agent_events
 from shepherd.lifelong.weights import GoalKindWeights
 
 RULES = Rules(num_creeps=8)

@@ -64,7 +64,7 @@ def test_a_wall_switch_is_refused_to_the_scripted_controller():
 @pytest.mark.slow
 def test_a_deep_run_plays_the_swap_from_its_step_on():
     from shepherd.agents.deep import run_one
-    from shepherd.lifelong.events import task_events
+    from shepherd.harness.events import task_events
     from shepherd.lifelong.task import ScheduledEnv
 
     cfg = config("agent=dqn", "steps=1500")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.lifelong.events import EventError, task_events
+from shepherd.harness.events import EventError, task_events
 from shepherd.lifelong.task import ScheduledEnv, ScheduledVectorEnv, flip_colours
 
 E, SEEDS = 3, [5, 6, 7]

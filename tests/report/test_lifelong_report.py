@@ -9,7 +9,7 @@ import pytest
 from helpers import in_process
 
 from shepherd.harness.store import StoreError, steps_table, write_json, write_run
-from shepherd.lifelong.events import Event
+from shepherd.lifelong.events import Event, Swap
 from shepherd.report import write_report
 from shepherd.report.figures import draw_events, event_marks_of
 from shepherd.report.lifelong import options, recover, run_recoveries
@@ -82,7 +82,7 @@ def test_windows_are_clipped_to_the_neighbouring_events():
     # a second event at 7,000: the first's windows must end by it, so only k = 0 fits,
     # scoring 50 points in [5,000, 7,000) (it would recover at 1,300 without the second);
     # the second's pre-event rate is over [5,000, 7,000), not its 3,000 steps before
-    events = [Event(5000, "task", "swap", {}), Event(7000, "task", "swap", {})]
+    events = [Event(s, "task", Swap(), f'{{"step":{s},"swap":true}}') for s in (5000, 7000)]
     first, second = run_recoveries(dip(1500).astype(float), events, options({"before": 3000}))
     assert first.status == "never" and first.lost == pytest.approx(2000 * 0.1 - 50)
     assert second.pre == pytest.approx(50 / 2000)  # not (100 + 50) / 3000

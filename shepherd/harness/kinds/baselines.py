@@ -56,7 +56,7 @@ def maze_only(kind: str, plays: tuple, where: str, env_name: str, players: tuple
 def check_scripted_tasks(spec: dict, env: dict, tasks: list, where: str) -> None:
     """Task events may move a map's goal or start cells, not its walls: the controller
     plans its paths on the walls it starts with."""
-    if any(_moves_walls(env, e.spec) for e in tasks):
+    if any(_moves_walls(env, e.change) for e in tasks):
         raise ConfigError(
             f"env.events: kind scripted {where} plans its paths on the walls it starts "
             "with; a map switched to other walls mid-run would strand it (moving the "
@@ -64,11 +64,12 @@ def check_scripted_tasks(spec: dict, env: dict, tasks: list, where: str) -> None
         )
 
 
-def _moves_walls(env: dict, event: dict) -> bool:
-    """Whether a task event switches to a map whose walls differ from the run's."""
+def _moves_walls(env: dict, change) -> bool:
+    """Whether a task event's change switches to a map whose walls differ from the run's."""
     from shepherd.env.goal.mazes import resolve_map
+    from shepherd.lifelong.events import MazeMap
 
-    if "maze_map" not in event:
+    if not isinstance(change, MazeMap):
         return False
     walls = lambda rows: [[cell == 1 for cell in row] for row in rows]  # noqa: E731
-    return walls(resolve_map(env["maze"], env.get("maze_map"))[1]) != walls(event["maze_map"])
+    return walls(resolve_map(env["maze"], env.get("maze_map"))[1]) != walls(change.rows)

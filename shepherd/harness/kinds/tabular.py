@@ -303,7 +303,7 @@ def q_bytes(spec: dict, dims: int = 2, first_only: bool = False) -> int:
     resolution's tilings (a shifted tiling has N + 1 bins per axis; `first_only`: a
     Shepherd's first resolution alone) and every Shepherd its agent events add (a removed
     one counted as held: its tables go when the garbage collector next runs)."""
-    from shepherd.lifelong.events import agent_events
+    from shepherd.harness.events import agent_events
 
     resolutions = spec["resolutions"][:1] if first_only else spec["resolutions"]
     tilings = spec.get("tilings", 1)
@@ -312,7 +312,7 @@ def q_bytes(spec: dict, dims: int = 2, first_only: bool = False) -> int:
         table_bytes(spec, n, dims) + (t - 1) * table_bytes(spec, n + 1, dims)
         for n, t in zip(resolutions, per)
     )
-    added = [e.spec["add"] for e in agent_events(spec) if e.what == "add"]
+    added = [e.change.resolution for e in agent_events(spec) if e.what == "add"]
     return held + sum(table_bytes(spec, n, dims) for n in added)
 
 
