@@ -41,7 +41,7 @@ class EnvConfig:
     win_reward: float = 5.0
     dims: int = 2
     depth: int = 48
-    events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
+    events: list[Any] = field(default_factory=list)  # task events (shepherd/harness/events.py)
 
 
 @dataclass
@@ -72,7 +72,7 @@ class GoalEnvConfig:
     episode_steps: Optional[int] = None
     force: float = 1.0
     brake: bool = False  # one more discrete action: push against the velocity (env/goal/vector.py)
-    events: list[Any] = field(default_factory=list)  # task events (shepherd/lifelong/events.py)
+    events: list[Any] = field(default_factory=list)  # task events (shepherd/harness/events.py)
 
 
 def open_dict_node():
@@ -135,7 +135,7 @@ class TabularAgentConfig:
     brake: bool = False
     weights: str = "given"  # or "learned": goal kinds' weights from rewards (lifelong/weights.py)
     weight_rate: float = 0.5  # the learned weights' step size
-    events: list[Any] = field(default_factory=list)  # agent events (shepherd/lifelong/events.py)
+    events: list[Any] = field(default_factory=list)  # agent events (shepherd/harness/events.py)
 
 
 @dataclass

@@ -8,6 +8,7 @@ from helpers import composed
 
 from shepherd.agents.baselines import GreedyVelocityAgent
 from shepherd.agents.deep import DEEP_KINDS, DEEP_SPEC_KEYS, HER_KINDS
+from shepherd.harness import events
 from shepherd.harness.checks import check
 from shepherd.harness.compose import compositions
 from shepherd.harness.factory import make_agent, world_of
@@ -21,7 +22,6 @@ from shepherd.harness.schema import (
     ConfigError,
     union_schema,
 )
-from shepherd.harness import events
 
 
 def test_each_kind_keeps_keys_of_its_familys_schema_only():

@@ -11,6 +11,7 @@ from shepherd.harness.check_events import check_plan
 from shepherd.harness.events import EventError, agent_events
 from shepherd.harness.factory import make_agent
 from shepherd.harness.runner import run_batch
+from shepherd.lifelong.events import Add, Attention, Weights
 from shepherd.lifelong.weights import GoalKindWeights
 
 RULES = Rules(num_creeps=8)
@@ -189,6 +190,21 @@ def test_events_that_cannot_apply_are_refused_before_the_run(events, message):
 def test_bad_agent_events_are_named(spec, message):
     with pytest.raises(EventError, match=message.replace("[", r"\[").replace("]", r"\]")):
         agent_events(spec)
+
+
+def test_events_come_typed_and_keep_what_was_written():
+    written = [
+        {"step": 9, "attention": {"value": 0, "box": [[0, 0], [0.5, 1]]}},
+        {"step": 8, "red_weights": [-1, 0], "green_weight": 2},
+        {**ADD, "silent": True},
+    ]
+    weights, attention, add = agent_events({"kind": "multi", "events": written})  # by step
+    assert add.change == Add(5, 1.0, -1.0, True) and add.label == "add N5 silent@400"
+    assert weights.change == Weights(2.0, None, (-1.0, 0.0)) and weights.what == "weights"
+    assert attention.change == Attention(0.0, (0.0, 0.0), (0.5, 1.0), None)
+    # the record keeps the numbers as written (-1, not -1.0): the stored bytes
+    assert add.detail() == '{"add":5,"priority":1.0,"red_weight":-1,"silent":true,"step":400}'
+    assert weights.detail() == '{"green_weight":2,"red_weights":[-1,0],"step":8}'
 
 
 SINGLE = ("experiment=single", "agent=multi_3_7_23", "steps=1000")
