@@ -156,14 +156,6 @@ def config_reads(path: Path) -> list[str]:
     return found
 
 
-@pytest.mark.parametrize(
-    "module", sorted(m for m in MODULES if part(m) in ("shepherd.env", "shepherd.agents"))
-)
-def test_env_and_agents_read_no_config_mapping(module):
-    reads = config_reads(MODULES[module])
-    assert not reads, f"{module} reads a config mapping (make its settings in the harness): {reads}"
-
-
 def test_config_reads_are_found():  # the check above would pass if it found none
     reads = config_reads(MODULES["shepherd.harness.kinds.deep"])
     assert "check_deep: spec['learning_rate']" in reads
@@ -230,7 +222,7 @@ def test_the_report_package_offers_its_functions():
 #: The names a config mapping goes by where one is read, and the keys of a config's
 #: events and agent spec: a lifelong module reading either would be parsing a config, the
 #: harness's job (`shepherd.harness.events` hands the lifelong layer typed `Event`s).
-CONFIG_NAMES = {"spec", "cfg", "config", "env", "item", "s"}
+READ_NAMES = {"spec", "cfg", "config", "env", "item", "s"}
 CONFIG_KEYS = {
     "events", "step", "swap", "num_creeps", "maze_map", "maze", "add", "remove", "priorities",
     "priority", "green_weight", "red_weight", "red_weights", "silent", "attention", "box",
@@ -238,7 +230,7 @@ CONFIG_KEYS = {
 }  # fmt: skip
 
 
-def config_reads(path: Path) -> list[str]:
+def config_key_reads(path: Path) -> list[str]:
     """Where `path` subscripts or `.get`s a config-named mapping (or an `x.spec`), or any
     mapping by a config key: "line: source" each."""
     found = []
@@ -251,7 +243,7 @@ def config_reads(path: Path) -> list[str]:
             mapping, key = node.func.value, node.args[0]
         else:
             continue
-        named = (isinstance(mapping, ast.Name) and mapping.id in CONFIG_NAMES) or (
+        named = (isinstance(mapping, ast.Name) and mapping.id in READ_NAMES) or (
             isinstance(mapping, ast.Attribute) and mapping.attr == "spec"
         )
         keyed = isinstance(key, ast.Constant) and key.value in CONFIG_KEYS
@@ -260,15 +252,18 @@ def config_reads(path: Path) -> list[str]:
     return [line for _, line in sorted(found)]
 
 
-@pytest.mark.parametrize("module", sorted(m for m in MODULES if part(m) == "shepherd.lifelong"))
-def test_the_lifelong_layer_reads_no_config(module):
-    # docs/architecture.md: below the harness nothing reads a config; the harness makes
-    # numbers, Rules, a GoalTask or typed Events of it
-    reads = config_reads(MODULES[module])
-    assert not reads, f"{module} reads a config mapping: {reads}"
+BELOW_THE_HARNESS = ("shepherd.env", "shepherd.agents", "shepherd.lifelong")
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if part(m) in BELOW_THE_HARNESS))
+def test_nothing_below_the_harness_reads_a_config(module):
+    # docs/architecture.md: env, agents and lifelong take numbers, Rules, a GoalTask,
+    # DeepSettings or typed Events, which the harness makes of a config
+    reads = config_reads(MODULES[module]) + config_key_reads(MODULES[module])
+    assert not reads, f"{module} reads a config mapping (make its settings in the harness): {reads}"
 
 
 def test_a_config_read_is_seen(tmp_path):  # the check above would pass on a blind reader
     path = tmp_path / "m.py"
     path.write_text("def f(spec, e, d):\n    return spec.get('a'), e.spec['x'], d['add']\n")
-    assert len(config_reads(path)) == 3
+    assert len(config_key_reads(path)) == 3
