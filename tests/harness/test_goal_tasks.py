@@ -139,15 +139,16 @@ def test_a_wrong_env_key_is_refused_naming_it(tmp_path):
     not (HAS_ROBOTICS and HAS_SB3), reason="needs the maze and deep extras (MuJoCo, sb3)"
 )
 def test_maze_quick_runs_every_agent_on_mujoco(tmp_path):
-    # 1,200 steps, not maze_quick's 1,500: four episodes, 200 updates of SAC+HER a seed
-    result = shepherd_run("experiment=maze/maze_quick", "steps=1200", cwd=tmp_path)
+    # one seed of 1,200 steps, not maze_quick's two of 1,500: four episodes, 200 updates
+    # of SAC+HER (the seeds' streams are the store's, tested on the cheaper agents)
+    result = shepherd_run("experiment=maze/maze_quick", "seeds=1", "steps=1200", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     out = tmp_path / "outputs" / "maze_quick"
     frame = read_results(out)
     assert frame.groupby("agent").seed.nunique().to_dict() == {
-        name: 2 for name in ("N10", "multi_5_10", "random", "scripted", "sac_her", "dqn_her")
+        name: 1 for name in ("N10", "multi_5_10", "random", "scripted", "sac_her", "dqn_her")
     }
-    assert len(frame) == 12 * 1200 and frame.reset.sum() == 12 * 4  # 300-step episodes
+    assert len(frame) == 6 * 1200 and frame.reset.sum() == 6 * 4  # 300-step episodes
     scripted = frame[frame.agent == "scripted"]
     assert scripted.success[scripted.reset].mean() >= 0.8  # it ends its episodes on the goal
     report = (out / "report" / "report.md").read_text()

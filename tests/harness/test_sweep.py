@@ -23,7 +23,7 @@ from tests.helpers import in_process, quiet, refused, shepherd, shepherd_start, 
 pytestmark = pytest.mark.xdist_group("test_sweep")
 
 SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
-STEPS = 10000  # half a second a run: signals land with runs left to do
+STEPS = 4000  # about a second a run: signals land with runs left to do
 LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")
 
 
