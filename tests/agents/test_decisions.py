@@ -18,6 +18,10 @@ from shepherd.harness.kinds import spec_of
 from shepherd.harness.runner import run_batch
 from shepherd.harness.schema import AgentConfig, GoalEnvConfig
 
+# the numba signatures these compile (goal tasks' stacks) are theirs and test_nstep's and
+# test_tilings' alone: on one worker, a fresh clone compiles each once, not twice
+pytestmark = pytest.mark.xdist_group("numba_variants")
+
 ARENA = PointArena(size=(2.0, 2.0), speed=0.5)  # N2: cells of 1 x 1
 
 
@@ -28,7 +32,11 @@ def view(x: float, y: float) -> WorldView:
 
 
 def shepherd(**kw) -> Shepherd:
-    return Shepherd(2, ARENA, num_runs=1, rng=0, alpha=0.5, gamma=0.9, dtype="float64", **kw)
+    # values by hand on the numpy reference: numba's float64 kernels would compile for
+    # these tests alone (test_kernels.py checks them against it)
+    return Shepherd(
+        2, ARENA, num_runs=1, rng=0, alpha=0.5, gamma=0.9, dtype="float64", kernels="numpy", **kw
+    )
 
 
 def test_a_decision_of_tau_steps_is_one_step_discounted_gamma_to_tau_over_unit():

@@ -14,6 +14,10 @@ from shepherd.agents.tables import Rule, Transitions
 from shepherd.env import Rules, WaterWorldVectorEnv
 from tests.helpers import refused, tuned_multi
 
+# the numba signatures these compile (float64 tables, stacks of 2, 3 and 6, the n-step
+# ring) are theirs alone: on one worker, a fresh clone compiles each once, not twice
+pytestmark = pytest.mark.xdist_group("numba_variants")
+
 TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
 
 

@@ -14,6 +14,10 @@ from shepherd.agents.tiles import TiledShepherd, tiling_shifts
 from shepherd.env import WaterWorldVectorEnv
 from shepherd.harness.schema import ConfigError
 
+# the numba signatures these compile (float64 tables, stacks of 2, 3 and 6, the n-step
+# ring) are theirs alone: on one worker, a fresh clone compiles each once, not twice
+pytestmark = pytest.mark.xdist_group("numba_variants")
+
 TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
 SHEPHERD = dict(velocity_bins=5, velocity_edges=[-36, -12, 12, 36], shared=True, alpha=0.3)
 
