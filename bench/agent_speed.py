@@ -38,7 +38,11 @@ from shepherd.agents.grid import Grid
 from shepherd.agents.multi import MultiShepherd
 from shepherd.agents.shepherd import Shepherd
 from shepherd.env import Rules, WaterWorldVectorEnv
-from shepherd.env.waterworld.spaces import split_observation
+
+try:
+    from shepherd.env.waterworld.spaces import split_observation
+except ImportError:  # a checkout from before env/ was split by family (--against)
+    from shepherd.env.spaces import split_observation
 
 AGENTS = {
     "N3": [3],
