@@ -25,6 +25,9 @@ pytestmark = pytest.mark.xdist_group("test_sweep")
 SMALL = ("experiment=single", "steps=3000", "workers=1", "report=false")
 STEPS = 4000  # about a second a run: signals land with runs left to do
 LONG = ("experiment=single", "seeds=8", f"steps={STEPS}", "batch_size=1")
+#: a sweep that holds its folder (about 30 s) while a second command is refused and a
+#: report tried, on a machine some times faster than this one too
+HOLDER = ("experiment=single", "seeds=8", "steps=10000", "batch_size=1")
 
 
 def wait_for(condition, timeout=180.0):
@@ -144,11 +147,11 @@ def test_the_summary_and_the_report_leave_out_the_same_runs(folder, tmp_path):
 @pytest.mark.slow
 def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
     out = tmp_path / "x"
-    first = shepherd_start(*LONG, "workers=1", f"out={out}", cwd=tmp_path)
+    first = shepherd_start(*HOLDER, "workers=1", f"out={out}", cwd=tmp_path)
     try:
         wait_for(lambda: (out / ".lock").exists() and b"pid" in (out / ".lock").read_bytes())
         began = time.time()
-        other = refused(*LONG, "workers=1", *second, f"out={out}", cwd=tmp_path)
+        other = refused(*HOLDER, "workers=1", *second, f"out={out}", cwd=tmp_path)
         assert time.time() - began < 30  # refused at once, not after waiting
         assert f"{out} is in use by shepherd-run (pid {first.pid} on host " in other
         report = in_process("report", out, cwd=tmp_path)
@@ -157,7 +160,7 @@ def test_a_second_sweep_on_a_busy_folder_is_refused_at_once(tmp_path, second):
         first.send_signal(signal.SIGKILL)
         first.wait()
     # the killed holder's lock dies with it: the next sweep runs
-    rerun = shepherd("run", *LONG, "seeds=1", "workers=1", f"out={out}", cwd=tmp_path)
+    rerun = shepherd("run", *HOLDER, "seeds=1", "workers=1", f"out={out}", cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
 
 
