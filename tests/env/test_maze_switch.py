@@ -11,6 +11,7 @@ UMaze's cells, (row, col) -> centre (x, y) = (col - 2, 2 - row):
 """
 
 import hashlib
+import os
 from dataclasses import asdict
 
 import numpy as np
@@ -240,3 +241,17 @@ def test_the_scripted_controller_built_after_a_switch_takes_the_opened_way(name)
         env.switch_map(maze_map)
         first.append(int(PathFollowAgent(env.arena).act(env.view(env.observe()))[0]))
     assert first == [2, UP]
+
+
+def test_mujocos_maze_leaves_no_model_file_behind():
+    # gymnasium-robotics writes each maze env's XML into the temp folder and keeps it: a
+    # maze sweep left thousands there
+    pytest.importorskip("gymnasium_robotics")
+    env = make_goal_env(goal_task(config("pointmaze")))
+    first = env.unwrapped.tmp_xml_file_path
+    assert not os.path.exists(first)
+    env.reset(seed=0)
+    switch_map(env, OPENED)  # a switch builds the maze anew
+    assert env.unwrapped.tmp_xml_file_path != first
+    assert not os.path.exists(env.unwrapped.tmp_xml_file_path)
+    env.step(np.zeros(2))  # the env plays on without its file

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import io
+import os
 
 import numpy as np
 
@@ -62,9 +63,20 @@ def make_goal_env(task: GoalTask):
         import_robotics()
         from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
 
-        single = PointMazeEnv(**kwargs)
+        single = built(PointMazeEnv, **kwargs)
     steps = task.episode_steps
     return single if steps is None else TimeLimit(single, max_episode_steps=steps)
+
+
+def built(maze_env, *args, **kwargs):
+    """A gymnasium-robotics maze env, without the model file it leaves behind: its
+    `Maze.make_maze` writes the maze's MuJoCo XML straight into the temp folder (beside
+    the temporary directory it makes, not in it) and never removes it, one file per env
+    built, and MuJoCo has read it once the env exists."""
+    env = maze_env(*args, **kwargs)
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(env.tmp_xml_file_path)
+    return env
 
 
 def arena_of(task: GoalTask) -> tuple[PointArena, MazeGeometry]:
@@ -158,7 +170,7 @@ class _MuJoCoMaze:
         and move the new model, its maze and the old ball state into this env."""
         base = self.base
         args = (maze.map, *base._ezpickle_args[1:])  # PointMazeEnv's: maze_map first
-        fresh = type(base)(*args, **base._ezpickle_kwargs)
+        fresh = built(type(base), *args, **base._ezpickle_kwargs)
         old, new = base.point_env, fresh.point_env
         for name in ("ctrl", "qacc_warmstart"):  # what mj_step reads besides qpos, qvel
             getattr(new.data, name)[:] = getattr(old.data, name)
