@@ -79,15 +79,16 @@ def test_a_kind_is_one_registry_entry(monkeypatch):
 
 def test_deep_settings_carry_every_deep_key_of_the_spec():
     # what the deep agents read, instead of the spec: each key of the spec, and her and
-    # observation at their UNSET values where a spec leaves them out
+    # observation at their UNSET values where a spec leaves them out (unchecked: the
+    # checks need the deep extra, the settings do not)
     from shepherd.harness.kinds.deep import deep_settings
 
-    (sac,) = compositions(check(composed("agent=sac_her", "env=pointmass", "experiment=single")))
+    (sac,) = compositions(composed("agent=sac_her", "env=pointmass", "experiment=single"))
     settings = deep_settings(sac)
     assert (settings.kind, settings.gamma, settings.epsilon) == ("sac", sac["gamma"], None)
     assert settings.her is True and settings.net_arch == tuple(sac["net_arch"])
     assert settings.sb3_kwargs == sac["sb3_kwargs"] and settings.observation == "raw"
-    (dqn,) = compositions(check(composed("agent=dqn", "experiment=single", "agent.net_arch=null")))
+    (dqn,) = compositions(composed("agent=dqn", "experiment=single", "agent.net_arch=null"))
     assert "her" not in dqn and "observation" not in dqn  # UNSET: left out of the spec
     settings = deep_settings(dqn)
     assert (settings.epsilon, settings.learning_rate) == (dqn["epsilon"], dqn["learning_rate"])
