@@ -306,6 +306,23 @@ def test_the_fused_stack_sees_every_assignment_it_packed_and_only_then_looks_aga
     assert fused.usable and fused.fparams is packed  # nothing assigned: no repack
 
 
+@pytest.mark.skipif(kernels.numba is None, reason="needs the fast extra")
+def test_stacks_of_one_to_four_shepherds_share_one_compiled_signature():
+    # numba types a tuple by its length: unpadded, each stack size compiled every
+    # tuple kernel anew. Fillers are never read: the parity tests above run padded stacks
+    from shepherd.agents.fast.fused import padded_tables
+
+    rules = Rules(num_creeps=4)
+    typed = {
+        size: kernels.numba.typeof(
+            padded_tables(tuple(Shepherd(3, rules, 2).table.q for _ in range(size)))
+        )
+        for size in (1, 2, 3, 4, 5, 6, 8)
+    }
+    assert typed[1] == typed[2] == typed[3] == typed[4]
+    assert typed[5] == typed[6] == typed[8] != typed[4]
+
+
 def test_a_stack_looks_again_only_after_its_own_shepherds_change(monkeypatch):
     # no process-wide counter: another agent's assignments leave this stack as it was
     rules = Rules(num_creeps=4)

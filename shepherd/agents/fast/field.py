@@ -49,16 +49,18 @@ def grid_cells(points, lows, scales, bins, out):
 
 @jit
 def add_fields(out, qs, rows, cols, weights, priorities):
-    """out (E, A) += every Shepherd's share, r = 0 first: `add_field` for each."""
-    for r in range(len(qs)):
+    """out (E, A) += every Shepherd's share, r = 0 first: `add_field` for each. qs may be
+    longer than the R of rows (`shepherd.agents.fast.fused.padded_tables`)."""
+    for r in range(rows.shape[0]):
         add_field(out, qs[r], rows[r], cols[r], weights[r], priorities[r])
 
 
 @jit
 def stack_fields(out, qs, rows, cols, weights):
-    """out (E, R, A), -0.0 on entry: out[:, r] = Shepherd r's own field (`add_field`)."""
+    """out (E, R, A), -0.0 on entry: out[:, r] = Shepherd r's own field (`add_field`);
+    qs may be padded, as in `add_fields`."""
     own = np.empty((out.shape[0], out.shape[2]))
-    for r in range(len(qs)):
+    for r in range(out.shape[1]):
         # summed in a contiguous copy of out[:, r]: add_field on the strided out[:, r]
         # itself is one more compiled signature ('A' layout) for the same arithmetic
         own[:] = out[:, r]

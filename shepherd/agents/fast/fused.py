@@ -25,6 +25,25 @@ import numpy as np
 
 from shepherd.agents.fast import kernels as compiled
 
+#: the tables go to the kernels as a tuple padded to a multiple of this many: numba types
+#: a tuple by its length, so without padding every stack size (1, 2, 3, 6 Shepherds ...)
+#: compiles each kernel anew (~1-3 s a signature); a padding table costs ~0.2 us a call
+TUPLE_QUANTUM = 4
+_FILLERS: dict = {}  # one (1, 1, 1, 1) padding table per dtype
+
+
+def padded_tables(qs: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """qs, then filler tables of the same dtype and rank up to a multiple of
+    `TUPLE_QUANTUM`. The kernels count Shepherds by their packed parameters' rows, so
+    they never read a filler."""
+    missing = -len(qs) % TUPLE_QUANTUM
+    if not missing:
+        return qs
+    dtype = qs[0].dtype
+    if dtype not in _FILLERS:
+        _FILLERS[dtype] = np.zeros((1,) * qs[0].ndim, dtype)
+    return qs + (_FILLERS[dtype],) * missing
+
 
 def _without_gamma(settings: list[tuple]) -> list[tuple]:
     """`_SETTINGS` tuples without gamma (their second item)."""
@@ -152,6 +171,7 @@ class FusedStack:
             else:
                 self._pack()
         self._qs = tuple(s.table.q for s in self.shepherds)
+        self._kernel_qs = padded_tables(self._qs)
         self._attention = any(s.attention is not None for s in self.shepherds)
 
     def refresh(self) -> FusedStack:
@@ -173,6 +193,13 @@ class FusedStack:
         if self.stale:
             self._look()
         return self._qs
+
+    @property
+    def kernel_qs(self) -> tuple[np.ndarray, ...]:
+        """`qs` padded for the kernels (`padded_tables`)."""
+        if self.stale:
+            self._look()
+        return self._kernel_qs
 
     def index(self, placement) -> tuple[np.ndarray, ...]:
         """rows (R, E), cells (R, E), cols (R, E, C), weights (R, E, C) of a Placement,
@@ -206,7 +233,7 @@ class FusedStack:
         """(E, A) sum over the Shepherds of priority x field, in the numpy path's order."""
         rows, _, cols, weights = self.index(placement)
         out = self._empty_field.copy()  # a copy of the template: faster than np.full
-        compiled.add_fields(out, self.qs, rows, cols, weights, priorities)
+        compiled.add_fields(out, self.kernel_qs, rows, cols, weights, priorities)
         return out
 
     def fields(self, placement) -> np.ndarray:
@@ -214,7 +241,7 @@ class FusedStack:
         rows, _, cols, weights = self.index(placement)
         e, a = placement.num_runs, self.shepherds[0].rules.num_actions
         out = np.full((e, len(self.shepherds), a), -0.0)  # -0.0: see `kernels.empty_field`
-        compiled.stack_fields(out, self.qs, rows, cols, weights)
+        compiled.stack_fields(out, self.kernel_qs, rows, cols, weights)
         return out
 
     def lexicographic(self, placement, order: np.ndarray, tolerance: float) -> np.ndarray:
@@ -230,7 +257,7 @@ class FusedStack:
         rows_tm1, cells_tm1, _, _ = self.index(before)
         rows_t, cells_t, _, _ = self.index(after)
         compiled.td_updates(
-            self.qs,
+            self.kernel_qs,
             self._runs if runs is None else runs,
             np.asarray(actions, np.intp),
             self._no_a_star if a_star is None else np.asarray(a_star, np.intp),
@@ -255,7 +282,7 @@ class FusedStack:
         if valid is None:
             valid = self._all_valid
         compiled.nstep_stack(
-            self.qs,
+            self.kernel_qs,
             ring.rows,
             ring.cells,
             ring.actions,

@@ -122,10 +122,13 @@ def td_updates(
 ):
     """`td_update` for every Shepherd r of a stack, on the listed runs: rows_* and
     cells_* are (R, E) (`place_stack`), actions and a_star (E,); starts and padded
-    packed as `shepherd.agents.fast.fused` describes (dense Ids: one start 0, padded all 0)."""
-    for r in range(len(qs)):
+    packed as `shepherd.agents.fast.fused` describes (dense Ids: one start 0, padded all 0).
+    qs may be longer than R (`shepherd.agents.fast.fused.padded_tables`): iparams' rows
+    count the Shepherds."""
+    stack = iparams.shape[0]
+    for r in range(stack):
         table = iparams[r, I_TABLE]
-        n = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
+        n = len(padded) if r == stack - 1 else iparams[r + 1, I_TABLE]
         _td_stack_one(
             qs[r],
             runs,
@@ -264,20 +267,20 @@ def nstep_stack(
     is updated in place; t the steps pushed before; valid (E,) bool; rows_*, cells_* (R, E)
     of s and s' (`place_stack`), acts (E,); best: the max over horizons. A run's windows
     go oldest first, as `push` lists them (runs and Shepherds have tables of their own:
-    their order is free)."""
-    slots = rows.shape[0]
+    their order is free). qs may be padded, as in `td_updates`."""
+    slots, stack = rows.shape[0], iparams.shape[0]
     n = slots - 1
     here, nxt = t % slots, (t + 1) % slots
     _ring_record(rows, cells, actions, here, nxt, rows_tm1, cells_tm1, acts, rows_t, cells_t)
     rows_after, reached = np.empty(n, np.intp), np.empty(n, np.intp)
     most = 0  # one scratch for all tables, cut to each one's goals
-    for r in range(len(qs)):
+    for r in range(stack):
         goals = (iparams[r, I_STARTS_END] - iparams[r, I_STARTS]) * iparams[r, I_WIDTH]
         most = max(most, goals)
     scratch = np.empty((3, most), qs[0].dtype)
-    for r in range(len(qs)):
+    for r in range(stack):
         table = iparams[r, I_TABLE]
-        end = len(padded) if r == len(qs) - 1 else iparams[r + 1, I_TABLE]
+        end = len(padded) if r == stack - 1 else iparams[r + 1, I_TABLE]
         own_starts = starts[iparams[r, I_STARTS] : iparams[r, I_STARTS_END]]
         width, centre = iparams[r, I_WIDTH], iparams[r, I_CENTRE]
         goals = len(own_starts) * width
