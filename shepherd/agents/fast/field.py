@@ -59,13 +59,20 @@ def add_fields(out, qs, rows, cols, weights, priorities):
 def stack_fields(out, qs, rows, cols, weights):
     """out (E, R, A), -0.0 on entry: out[:, r] = Shepherd r's own field (`add_field`);
     qs may be padded, as in `add_fields`."""
-    own = np.empty((out.shape[0], out.shape[2]))
+    runs, actions = out.shape[0], out.shape[2]
+    own = np.empty((runs, actions))
     for r in range(out.shape[1]):
         # summed in a contiguous copy of out[:, r]: add_field on the strided out[:, r]
-        # itself is one more compiled signature ('A' layout) for the same arithmetic
-        own[:] = out[:, r]
+        # itself is one more compiled signature ('A' layout) for the same arithmetic.
+        # Copied by loops: a slice assignment compiles numba's broadcast-error message
+        # formatting (~2 s in a fresh cache)
+        for e in range(runs):
+            for a in range(actions):
+                own[e, a] = out[e, r, a]
         add_field(own, qs[r], rows[r], cols[r], weights[r], 1.0)
-        out[:, r] = own
+        for e in range(runs):
+            for a in range(actions):
+                out[e, r, a] = own[e, a]
 
 
 @jit
