@@ -14,8 +14,11 @@ from shepherd.agents.tiles import TiledShepherd, tiling_shifts
 from shepherd.env import WaterWorldVectorEnv
 from shepherd.harness.schema import ConfigError
 
-# the numba signatures these compile (float64 tables, stacks of 2, 3 and 6, the n-step
-# ring) are theirs alone: on one worker, a fresh clone compiles each once, not twice
+# the numba signatures these compile (float64 tables, the n-step ring) are theirs alone:
+# on one worker, a fresh clone compiles each once, not twice. The fused parity tests keep
+# to stacks of at most four Shepherds (tilings [1, 1, 2]): numba types the tables' tuple
+# by its length in fours (`fused.padded_tables`), and a stack of 5-8 would compile every
+# stack kernel again (~10 s in a fresh clone) for the same code
 pytestmark = pytest.mark.xdist_group("numba_variants")
 
 TUNED = tuned_multi()  # conf/agent/multi_3_7_23.yaml's Shepherds
@@ -214,7 +217,7 @@ def test_batched_tilings_equal_one_run_at_a_time():
 def test_tilings_act_and_learn_the_same_on_both_kernels(mode, shared):
     pytest.importorskip("numba")
     rules = WaterWorldVectorEnv(1).rules
-    args = dict(TUNED, mode=mode, shared=shared, tilings=[1, 2, 3])
+    args = dict(TUNED, mode=mode, shared=shared, tilings=[1, 1, 2])
     if not shared:
         args.update(velocity_bins=3, velocity_edges=[-12, 12])
     agents = [
@@ -349,13 +352,13 @@ def test_tilings_with_n_step_targets_are_the_same_on_both_kernels(n_step_max):
     of states, and the compiled path must update them as the numpy one does."""
     pytest.importorskip("numba")
     rules = WaterWorldVectorEnv(1).rules
-    args = dict(TUNED, tilings=[1, 2, 3], n_step=3, n_step_max=n_step_max)
+    args = dict(TUNED, tilings=[1, 1, 2], n_step=3, n_step_max=n_step_max)
     agents = [
         MultiShepherd.of([3, 7, 11], rules, 2, 5, kernels=k, **args) for k in ("numpy", "numba")
     ]
     assert agents[1].execution.fused is not None
     one_step = MultiShepherd.of(
-        [3, 7, 11], rules, 2, 5, kernels="numpy", **TUNED, tilings=[1, 2, 3]
+        [3, 7, 11], rules, 2, 5, kernels="numpy", **TUNED, tilings=[1, 1, 2]
     )
     actions, obs = _play(agents + [one_step], steps=250)
     assert np.array_equal(actions[0], actions[1])
