@@ -74,7 +74,10 @@ def _horizon_target(
     """y = the h-step target of every goal (`td_update_n`): powers[h] * boot at
     rows_after[h - 1], then powers[i] for the goals reached at i = h - 1 down to 0."""
     goal = reached[h - 1]
-    _bootstrap(q[e, rows_after[h - 1]], starts, width, centre - padded[goal], target, 0, y, spare)
+    # a_star as a typed int: a literal 0 would compile _bootstrap once more (Literal[int])
+    no_action = np.intp(0)
+    base = centre - padded[goal]
+    _bootstrap(q[e, rows_after[h - 1]], starts, width, base, target, no_action, y, spare)
     g = powers[h]
     for k in range(len(y)):
         y[k] = g * y[k]
