@@ -346,9 +346,9 @@ def test_a_stack_looks_again_only_after_its_own_shepherds_change(monkeypatch):
 def _hops_to(kernel_name: str, shepherd, monkeypatch) -> int:
     """How many calls deep `kernels.<kernel_name>` runs below the Shepherd's `learn`."""
     depth = []
-    original = getattr(kernels, kernel_name)
 
-    def spy(*args):
+    def spy(*args):  # the kernel itself is not run: its strided-argument signature
+        # would compile here only (~2 s in a fresh clone); its arithmetic is tested above
         frames = inspect.stack()
         depth.append(
             next(
@@ -357,7 +357,6 @@ def _hops_to(kernel_name: str, shepherd, monkeypatch) -> int:
                 if f.function == "learn" and f.frame.f_locals.get("self") is shepherd
             )
         )
-        return original(*args)
 
     monkeypatch.setattr(kernels, kernel_name, spy)
     obs = WaterWorldVectorEnv(2, num_creeps=3).reset(seed=0)[0]
