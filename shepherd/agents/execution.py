@@ -49,17 +49,19 @@ def transitions(shepherd, before, after, actions, runs, a_star, everyone) -> Tra
     """The Shepherd's one-step bundle of the listed runs (None: all, `everyone` (E,)):
     its table's rows and the player's cells at s and s' (`Placement`s), the actions (E,)."""
     grid = shepherd.grid
-    parts = (
+    batch = Transitions(
         shepherd.rows(before),
         actions,
         shepherd.rows(after),
         after.cells(grid)[:, 0],
         before.cells(grid)[:, 0],
+        everyone,
+        a_star,
     )
     if runs is None:
-        return Transitions(*parts, everyone, a_star)
+        return batch
     a_star = None if a_star is None else a_star[runs]
-    return Transitions(*(p[runs] for p in parts), runs, a_star)
+    return Transitions(*(p[runs] for p in batch[:5]), runs, a_star)
 
 
 def window_transitions(ring: NStepRing, window: Window, table: int) -> Transitions:

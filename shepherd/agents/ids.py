@@ -51,8 +51,8 @@ def bootstrap(q_t: np.ndarray, target: str, a_star=None) -> np.ndarray:
         target: one of TARGETS.
         a_star: the combined agent's action at s', (E,) or an int, for target "combined".
     """
-    if target == "max":
-        return q_t.max(axis=-2)
+    if target == "max":  # the ufunc's reduce: ndarray.max adds a Python wrapper's call
+        return np.maximum.reduce(q_t, axis=-2)
     if target == "mean":
         return q_t.mean(axis=-2)
     if target == "combined":
@@ -82,13 +82,13 @@ def td_update(q: np.ndarray, batch: Transitions, rule: Rule) -> None:
     if runs is None:
         runs = np.arange(q.shape[0])
     if len(runs) == 1:  # one run: basic indexing on views is several times cheaper
-        a = None if a_star is None else int(a_star[0])
-        td_update_run(
-            q[int(runs[0])],
-            int(s_tm1[0]),
-            int(a_tm1[0]),
-            int(s_t[0]),
-            int(goal_t[0]),
+        a = None if a_star is None else a_star.item(0)
+        td_update_run(  # item(0): one call where int(x[0]) makes a numpy scalar first
+            q[runs.item(0)],
+            s_tm1.item(0),
+            a_tm1.item(0),
+            s_t.item(0),
+            goal_t.item(0),
             alpha,
             gamma,
             target,
