@@ -1,5 +1,6 @@
 """DQN and PPO through the harness: configs, the recorded steps, repeatability, bad input."""
 
+import importlib.util
 import sys
 
 import numpy as np
@@ -21,6 +22,9 @@ ENV = dict(
     tick_reward=0.0,
     win_reward=5.0,
 )
+
+# one worker imports torch for these, not both
+pytestmark = pytest.mark.xdist_group("deep")
 
 
 @pytest.mark.slow
@@ -98,7 +102,10 @@ def test_cli_without_the_extra_exits_2_before_running(tmp_path, monkeypatch):
     assert not out.exists()
 
 
-sb3 = pytest.importorskip("stable_baselines3")  # the rest needs the deep extra
+# the rest needs the deep extra: found, not imported (importing torch here cost every
+# xdist worker ~4 s of collection; the worker that runs the deep tests imports it)
+if importlib.util.find_spec("stable_baselines3") is None:
+    pytest.skip("needs the deep extra (stable-baselines3)", allow_module_level=True)
 
 from shepherd.agents.deep import DeepSettings, Recorder, learner_seed, run_one  # noqa: E402
 from shepherd.env.waterworld.envs import WaterWorld  # noqa: E402

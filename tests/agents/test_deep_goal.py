@@ -1,6 +1,7 @@
 """SAC (+HER) and DQN on goal tasks: the recorded steps match GoalVectorEnv's, runs are
 stored and repeat bit for bit, bad configs are refused by name."""
 
+import importlib.util
 from dataclasses import asdict
 
 import numpy as np
@@ -34,6 +35,9 @@ SMALL = (
     "agent.sb3_kwargs.buffer_size=1000",
     "agent.sb3_kwargs.batch_size=32",
 )
+
+# one worker imports torch for these, not both
+pytestmark = pytest.mark.xdist_group("deep")
 
 
 @pytest.mark.parametrize("env", [ENV, LIFELONG, TERMINATING], ids=["episodic", "lifelong", "ends"])
@@ -145,7 +149,10 @@ def test_bad_goal_task_deep_configs_are_refused_by_name(overrides, match):
         config("experiment=single", *overrides)
 
 
-pytest.importorskip("stable_baselines3")  # the rest trains
+# the rest needs the deep extra: found, not imported (importing torch here cost every
+# xdist worker ~4 s of collection; the worker that runs the deep tests imports it)
+if importlib.util.find_spec("stable_baselines3") is None:
+    pytest.skip("needs the deep extra (stable-baselines3)", allow_module_level=True)
 
 from shepherd.agents.deep_goal import run_goal  # noqa: E402
 from shepherd.harness.store import read_results  # noqa: E402
