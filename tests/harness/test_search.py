@@ -277,6 +277,8 @@ def test_sb3_kwargs_stay_a_mapping(tmp_path):
 SEARCHES = [name for name in shipped_experiments() if is_search(name)]
 #: the quick loop composes one (a second each); the full suite every one
 QUICK_SEARCH = "tune_shepherd"
+#: the searches whose study is kept in results/ (results/README.md), not in the sweep folder
+REFERENCE_SEARCHES = {"tune_dqn_ego", "tune_ppo_ego"}
 SEARCHES = [s if s == QUICK_SEARCH else pytest.param(s, marks=pytest.mark.slow) for s in SEARCHES]
 
 
@@ -295,7 +297,9 @@ def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
     # conf/config.yaml's own hydra.sweep.dir (outputs/multirun/<date>) does not win
     name = name.split("/")[-1]  # search/tune_shepherd writes to outputs/tune_shepherd
     assert OmegaConf.select(cfg, "hydra.sweep.dir") == f"outputs/{name}"
-    assert OmegaConf.select(cfg, "hydra.sweeper.storage") == f"sqlite:///outputs/{name}/study.db"
+    # the deep searches outlast a sitting: their study accumulates in the repository
+    home = "results" if name in REFERENCE_SEARCHES else "outputs"
+    assert OmegaConf.select(cfg, "hydra.sweeper.storage") == f"sqlite:///{home}/{name}/study.db"
     assert OmegaConf.select(cfg, "hydra.sweeper.study_name") == name
     assert OmegaConf.select(cfg, "hydra.sweeper._target_").endswith("StudySweeper")
 

@@ -7,7 +7,8 @@
 # values a 150,000-step life cannot use): learning rate, net width, replay buffer and
 # batch, the exploration schedule, target updates, when learning starts, train frequency.
 # The objective is the run's total reward (the report's mean reward), mean over the seeds.
-# At tune_dqn's 7.2 ms of one core a run-step, 18 min a run: 40 trials, about 24 core-hours.
+# At dqn_ego's measured cost (paper_vs_deep_ego: 2.6 ms of agent CPU a step, 6-7 min a
+# run on an idle core), about 13 core-minutes a trial: 40 trials, about 9 core-hours.
 #   shepherd-run -m experiment=search/tune_dqn_ego     (pip install 'shepherd-rl[deep,tune]')
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:
@@ -33,9 +34,11 @@ hydra:
     dir: outputs/${experiment.name}  # fixed, so that the same command resumes the study
   sweeper:
     direction: maximize
-    # the study in the sweep folder: a stopped search resumes with the same command, and
+    # the study is kept in the repository (results/README.md), beside the reference runs,
+    # so a search too long for one sitting accumulates from one checkout to the next: the
+    # same command resumes it on any machine. The trials' runs stay in the sweep folder.
     # optuna.load_study(study_name=..., storage=...) or optuna-dashboard reads it
-    storage: sqlite:///${hydra.sweep.dir}/study.db
+    storage: sqlite:///results/${experiment.name}/study.db
     study_name: ${experiment.name}
     n_trials: 40
     n_jobs: 1

@@ -6,8 +6,9 @@
 # a practitioner tunes for PPO (RL Zoo's sampler, rl_zoo3/hyperparams_opt.py): rollout
 # length, minibatch, epochs, entropy bonus, clip range, GAE lambda, learning rate, gamma,
 # net width. The objective is the run's total reward (the report's mean reward), mean
-# over the seeds. At tune_ppo's 4.4 ms of one core a run-step, 11 min a run: 40 trials,
-# about 15 core-hours.
+# over the seeds. At ppo_ego's measured cost (paper_vs_deep_ego: 2.5 ms of agent CPU a
+# step, 6-7 min a run on an idle core), about 13 core-minutes a trial: 40 trials, about
+# 9 core-hours.
 #   shepherd-run -m experiment=search/tune_ppo_ego     (pip install 'shepherd-rl[deep,tune]')
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:
@@ -33,9 +34,11 @@ hydra:
     dir: outputs/${experiment.name}  # fixed, so that the same command resumes the study
   sweeper:
     direction: maximize
-    # the study in the sweep folder: a stopped search resumes with the same command, and
+    # the study is kept in the repository (results/README.md), beside the reference runs,
+    # so a search too long for one sitting accumulates from one checkout to the next: the
+    # same command resumes it on any machine. The trials' runs stay in the sweep folder.
     # optuna.load_study(study_name=..., storage=...) or optuna-dashboard reads it
-    storage: sqlite:///${hydra.sweep.dir}/study.db
+    storage: sqlite:///results/${experiment.name}/study.db
     study_name: ${experiment.name}
     n_trials: 40
     n_jobs: 1
