@@ -100,3 +100,23 @@ def test_a_defaults_entry_that_interpolates_a_choice_composes_as_hydras(tmp_path
             hydra = OmegaConf.to_container(compose("config", list(overrides)))
         assert cached(overrides, str(tmp_path)) == hydra
     assert hydra == {"db": {"db_value": 2}, "server": {"server_value": 4}}
+
+
+def test_tmp_path_goes_to_ram_only_when_nobody_chose_a_place_and_it_has_room(tmp_path):
+    from tests.temp_root import ram_root
+
+    free = tmp_path / "free"
+    free.mkdir()
+    assert ram_root({}, shm=free, need=1) == free
+    for name in ("PYTEST_DEBUG_TEMPROOT", "TMPDIR", "TEMP", "TMP"):
+        assert ram_root({name: "/somewhere"}, shm=free, need=1) is None
+    assert ram_root({"TMPDIR": ""}, shm=free, need=1) == free  # set but empty: no choice
+    assert ram_root({}, shm=free, need=1 << 62) is None  # too small (a container's 64 MB)
+    assert ram_root({}, shm=tmp_path / "missing", need=1) is None
+    free.chmod(0o500)
+    try:
+        writable = os.access(free, os.W_OK)  # root writes anyway
+        assert (ram_root({}, shm=free, need=1) == free) is writable
+    finally:
+        free.chmod(0o700)
+
