@@ -119,4 +119,3 @@ def test_tmp_path_goes_to_ram_only_when_nobody_chose_a_place_and_it_has_room(tmp
         assert (ram_root({}, shm=free, need=1) == free) is writable
     finally:
         free.chmod(0o700)
-
