@@ -1,6 +1,6 @@
 """results/CONTENTS.md: what the reference folders hold (compositions, seeds, steps, size on
-disk, the compute per 1,000 steps, the machines that measured it) and the command that
-extends each.
+disk, the compute per 1,000 steps, the machines that measured it; for a search's study,
+its trials and best value) and the command that extends each.
 
 Run: python scripts/results_contents.py [results] (writes results/CONTENTS.md).
 """
@@ -77,21 +77,53 @@ def describe(folder: Path) -> list[str]:
     return lines
 
 
+def describe_study(folder: Path) -> list[str]:
+    """A search's study (results/<name>/study.db): its trials by state, the best trial, and
+    the command that resumes it. Needs optuna (the tune extra)."""
+    import optuna
+    from optuna.trial import TrialState
+
+    study = optuna.load_study(study_name=folder.name, storage=f"sqlite:///{folder}/study.db")
+    trials = study.get_trials(deepcopy=False)
+    states = {s: sum(t.state == s for t in trials) for s in TrialState}
+    counts = ", ".join(f"{n} {s.name.lower()}" for s, n in states.items() if n)
+    lines = [f"## {folder.name}", "", f"Optuna study `{folder.name}`: {counts or 'no trials'}."]
+    done = [t for t in trials if t.state == TrialState.COMPLETE]
+    if done:
+        best = max(done, key=lambda t: t.value)
+        values = ", ".join(f"{k}={v}" for k, v in sorted(best.params.items()))
+        lines += ["", f"Best so far: trial {best.number}, {best.value:.6g}, with {values}."]
+    lines += [
+        "",
+        "Resume it (a trial a stopped search left running is run again):",
+        "",
+        "```bash",
+        f"shepherd-run -m experiment={experiment_choice(folder.name)} workers=1",
+        "```",
+        "",
+    ]
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root", nargs="?", type=Path, default=Path("results"))
     args = parser.parse_args()
     folders = sorted(p for p in args.root.iterdir() if (p / "runs").is_dir())
-    total = sum(size_of(f) for f in folders)
+    studies = sorted(p for p in args.root.iterdir() if (p / "study.db").is_file())
+    total = sum(size_of(f) for f in folders + studies)
     lines = [
         "# What results/ holds",
         "",
-        f"Written by scripts/results_contents.py. {len(folders)} folder(s), "
+        f"Written by scripts/results_contents.py. {len(folders)} results folder(s) and "
+        f"{len(studies)} search {'study' if len(studies) == 1 else 'studies'}, "
         f"{total / 1e6:.1f} MB in all.",
         "",
     ]
     for folder in folders:
         lines += describe(folder)
+    for folder in studies:
+        lines += describe_study(folder)
     (args.root / "CONTENTS.md").write_text("\n".join(lines))
     print("\n".join(lines))
 

@@ -39,3 +39,31 @@ def test_every_reference_run_verifies_and_is_still_planned(folder):
     stored = {f"agent={run.agent}/seed={run.seed}" for run in found.runs}
     assert stored <= set(planned.done)
     assert not planned.wipe and not planned.remove and not planned.redo
+
+
+STUDIES = sorted(p for p in RESULTS.glob("*") if (p / "study.db").is_file())
+
+
+@pytest.mark.parametrize("folder", STUDIES, ids=lambda p: p.name)
+def test_every_kept_study_is_the_one_its_search_resumes(folder):
+    optuna = pytest.importorskip("optuna")
+    pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from tests.helpers import CONF
+
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(
+            config_name="config",
+            overrides=[f"experiment={experiment_choice(folder.name)}"],
+            return_hydra_config=True,
+        )
+    # the search's own storage and name (the command in results/CONTENTS.md resumes it)
+    storage = OmegaConf.select(cfg, "hydra.sweeper.storage")
+    assert storage == f"sqlite:///results/{folder.name}/study.db"
+    assert OmegaConf.select(cfg, "hydra.sweeper.study_name") == folder.name
+    study = optuna.load_study(study_name=folder.name, storage=f"sqlite:///{folder}/study.db")
+    swept = set(OmegaConf.select(cfg, "hydra.sweeper.params"))
+    for trial in study.get_trials(deepcopy=False):
+        assert set(trial.params) <= swept, trial.number  # a trial of this search's space
