@@ -11,7 +11,8 @@ the study for ever. Here, with a storage:
 - `n_trials` counts the study's trials: a rerun runs only those still missing;
 - job folders are the trials' numbers, so `<sweep dir>/<n>` is trial n of the study;
 - a trial left RUNNING by a stopped search is told FAIL (user attribute `stopped`, not
-  counted in n_trials) and queued again with its values.
+  counted in n_trials) and queued again with its values; its job folder becomes the new
+  trial's, so the runs it finished are skipped (the store resumes), not run again.
 
 Optuna's own log lines go through Hydra's logging (no colour codes in a redirected log).
 No `from __future__ import annotations`: Hydra loads this module outside sys.modules, where
@@ -90,11 +91,12 @@ def plain_optuna_logging() -> None:
     optuna.logging.enable_propagation()
 
 
-def resume(study, n_trials: int) -> tuple[int, int]:
+def resume(study, n_trials: int) -> tuple[int, int, dict[int, int]]:
     """Tell the trials a stopped search left RUNNING failed and queue their values again.
 
     Returns (the number the next asked trial gets: the first queued one's, else the next
-    new one's; the trials still to run for n_trials in all).
+    new one's; the trials still to run for n_trials in all; each stopped trial's number ->
+    the number of the queued trial that redoes it).
     """
     from optuna.exceptions import ExperimentalWarning
     from optuna.trial import Trial, TrialState
@@ -110,13 +112,30 @@ def resume(study, n_trials: int) -> tuple[int, int]:
         warnings.simplefilter("ignore", ExperimentalWarning)
         for trial in stale:
             study.enqueue_trial(trial.params)
+    queued = [
+        t.number
+        for t in study.get_trials(deepcopy=False)
+        if t.state == TrialState.WAITING and t.number >= len(trials)
+    ]
+    redone = dict(zip((t.number for t in stale), sorted(queued)))
     gone = {t.number for t in stale}
     spent = [
         t
         for t in trials
         if t.state != TrialState.WAITING and t.number not in gone and not t.user_attrs.get(STOPPED)
     ]
-    return min(waiting, default=len(trials)), max(0, n_trials - len(spent))
+    return min(waiting, default=len(trials)), max(0, n_trials - len(spent)), redone
+
+
+def hand_over(sweep_dir: Path, redone: dict[int, int]) -> None:
+    """Move each stopped trial's job folder to the trial that redoes it (`resume`), so that
+    its finished runs (same values, same run hashes) are skipped, not run again. A folder
+    already there is left alone."""
+    for old, new in redone.items():
+        source, target = Path(sweep_dir) / str(old), Path(sweep_dir) / str(new)
+        if source.is_dir() and not target.exists():
+            source.rename(target)
+            log.info(f"Trial {new} continues in trial {old}'s folder: {target}")
 
 
 def reseed(sampler, seed, number: int) -> None:
@@ -171,7 +190,8 @@ if OptunaSweeper is not None:
                 study = optuna.load_study(study_name=impl.study_name, storage=impl.storage)
             except KeyError:  # a new study
                 return
-            impl.job_idx, to_run = resume(study, impl.n_trials)
+            impl.job_idx, to_run, redone = resume(study, impl.n_trials)
+            hand_over(Path(impl.sweep_dir), redone)
             if not isinstance(impl.sampler, functools.partial):  # a GridSampler's is
                 reseed(impl.sampler, impl.config.hydra.sweeper.sampler.get("seed"), impl.job_idx)
             log.info(

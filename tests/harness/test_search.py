@@ -325,7 +325,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
         "-m",
         "experiment=search/tune_shepherd",
         "steps=300",
-        "seeds=1",
+        "seeds=2",
         "workers=1",
         f"hydra.sweep.dir={sweep}",
     )
@@ -334,11 +334,24 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     assert "\x1b[" not in first.stdout + first.stderr  # no colour codes in a redirected log
     frame = _study(sweep).trials_dataframe()
     assert list(frame.number) == [0, 1] and set(frame.state) == {"COMPLETE"}
-    # a search stopped in the middle of trial 2 (its process killed): RUNNING for ever
+    # a search stopped in the middle of trial 2 (its process killed): RUNNING for ever,
+    # with one of its two seeds finished in its job folder
     stopped = _study(sweep).ask()
     stopped_alpha = stopped.suggest_float("agent.alpha", 0.05, 0.6)
+    values = {  # the rest of conf/experiment/search/tune_shepherd.yaml's space
+        "agent.alpha": stopped_alpha,
+        "agent.gamma": stopped.suggest_float("agent.gamma", 0.5, 0.99),
+        "agent.epsilon": stopped.suggest_float("agent.epsilon", 0.0, 0.2),
+        "agent.red_weight": stopped.suggest_float("agent.red_weight", -1.0, 0.0),
+        "agent.velocity_bins": stopped.suggest_categorical("agent.velocity_bins", [1, 3, 5]),
+    }
+    job = [a for a in search[1:-1] if a != "seeds=2"] + [f"{k}={v}" for k, v in values.items()]
+    half = shepherd_run(*job, "seeds=1", f"out={sweep / '2'}", cwd=tmp_path)
+    assert half.returncode == 0, half.stderr
     again = shepherd_run(*search, "hydra.sweeper.n_trials=3", cwd=tmp_path)
     assert again.returncode == 0, again.stderr
+    # trial 3 redoes trial 2 in its folder: the finished seed is skipped, the other runs
+    assert "1 run(s) already done, 1 to run" in again.stdout + again.stderr
     trials = _study(sweep).get_trials()
     assert [t.state for t in trials] == [TrialState.COMPLETE] * 2 + [
         TrialState.FAIL,
