@@ -8,7 +8,9 @@
 # batch, the exploration schedule, target updates, when learning starts, train frequency.
 # The objective is the run's total reward (the report's mean reward), mean over the seeds.
 # At dqn_ego's measured cost (paper_vs_deep_ego: 2.6 ms of agent CPU a step, 6-7 min a
-# run on an idle core), about 13 core-minutes a trial: 40 trials, about 9 core-hours.
+# run on an idle core), about 13 core-minutes a trial: 40 trials, about 9 core-hours;
+# a trial that trains on every step (train_freq 1) with batches of 256 costs several
+# times that. The study accumulates in results/ (below), one sitting after another.
 #   shepherd-run -m experiment=search/tune_dqn_ego     (pip install 'shepherd-rl[deep,tune]')
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:

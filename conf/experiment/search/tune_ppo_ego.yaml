@@ -8,7 +8,8 @@
 # net width. The objective is the run's total reward (the report's mean reward), mean
 # over the seeds. At ppo_ego's measured cost (paper_vs_deep_ego: 2.5 ms of agent CPU a
 # step, 6-7 min a run on an idle core), about 13 core-minutes a trial: 40 trials, about
-# 9 core-hours.
+# 9 core-hours (more epochs or wider nets cost more). The study accumulates in results/
+# (below), one sitting after another.
 #   shepherd-run -m experiment=search/tune_ppo_ego     (pip install 'shepherd-rl[deep,tune]')
 #   add agent.observation=egocentric_velocity to search with the creeps' velocities
 defaults:
