@@ -41,6 +41,15 @@ def is_search(name: str) -> bool:
     return bool(experiment_sweepers(name))
 
 
+def search_config(experiment: str) -> DictConfig:
+    """conf/config.yaml with `experiment=<experiment>`, Hydra's own keys included (the
+    sweeper's storage, study name and search space), uncached: a bare compose."""
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return compose(
+            config_name="config", overrides=[f"experiment={experiment}"], return_hydra_config=True
+        )
+
+
 def shipped_experiments() -> list[str]:
     """conf/experiment/**/*.yaml's choices (maze/maze_umaze); the searches only where their
     plugin is installed."""

@@ -48,17 +48,11 @@ STUDIES = sorted(p for p in RESULTS.glob("*") if (p / "study.db").is_file())
 def test_every_kept_study_is_the_one_its_search_resumes(folder):
     optuna = pytest.importorskip("optuna")
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
-    from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from tests.helpers import CONF
+    from tests.helpers import search_config
 
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose(
-            config_name="config",
-            overrides=[f"experiment={experiment_choice(folder.name)}"],
-            return_hydra_config=True,
-        )
+    cfg = search_config(experiment_choice(folder.name))
     # the search's own storage and name (the command in results/CONTENTS.md resumes it)
     storage = OmegaConf.select(cfg, "hydra.sweeper.storage")
     assert storage == f"sqlite:///results/{folder.name}/study.db"

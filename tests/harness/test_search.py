@@ -285,15 +285,11 @@ SEARCHES = [s if s == QUICK_SEARCH else pytest.param(s, marks=pytest.mark.slow) 
 @pytest.mark.parametrize("name", SEARCHES)
 def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper")
-    from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from tests.helpers import CONF
+    from tests.helpers import search_config
 
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose(
-            config_name="config", overrides=[f"experiment={name}"], return_hydra_config=True
-        )
+    cfg = search_config(name)
     # conf/config.yaml's own hydra.sweep.dir (outputs/multirun/<date>) does not win
     name = name.split("/")[-1]  # search/tune_shepherd writes to outputs/tune_shepherd
     assert OmegaConf.select(cfg, "hydra.sweep.dir") == f"outputs/{name}"
