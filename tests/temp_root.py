@@ -5,7 +5,7 @@ A run of the suite writes about 3,000 files (stores, reports, figures), the stor
 each one (`store_layout._atomic`), and pytest deletes the oldest of its kept base folders
 at the end of a session. On a disk mounted with online discard (ext4 `discard`, as on
 the machine this suite is timed on), a sync costs about 4 ms and a deleted file about
-3.5 ms: about 25 s of a two-minute quick run. On tmpfs both cost microseconds. The tests
+3.5 ms: about 20 s of a two-minute quick run. On tmpfs both cost microseconds. The tests
 check the same bytes either way; PYTEST_DEBUG_TEMPROOT, TMPDIR or --basetemp still choose
 another place.
 """
