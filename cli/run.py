@@ -13,6 +13,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.cli import help as app_help
+from shepherd.cli.hydra_errors import hydra_error_line, refuse_config_errors_in_one_line
 from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
 import hydra_plugins
@@ -84,7 +85,9 @@ def run(data: dict) -> float | None:
         check_objective(data["objective"], names, required=_searching())
         out = _out(data)
         with sweep_lock(data, out):  # the summary and report read what this sweep wrote
-            outcome = run_sweep(data, out)
+            outcome = run_sweep(data, out, trial=_trial_watch(data))
+            if outcome.pruned:  # no run of the trial is stored, nor run after it
+                raise JobPruned(outcome.pruned)
             if outcome.interrupted:  # a second Ctrl-C on the way out exits at once
                 signal.signal(signal.SIGINT, _exit_at_once)
                 signal.signal(signal.SIGTERM, _exit_at_once)
@@ -133,6 +136,31 @@ def _multirun() -> bool:
     return HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
 
 
+class JobPruned(Exception):
+    """A search's trial its pruner stopped (the message says at which step)."""
+
+
+def _trial_watch(data: dict) -> dict | None:
+    """The spec a search with a pruner (hydra.sweeper.pruner, hydra_plugins/shepherd_optuna)
+    sends its trial's first seed, which reports to the study (harness/trial_watch.py)."""
+    sweeper = HydraConfig.get().sweeper if _searching() else {}
+    if not sweeper.get("pruner"):
+        return None
+    from functools import partial
+
+    from shepherd.report.objective import run_value
+
+    return {
+        "storage": sweeper.storage,
+        "study": sweeper.study_name,
+        "trial": int(HydraConfig.get().job.num),  # the sweeper numbers jobs as trials
+        "pruner": OmegaConf.to_container(sweeper.pruner, resolve=True),
+        "every": int(sweeper.report_every),
+        "seed": data["first_seed"],
+        "value": partial(run_value, objective=data["objective"]),
+    }
+
+
 def _searching() -> bool:
     """Whether a sweeper that reads the jobs' values runs this job (Optuna, Nevergrad,
     Ax: anything but Hydra's basic grid sweeper)."""
@@ -158,6 +186,11 @@ def app(cfg: DictConfig) -> float | None:
     job = HydraConfig.get().job.num
     try:
         return run(data)
+    except JobPruned as pruned:  # not a failure: the search tells Optuna so
+        from optuna.exceptions import TrialPruned
+
+        print(f"shepherd-run: job {job} {pruned}", file=sys.stderr)
+        raise TrialPruned(str(pruned)) from None
     except Exception as err:
         log = Path(HydraConfig.get().runtime.output_dir) / "error.log"
         text = "".join(traceback.format_exception(err))
@@ -289,6 +322,14 @@ def multirun_objective_error(argv: list[str]) -> str | None:
         names = [spec["name"] for spec in compositions(data)]
     except Exception:  # Hydra or the jobs' own checks say what is wrong
         return None
+    pruner = sweeper.get("pruner")
+    if pruner:  # Hydra makes it with the sweeper, and says only "IS THE PLUGIN INSTALLED?"
+        try:
+            from hydra.utils import instantiate
+
+            instantiate(pruner)
+        except Exception as err:
+            return f"hydra.sweeper.pruner cannot be made: {hydra_error_line(err)}"
     if any(key.split(".")[0] == "objective" for key in swept):
         return None
     renames = {"agent", "experiment", "presets"} | {f"agent.{k}" for k in NAME_KEYS}
@@ -302,51 +343,6 @@ def multirun_objective_error(argv: list[str]) -> str | None:
     except ObjectiveError as err:
         return f"{err} (checked before the first {'trial' if searching else 'job'})"
     return None
-
-
-def hydra_error_line(err: Exception) -> str:
-    """One line of a Hydra composition error (a value its schema refuses, an unknown key or
-    group option, an override it cannot parse): its message and its OmegaConf cause's
-    first line; a list Hydra prints one item a line ("Available options in 'agent':")
-    comma-joined."""
-    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
-    text, listing = (lines or [type(err).__name__])[0], False
-    for line in lines[1:]:
-        if listing and line.endswith(":"):  # the next section (the config search path)
-            break
-        if listing:
-            text += ", " + line
-        elif text.endswith(":"):
-            text, listing = f"{text} {line}", True
-        else:
-            text += (" " if text.endswith(".") else "; ") + line
-    cause = err.__cause__
-    if cause is not None and str(cause).strip() and not isinstance(err, OSError):
-        text += f" ({str(cause).strip().splitlines()[0]})"
-    return text
-
-
-def refuse_config_errors_in_one_line() -> None:
-    """Make Hydra's refusals of a bad value (agent.n_step=2.5, agent.tiling_offsets=[1,3],
-    an unknown key or group option) one line and exit 2, as shepherd's own are: Hydra
-    reports them in several lines and exits 1. Hydra 1.3 has no public hook for it, so its
-    reporter (hydra._internal.utils.run_and_report) is wrapped; any other error it reports
-    as it did."""
-    from hydra._internal import utils as hydra_utils
-    from hydra.errors import ConfigCompositionException, OverrideParseException
-
-    report = hydra_utils.run_and_report
-
-    def in_one_line(func):
-        try:
-            return func()
-        except (ConfigCompositionException, OverrideParseException) as err:
-            if os.environ.get("HYDRA_FULL_ERROR") == "1":
-                raise
-            print(f"shepherd-run: error: {hydra_error_line(err)}", file=sys.stderr)
-            sys.exit(2)
-
-    hydra_utils.run_and_report = lambda func: report(lambda: in_one_line(func))
 
 
 def main() -> None:

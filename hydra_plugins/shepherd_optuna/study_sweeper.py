@@ -12,7 +12,11 @@ the study for ever. Here, with a storage:
 - job folders are the trials' numbers, so `<sweep dir>/<n>` is trial n of the study;
 - a trial left RUNNING by a stopped search is told FAIL (user attribute `stopped`, not
   counted in n_trials) and queued again with its values; its job folder becomes the new
-  trial's, so the runs it finished are skipped (the store resumes), not run again.
+  trial's, so the runs it finished are skipped (the store resumes), not run again;
+- with `pruner` (an Optuna pruner's Hydra config, e.g. `_target_:
+  optuna.pruners.MedianPruner`), each trial's first seed reports the objective of its
+  steps so far every `report_every` steps (shepherd/harness/trial_watch.py), and a trial
+  the pruner stops is told PRUNED (its value: the last one reported), not FAIL.
 
 Optuna's own log lines go through Hydra's logging (no colour codes in a redirected log).
 No `from __future__ import annotations`: Hydra loads this module outside sys.modules, where
@@ -25,6 +29,7 @@ import sys
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 try:  # the tune extra; without it this plugin is absent (shepherd-run names the extra)
     from hydra.core.config_store import ConfigStore
@@ -155,10 +160,120 @@ def reseed(sampler, seed, number: int) -> None:
         inner._rng = np.random.RandomState(state + 1)
 
 
+def check_pruner(impl, pruner, report_every) -> None:
+    """Refuse a pruner the search cannot use, before any trial: SystemExit(2), one line.
+    (Hydra makes `pruner` from its config with the sweeper; shepherd-run's main() says
+    first when it cannot.)"""
+    import optuna
+
+    why = None
+    if not isinstance(pruner, optuna.pruners.BasePruner):
+        why = f"is not an Optuna pruner: {pruner!r}"
+    elif impl.storage is None:
+        why = "needs hydra.sweeper.storage: each trial's runs report to the study there"
+    elif isinstance(impl.sampler, functools.partial):
+        why = "does not take the grid sampler, which tries every point anyway"
+    elif int(report_every) < 1:
+        why = f"needs hydra.sweeper.report_every >= 1 steps, got {report_every}"
+    if why:
+        print(f"shepherd-run: error: hydra.sweeper.pruner {why}", file=sys.stderr)
+        sys.exit(2)
+
+
+def told(ret, directions: int):
+    """(state, values, error) to tell Optuna of a job's return: COMPLETE with its value, PRUNED
+    for a job that raised TrialPruned, FAIL (with the error) for anything else."""
+    from hydra.core.utils import JobStatus
+    from optuna.exceptions import TrialPruned
+    from optuna.trial import TrialState
+
+    # the job's exception, read where JobReturn keeps it: reading return_value would print
+    # "Error executing job" for a pruned trial too
+    if ret.status == JobStatus.FAILED and isinstance(ret._return_value, TrialPruned):
+        return TrialState.PRUNED, None, None
+    try:
+        value = ret.return_value
+        values = [float(value)] if directions == 1 else [float(v) for v in value]
+        if len(values) != directions:
+            raise ValueError(f"{len(values)} value(s) for {directions} direction(s)")
+        return TrialState.COMPLETE, values, None
+    except Exception as err:
+        return TrialState.FAIL, None, err
+
+
+def take_reports(impl, trial) -> None:
+    """Copy into this process's view of `trial` the values its job's runs reported to the
+    study: Optuna 2.10 caches a trial in the process that asked for it and does not read
+    it back, so a PRUNED trial would get no value and the sampler would see no reports."""
+    import optuna
+
+    stored = optuna.load_study(study_name=impl.study_name, storage=impl.storage)
+    reported = stored.trials[trial.number].intermediate_values
+    for step, value in sorted(reported.items()):
+        trial.report(value, step)
+
+
+def pruning_sweep(impl, arguments) -> None:
+    """The plain sweeper's ask, launch, tell loop (OptunaSweeperImpl.sweep), telling a
+    pruned trial PRUNED; the best trial in <sweep dir>/optimization_results.yaml."""
+    import optuna
+    from hydra_plugins.hydra_optuna_sweeper._impl import create_params_from_overrides
+    from omegaconf import OmegaConf
+
+    impl._process_searchspace_config()
+    space, fixed = create_params_from_overrides(
+        impl._parse_sweeper_params_config() + list(arguments)
+    )
+    space = {**(impl.search_space_distributions or {}), **space}
+    for name in fixed:
+        space.pop(name, None)
+    directions = impl._get_directions()
+    study = optuna.create_study(
+        study_name=impl.study_name,
+        storage=impl.storage,
+        sampler=impl.sampler,
+        directions=directions,
+        load_if_exists=True,
+    )
+    to_go = impl.n_trials
+    while to_go > 0:
+        trials = [study.ask() for _ in range(min(to_go, impl.n_jobs))]
+        overrides = impl._configure_trials(trials, space, fixed)
+        returns = impl.launcher.launch(overrides, initial_job_idx=impl.job_idx)
+        impl.job_idx += len(returns)
+        failures = []
+        for trial, ret in zip(trials, returns):
+            state, values, error = told(ret, len(directions))
+            if state == optuna.trial.TrialState.PRUNED:
+                take_reports(impl, trial)
+            study.tell(trial, state=state, values=values)
+            if error is not None:
+                log.warning(f"Trial {trial.number} failed: {error}")
+                failures.append(error)
+            elif state == optuna.trial.TrialState.PRUNED:
+                log.info(f"Trial {trial.number} pruned")
+        if failures and len(failures) / len(returns) > impl.max_failure_rate:
+            raise failures[0]
+        to_go -= len(trials)
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    if done and len(directions) == 1:
+        best = study.best_trial
+        log.info(f"Best trial {best.number}: value {best.value}, parameters {best.params}")
+        results = {"name": "optuna", "best_params": best.params, "best_value": best.value}
+        OmegaConf.save(
+            OmegaConf.create(results), f"{impl.config.hydra.sweep.dir}/optimization_results.yaml"
+        )
+
+
 if OptunaSweeper is not None:
 
     class StudySweeper(OptunaSweeper):
-        """OptunaSweeper whose study, given a storage, resumes (the module's docstring)."""
+        """OptunaSweeper whose study, given a storage, resumes, and whose trials a pruner
+        may stop (the module's docstring)."""
+
+        def __init__(self, *args, pruner=None, report_every=10000, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.pruner, self.report_every = pruner, report_every
 
         def sweep(self, arguments):
             from shepherd.harness.lock import folder_lock
@@ -166,6 +281,9 @@ if OptunaSweeper is not None:
 
             plain_optuna_logging()
             impl = self.sweeper
+            pruner = self.pruner
+            if pruner:
+                check_pruner(impl, pruner, self.report_every)
             if impl.storage is None:
                 return impl.sweep(arguments)
             folder = Path(impl.sweep_dir)
@@ -177,7 +295,7 @@ if OptunaSweeper is not None:
                     if "://" in str(impl.storage):
                         stamp_new_storage(str(impl.storage))
                     self._resume()
-                    return impl.sweep(arguments)
+                    return pruning_sweep(impl, arguments) if pruner else impl.sweep(arguments)
             except StoreError as err:  # another search holds the folder, or it is not writable
                 print(f"shepherd-run: error: {err}", file=sys.stderr)
                 sys.exit(2)
@@ -203,6 +321,8 @@ if OptunaSweeper is not None:
     @dataclass
     class StudySweeperConf(OptunaSweeperConf):
         _target_: str = "hydra_plugins.shepherd_optuna.study_sweeper.StudySweeper"
+        pruner: Any = None  # an Optuna pruner's Hydra config (module docstring)
+        report_every: int = 10000  # env steps between a pruned search's reports
 
     ConfigStore.instance().store(
         group="hydra/sweeper", name="shepherd_optuna", node=StudySweeperConf, provider="shepherd"

@@ -16,17 +16,20 @@ from shepherd.harness.kinds import KINDS
 from shepherd.harness.store_layout import write_text
 from shepherd.harness.store_write import events_table, steps_table, write_run
 from shepherd.harness.tracking_live import LiveBatch
+from shepherd.harness.trial_watch import Pruned, TrialWatch, watches
 
 
 def execute_batch(task: tuple, progress=None) -> dict:
     """Run one batch (one composition, several seeds in lockstep) and write its runs.
 
     Args:
-        task: (batch, out, versions): a batch of `Plan.batches`, the results folder and
-            the versions to record.
+        task: (batch, out, versions[, tracking[, trial]]): a batch of `Plan.batches`, the
+            results folder, the versions to record, the Tracker's spec and a search
+            trial's (trial_watch.py), each None for none.
         progress: optional callable(run_steps_done_since_last_call).
 
-    Returns {"ok": True, "runs": [...]} or {"ok": False, "runs": [...], "error": text}; an
+    Returns {"ok": True, "runs": [...]} or {"ok": False, "runs": [...], "error": text}
+    (with "pruned": text when the search's pruner stopped it: nothing is written); an
     error never escapes, so one failing batch does not stop the others.
     """
     batch, out, versions = task[:3]
@@ -35,8 +38,9 @@ def execute_batch(task: tuple, progress=None) -> dict:
     start = time.time()
     # live tracking (task[3], the Tracker's spec): never fails the batch, see LiveBatch
     live = LiveBatch(task[3], batch) if len(task) > 3 and task[3] else None
+    trial = TrialWatch(task[4], batch) if len(task) > 4 and task[4] else None
     try:
-        trace, kernels = play(batch, progress, live)
+        trace, kernels = play(batch, progress, watches(live, trial))
         write_runs(batch, out, versions, trace, kernels, time.time() - start)
         error_log(out, spec["name"], seeds).unlink(missing_ok=True)  # an old failure's
         done = {"ok": True, "runs": names, "steps": len(seeds) * batch["steps"]}
@@ -44,6 +48,10 @@ def execute_batch(task: tuple, progress=None) -> dict:
             live.finish(trace)
             done.update(tracked=live.tracked, tracking_error=live.error)
         return done
+    except Pruned as pruned:  # not an error: the search stops the trial's runs
+        if live is not None:
+            live.abort()
+        return {"ok": False, "runs": names, "error": str(pruned), "pruned": str(pruned)}
     except Exception as err:  # reported with its runs; the sweep goes on
         if live is not None:
             live.abort()
@@ -58,22 +66,23 @@ def execute_batch(task: tuple, progress=None) -> dict:
         return {"ok": False, "runs": names, "error": error, "traceback": text}
 
 
-def play(batch: dict, progress=None, live=None) -> tuple:
+def play(batch: dict, progress=None, watch=None) -> tuple:
     """The batch's seeds played: (its trace, each column (T, seeds), and the name of the
-    kernels that ran, None for a deep kind; the same bytes either way)."""
+    kernels that ran, None for a deep kind; the same bytes either way); `watch` as
+    run_batch's (live tracking, a search trial's reports)."""
     from shepherd.harness.runner import run_batch, run_deep
 
     spec, seeds = batch["spec"], batch["seeds"]
     kernels = None
     if KINDS[spec["kind"]].build is None:  # deep: sb3 owns its loop, seeds train one by one
-        trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress, watch=live)
+        trace = run_deep(spec, batch["env"], seeds, batch["steps"], progress=progress, watch=watch)
     else:
         played = composition_env(spec, batch["env"])  # the recorded env stays the experiment's
         env = make_env(played, len(seeds))
         agent = make_agent(spec, world_of(played), seeds)
         kernels = getattr(agent, "kernels", None)
         report = None if progress is None else (lambda t: progress(len(seeds) * 1000))
-        trace = run_batch(agent, env, seeds, batch["steps"], progress=report, watch=live)
+        trace = run_batch(agent, env, seeds, batch["steps"], progress=report, watch=watch)
         # An agent holds reference cycles (a Shepherd and its execution plan point at
         # each other), and a stepping loop allocates too few objects to trigger
         # Python's cyclic collector: a worker grew by one batch's tables per batch

@@ -65,9 +65,11 @@ def sweep_lock(cfg: dict, out: Path):
         raise
 
 
-def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
+def run_sweep(cfg: dict, out: Path, echo=print, trial: dict | None = None) -> Outcome:
     """Run every unfinished run of the experiment into `out`; resumable, never mixing
-    configs, and refused at once while another sweep or report holds `out`."""
+    configs, and refused at once while another sweep or report holds `out`. `trial`: a
+    search trial's spec (trial_watch.py), which its first seed's run reports to and which
+    its pruner may stop (`Outcome.pruned`)."""
     out = Path(out)
     with sweep_lock(cfg, out):
         removed = clean_temp(out)
@@ -98,9 +100,9 @@ def run_sweep(cfg: dict, out: Path, echo=print) -> Outcome:
                 run_ray if cfg["backend"] == "ray" else partial(run_local, execute=execute_batch)
             )
             try:
-                runner(cfg, todo.batches, out, versions, outcome, track)
+                runner(cfg, todo.batches, out, versions, outcome, track, trial)
             except Interrupted:
-                outcome.interrupted = True
+                outcome.interrupted = outcome.pruned is None
             clean_temp(out)  # what terminated or killed workers were writing
         outcome.finished = written(todo, out)  # what is on disk, even after an interrupt
         outcome.wall = time.time() - start

@@ -16,13 +16,15 @@ from shepherd.harness.progress import ProgressLines
 
 @dataclass
 class Outcome:
-    """What a sweep did: runs finished now, skipped as done, and failures with messages."""
+    """What a sweep did: runs finished now, skipped as done, and failures with messages;
+    `pruned`: why a search's pruner stopped it (trial_watch.py), else None."""
 
     finished: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
     interrupted: bool = False
     wall: float = 0.0
+    pruned: str | None = None
 
 
 @contextmanager
@@ -54,6 +56,12 @@ def interruptible(on_second):
 def record_result(
     result: dict, outcome: Outcome, echo=print, bar=None, batch=None, track=None
 ) -> None:
+    """Record a batch's result into `outcome`; a pruned one raises Interrupted, which stops
+    the sweep's other batches as a Ctrl-C does (the trial's value is known)."""
+    if result.get("pruned"):
+        outcome.pruned = result["pruned"]
+        echo(f"{', '.join(result['runs'])}: {result['pruned']}; the trial's other runs are not run")
+        raise Interrupted("pruned")
     if not result["ok"]:
         for name in result["runs"]:
             outcome.failed[name] = result["error"]

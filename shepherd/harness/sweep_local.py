@@ -46,18 +46,21 @@ def on_a_thread(task: tuple, progress, execute=execute_batch) -> dict:
     return result["value"]
 
 
-def run_local(cfg, batches, out, versions, outcome, track=None, execute=execute_batch) -> None:
+def run_local(
+    cfg, batches, out, versions, outcome, track=None, trial=None, execute=execute_batch
+) -> None:
     """The sweep's `batches` run by `execute` (execute_batch) on `workers` processes, or in
-    this one for a single worker, recorded into `outcome` as they end."""
+    this one for a single worker, recorded into `outcome` as they end; `trial`: a search
+    trial's spec, sent with every batch (the one holding its seed reports)."""
     workers = min(cfg["workers"] or os.cpu_count() or 1, len(batches))
     bar = progress_bar(batches, cfg.get("progress_every", 0))
     live = track.spec() if track is not None else None
-    tasks = [(b, str(out), versions, live) for b in batches]
+    tasks = [(b, str(out), versions, live, trial) for b in batches]
 
     def record(index, result):
         record_result(result, outcome, echo_to(bar), bar, batches[index], track)
         if track is not None and track.broken:  # the batches not sent yet go untracked
-            tasks[:] = [task[:3] + (None,) for task in tasks]
+            tasks[:] = [(*task[:3], None, *task[4:]) for task in tasks]
 
     try:
         if workers == 1:  # in-process: no pool start-up for a single stream of batches

@@ -67,7 +67,7 @@ def _join_ray(ray, address) -> None:
         raise ConfigError(f"ray.address={address}: no Ray cluster to join ({err})") from None
 
 
-def run_ray(cfg, batches, out, versions, outcome, track=None) -> None:
+def run_ray(cfg, batches, out, versions, outcome, track=None, trial=None) -> None:
     """The sweep's batches on Ray (a local instance, or the cluster `ray.address` names),
     recorded into `outcome` as they end; the results folder must be shared by every node."""
     try:
@@ -82,7 +82,8 @@ def run_ray(cfg, batches, out, versions, outcome, track=None) -> None:
     mark.write_text("the Ray workers of a running sweep look for this file\n")
     bar = progress_bar(batches, cfg.get("progress_every", 0))
     live = track.spec() if track is not None else None
-    results = _ray_results(ray, batches, (str(out), versions, mark.name, live), echo_to(bar))
+    where = (str(out), versions, mark.name, live, trial)
+    results = _ray_results(ray, batches, where, echo_to(bar))
     try:
         with interruptible(lambda: None):
             for batch, result in results:
@@ -100,11 +101,12 @@ def _ray_results(ray, batches, where, echo):
     """(batch, result) of each batch as it ends; a batch lost with its worker or node is
     sent again (RAY_RETRIES), in one line on the console. Closing it cancels the rest."""
     remote = ray.remote(_ray_batch).options(max_retries=0)  # resent here: see RAY_RETRIES
-    out, versions, mark, live = (*where, None)[:4]  # live: the Tracker's spec, or None
+    # live: the Tracker's spec; trial: a search trial's (trial_watch.py); each may be None
+    out, versions, mark, live, trial = (*where, None, None)[:5]
     refs, sent = {}, [0] * len(batches)
 
     def send(index: int) -> None:
-        refs[remote.remote((batches[index], out, versions, live), mark)] = index
+        refs[remote.remote((batches[index], out, versions, live, trial), mark)] = index
         sent[index] += 1
 
     for index in range(len(batches)):

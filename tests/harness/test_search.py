@@ -298,6 +298,15 @@ def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
     assert OmegaConf.select(cfg, "hydra.sweeper.storage") == f"sqlite:///{home}/{name}/study.db"
     assert OmegaConf.select(cfg, "hydra.sweeper.study_name") == name
     assert OmegaConf.select(cfg, "hydra.sweeper._target_").endswith("StudySweeper")
+    pruner = OmegaConf.select(cfg, "hydra.sweeper.pruner")
+    if name in REFERENCE_SEARCHES:  # the long ones prune (docs/searches.md), as RL Zoo's
+        import optuna
+        from hydra.utils import instantiate
+
+        assert isinstance(instantiate(pruner), optuna.pruners.MedianPruner)
+        assert OmegaConf.select(cfg, "hydra.sweeper.report_every") == 10000
+    else:
+        assert pruner is None
 
 
 def _study(sweep, name="tune_shepherd"):

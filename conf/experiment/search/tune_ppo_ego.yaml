@@ -44,6 +44,15 @@ hydra:
     n_trials: 40
     n_jobs: 1
     max_failure_rate: 1.0  # a failed trial is told to Optuna as failed; the search goes on
+    # successive halving by the median, as RL Zoo prunes: every report_every steps the
+    # trial's first seed reports its reward so far, and once 5 trials have finished, a
+    # trial below the median of theirs at the same step past the first third of the run
+    # (the exploration schedule) stops there, told PRUNED; its other seed does not run
+    report_every: 10000
+    pruner:
+      _target_: optuna.pruners.MedianPruner
+      n_startup_trials: 5
+      n_warmup_steps: 50000
     sampler:
       seed: 0
       n_startup_trials: 10  # random trials before TPE models the space
