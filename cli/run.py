@@ -13,7 +13,12 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.cli import help as app_help
-from shepherd.cli.hydra_errors import hydra_error_line, refuse_config_errors_in_one_line
+from shepherd.cli.hydra_patches import (
+    MULTIRUN_FLAGS,
+    hydra_error_line,
+    mode_from_the_command_line,
+    refuse_config_errors_in_one_line,
+)
 from shepherd.conf import CONF_DIR, experiment_choice, experiment_choices
 
 import hydra_plugins
@@ -290,10 +295,6 @@ def missing_sweeper(argv: list[str]) -> str | None:
     return None
 
 
-#: the multirun flags; any other flag (--config-name, ...) leaves the objective to each job
-MULTIRUN_FLAGS = ("-m", "--multirun")
-
-
 def multirun_objective_error(argv: list[str]) -> str | None:
     """The one-line error of an objective that every job of a multirun would fail on (a
     search's trials all failing end in Optuna's "No trials are completed yet"), checked
@@ -306,7 +307,7 @@ def multirun_objective_error(argv: list[str]) -> str | None:
     from shepherd.report.objective import ObjectiveError, check_objective
 
     flags = [a for a in argv if a.startswith("-")]
-    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):
+    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):  # --config-name, ...: each job's
         return None
     try:
         overrides = OverridesParser.create().parse_overrides([a for a in argv if a not in flags])
@@ -352,6 +353,7 @@ def main() -> None:
         print(f"shepherd-run: error: {error}", file=sys.stderr)
         sys.exit(2)
     refuse_config_errors_in_one_line()
+    mode_from_the_command_line(argv)
     app()
     if FAILED_JOBS:  # a multirun: every job ran; say which failed and exit non-zero
         jobs = ", ".join(job for job, _ in FAILED_JOBS)

@@ -140,3 +140,42 @@ def test_a_split_module_keeps_its_names_and_its_parts_are_small(name):
     harness = ROOT / "shepherd" / "harness"
     parts = [harness / f"{name}.py", *harness.glob(f"{name}_*.py")]
     assert len(parts) > 1 and all(len(p.read_text().splitlines()) <= 400 for p in parts)
+
+
+@pytest.mark.parametrize(
+    "argv,mode",
+    [
+        (["experiment=quick", "seeds=2"], "RUN"),
+        (["-m", "agent.gamma=0.8,0.9"], "MULTIRUN"),
+        (["--multirun", "experiment=search/tune_shepherd"], "MULTIRUN"),
+        (["hydra.mode=MULTIRUN", "seeds=2,3"], None),  # the command line sets it: Hydra's
+        (["--config-dir", "mine", "experiment=theirs"], None),  # a user's folder may set it
+        (["--config-dir=mine"], None),
+        (["+hydra.searchpath=[file://mine]"], None),
+    ],
+)
+def test_the_run_mode_comes_from_the_command_line_unless_a_config_may_set_it(
+    argv, mode, monkeypatch
+):
+    from hydra._internal.hydra import Hydra
+    from shepherd.cli.hydra_patches import mode_from_the_command_line
+
+    own = Hydra.get_mode
+    monkeypatch.setattr(Hydra, "get_mode", own)  # put back after the test
+    mode_from_the_command_line(argv)
+    if mode is None:
+        assert Hydra.get_mode is own  # Hydra composes the config to read hydra.mode
+    else:
+        assert Hydra.get_mode.hydras is own and Hydra.get_mode(None, None, []).name == mode
+
+
+def test_no_shipped_config_sets_hydra_mode():
+    """What lets shepherd-run take the mode from the command line (cli/hydra_patches.py)."""
+    import yaml
+
+    for path in sorted(CONF_DIR.rglob("*.yaml")):
+        text = path.read_text()
+        node = yaml.safe_load(text) or {}
+        package = "hydra" if "# @package hydra" in text or "hydra" in path.parts[-3:-1] else None
+        hydra_node = node if package == "hydra" else node.get("hydra") or {}
+        assert "mode" not in hydra_node, path

@@ -1,5 +1,7 @@
-"""Hydra's refusals of a bad config (an unknown key, a value its schema refuses, an override
-it cannot parse) as shepherd's own are: one line, exit 2 (shepherd-run's main())."""
+"""shepherd-run's two changes to Hydra 1.3's command line (main() makes both): its refusals
+of a bad config (an unknown key, a value its schema refuses, an override it cannot parse)
+are one line and exit 2, as shepherd's own are; and the run mode comes from the command
+line, without a composition of its own."""
 
 from __future__ import annotations
 
@@ -50,3 +52,31 @@ def refuse_config_errors_in_one_line() -> None:
             sys.exit(2)
 
     hydra_utils.run_and_report = lambda func: report(lambda: in_one_line(func))
+
+
+#: the multirun flags Hydra takes
+MULTIRUN_FLAGS = ("-m", "--multirun")
+
+
+def mode_from_the_command_line(argv: list[str]) -> None:
+    """Let the command line say whether this is a run or a multirun: Hydra 1.3 composes the
+    whole config once only to read `hydra.mode` (Hydra.get_mode), then again to run, and
+    with every agent preset in the defaults list each composition takes 1.5 s. The mode is
+    MULTIRUN with -m, else RUN; Hydra's own get_mode still decides when the command line
+    sets hydra.mode or adds a config folder, which may set it (shipped configs never do:
+    tests/harness/test_conf_layout.py)."""
+    from hydra._internal.hydra import Hydra
+    from hydra.types import RunMode
+
+    own = Hydra.get_mode
+    theirs = any(a in ("--config-dir", "-cd") or a.startswith("--config-dir=") for a in argv)
+    theirs |= any(a.lstrip("+~").startswith(("hydra.mode", "hydra.searchpath")) for a in argv)
+    if theirs:
+        return
+    mode = RunMode.MULTIRUN if any(a in MULTIRUN_FLAGS for a in argv) else RunMode.RUN
+
+    def get_mode(self, config_name, overrides):
+        return mode
+
+    get_mode.hydras = own  # what it stands in for
+    Hydra.get_mode = get_mode
