@@ -93,6 +93,7 @@ def run_hashes() -> dict:
 PINNED_AFTER_REDEAL = (
     "lifelong_add",
     "lifelong_flip",
+    "lifelong_flip_deep",
     "lifelong_quick",
     "paper_tiled",
     "paper_fig4_tiled",
@@ -493,6 +494,18 @@ def test_sb3_kwargs_that_leave_the_run_are_refused_even_without_sb3(kwargs, mess
         check(single(kind="dqn", sb3_kwargs={"buffer_size": 500}))
 
 
-if __name__ == "__main__":  # python tests/harness/test_config.py --write: re-record the hashes
-    if sys.argv[1:] == ["--write"]:
-        HASHES.write_text(json.dumps(run_hashes(), indent=0, sort_keys=True) + "\n")
+def add_new_pins() -> list[str]:
+    """Pin the experiments HASHES does not hold yet, after the others; every existing pin
+    stays as it is (the seed-17 pins of before the re-deal among them: see the test)."""
+    recorded, added = json.loads(HASHES.read_text()), []
+    for experiment, runs in run_hashes().items():
+        if experiment not in recorded:
+            recorded[experiment] = dict(sorted(runs.items()))
+            added.append(experiment)
+    HASHES.write_text(json.dumps(recorded, indent=0) + "\n")
+    return added
+
+
+if __name__ == "__main__":  # PYTHONPATH=. python tests/harness/test_config.py --add: pin new ones
+    if sys.argv[1:] == ["--add"]:
+        print("pinned:", ", ".join(add_new_pins()) or "nothing new")
