@@ -19,6 +19,8 @@ from shepherd.report.objective import run_value
 from tests.helpers import quiet, shepherd_run, small
 
 optuna = pytest.importorskip("optuna")
+# Optuna 2.10's storage on SQLAlchemy 2 (the sweeper plugin's pin): said once a test, harmless
+pytestmark = pytest.mark.filterwarnings("ignore:The ``declarative_base\\(\\)`` function")
 
 FINAL_RATE = {"metric": "final_rate", "window": 0.5, "target": None, "reach_window": 10000}
 NEVER = {"_target_": "optuna.pruners.NopPruner"}
