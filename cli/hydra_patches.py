@@ -61,22 +61,22 @@ MULTIRUN_FLAGS = ("-m", "--multirun")
 def mode_from_the_command_line(argv: list[str]) -> None:
     """Let the command line say whether this is a run or a multirun: Hydra 1.3 composes the
     whole config once only to read `hydra.mode` (Hydra.get_mode), then again to run, and
-    with every agent preset in the defaults list each composition takes 1.5 s. The mode is
-    MULTIRUN with -m, else RUN; Hydra's own get_mode still decides when the command line
-    sets hydra.mode or adds a config folder, which may set it (shipped configs never do:
-    tests/harness/test_conf_layout.py)."""
+    with every agent preset in the defaults list each composition takes 1.5 s. For a
+    config that does not set hydra.mode (no shipped one does:
+    tests/harness/test_conf_layout.py) get_mode finds None, and Hydra then takes the mode
+    from the -m flag and sets hydra.mode to it; this makes get_mode say None without the
+    composition. Hydra's own still runs when the command line sets hydra.mode or adds a
+    config folder, which may set it."""
     from hydra._internal.hydra import Hydra
-    from hydra.types import RunMode
 
-    own = Hydra.get_mode
     theirs = any(a in ("--config-dir", "-cd") or a.startswith("--config-dir=") for a in argv)
     theirs |= any(a.lstrip("+~").startswith(("hydra.mode", "hydra.searchpath")) for a in argv)
     if theirs:
         return
-    mode = RunMode.MULTIRUN if any(a in MULTIRUN_FLAGS for a in argv) else RunMode.RUN
+    own = Hydra.get_mode
 
     def get_mode(self, config_name, overrides):
-        return mode
+        return None  # the composition would find None: the flag decides (_run_app)
 
     get_mode.hydras = own  # what it stands in for
     Hydra.get_mode = get_mode

@@ -85,8 +85,13 @@ def describe_study(folder: Path) -> list[str]:
 
     study = optuna.load_study(study_name=folder.name, storage=f"sqlite:///{folder}/study.db")
     trials = study.get_trials(deepcopy=False)
-    states = {s: sum(t.state == s for t in trials) for s in TrialState}
+    stopped = sum(bool(t.user_attrs.get("stopped")) for t in trials)  # redone as new trials
+    states = {
+        s: sum(t.state == s and not t.user_attrs.get("stopped") for t in trials) for s in TrialState
+    }
     counts = ", ".join(f"{n} {s.name.lower()}" for s, n in states.items() if n)
+    if stopped:
+        counts += f"{', ' if counts else ''}{stopped} stopped by a sitting's end (redone)"
     lines = [f"## {folder.name}", "", f"Optuna study `{folder.name}`: {counts or 'no trials'}."]
     done = [t for t in trials if t.state == TrialState.COMPLETE]
     if done:

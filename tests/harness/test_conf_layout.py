@@ -143,30 +143,40 @@ def test_a_split_module_keeps_its_names_and_its_parts_are_small(name):
 
 
 @pytest.mark.parametrize(
-    "argv,mode",
+    "argv,patched",
     [
-        (["experiment=quick", "seeds=2"], "RUN"),
-        (["-m", "agent.gamma=0.8,0.9"], "MULTIRUN"),
-        (["--multirun", "experiment=search/tune_shepherd"], "MULTIRUN"),
-        (["hydra.mode=MULTIRUN", "seeds=2,3"], None),  # the command line sets it: Hydra's
-        (["--config-dir", "mine", "experiment=theirs"], None),  # a user's folder may set it
-        (["--config-dir=mine"], None),
-        (["+hydra.searchpath=[file://mine]"], None),
+        (["experiment=quick", "seeds=2"], True),
+        (["-m", "agent.gamma=0.8,0.9"], True),
+        (["hydra.mode=MULTIRUN", "seeds=2,3"], False),  # the command line sets it: Hydra's
+        (["--config-dir", "mine", "experiment=theirs"], False),  # a user's folder may set it
+        (["--config-dir=mine"], False),
+        (["+hydra.searchpath=[file://mine]"], False),
     ],
 )
-def test_the_run_mode_comes_from_the_command_line_unless_a_config_may_set_it(
-    argv, mode, monkeypatch
-):
+def test_the_run_mode_is_left_to_the_flag_unless_a_config_may_set_it(argv, patched, monkeypatch):
     from hydra._internal.hydra import Hydra
     from shepherd.cli.hydra_patches import mode_from_the_command_line
 
     own = Hydra.get_mode
     monkeypatch.setattr(Hydra, "get_mode", own)  # put back after the test
     mode_from_the_command_line(argv)
-    if mode is None:
-        assert Hydra.get_mode is own  # Hydra composes the config to read hydra.mode
+    if patched:  # what Hydra's own finds for a config without hydra.mode, uncomposed
+        assert Hydra.get_mode.hydras is own and Hydra.get_mode(None, "config", argv) is None
     else:
-        assert Hydra.get_mode.hydras is own and Hydra.get_mode(None, None, []).name == mode
+        assert Hydra.get_mode is own
+
+
+def test_hydras_own_get_mode_finds_none_for_a_shipped_config():
+    """So the patch changes nothing but the time: Hydra takes the mode from -m."""
+    from hydra._internal.hydra import Hydra
+    from hydra._internal.utils import create_config_search_path
+
+    hydra = Hydra.create_main_hydra2("shepherd-run", create_config_search_path(str(CONF_DIR)))
+    try:
+        for argv in (["experiment=single"], ["experiment=search/tune_shepherd", "seeds=1,2"]):
+            assert Hydra.get_mode(hydra, "config", argv) is None
+    finally:
+        GlobalHydra.instance().clear()
 
 
 def test_no_shipped_config_sets_hydra_mode():
