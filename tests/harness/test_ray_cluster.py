@@ -321,3 +321,48 @@ def test_closing_the_results_cancels_what_still_runs():
     next(results)  # then Ctrl-C, say
     results.close()
     assert fake.cancelled == [1, 2]
+
+
+class PruningRay(FakeRay):
+    """A Ray on which seed 0's batch comes back pruned (trial_watch.py); each task's trial
+    spec is kept."""
+
+    def __init__(self):
+        super().__init__({})
+        self.trials = []
+
+    def is_initialized(self):
+        return True  # as a caller's own ray.init: run_ray joins it
+
+    def options(self, **options):
+        fake = self
+
+        class Kept(Task):
+            def remote(self, task, mark):
+                fake.trials.append(task[4])
+                return super().remote(task, mark)
+
+        return Kept(self)
+
+    def get(self, ref):
+        if ref[1] == 0:
+            why = "pruned at step 5 (value so far 0)"
+            return {"ok": False, "runs": ["agent=N7/seed=0"], "error": why, "pruned": why}
+        return super().get(ref)
+
+
+def test_a_pruned_batch_on_ray_stops_the_sweep_and_cancels_the_rest(tmp_path, monkeypatch):
+    from shepherd.harness.pool import Interrupted
+    from shepherd.harness.sweep import Outcome
+    from shepherd.harness.sweep_ray import run_ray
+
+    fake = PruningRay()
+    monkeypatch.setitem(sys.modules, "ray", fake)  # run_ray's `import ray`
+    outcome, trial = Outcome(), {"seed": 0, "every": 5}
+    cfg = {"ray": {"address": None}, "progress_every": 0}
+    with pytest.raises(Interrupted):
+        run_ray(cfg, BATCHES, tmp_path, {}, outcome, None, trial)
+    assert outcome.pruned == "pruned at step 5 (value so far 0)" and not outcome.failed
+    assert fake.trials == [trial] * 3  # every batch took the trial's spec
+    assert fake.cancelled == [1, 2]  # the other batches, still running, are cancelled
+    assert not list(tmp_path.iterdir())  # nor is the shared mark left behind
