@@ -54,10 +54,6 @@ def refuse_config_errors_in_one_line() -> None:
     hydra_utils.run_and_report = lambda func: report(lambda: in_one_line(func))
 
 
-#: the multirun flags Hydra takes
-MULTIRUN_FLAGS = ("-m", "--multirun")
-
-
 def mode_from_the_command_line(argv: list[str]) -> None:
     """Let the command line say whether this is a run or a multirun: Hydra 1.3 composes the
     whole config once only to read `hydra.mode` (Hydra.get_mode), then again to run, and

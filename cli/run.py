@@ -14,7 +14,6 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf, open_dict
 from shepherd.cli import help as app_help
 from shepherd.cli.hydra_patches import (
-    MULTIRUN_FLAGS,
     hydra_error_line,
     mode_from_the_command_line,
     refuse_config_errors_in_one_line,
@@ -295,11 +294,16 @@ def missing_sweeper(argv: list[str]) -> str | None:
     return None
 
 
+#: the multirun flags; any other flag (--config-name, ...) leaves the objective to each job
+MULTIRUN_FLAGS = ("-m", "--multirun")
+
+
 def multirun_objective_error(argv: list[str]) -> str | None:
     """The one-line error of an objective that every job of a multirun would fail on (a
     search's trials all failing end in Optuna's "No trials are completed yet"), checked
-    on the config without the swept values before the sweeper starts; None if there is
-    none, or it depends on a swept key, or this is no multirun."""
+    on the config without the swept values before the sweeper starts, and of a
+    hydra.sweeper.pruner Hydra cannot make; None if there is none, or it depends on a
+    swept key, or this is no multirun."""
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -307,7 +311,7 @@ def multirun_objective_error(argv: list[str]) -> str | None:
     from shepherd.report.objective import ObjectiveError, check_objective
 
     flags = [a for a in argv if a.startswith("-")]
-    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):  # --config-name, ...: each job's
+    if not flags or any(f not in MULTIRUN_FLAGS for f in flags):
         return None
     try:
         overrides = OverridesParser.create().parse_overrides([a for a in argv if a not in flags])

@@ -218,3 +218,11 @@ def tuned_multi() -> dict:
     """conf/agent/multi_3_7_23.yaml as `MultiShepherd.of`'s keyword arguments (all but
     its kind and resolutions), so agent tests build the tuned agent the preset ships."""
     return multi_args("multi_3_7_23")
+
+
+def search_study(sweep: Path, name: str = "tune_shepherd"):
+    """The Optuna study a search keeps in `<sweep>/study.db`, read afresh (a study object
+    caches the trials its own process asked for)."""
+    import optuna
+
+    return optuna.load_study(study_name=name, storage=f"sqlite:///{sweep}/study.db")

@@ -16,7 +16,7 @@ from shepherd.harness.store import run_dir
 from shepherd.harness.sweep import execute_batch, run_sweep
 from shepherd.harness.trial_watch import Pruned, TrialWatch, watches
 from shepherd.report.objective import run_value
-from tests.helpers import quiet, shepherd_run, small
+from tests.helpers import quiet, search_study, shepherd_run, small
 
 optuna = pytest.importorskip("optuna")
 # Optuna 2.10's storage on SQLAlchemy 2 (the sweeper plugin's pin): said once a test, harmless
@@ -27,8 +27,8 @@ NEVER = {"_target_": "optuna.pruners.NopPruner"}
 AT_ONCE = {"_target_": "optuna.pruners.ThresholdPruner", "lower": 1e12}  # any value is below
 
 
-def _trial(tmp_path, pruner: dict, seed: int, every: int = 300) -> tuple[dict, object]:
-    """A new study's first trial and the spec its runs get (cli/run.py's _trial_watch)."""
+def _trial(tmp_path, pruner: dict, seed: int, every: int = 300) -> dict:
+    """The spec a new study's first trial sends its runs (cli/run.py's _trial_watch)."""
     from hydra_plugins.shepherd_optuna.study_sweeper import stamp_new_storage
 
     storage = f"sqlite:///{tmp_path / 'study.db'}"
@@ -44,42 +44,41 @@ def _trial(tmp_path, pruner: dict, seed: int, every: int = 300) -> tuple[dict, o
         "seed": seed,
         "value": partial(run_value, objective=FINAL_RATE),
     }
-    return spec, study
+    return spec
 
 
-def _reported(study) -> dict:
-    """The first trial's intermediate values, read afresh (a study caches its own trials)."""
-    again = optuna.load_study(study_name=study.study_name, storage=study._storage._backend.url)
-    return again.get_trials()[0].intermediate_values
+def _reported(folder) -> dict:
+    """The intermediate values of the first trial of `_trial`'s study in `folder`."""
+    return search_study(folder, "s").get_trials()[0].intermediate_values
 
 
 def test_a_trials_seed_reports_its_objective_as_if_the_run_ended_there(tmp_path):
     cfg = small("experiment=single", "seeds=2", "batch_size=2", "steps=600")
     (batch,) = plan(cfg, tmp_path).batches
-    spec, study = _trial(tmp_path, NEVER, seed=1, every=150)  # the batch's second column
+    spec = _trial(tmp_path, NEVER, seed=1, every=150)  # the batch's second column
     result = execute_batch((batch, str(tmp_path), {}, None, spec))
     assert result["ok"], result
     table = pq.read_table(run_dir(tmp_path, batch["spec"]["name"], 1) / "steps.parquet")
     reward = table["reward"].to_numpy().astype(np.float64)
     # final_rate over the last half of the steps played so far, at 150, 300, 450, 600
     expected = {t: run_value(reward[:t], FINAL_RATE) for t in range(150, 601, 150)}
-    assert _reported(study) == pytest.approx(expected)
+    assert _reported(tmp_path) == pytest.approx(expected)
     assert len(set(expected.values())) > 1  # the values say something about the run
 
 
 def test_a_pruned_batch_writes_no_run_and_says_at_which_step(tmp_path):
     cfg = small("experiment=single", "seeds=1")
     (batch,) = plan(cfg, tmp_path).batches
-    spec, study = _trial(tmp_path, AT_ONCE, seed=0)
+    spec = _trial(tmp_path, AT_ONCE, seed=0)
     result = execute_batch((batch, str(tmp_path), {}, None, spec))
     assert not result["ok"] and result["pruned"].startswith("pruned at step 300 (value so far")
-    assert list(_reported(study)) == [300]  # the first report is the last
+    assert list(_reported(tmp_path)) == [300]  # the first report is the last
     assert not (tmp_path / "runs").exists()  # an unfinished run is never stored
 
 
 def test_a_pruned_trial_stops_its_sweep_and_is_neither_failed_nor_interrupted(tmp_path, capsys):
     cfg = small("experiment=single", "seeds=3", "batch_size=1", "workers=1")
-    spec, _ = _trial(tmp_path, AT_ONCE, seed=0)
+    spec = _trial(tmp_path, AT_ONCE, seed=0)
     outcome = run_sweep(cfg, tmp_path, echo=quiet, trial=spec)
     assert outcome.pruned.startswith("pruned at step 300")
     assert not outcome.interrupted and not outcome.failed and not outcome.finished
@@ -121,14 +120,14 @@ def test_watches_call_each_on_its_own_interval_for_both_kinds_of_run():
 
 
 def test_a_deep_runs_recorder_reports_only_for_the_trials_seed(tmp_path):
-    spec, study = _trial(tmp_path, AT_ONCE, seed=7, every=2)
+    spec = _trial(tmp_path, AT_ONCE, seed=7, every=2)
     watch = TrialWatch(spec, {"seeds": [5, 7]})
     recorder = SimpleNamespace(t=2, reward=np.array([1.0, 0.0, 1.0, 1.0]))
     watch.run(0)(recorder)  # seed 5's run: nothing to report
-    assert _reported(study) == {}
+    assert _reported(tmp_path) == {}
     with pytest.raises(Pruned, match="pruned at step 2"):
         watch.run(1)(recorder)  # seed 7's: final_rate of its first 2 steps (the last one)
-    assert _reported(study) == {2: 0.0}
+    assert _reported(tmp_path) == {2: 0.0}
 
 
 @pytest.mark.parametrize(
@@ -184,8 +183,7 @@ def test_a_search_tells_optuna_its_pruned_trials_and_runs_none_of_their_other_se
     said = result.stdout + result.stderr
     assert said.count("pruned at step 200") >= 2
     assert "failed" not in said and "Error executing job" not in said
-    study = optuna.load_study(study_name="tune_shepherd", storage=f"sqlite:///{sweep}/study.db")
-    trials = study.get_trials()
+    trials = search_study(sweep).get_trials()
     assert [t.state for t in trials] == [TrialState.PRUNED] * 2
     for trial in trials:  # its value is what it reported; no run of it was stored
         assert list(trial.intermediate_values) == [200]

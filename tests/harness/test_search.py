@@ -10,7 +10,14 @@ from hydra.errors import HydraException
 
 from shepherd.harness.compose import compositions
 from shepherd.report.objective import ObjectiveError, check_objective, run_value
-from tests.helpers import composed, is_search, shepherd_run, shipped_experiments, working_dir
+from tests.helpers import (
+    composed,
+    is_search,
+    search_study,
+    shepherd_run,
+    shipped_experiments,
+    working_dir,
+)
 
 OBJECTIVE = {"metric": "reward", "composition": None, "window": 0.1, "target": None}
 OBJECTIVE["reach_window"] = 10000
@@ -309,12 +316,6 @@ def test_each_search_keeps_its_own_sweep_dir_and_stores_its_study_there(name):
         assert pruner is None
 
 
-def _study(sweep, name="tune_shepherd"):
-    import optuna
-
-    return optuna.load_study(study_name=name, storage=f"sqlite:///{sweep}/study.db")
-
-
 def _alpha(job) -> float:
     overrides = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text())
     return next(float(o.split("=")[1]) for o in overrides if o.startswith("agent.alpha="))
@@ -337,11 +338,11 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     first = shepherd_run(*search, "hydra.sweeper.n_trials=2", cwd=tmp_path)
     assert first.returncode == 0, first.stderr
     assert "\x1b[" not in first.stdout + first.stderr  # no colour codes in a redirected log
-    frame = _study(sweep).trials_dataframe()
+    frame = search_study(sweep).trials_dataframe()
     assert list(frame.number) == [0, 1] and set(frame.state) == {"COMPLETE"}
     # a search stopped in the middle of trial 2 (its process killed): RUNNING for ever,
     # with one of its two seeds finished in its job folder
-    stopped = _study(sweep).ask()
+    stopped = search_study(sweep).ask()
     stopped_alpha = stopped.suggest_float("agent.alpha", 0.05, 0.6)
     values = {  # the rest of conf/experiment/search/tune_shepherd.yaml's space
         "agent.alpha": stopped_alpha,
@@ -357,7 +358,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     assert again.returncode == 0, again.stderr
     # trial 3 redoes trial 2 in its folder: the finished seed is skipped, the other runs
     assert "1 run(s) already done, 1 to run" in again.stdout + again.stderr
-    trials = _study(sweep).get_trials()
+    trials = search_study(sweep).get_trials()
     assert [t.state for t in trials] == [TrialState.COMPLETE] * 2 + [
         TrialState.FAIL,
         TrialState.COMPLETE,
@@ -372,7 +373,7 @@ def test_a_stopped_search_resumes_with_the_same_command(tmp_path):
     # the same command once more: the study has its 3 trials, nothing runs
     done = shepherd_run(*search, "hydra.sweeper.n_trials=3", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert len(_study(sweep).trials) == 4 and "Launching" not in done.stdout
+    assert len(search_study(sweep).trials) == 4 and "Launching" not in done.stdout
 
 
 @pytest.mark.slow
